@@ -1,0 +1,43 @@
+# Set-up is automatic: every target that needs the package installs it first.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+SCENARIO ?= headwind5
+SWEEP ?= wind-resolution
+ARGS ?=
+
+export OPENBLAS_NUM_THREADS ?= 1
+export OMP_NUM_THREADS ?= 1
+export MKL_NUM_THREADS ?= 1
+
+.PHONY: install run test smoke sweep bench report clean
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+run: $(STAMP)
+	$(VENV)/bin/harness run scenarios/$(SCENARIO).yaml $(ARGS)
+
+smoke: $(STAMP)
+	$(VENV)/bin/harness run scenarios/smoke.yaml $(ARGS)
+
+test: $(STAMP)
+	$(PY) -m pytest -q $(ARGS)
+
+sweep: $(STAMP)
+	$(VENV)/bin/harness sweep scenarios/sweeps/$(SWEEP).yaml $(ARGS)
+
+bench: $(STAMP)
+	$(PY) scripts/bench.py $(ARGS)
+
+report: $(STAMP)
+	$(PY) scripts/make_report.py $(ARGS)
+
+clean:
+	rm -rf $(VENV) build *.egg-info

@@ -1,0 +1,298 @@
+"""The true dynamics: JSBSim's stock c172p flying a power-off approach.
+
+This is the only module that imports :mod:`jsbsim`.
+
+Runway frame (§IV-A): origin at the runway's beginning, ``x`` toward the
+runway (north: the runway heading is 0 deg true), ``y`` to the left (west),
+``z`` up. The aircraft starts ``start.distance_m`` south of the runway.
+
+Elevator: as in the paper, the plant takes the deflection in degrees from
+trim (positive = trailing edge down = nose down). The trim deflection is
+found at reset: the elevator and angle of attack that zero the pitch and
+normal accelerations (``accelerations/qdot-rad_sec2``, ``wdot-ft_sec2``) at
+the start airspeed on the air-relative path that holds the glide slope in
+the scenario's wind (a power-off c172p cannot also zero ``udot`` there, so
+JSBSim's own trim refuses). The absolute deflection (``fcs/elevator-pos-deg``)
+is trim + command, clipped to the airframe's range and mapped onto the
+asymmetric normalized command (-1 -> ``elevator_min_deg``, +1 ->
+``elevator_max_deg``).
+
+Lateral motion is outside the paper's scope: a true-state wing leveler on the
+aileron and a heading hold on the rudder keep the aircraft aligned.
+"""
+
+from __future__ import annotations
+
+import math
+
+import jsbsim
+import numpy as np
+
+from .config import PlantState, Pose, Scenario
+from .errors import PlantError
+
+FT = 0.3048
+KNOWN_GEAR_UNITS = 3  # c172p: nose, left main, right main; further units are structure
+
+_WGS84_A = 6378137.0
+_WGS84_E2 = 6.69437999014e-3
+_LAT0_DEG = 40.0
+_LON0_DEG = -88.0
+
+
+def _quiet():
+    # The banner and model-loading chatter go to stdout at debug level 1.
+    try:
+        jsbsim.FGJSBBase().debug_lvl = 0
+    except Exception:  # older bindings without the attribute: only cosmetic
+        pass
+
+
+class JSBSimPlant:
+    """JSBSim c172p with the harness's initial conditions and lateral hold.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Frozen, validated scenario.
+    """
+
+    def __init__(self, scenario: Scenario):
+        self.scenario = scenario
+        self.aircraft = scenario.aircraft
+        self._fdm = None
+        self._lat0 = math.radians(_LAT0_DEG)
+        phi = self._lat0
+        s2 = math.sin(phi) ** 2
+        self._m_per_rad_lat = _WGS84_A * (1 - _WGS84_E2) / (1 - _WGS84_E2 * s2) ** 1.5
+        self._m_per_rad_lon = _WGS84_A / math.sqrt(1 - _WGS84_E2 * s2) * math.cos(phi)
+        self._t = 0.0
+        self._elevator_deg = 0.0
+
+    # ------------------------------------------------------------------ setup
+
+    def _check(self, ok, what):
+        if not ok:
+            raise PlantError(f"JSBSim {what} returned False at t = {self._t:.3f} s")
+
+    def reset(self) -> PlantState:
+        """Create the FDM and put the aircraft at the scenario's initial state."""
+        s = self.scenario
+        ac = self.aircraft
+        _quiet()
+        fdm = jsbsim.FGFDMExec(None)
+        fdm.set_debug_level(0)
+        self._check(fdm.load_model(ac.jsbsim_model), f"load_model({ac.jsbsim_model!r})")
+        fdm.set_dt(s.sim.dt_s)
+        fdm["simulation/randomseed"] = int(s.seed)
+
+        load = s.weight_lb - ac.empty_weight_lb - ac.fuel_lb
+        if load < 0:
+            raise PlantError(
+                f"weight_lb {s.weight_lb} is below empty weight + fuel "
+                f"({ac.empty_weight_lb + ac.fuel_lb} lb)"
+            )
+        for i in range(5):
+            try:
+                fdm[f"inertia/pointmass-weight-lbs[{i}]"] = 0.0
+            except KeyError:
+                break
+        per_station = load / len(ac.load_stations)
+        for i in ac.load_stations:
+            fdm[f"inertia/pointmass-weight-lbs[{i}]"] = per_station
+
+        self.trim_elevator_deg, self.trim_alpha_deg = self._trim(fdm)
+
+        height_m = s.start.distance_m / s.glide_slope.ratio + s.start.height_offset_m
+        ground_speed = s.start.airspeed_mps - s.wind.headwind_mps
+        fdm["ic/terrain-elevation-ft"] = 0.0
+        fdm["ic/lat-geod-deg"] = _LAT0_DEG
+        fdm["ic/long-gc-deg"] = _LON0_DEG
+        fdm["ic/h-agl-ft"] = height_m / FT
+        fdm["ic/psi-true-deg"] = 0.0
+        fdm["ic/phi-deg"] = 0.0
+        # Level velocity, so alpha = theta; the trim left its own alpha in the IC.
+        fdm["ic/gamma-deg"] = 0.0
+        fdm["ic/alpha-deg"] = s.start.pitch_deg
+        fdm["ic/beta-deg"] = 0.0
+        fdm["ic/theta-deg"] = s.start.pitch_deg
+        # The field notes' recipe: with ic/vw-* the airspeed came out 10 m/s off.
+        # Set the ground speed, run_ic, then set the wind before the first step.
+        fdm["ic/vg-fps"] = ground_speed / FT
+        fdm["ic/q-rad_sec"] = math.radians(s.start.pitch_rate_degps)
+        self._check(fdm.run_ic(), "run_ic()")
+        fdm["atmosphere/wind-north-fps"] = -s.wind.headwind_mps / FT
+        fdm["atmosphere/wind-east-fps"] = 0.0
+        fdm["atmosphere/wind-down-fps"] = 0.0
+        turb = s.wind.turbulence
+        if turb.enabled:
+            fdm["atmosphere/randomseed"] = int(s.seed)
+            fdm["atmosphere/turb-type"] = 3
+            fdm["atmosphere/turbulence/milspec/severity"] = turb.severity
+            fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = (
+                turb.wind_at_20ft_mps / FT
+            )
+        # Power off: the engine is not started by run_ic(); make sure anyway.
+        fdm["fcs/throttle-cmd-norm"] = 0.0
+        fdm["fcs/mixture-cmd-norm"] = 0.0
+        fdm["propulsion/engine/set-running"] = 0
+        fdm["fcs/pitch-trim-cmd-norm"] = 0.0
+        fdm["fcs/elevator-cmd-norm"] = 0.0
+        self._fdm = fdm
+        self._t = 0.0
+        self._elevator_deg = 0.0
+        self._lat_origin = fdm["position/lat-geod-rad"]
+        self._lon_origin = fdm["position/long-gc-rad"]
+        self._x_offset = -s.start.distance_m
+        return self.state()
+
+    def _trim(self, fdm):
+        """Elevator [deg] and alpha [deg] that hold the glide with zero pitch
+        and normal acceleration (see the module docstring)."""
+        from scipy.optimize import fsolve
+
+        s = self.scenario
+        tas = s.start.airspeed_mps
+        gamma_ground = math.atan(1.0 / s.glide_slope.ratio)
+        # Ground speed along the slope and the air-relative path angle that holds it.
+        hw = s.wind.headwind_mps
+        # |v_air|^2 = (vg cos g + hw)^2 + (vg sin g)^2 = tas^2, solve for vg
+        c, sn = math.cos(gamma_ground), math.sin(gamma_ground)
+        vg = -hw * c + math.sqrt(max(tas**2 - (hw * sn) ** 2, 1.0))
+        gamma_air = -math.degrees(math.asin(min(vg * sn / tas, 0.99)))
+        height_ft = max(s.start.distance_m / s.glide_slope.ratio, 10.0) / FT
+
+        def residual(v):
+            alpha_deg, e_norm = v
+            fdm["ic/h-agl-ft"] = height_ft
+            fdm["ic/vt-kts"] = tas / 0.514444444
+            fdm["ic/gamma-deg"] = gamma_air
+            fdm["ic/alpha-deg"] = alpha_deg
+            fdm["ic/q-rad_sec"] = 0.0
+            fdm["ic/psi-true-deg"] = 0.0
+            fdm["fcs/throttle-cmd-norm"] = 0.0
+            fdm["fcs/elevator-cmd-norm"] = float(e_norm)
+            self._check(fdm.run_ic(), "run_ic() during trim")
+            fdm["fcs/elevator-cmd-norm"] = float(e_norm)
+            self._check(fdm.run(), "run() during trim")
+            return [fdm["accelerations/qdot-rad_sec2"], fdm["accelerations/wdot-ft_sec2"] / 32.174]
+
+        sol, info, ier, msg = fsolve(residual, [4.0, -0.2], full_output=True, xtol=1e-10)
+        if ier != 1 or max(abs(v) for v in info["fvec"]) > 1e-6 or not (-1 < sol[1] < 1):
+            raise PlantError(
+                f"could not trim the {self.aircraft.name} for a power-off glide at "
+                f"{tas} m/s TAS (air path {gamma_air:.2f} deg): {msg.strip()}"
+            )
+        residual(sol)
+        return float(fdm["fcs/elevator-pos-deg"]), float(sol[0])
+
+    # ------------------------------------------------------------------ stepping
+
+    def _elevator_norm(self, elevator_deg: float) -> float:
+        ac = self.aircraft
+        if elevator_deg >= 0:
+            return elevator_deg / ac.elevator_max_deg
+        return -elevator_deg / ac.elevator_min_deg
+
+    def _lateral_hold(self):
+        fdm = self._fdm
+        g = self.aircraft.wing_leveler
+        roll = fdm["attitude/phi-rad"]
+        p = fdm["velocities/p-rad_sec"]
+        psi = fdm["attitude/psi-rad"]
+        psi_err = math.atan2(math.sin(psi), math.cos(psi))
+        r = fdm["velocities/r-rad_sec"]
+        # Positive aileron rolls right (field notes); bank slightly against the
+        # heading error so that the heading hold does not fight the leveler.
+        roll_ref = -0.5 * psi_err
+        fdm["fcs/aileron-cmd-norm"] = float(np.clip(-(g.roll_p * (roll - roll_ref) + g.roll_d * p), -1, 1))
+        fdm["fcs/rudder-cmd-norm"] = float(np.clip(g.heading_p * psi_err + g.yaw_rate_d * r, -1, 1))
+
+    def step(self, elevator_deg: float, n_steps: int) -> PlantState:
+        """Hold ``elevator_deg`` (from trim) for ``n_steps`` physics steps; return the new state."""
+        if self._fdm is None:
+            raise PlantError("step() before reset()")
+        if not math.isfinite(elevator_deg):
+            raise PlantError(f"elevator command is not finite: {elevator_deg!r}")
+        ac = self.aircraft
+        absolute = float(np.clip(self.trim_elevator_deg + elevator_deg, ac.elevator_min_deg, ac.elevator_max_deg))
+        self._elevator_deg = absolute - self.trim_elevator_deg
+        fdm = self._fdm
+        fdm["fcs/elevator-cmd-norm"] = self._elevator_norm(absolute)
+        for _ in range(int(n_steps)):
+            self._lateral_hold()
+            self._check(fdm.run(), "run()")
+            self._t += self.scenario.sim.dt_s
+        return self.state()
+
+    # ------------------------------------------------------------------ state
+
+    def state(self) -> PlantState:
+        fdm = self._fdm
+        lat = fdm["position/lat-geod-rad"]
+        lon = fdm["position/long-gc-rad"]
+        x = (lat - self._lat_origin) * self._m_per_rad_lat + self._x_offset
+        y = -(lon - self._lon_origin) * self._m_per_rad_lon
+        z = fdm["position/h-agl-ft"] * FT
+        vx = fdm["velocities/v-north-fps"] * FT
+        vz = -fdm["velocities/v-down-fps"] * FT
+        theta = fdm["attitude/theta-rad"]
+        roll = fdm["attitude/phi-rad"]
+        psi = fdm["attitude/psi-rad"]
+        yaw = -math.atan2(math.sin(psi), math.cos(psi))
+        q = fdm["velocities/thetadot-rad_sec"]
+        values = (x, y, z, vx, vz, theta, roll, yaw, q)
+        if not all(math.isfinite(v) for v in values):
+            raise PlantError(f"JSBSim state is not finite at t = {self._t:.3f} s: {values}")
+        ac = self.aircraft
+        fwd = np.array([math.cos(theta) * math.cos(yaw), math.cos(theta) * math.sin(yaw), math.sin(theta)])
+        up = _body_up(roll, theta, yaw)
+        cam = np.array([x, y, z]) + ac.camera_offset_x_m * fwd + ac.camera_offset_z_m * up
+        wow = bool(fdm["gear/wow"])
+        return PlantState(
+            t_s=self._t,
+            px_m=x,
+            pz_m=z,
+            vx_mps=vx,
+            vz_mps=vz,
+            theta_rad=theta,
+            q_radps=q,
+            airspeed_mps=fdm["velocities/vt-fps"] * FT,
+            alpha_rad=fdm["aero/alpha-rad"],
+            camera=Pose(float(cam[0]), float(cam[1]), float(cam[2]), roll, theta, yaw),
+            on_ground=wow,
+            py_m=y,
+            roll_rad=roll,
+            yaw_rad=yaw,
+            elevator_deg=fdm["fcs/elevator-pos-deg"] - self.trim_elevator_deg,
+        )
+
+    def structure_contact(self) -> bool:
+        """True when a contact point other than the gear touches the ground."""
+        fdm = self._fdm
+        i = KNOWN_GEAR_UNITS
+        while True:
+            try:
+                if fdm[f"contact/unit[{i}]/WOW"]:
+                    return True
+            except KeyError:
+                return False
+            i += 1
+
+    def weight_lb(self) -> float:
+        return float(self._fdm["inertia/weight-lbs"])
+
+    def property(self, name: str) -> float:
+        """Read any JSBSim property (tests and diagnostics)."""
+        return float(self._fdm[name])
+
+
+def _body_up(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """Body z (up) axis in the runway frame for R = Rz(yaw) Ry(-pitch) Rx(roll)."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    # Rx(roll) e_z = (0, -sr, cr); Ry(-pitch) maps (x, y, z) -> (x cp - z sp, y, x sp + z cp)
+    x, y, z = 0.0, -sr, cr
+    x, z = x * cp - z * sp, x * sp + z * cp
+    return np.array([x * cy - y * sy, x * sy + y * cy, z])

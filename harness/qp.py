@@ -1,0 +1,194 @@
+"""Shared quadratic-programming plumbing on top of Clarabel.
+
+Used by the estimator's Y-step and by the MPC, so that the conversions
+(upper-triangular CSC, cones), the status handling, the finiteness checks and
+the variable scaling live in one place.
+
+Problem solved::
+
+    minimize    0.5 x' P x + q' x
+    subject to  A_eq x  = b_eq
+                A_in x <= b_in
+                lb <= x <= ub
+
+Variable scaling: with ``scale`` = s > 0 the solver sees ``x = s * xs``, so a
+variable whose natural range is ``s`` becomes a variable of range about 1.
+Radians and pixels differ by about 1e5; scaling each variable by its
+interval width keeps the KKT system well conditioned.
+
+Clarabel checks dimensions only: a NaN in ``b`` is reported as dual
+infeasible and a non-convex ``P`` may be reported solved, so inputs are
+checked finite here before any call, and only ``Solved`` / ``AlmostSolved``
+results carry an ``x``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import clarabel
+import numpy as np
+import scipy.sparse as sp
+
+#: statuses whose x is usable
+OK_STATUSES = ("Solved", "AlmostSolved")
+
+
+@dataclass(frozen=True)
+class QPResult:
+    """Outcome of one QP solve.
+
+    ``x`` is None unless ``ok``: a failed solve never hands out a point.
+    """
+
+    x: np.ndarray | None
+    status: str
+    ok: bool
+    objective: float
+    iterations: int
+    solve_time_s: float
+
+
+def upper_triangular_csc(P) -> sp.csc_matrix:
+    """Upper triangle of a symmetric matrix as CSC, the form Clarabel wants."""
+    P = sp.csc_matrix(P)
+    return sp.triu(P, format="csc")
+
+
+def default_settings(**overrides) -> clarabel.DefaultSettings:
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    for key, value in overrides.items():
+        setattr(settings, key, value)
+    return settings
+
+
+def _finite(name, arr):
+    if arr is None:
+        return None
+    data = arr.data if sp.issparse(arr) else np.asarray(arr, dtype=float)
+    if not np.all(np.isfinite(data)):
+        bad = int(np.size(data) - np.count_nonzero(np.isfinite(data)))
+        return f"{name} has {bad} non-finite entries"
+    return None
+
+
+def _failure(status: str) -> QPResult:
+    return QPResult(None, status, False, float("nan"), 0, 0.0)
+
+
+def solve_qp(
+    P,
+    q,
+    *,
+    A_eq=None,
+    b_eq=None,
+    A_in=None,
+    b_in=None,
+    lb=None,
+    ub=None,
+    scale=None,
+    settings: clarabel.DefaultSettings | None = None,
+) -> QPResult:
+    """Solve a convex QP with Clarabel; see the module docstring.
+
+    Parameters
+    ----------
+    P : (n, n) array or sparse, symmetric positive semidefinite
+    q : (n,) array
+    A_eq, b_eq : equality rows (optional)
+    A_in, b_in : inequality rows ``A_in x <= b_in`` (optional)
+    lb, ub : (n,) bounds (optional; use +-inf entries for no bound)
+    scale : (n,) positive variable scaling (optional)
+
+    Returns
+    -------
+    QPResult
+        ``x`` in the original (unscaled) variables when ``ok``.
+    """
+    q = np.asarray(q, dtype=float).ravel()
+    n = q.size
+    for name, arr in (("P", P), ("q", q), ("A_eq", A_eq), ("b_eq", b_eq),
+                      ("A_in", A_in), ("b_in", b_in)):
+        problem = _finite(name, arr)
+        if problem:
+            return _failure(f"NonFiniteInput: {problem}")
+    for name, arr in (("lb", lb), ("ub", ub)):
+        if arr is not None and np.any(np.isnan(np.asarray(arr, dtype=float))):
+            return _failure(f"NonFiniteInput: {name} has NaN entries")
+    if scale is None:
+        s = np.ones(n)
+    else:
+        s = np.asarray(scale, dtype=float).ravel()
+        if s.size != n or not np.all(np.isfinite(s)) or np.any(s <= 0):
+            return _failure("NonFiniteInput: scale must be finite and positive")
+    D = sp.diags(s)
+
+    Ps = upper_triangular_csc(D @ sp.csc_matrix(P) @ D)
+    qs = q * s
+
+    blocks, rhs, cones = [], [], []
+    if A_eq is not None:
+        Ae = sp.csc_matrix(A_eq) @ D
+        blocks.append(Ae)
+        rhs.append(np.asarray(b_eq, dtype=float).ravel())
+        cones.append(clarabel.ZeroConeT(Ae.shape[0]))
+    ineq_blocks, ineq_rhs = [], []
+    if A_in is not None:
+        ineq_blocks.append(sp.csc_matrix(A_in) @ D)
+        ineq_rhs.append(np.asarray(b_in, dtype=float).ravel())
+    if ub is not None:
+        ub = np.asarray(ub, dtype=float).ravel()
+        idx = np.flatnonzero(np.isfinite(ub))
+        if idx.size:
+            ineq_blocks.append(sp.csc_matrix((np.ones(idx.size), (np.arange(idx.size), idx)), shape=(idx.size, n)))
+            ineq_rhs.append(ub[idx] / s[idx])
+    if lb is not None:
+        lb = np.asarray(lb, dtype=float).ravel()
+        idx = np.flatnonzero(np.isfinite(lb))
+        if idx.size:
+            ineq_blocks.append(sp.csc_matrix((-np.ones(idx.size), (np.arange(idx.size), idx)), shape=(idx.size, n)))
+            ineq_rhs.append(-lb[idx] / s[idx])
+    if ineq_blocks:
+        Ai = sp.vstack(ineq_blocks, format="csc")
+        blocks.append(Ai)
+        rhs.append(np.concatenate(ineq_rhs))
+        cones.append(clarabel.NonnegativeConeT(Ai.shape[0]))
+    if blocks:
+        A = sp.vstack(blocks, format="csc")
+        b = np.concatenate(rhs)
+    else:
+        A = sp.csc_matrix((0, n))
+        b = np.zeros(0)
+
+    t0 = time.perf_counter()
+    solver = clarabel.DefaultSolver(Ps, qs, sp.csc_matrix(A), b, cones, settings or default_settings())
+    sol = solver.solve()
+    elapsed = time.perf_counter() - t0
+    status = str(sol.status).split(".")[-1]
+    x = np.asarray(sol.x, dtype=float) * s
+    ok = status in OK_STATUSES and x.size == n and bool(np.all(np.isfinite(x)))
+    if status in OK_STATUSES and not ok:
+        status = "NonFiniteSolution"
+    return QPResult(
+        x if ok else None,
+        status,
+        ok,
+        float(sol.obj_val) if ok else float("nan"),
+        int(sol.iterations),
+        elapsed,
+    )
+
+
+def least_squares_qp(M, r, **kwargs) -> QPResult:
+    """Minimize ``||M x - r||^2`` under the constraints of :func:`solve_qp`.
+
+    ``P = 2 M'M`` and ``q = -2 M'r``; the constant ``||r||^2`` is dropped
+    from the reported objective.
+    """
+    M = sp.csc_matrix(M) if sp.issparse(M) else np.asarray(M, dtype=float)
+    r = np.asarray(r, dtype=float).ravel()
+    P = 2.0 * (M.T @ M)
+    q = -2.0 * (M.T @ r)
+    return solve_qp(P, np.asarray(q).ravel(), **kwargs)

@@ -1,0 +1,488 @@
+"""Scenario files: YAML parsing, ``extends`` chains, ``--set`` overrides and
+validation into the frozen :class:`harness.config.Scenario`.
+
+This is the only module that parses YAML. Every problem is reported as one
+line naming the key path and the offending value, and all problems of a file
+are collected before :class:`~harness.errors.ScenarioError` is raised, so a
+user fixes a file in one go.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+import types
+import typing
+from pathlib import Path
+
+import yaml
+
+from . import config as C
+from .errors import ScenarioError
+
+#: Where ``aircraft: NAME`` files live (the repository's ``aircraft/`` folder).
+AIRCRAFT_DIR = Path(__file__).resolve().parent.parent / "aircraft"
+
+_MISSING = object()
+
+
+# --------------------------------------------------------------------------- YAML
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that rejects duplicate mapping keys (PyYAML keeps the last)."""
+
+
+def _construct_mapping(loader, node, deep=False):
+    loader.flatten_mapping(node)
+    seen = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise ScenarioError(
+                f"{key}: duplicate key (line {seen[key] + 1} and line {key_node.start_mark.line + 1})"
+            )
+        seen[key] = key_node.start_mark.line
+    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(
+    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping
+)
+
+
+def parse_yaml_text(text: str, source: str = "<string>"):
+    """Parse YAML text, turning syntax errors and duplicate keys into ScenarioError."""
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)
+    except ScenarioError as exc:
+        raise ScenarioError([f"{source}: {p}" for p in exc.problems]) from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ScenarioError(f"{source}: YAML syntax error{where}: {problem}") from None
+
+
+def load_yaml_mapping(path: Path) -> dict:
+    """Read a YAML file whose top level must be a mapping."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: file not found") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
+    data = parse_yaml_text(text, str(path))
+    if data is None:
+        raise ScenarioError(f"{path}: file is empty (expected a mapping of scenario keys)")
+    if not isinstance(data, dict):
+        raise ScenarioError(
+            f"{path}: top level must be a mapping of keys, got {type(data).__name__}"
+        )
+    return data
+
+
+def dump_yaml(data) -> str:
+    return yaml.safe_dump(data, sort_keys=False, default_flow_style=False)
+
+
+# ------------------------------------------------------------------ extends, merge
+
+
+def deep_merge(base: dict, override: dict) -> dict:
+    """Merge ``override`` into a copy of ``base``; mappings merge key by key."""
+    out = copy.deepcopy(base)
+    for key, value in override.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = deep_merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def _resolve_extends(path: Path, chain: tuple[Path, ...] = ()) -> dict:
+    path = path.resolve()
+    if path in chain:
+        cycle = " -> ".join(str(p.name) for p in chain + (path,))
+        raise ScenarioError(f"extends: circular chain {cycle}")
+    data = load_yaml_mapping(path)
+    parent = data.pop("extends", None)
+    if parent is None:
+        return data
+    if not isinstance(parent, str) or not parent.strip():
+        raise ScenarioError(f"extends: expected a file path, got {parent!r}")
+    parent_path = Path(parent)
+    if not parent_path.is_absolute():
+        parent_path = path.parent / parent_path
+    if not parent_path.exists():
+        raise ScenarioError(f"extends: file not found: {parent!r} (from {path.name})")
+    base = _resolve_extends(parent_path, chain + (path,))
+    return deep_merge(base, data)
+
+
+def parse_override(text: str) -> tuple[list[str], object]:
+    """Parse ``key.path=value`` (the value is read as a YAML scalar)."""
+    if "=" not in text:
+        raise ScenarioError(f"--set {text!r}: expected key.path=value")
+    key, _, raw = text.partition("=")
+    key = key.strip()
+    if not key or any(not part for part in key.split(".")):
+        raise ScenarioError(f"--set {text!r}: empty key path")
+    value = parse_yaml_text(raw, f"--set {key}") if raw.strip() else ""
+    return key.split("."), value
+
+
+def apply_override(data: dict, path: list[str], value) -> dict:
+    out = copy.deepcopy(data)
+    node = out
+    for part in path[:-1]:
+        child = node.get(part)
+        if not isinstance(child, dict):
+            child = {}
+            node[part] = child
+        node = child
+    if isinstance(value, dict) and isinstance(node.get(path[-1]), dict):
+        node[path[-1]] = deep_merge(node[path[-1]], value)
+    else:
+        node[path[-1]] = value
+    return out
+
+
+# ---------------------------------------------------------------- typed building
+
+
+def _describe(value) -> str:
+    if isinstance(value, str):
+        return repr(value)
+    if isinstance(value, (dict, list)):
+        return f"a {type(value).__name__}"
+    return repr(value)
+
+
+def _unwrap_optional(tp):
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        if len(args) == 1:
+            return args[0], True
+    return tp, False
+
+
+def _convert(tp, value, path: str, problems: list[str]):
+    """Convert a YAML value to the annotated type, appending problems."""
+    tp, optional = _unwrap_optional(tp)
+    if value is None:
+        if optional:
+            return None
+        problems.append(f"{path}: expected {_type_name(tp)}, got null")
+        return _MISSING
+    if dataclasses.is_dataclass(tp):
+        return _build_dataclass(tp, value, path, problems)
+    if tp is bool:
+        if isinstance(value, bool):
+            return value
+        problems.append(f"{path}: expected true or false, got {_describe(value)}")
+        return _MISSING
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            problems.append(f"{path}: expected an integer, got {_describe(value)}")
+            return _MISSING
+        if isinstance(value, float) and not (math.isfinite(value) and value.is_integer()):
+            problems.append(f"{path}: expected an integer, got {value!r}")
+            return _MISSING
+        return int(value)
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            problems.append(f"{path}: expected a number, got {_describe(value)}")
+            return _MISSING
+        value = float(value)
+        if not math.isfinite(value):
+            problems.append(f"{path}: expected a finite number, got {value!r}")
+            return _MISSING
+        return value
+    if tp is str:
+        if not isinstance(value, str):
+            problems.append(f"{path}: expected a string, got {_describe(value)}")
+            return _MISSING
+        return value
+    if typing.get_origin(tp) is tuple:
+        (item_tp, _ellipsis) = typing.get_args(tp)
+        if not isinstance(value, list):
+            problems.append(f"{path}: expected a list, got {_describe(value)}")
+            return _MISSING
+        items = [_convert(item_tp, v, f"{path}[{i}]", problems) for i, v in enumerate(value)]
+        return tuple(items) if _MISSING not in items else _MISSING
+    if tp is object:
+        return value
+    raise TypeError(f"unsupported annotation {tp!r} at {path}")  # a programming error
+
+
+def _type_name(tp) -> str:
+    if dataclasses.is_dataclass(tp):
+        return "a mapping"
+    return {bool: "true or false", int: "an integer", float: "a number", str: "a string"}.get(
+        tp, "a value"
+    )
+
+
+def _build_dataclass(cls, value, path: str, problems: list[str]):
+    prefix = f"{path}." if path else ""
+    if not isinstance(value, dict):
+        problems.append(f"{path or 'top level'}: expected a mapping, got {_describe(value)}")
+        return _MISSING
+    hints = typing.get_type_hints(cls)
+    known = {f.name: f for f in dataclasses.fields(cls)}
+    for key in value:
+        if key not in known:
+            hint = ", ".join(sorted(known))
+            problems.append(f"{prefix}{key}: unknown key (known keys here: {hint})")
+    kwargs = {}
+    for name, f in known.items():
+        if name in value:
+            converted = _convert(hints[name], value[name], f"{prefix}{name}", problems)
+            if converted is not _MISSING:
+                kwargs[name] = converted
+    try:
+        return cls(**kwargs)
+    except TypeError:
+        return _MISSING
+
+
+# -------------------------------------------------------------- value validation
+
+
+def _check_range(problems, path, value, lo=None, hi=None, lo_open=False, hi_open=False, what=""):
+    if value is None:
+        return
+    bad = False
+    if lo is not None and (value < lo or (lo_open and value == lo)):
+        bad = True
+    if hi is not None and (value > hi or (hi_open and value == hi)):
+        bad = True
+    if bad:
+        lo_s = "(" if lo_open else "["
+        hi_s = ")" if hi_open else "]"
+        rng = f"{lo_s}{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}{hi_s}"
+        problems.append(f"{path}: {value!r} is outside {rng}{what}")
+
+
+def validate(s: C.Scenario) -> list[str]:
+    """Check values that are well-typed but impossible. Returns problem lines."""
+    p: list[str] = []
+    if not s.name.strip():
+        p.append("name: must not be empty")
+    _check_range(p, "seed", s.seed, 0, 2**31 - 1)
+    if s.plant.kind not in ("jsbsim", "linear"):
+        p.append(f"plant.kind: expected 'jsbsim' or 'linear', got {s.plant.kind!r}")
+    cam = s.camera
+    _check_range(p, "camera.width_px", cam.width_px, 0, 10000, lo_open=True)
+    _check_range(p, "camera.height_px", cam.height_px, 0, 10000, lo_open=True)
+    _check_range(p, "camera.hfov_deg", cam.hfov_deg, 0, 180, True, True)
+    _check_range(p, "camera.vfov_deg", cam.vfov_deg, 0, 180, True, True)
+    _check_range(p, "camera.fps", cam.fps, 0, 1000, lo_open=True)
+    _check_range(p, "sim.dt_s", s.sim.dt_s, 0, 0.1, lo_open=True)
+    if cam.fps > 0 and s.sim.dt_s > 0:
+        ratio = (1.0 / cam.fps) / s.sim.dt_s
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+            p.append(
+                f"camera.fps: {cam.fps!r} gives a frame period of {1.0 / cam.fps:.6g} s, "
+                f"not a whole number of physics steps of sim.dt_s = {s.sim.dt_s!r} s"
+            )
+    rw = s.runway
+    _check_range(p, "runway.width_m", rw.width_m, 0, 500, lo_open=True)
+    _check_range(p, "runway.length_m", rw.length_m, 0, 10000, lo_open=True)
+    _check_range(p, "runway.marker_depth_m", rw.marker_depth_m, 0, 100, lo_open=True)
+    if not (0 < rw.marker_distance_m < rw.length_m - rw.marker_depth_m):
+        p.append(
+            f"runway.marker_distance_m: {rw.marker_distance_m!r} must lie inside the runway "
+            f"(0, {rw.length_m - rw.marker_depth_m:g}) m"
+        )
+    levels = {}
+    for key in ("background_level", "runway_level", "marker_level"):
+        v = getattr(rw, key)
+        _check_range(p, f"runway.{key}", v, 0, 255)
+        levels[key] = v
+    if len(set(levels.values())) != 3:
+        p.append(f"runway: background, runway and marker grey levels must differ, got {levels}")
+    st = s.start
+    if st.distance_m <= 0:
+        p.append(
+            f"start.distance_m: {st.distance_m!r} puts the aircraft at or past the runway "
+            "beginning (must be > 0)"
+        )
+    _check_range(p, "start.distance_m", st.distance_m, None, 20000)
+    _check_range(p, "start.airspeed_mps", st.airspeed_mps, 15, 80)
+    _check_range(p, "start.pitch_deg", st.pitch_deg, -30, 30)
+    _check_range(p, "start.pitch_rate_degps", st.pitch_rate_degps, -30, 30)
+    _check_range(p, "glide_slope.ratio", s.glide_slope.ratio, 2, 100)
+    if s.glide_slope.ratio > 0 and st.distance_m > 0:
+        h0 = st.distance_m / s.glide_slope.ratio + st.height_offset_m
+        if h0 <= 2.0:
+            p.append(
+                f"start.height_offset_m: {st.height_offset_m!r} puts the aircraft {h0:.3g} m "
+                "above the ground (must be > 2 m)"
+            )
+    ws = s.wind
+    _check_range(p, "wind.headwind_mps", ws.headwind_mps, -30, 30)
+    if st.airspeed_mps - ws.headwind_mps <= 5:
+        p.append(
+            f"wind.headwind_mps: {ws.headwind_mps!r} leaves a ground speed of "
+            f"{st.airspeed_mps - ws.headwind_mps:g} m/s (must be > 5 m/s)"
+        )
+    _check_range(p, "wind.turbulence.severity", ws.turbulence.severity, 0, 7)
+    _check_range(p, "wind.turbulence.wind_at_20ft_mps", ws.turbulence.wind_at_20ft_mps, 0, 40)
+    ac = s.aircraft
+    if ac.elevator_min_deg >= 0 or ac.elevator_max_deg <= 0:
+        p.append(
+            f"aircraft: elevator range [{ac.elevator_min_deg}, {ac.elevator_max_deg}] deg must "
+            "contain 0"
+        )
+    if not (ac.min_weight_lb <= s.weight_lb <= ac.max_weight_lb):
+        p.append(
+            f"weight_lb: {s.weight_lb!r} is outside the {ac.name} limits "
+            f"[{ac.min_weight_lb:g}, {ac.max_weight_lb:g}] lb"
+        )
+    est = s.estimator
+    if est.kind not in ("quantized", "basic", "oracle"):
+        p.append(f"estimator.kind: expected 'quantized', 'basic' or 'oracle', got {est.kind!r}")
+    _check_range(p, "estimator.start_s", est.start_s, 0, None)
+    _check_range(p, "estimator.iterations", est.iterations, 1, 100)
+    _check_range(p, "estimator.observability_index", est.observability_index, 2, 2,
+                 what=" (the model's observability index is 2)")
+    if est.weighting not in ("interval", "none"):
+        p.append(f"estimator.weighting: expected 'interval' or 'none', got {est.weighting!r}")
+    w = est.window
+    if not (w == "all" or (isinstance(w, int) and not isinstance(w, bool) and w >= 10)):
+        p.append(f"estimator.window: expected 'all' or an integer >= 10 frames, got {w!r}")
+    ctl = s.controller
+    _check_range(p, "controller.horizon", ctl.horizon, 2, 2000)
+    _check_range(p, "controller.elevator_limit_deg", ctl.elevator_limit_deg, 0, 30, lo_open=True)
+    if ctl.elevator_limit_deg > min(-ac.elevator_min_deg, ac.elevator_max_deg):
+        p.append(
+            f"controller.elevator_limit_deg: {ctl.elevator_limit_deg!r} exceeds the airframe's "
+            f"elevator range [{ac.elevator_min_deg:g}, {ac.elevator_max_deg:g}] deg"
+        )
+    _check_range(p, "controller.engage_s", ctl.engage_s, 0, None)
+    if ctl.engage_s < est.start_s:
+        p.append(
+            f"controller.engage_s: {ctl.engage_s!r} is before estimator.start_s = {est.start_s!r}"
+            " (the MPC needs an estimate)"
+        )
+    if ctl.terminal not in ("soft", "hard"):
+        p.append(f"controller.terminal: expected 'soft' or 'hard', got {ctl.terminal!r}")
+    _check_range(p, "controller.terminal_penalty", ctl.terminal_penalty, 0, None, lo_open=True)
+    ex = s.excitation
+    times = [step.t_s for step in ex.steps]
+    if any(b < a for a, b in zip(times, times[1:])):
+        p.append(f"excitation.steps: times must be non-decreasing, got {times}")
+    for i, step in enumerate(ex.steps):
+        _check_range(p, f"excitation.steps[{i}].t_s", step.t_s, 0, None)
+        _check_range(p, f"excitation.steps[{i}].elevator_deg", step.elevator_deg * ex.amplitude_scale,
+                     -ctl.elevator_limit_deg, ctl.elevator_limit_deg, what=" (scaled, deg)")
+    _check_range(p, "excitation.amplitude_scale", ex.amplitude_scale, 0, 10)
+    so = s.stop
+    _check_range(p, "stop.max_time_s", so.max_time_s, 0, 3600, lo_open=True)
+    _check_range(p, "stop.ground_time_s", so.ground_time_s, 0, 60)
+    _check_range(p, "stop.crash_sink_mps", so.crash_sink_mps, 0, None, lo_open=True)
+    _check_range(p, "stop.lost_frames", so.lost_frames, 1, None)
+    f = s.faults
+    for key in ("dropout_prob", "salt_prob", "duplicate_prob", "occlusion_fraction"):
+        _check_range(p, f"faults.{key}", getattr(f, key), 0, 1)
+    _check_range(p, "faults.dropout_burst_frames", f.dropout_burst_frames, 1, 10000)
+    _check_range(p, "faults.noise_sigma", f.noise_sigma, 0, 255)
+    _check_range(p, "faults.blur_px", f.blur_px, 0, 50)
+    return p
+
+
+# -------------------------------------------------------------------- public API
+
+
+def _aircraft_mapping(value, scenario_dir: Path | None, problems: list[str]):
+    """``aircraft`` may name a file in ``aircraft/`` (or a path) or be a mapping."""
+    if isinstance(value, dict):
+        return value
+    if not isinstance(value, str) or not value.strip():
+        problems.append(f"aircraft: expected an aircraft name or mapping, got {_describe(value)}")
+        return None
+    candidates = []
+    if value.endswith((".yaml", ".yml")) or "/" in value:
+        path = Path(value)
+        if not path.is_absolute() and scenario_dir is not None:
+            candidates.append(scenario_dir / path)
+        candidates.append(path)
+    else:
+        candidates.append(AIRCRAFT_DIR / f"{value}.yaml")
+    for cand in candidates:
+        if cand.exists():
+            return load_yaml_mapping(cand)
+    known = sorted(p.stem for p in AIRCRAFT_DIR.glob("*.yaml"))
+    problems.append(f"aircraft: unknown aircraft {value!r} (known: {', '.join(known) or 'none'})")
+    return None
+
+
+def build_scenario(data: dict, scenario_dir: Path | None = None) -> C.Scenario:
+    """Validate a merged scenario mapping and build the frozen Scenario."""
+    problems: list[str] = []
+    data = copy.deepcopy(data)
+    data.pop("extends", None)
+    if "aircraft" in data:
+        mapping = _aircraft_mapping(data["aircraft"], scenario_dir, problems)
+        if mapping is None:
+            data.pop("aircraft")
+        else:
+            data["aircraft"] = mapping
+    scenario = _build_dataclass(C.Scenario, data, "", problems)
+    if scenario is not _MISSING and not problems:
+        problems.extend(validate(scenario))
+    if problems:
+        raise ScenarioError(problems)
+    return scenario
+
+
+def load_scenario_data(path, overrides=()) -> dict:
+    """The merged mapping of a scenario file, its ``extends`` chain and overrides."""
+    path = Path(path)
+    if not path.exists():
+        raise ScenarioError(f"{path}: file not found")
+    data = _resolve_extends(path)
+    for item in overrides:
+        key, value = parse_override(item) if isinstance(item, str) else item
+        data = apply_override(data, key, value)
+    return data
+
+
+def load_scenario(path, overrides=()) -> C.Scenario:
+    """Load, merge, override and validate a scenario file.
+
+    Parameters
+    ----------
+    path : str or Path
+    overrides : iterable of ``"key.path=value"`` strings or ``(path_list, value)``
+    """
+    path = Path(path)
+    data = load_scenario_data(path, overrides)
+    return build_scenario(data, path.resolve().parent)
+
+
+def scenario_to_dict(s) -> dict:
+    """A plain mapping of a Scenario (or any config dataclass), fully resolved."""
+    if dataclasses.is_dataclass(s):
+        return {f.name: scenario_to_dict(getattr(s, f.name)) for f in dataclasses.fields(s)}
+    if isinstance(s, tuple):
+        return [scenario_to_dict(v) for v in s]
+    return s
+
+
+def scenario_to_yaml(s: C.Scenario) -> str:
+    """YAML of the fully resolved scenario; loading it gives the same Scenario."""
+    return dump_yaml(scenario_to_dict(s))
+
+
+def with_overrides(s: C.Scenario, overrides) -> C.Scenario:
+    """Re-validate a Scenario with extra ``(path_list, value)`` overrides."""
+    data = scenario_to_dict(s)
+    for key, value in overrides:
+        data = apply_override(data, list(key), value)
+    return build_scenario(data)
