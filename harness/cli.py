@@ -1,0 +1,162 @@
+"""Command line: ``harness validate|run|sweep|compare``.
+
+Exit codes: 0 done (whatever a run's outcome), 2 bad input (one line per
+problem, no traceback), 1 internal error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import traceback
+from pathlib import Path
+
+from .errors import ScenarioError
+
+EXIT_OK, EXIT_INTERNAL, EXIT_INPUT = 0, 1, 2
+
+
+def _print_problems(exc: ScenarioError, source: str | None = None) -> None:
+    for line in exc.problems:
+        print(f"error: {line}", file=sys.stderr)
+
+
+def _load(args):
+    from .scenario import load_scenario
+
+    overrides = list(args.set or [])
+    if getattr(args, "seed", None) is not None:
+        overrides.append(f"seed={args.seed}")
+    return load_scenario(args.file, overrides)
+
+
+def cmd_validate(args) -> int:
+    s = _load(args)
+    print(f"{args.file}: ok (scenario {s.name!r}, plant {s.plant.kind}, estimator {s.estimator.kind})")
+    return EXIT_OK
+
+
+def cmd_run(args) -> int:
+    from .runner import default_run_dir, execute
+
+    s = _load(args)
+    out = Path(args.out) if args.out else default_run_dir(s)
+    if out.exists() and any(out.iterdir()):
+        print(f"error: --out {out}: folder exists and is not empty (not overwriting)", file=sys.stderr)
+        return EXIT_INPUT
+    summary = execute(s, out, progress=not args.quiet, video=args.video, figures=not args.no_figures)
+    _print_summary(summary, out)
+    return EXIT_OK
+
+
+def _fmt(v, unit=""):
+    if v is None:
+        return "n/a"
+    if isinstance(v, float):
+        return f"{v:.3f}{unit}"
+    return f"{v}{unit}"
+
+
+def _print_summary(summary: dict, out: Path) -> None:
+    print(f"run folder: {out}")
+    print(f"outcome: {summary['outcome']} ({summary.get('outcome_reason', '')})")
+    print(
+        f"glide-slope error rms {_fmt(summary.get('gs_error_rms_deg'), ' deg')}, "
+        f"max {_fmt(summary.get('gs_error_max_deg'), ' deg')}; "
+        f"height error at disengage {_fmt(summary.get('height_error_at_disengage_m'), ' m')}"
+    )
+    print(
+        f"touchdown x {_fmt(summary.get('touchdown_x_m'), ' m')}, sink "
+        f"{_fmt(summary.get('touchdown_sink_mps'), ' m/s')}, airspeed "
+        f"{_fmt(summary.get('touchdown_airspeed_mps'), ' m/s')}"
+    )
+    print(
+        f"frames {summary['frames']} (detected {summary.get('detected_frames')}), interval violations "
+        f"{summary.get('interval_violations')}, solver failures {summary.get('solver_failures')}, "
+        f"fallbacks {json.dumps(summary.get('fallbacks', {}))}"
+    )
+    if summary.get("param_error"):
+        errs = ", ".join(f"{k} {100 * v:.1f}%" for k, v in summary["param_error"].items() if v is not None)
+        print(f"final parameter error: {errs}")
+    print(
+        f"compute per frame p50 {_fmt(summary.get('frame_ms_p50'), ' ms')}, p99 "
+        f"{_fmt(summary.get('frame_ms_p99'), ' ms')}; wall {_fmt(summary.get('wall_s'), ' s')}"
+    )
+
+
+def cmd_sweep(args) -> int:
+    from .sweep import run_sweep
+
+    return run_sweep(args)
+
+
+def cmd_compare(args) -> int:
+    from .artifacts import compare_runs
+
+    out = compare_runs([Path(p) for p in args.runs], Path(args.out) if args.out else None)
+    print(f"comparison figures: {out}")
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="harness", description="Vision-only landing experiments.")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    def scenario_args(sp):
+        sp.add_argument("file", help="scenario YAML file")
+        sp.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
+                        help="override a scenario key (repeatable)")
+        sp.add_argument("--seed", type=int, help="override the scenario's seed")
+
+    v = sub.add_parser("validate", help="check a scenario file")
+    scenario_args(v)
+    v.set_defaults(func=cmd_validate)
+
+    r = sub.add_parser("run", help="fly one scenario and write a run folder")
+    scenario_args(r)
+    r.add_argument("--out", help="run folder (default results/<name>/<run-id>/)")
+    r.add_argument("--video", action="store_true", help="also write camera.mp4")
+    r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.set_defaults(func=cmd_run)
+
+    sw = sub.add_parser("sweep", help="run a batch of scenarios")
+    sw.add_argument("file", help="sweep YAML file")
+    sw.add_argument("--workers", type=int, default=1)
+    sw.add_argument("--out", help="sweep folder (default results/sweeps/<name>/)")
+    sw.add_argument("--resume", action="store_true", help="skip completed runs, redo incomplete ones")
+    sw.add_argument("--dask", metavar="ADDRESS", help="submit runs to a Dask distributed scheduler")
+    sw.add_argument("--timeout", type=float, default=None, help="per-run timeout [s]")
+    sw.add_argument("--quiet", action="store_true")
+    sw.set_defaults(func=cmd_sweep)
+
+    c = sub.add_parser("compare", help="draw several runs in one figure set")
+    c.add_argument("runs", nargs="+", help="run folders")
+    c.add_argument("--out", help="output folder (default: beside the first run)")
+    c.set_defaults(func=cmd_compare)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except ScenarioError as exc:
+        _print_problems(exc)
+        return EXIT_INPUT
+    except FileExistsError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except Exception:
+        traceback.print_exc()
+        print("internal error (the traceback above is a bug in the harness)", file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":
+    sys.exit(main())

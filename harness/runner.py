@@ -1,0 +1,494 @@
+"""One closed-loop run: plant -> camera -> detector -> measurement model ->
+estimator -> MPC -> plant, at the camera's frame rate.
+
+Phases (``phase`` column of ``timeseries.csv``):
+
+``open_loop``
+    the scenario's elevator step sequence, from t = 0;
+``estimating``
+    the estimator runs (from ``estimator.start_s``), excitation continues;
+``mpc``
+    the MPC flies (from ``controller.engage_s``);
+``disengaged``
+    from the frame where the runway's beginning no longer fits in the image
+    width: the elevator stays where it was (§VII);
+``ground``
+    after the first gear contact.
+
+A solver that fails never feeds its result downstream: the MPC holds the last
+command, the estimator keeps its last estimate; every such event is counted in
+``summary.json``'s ``fallbacks``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .config import PARAM_KEYS, ModelParams, PlantState, Scenario
+from .errors import HarnessError
+from . import storage as io
+
+PHASES = ("open_loop", "estimating", "mpc", "disengaged", "ground")
+OUTCOMES = ("touchdown", "crash", "lost_runway", "timeout")
+#: interval columns ``<q>_lo, <q>_hi, <q>_true`` of timeseries.csv
+INTERVAL_QUANTITIES = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z")
+#: summary keys whose values depend on the machine's speed, not the run
+TIMING_KEYS = ("wall_s", "frame_ms_p50", "frame_ms_p99", "frame_ms_max", "stage_ms")
+
+
+def make_plant(s: Scenario):
+    """The plant the scenario names (JSBSim imported only when needed)."""
+    if s.plant.kind == "jsbsim":
+        from .plant_jsbsim import JSBSimPlant
+
+        return JSBSimPlant(s)
+    from .plant_linear import LinearPlant
+
+    return LinearPlant(s, true_linear_params(s))
+
+
+def true_linear_params(s: Scenario) -> ModelParams:
+    """True parameters of the linear plant: the scenario's, else the airframe's
+    identified reduced-order model."""
+    params = s.plant.linear.params or s.aircraft.linear_model
+    if params is None:
+        raise HarnessError(
+            f"plant.kind linear needs plant.linear.params or aircraft {s.aircraft.name!r} "
+            "linear_model (see scripts/identify_linear_model.py)"
+        )
+    return params
+
+
+def theta_p_of(px_m: float, pz_m: float, gamma_r: float) -> float:
+    """theta_p = atan(p_z / p_x) - gamma_R (§IV-B); 0 on the slope, < 0 above it."""
+    return math.atan(pz_m / px_m) - gamma_r if px_m < 0 else float("nan")
+
+
+def theta_v_of(vx: float, vz: float, gamma_r: float) -> float:
+    return math.atan2(vz, vx) - gamma_r
+
+
+@dataclass
+class Counters:
+    fallbacks: dict = field(default_factory=dict)
+
+    def count(self, kind: str, n: int = 1):
+        self.fallbacks[kind] = self.fallbacks.get(kind, 0) + n
+
+
+class Progress:
+    """A one-line progress bar on stderr (quiet when disabled)."""
+
+    def __init__(self, enabled: bool, total_s: float, label: str):
+        self.enabled = enabled
+        self.total = max(total_s, 1e-9)
+        self.label = label
+        self.tty = sys.stderr.isatty()
+        self._last = -1.0
+
+    def update(self, t_s: float, x_m: float, phase: str):
+        if not self.enabled:
+            return
+        step = 0.1 if self.tty else 2.0
+        if t_s - self._last < step:
+            return
+        self._last = t_s
+        frac = min(1.0, t_s / self.total)
+        bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
+        line = f"{self.label} [{bar}] t={t_s:5.1f}s x={x_m:7.1f}m {phase:<10}"
+        sys.stderr.write(("\r" + line) if self.tty else (line + "\n"))
+        sys.stderr.flush()
+
+    def close(self):
+        if self.enabled and self.tty:
+            sys.stderr.write("\n")
+
+
+class ClosedLoop:
+    """The components of one run and the loop that steps them."""
+
+    def __init__(self, s: Scenario):
+        from .camera import Camera
+        from .detector import Detector
+        from .estimator import Estimator
+        from .measurement import MeasurementModel
+        from .mpc import MPC
+
+        self.s = s
+        self.tau = s.frame_period_s
+        self.n_sub = s.steps_per_frame
+        self.gamma_r = s.glide_slope.gamma_r_rad
+        self.plant = make_plant(s)
+        self.camera = Camera(s.camera, s.runway)
+        self.detector = Detector(s.camera, s.runway)
+        self.measurement = MeasurementModel(s.camera, s.runway, s.glide_slope)
+        self.estimator = Estimator(s.estimator, self.tau)
+        self.controller = MPC(s.controller, self.tau)
+        self.faults = None
+        if _faults_active(s):
+            from .faults import FaultInjector
+
+            self.faults = FaultInjector(s.faults, s.seed)
+        self.counters = Counters()
+
+    # ---------------------------------------------------------------- the loop
+
+    def run(self, progress: bool = False, on_frame=None) -> tuple[list[dict], dict]:
+        s = self.s
+        state = self.plant.reset()
+        u_deg = s.excitation.elevator_deg_at(0.0)
+        u_prev_rad = 0.0
+        phase = "open_loop"
+        rows: list[dict] = []
+        timings: list[dict] = []
+        events = {"engage_t_s": None, "disengage_t_s": None, "disengage_k": None,
+                  "contact_t_s": None, "contact_state": None, "lost_streak": 0,
+                  "outcome": None, "outcome_reason": ""}
+        bar = Progress(progress, s.stop.max_time_s * 0 + _expected_time(s), s.name)
+        max_frames = int(math.floor(s.stop.max_time_s / self.tau + 1e-9)) + 1
+        est = None
+        wall0 = time.perf_counter()
+        for k in range(max_frames):
+            t = k * self.tau
+            tm = {}
+
+            c0 = time.perf_counter()
+            image = self.camera.render(state.camera)
+            c1 = time.perf_counter()
+            if self.faults is not None:
+                image = self.faults.corrupt(k, image)
+            detection = self.detector.detect(image)
+            c2 = time.perf_counter()
+            seen = _is_detection(detection)
+            meas = self.measurement.measure(detection) if seen else None
+            truth = self.measurement.truth(state.camera)
+            c3 = time.perf_counter()
+            tm.update(render=c1 - c0, detect=c2 - c1, measure=c3 - c2)
+
+            est = self.estimator.step(k, meas.outputs if meas else None, u_prev_rad, truth.outputs)
+            c4 = time.perf_counter()
+            tm["estimate"] = c4 - c3
+            tm["a_step"] = (getattr(est, "a_step_ms", 0.0) or 0.0) / 1e3
+            tm["y_step"] = (getattr(est, "y_step_ms", 0.0) or 0.0) / 1e3
+
+            # --- supervisor: which phase this frame is in
+            if state.on_ground or events["contact_t_s"] is not None:
+                phase = "ground"
+            elif phase == "disengaged":
+                pass
+            elif t + 1e-9 >= s.controller.engage_s and _beginning_out_of_width(detection):
+                phase = "disengaged"
+                events["disengage_t_s"], events["disengage_k"] = t, k
+                events["disengage_state"] = state
+            elif t + 1e-9 >= s.controller.engage_s:
+                phase = "mpc"
+            elif t + 1e-9 >= s.estimator.start_s:
+                phase = "estimating"
+            else:
+                phase = "open_loop"
+
+            # --- command
+            ctrl = None
+            if phase in ("open_loop", "estimating"):
+                u_deg = s.excitation.elevator_deg_at(t)
+            elif phase == "mpc":
+                if events["engage_t_s"] is None:
+                    events["engage_t_s"] = t
+                params = getattr(est, "params", None)
+                y_hat = getattr(est, "y_hat", None)
+                if params is None or y_hat is None or not getattr(est, "ok", False):
+                    self.counters.count("mpc_no_estimate")
+                else:
+                    (y1a, y2a, _za), (y1b, y2b, _zb) = y_hat
+                    ctrl = self.controller.step(
+                        k, params, (y1a + y2a, y1b + y2b), (y2a, y2b), u_prev_rad
+                    )
+                    if ctrl.ok:
+                        u_deg = float(ctrl.elevator_deg)
+                    else:
+                        self.counters.count(f"mpc_{ctrl.fallback or ctrl.status}")
+            c5 = time.perf_counter()
+            tm["control"] = c5 - c4
+            u_deg = float(np.clip(u_deg, -s.controller.elevator_limit_deg, s.controller.elevator_limit_deg))
+
+            row = self._row(k, t, phase, state, detection, meas, truth, est, u_deg, ctrl)
+            rows.append(row)
+            if on_frame is not None:
+                on_frame(k, image, detection, meas, truth, row)
+
+            # --- stop conditions (before stepping the physics past them)
+            if seen or phase in ("disengaged", "ground") or t < s.controller.engage_s:
+                events["lost_streak"] = 0
+            else:
+                events["lost_streak"] += 1
+            if self._decide_stop(events, state, t, phase, k):
+                timings.append(tm)
+                break
+
+            p0 = time.perf_counter()
+            state = self.plant.step(u_deg, self.n_sub)
+            tm["physics"] = time.perf_counter() - p0
+            timings.append(tm)
+            u_prev_rad = math.radians(u_deg)
+            if state.on_ground and events["contact_t_s"] is None:
+                events["contact_t_s"] = state.t_s
+                events["contact_state"] = state
+                if self._structure_contact():
+                    events["outcome"], events["outcome_reason"] = "crash", "structure touched the ground"
+            bar.update(t, state.px_m, phase)
+        else:
+            if events["outcome"] is None:
+                events["outcome"], events["outcome_reason"] = "timeout", "max_time_s reached"
+        bar.close()
+        wall = time.perf_counter() - wall0
+        summary = self._summary(rows, timings, events, est, wall)
+        return rows, summary
+
+    # ---------------------------------------------------------------- helpers
+
+    def _structure_contact(self) -> bool:
+        check = getattr(self.plant, "structure_contact", None)
+        return bool(check()) if check else False
+
+    def _decide_stop(self, ev, state: PlantState, t, phase, k) -> bool:
+        s = self.s
+        if ev["outcome"] == "crash":
+            return True
+        if ev["contact_t_s"] is not None:
+            cs = ev["contact_state"]
+            if ev["outcome"] is None:
+                sink = -cs.vz_mps
+                if sink > s.stop.crash_sink_mps:
+                    ev["outcome"], ev["outcome_reason"] = "crash", f"sink rate {sink:.2f} m/s at contact"
+                else:
+                    ev["outcome"], ev["outcome_reason"] = "touchdown", "gear contact"
+            return state.t_s - ev["contact_t_s"] >= s.stop.ground_time_s - 1e-9
+        if state.pz_m < s.stop.min_height_m:
+            ev["outcome"], ev["outcome_reason"] = "crash", f"height {state.pz_m:.2f} m without gear contact"
+            return True
+        if ev["lost_streak"] >= s.stop.lost_frames:
+            ev["outcome"] = "lost_runway"
+            ev["outcome_reason"] = f"no detection for {ev['lost_streak']} frames while the MPC flew"
+            return True
+        if state.px_m > s.runway.length_m:
+            ev["outcome"], ev["outcome_reason"] = "timeout", "flew past the runway's end"
+            return True
+        return False
+
+    def _row(self, k, t, phase, st: PlantState, detection, meas, truth, est, u_deg, ctrl) -> dict:
+        from .measurement import interval_columns
+
+        row = {"t": t, "phase": phase, "k": k}
+        row.update(interval_columns(meas, truth))
+        row["detect_reason"] = "" if _is_detection(detection) else str(getattr(detection, "reason", "not seen"))
+        row.update(
+            px_m=st.px_m, pz_m=st.pz_m, vx_mps=st.vx_mps, vz_mps=st.vz_mps,
+            theta_rad=st.theta_rad, q_radps=st.q_radps,
+            theta_p_rad=theta_p_of(st.px_m, st.pz_m, self.gamma_r),
+            theta_v_rad=theta_v_of(st.vx_mps, st.vz_mps, self.gamma_r),
+            airspeed_mps=st.airspeed_mps, alpha_rad=st.alpha_rad,
+            py_m=st.py_m, roll_rad=st.roll_rad, yaw_rad=st.yaw_rad,
+            elevator_deg=u_deg,
+        )
+        params = getattr(est, "params", None)
+        for key in PARAM_KEYS:
+            row[f"est_{key}"] = getattr(params, key) if params is not None else float("nan")
+        y_hat = getattr(est, "y_hat", None)
+        if y_hat is not None:
+            row["y1_est"], row["y2_est"], row["z_est"] = y_hat[-1]
+        else:
+            row["y1_est"] = row["y2_est"] = row["z_est"] = float("nan")
+        row["est_cost"] = float(getattr(est, "cost", float("nan")) or float("nan")) if est is not None else float("nan")
+        row["mpc_ok"] = "" if ctrl is None else int(bool(ctrl.ok))
+        row["mpc_terminal_violation"] = float("nan") if ctrl is None else float(ctrl.terminal_violation)
+        return row
+
+    def _summary(self, rows, timings, ev, est, wall) -> dict:
+        s = self.s
+        gam = self.gamma_r
+        t = np.array([r["t"] for r in rows])
+        th_p = np.array([r["theta_p_rad"] for r in rows])
+        summary: dict = {"scenario": s.name, "seed": s.seed, "plant": s.plant.kind,
+                         "estimator": s.estimator.kind}
+        summary["outcome"] = ev["outcome"] or "timeout"
+        summary["outcome_reason"] = ev["outcome_reason"]
+        summary["frames"] = len(rows)
+        summary["t_end_s"] = float(t[-1]) if len(t) else 0.0
+        summary["engage_t_s"] = ev["engage_t_s"]
+        summary["disengage_t_s"] = ev["disengage_t_s"]
+        # glide-slope error from MPC engagement + 2 s to disengagement
+        t0 = (ev["engage_t_s"] if ev["engage_t_s"] is not None else s.controller.engage_s) + 2.0
+        t1 = ev["disengage_t_s"] if ev["disengage_t_s"] is not None else (
+            float(t[-1]) if len(t) else 0.0)
+        mask = (t >= t0 - 1e-9) & (t <= t1 + 1e-9) & np.isfinite(th_p)
+        if mask.any():
+            err = np.degrees(th_p[mask])
+            summary["gs_error_rms_deg"] = float(np.sqrt(np.mean(err**2)))
+            summary["gs_error_max_deg"] = float(np.max(np.abs(err)))
+        else:
+            summary["gs_error_rms_deg"] = summary["gs_error_max_deg"] = None
+        ds = ev.get("disengage_state")
+        if ds is not None:
+            summary["height_error_at_disengage_m"] = float(ds.pz_m - (-ds.px_m) * math.tan(-gam))
+            summary["x_at_disengage_m"] = float(ds.px_m)
+        else:
+            summary["height_error_at_disengage_m"] = None
+            summary["x_at_disengage_m"] = None
+        cs = ev["contact_state"]
+        summary["touchdown_x_m"] = float(cs.px_m) if cs is not None else None
+        summary["touchdown_sink_mps"] = float(-cs.vz_mps) if cs is not None else None
+        summary["touchdown_airspeed_mps"] = float(cs.airspeed_mps) if cs is not None else None
+        summary["touchdown_pitch_deg"] = float(math.degrees(cs.theta_rad)) if cs is not None else None
+        # soundness
+        viol = 0
+        widths = {}
+        detected = [r for r in rows if r["detected"] == 1]
+        for r in detected:
+            bad = False
+            for q in INTERVAL_QUANTITIES:
+                lo, hi, tr = r[f"{q}_lo"], r[f"{q}_hi"], r[f"{q}_true"]
+                if math.isfinite(lo) and math.isfinite(tr) and not (lo <= tr <= hi):
+                    bad = True
+            viol += int(bad)
+        for q in INTERVAL_QUANTITIES:
+            w = [r[f"{q}_hi"] - r[f"{q}_lo"] for r in detected if math.isfinite(r[f"{q}_hi"] - r[f"{q}_lo"])]
+            widths[q] = float(np.mean(w)) if w else None
+        summary["interval_violations"] = viol
+        summary["detected_frames"] = len(detected)
+        summary["mean_interval_width"] = widths
+        # estimates
+        params = getattr(est, "params", None)
+        summary["final_params"] = params.as_dict() if params is not None else None
+        if s.plant.kind == "linear":
+            true = self.plant.true_params if hasattr(self.plant, "true_params") else true_linear_params(s)
+            summary["true_params"] = true.as_dict()
+            if params is not None:
+                summary["param_error"] = {
+                    k: (abs(getattr(params, k) - getattr(true, k)) / abs(getattr(true, k))
+                        if getattr(true, k) != 0 else None)
+                    for k in PARAM_KEYS
+                }
+            else:
+                summary["param_error"] = None
+        if hasattr(self.plant, "trim_elevator_deg"):
+            summary["trim_elevator_deg"] = self.plant.trim_elevator_deg
+        fb = dict(self.counters.fallbacks)
+        for src in (self.estimator, self.controller):
+            for key, val in (getattr(src, "counters", None) or {}).items():
+                if val:
+                    fb[f"{type(src).__name__.lower()}_{key}"] = int(val)
+        summary["fallbacks"] = dict(sorted(fb.items()))
+        ctl_counters = getattr(self.controller, "counters", {}) or {}
+        summary["solver_failures"] = int(ctl_counters.get("solver_failures", 0)) + int(
+            (getattr(self.estimator, "counters", {}) or {}).get("y_step_failures", 0))
+        summary["terminal_violations"] = int(ctl_counters.get("terminal_violations", 0))
+        if self.faults is not None:
+            summary["faults"] = self.faults.counts()
+        # timing (excluded from reproducibility comparisons)
+        compute = np.array([sum(v for key, v in tm.items() if key not in ("physics", "a_step", "y_step"))
+                            for tm in timings]) * 1e3
+        summary["wall_s"] = wall
+        summary["frame_ms_p50"] = float(np.percentile(compute, 50)) if compute.size else None
+        summary["frame_ms_p99"] = float(np.percentile(compute, 99)) if compute.size else None
+        summary["frame_ms_max"] = float(np.max(compute)) if compute.size else None
+        stages = {}
+        for key in ("physics", "render", "detect", "measure", "estimate", "a_step", "y_step", "control"):
+            vals = np.array([tm.get(key, 0.0) for tm in timings]) * 1e3
+            if vals.size:
+                stages[key] = {"p50": float(np.percentile(vals, 50)), "p99": float(np.percentile(vals, 99)),
+                               "max": float(vals.max())}
+        summary["stage_ms"] = stages
+        self.timings = timings
+        return summary
+
+
+def _faults_active(s: Scenario) -> bool:
+    f = s.faults
+    return any(getattr(f, k) for k in ("dropout_prob", "salt_prob", "noise_sigma", "blur_px",
+                                       "occlusion_fraction", "duplicate_prob"))
+
+
+def _expected_time(s: Scenario) -> float:
+    vg = s.start.airspeed_mps - s.wind.headwind_mps
+    return min(s.stop.max_time_s, s.start.distance_m / max(vg, 1.0) + 1.0)
+
+
+def _is_detection(d) -> bool:
+    return d is not None and not getattr(d, "reason", None) and getattr(d, "seen", True)
+
+
+def _beginning_out_of_width(d) -> bool:
+    """The detector's own word that the runway's beginning overflows the image width."""
+    if _is_detection(d):
+        return False
+    return getattr(d, "beginning_exceeds_width", False) or "width" in str(getattr(d, "reason", ""))
+
+
+# -------------------------------------------------------------------- run folder
+
+
+def default_run_dir(s: Scenario, root: Path = Path("results")) -> Path:
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    base = root / s.name / f"{stamp}-seed{s.seed}"
+    out, i = base, 1
+    while out.exists():
+        out = base.with_name(f"{base.name}-{i}")
+        i += 1
+    return out
+
+
+def execute(s: Scenario, out_dir: Path, progress: bool = False, video: bool = False,
+            figures: bool = True) -> dict:
+    """Run a scenario and write its folder: scenario.yaml, timeseries.csv,
+    timing.csv, summary.json (each written atomically), and figures."""
+    from .scenario import scenario_to_yaml
+
+    out_dir = Path(out_dir)
+    if out_dir.exists() and any(out_dir.iterdir()):
+        raise FileExistsError(f"run folder {out_dir} exists and is not empty; not overwriting it")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    io.write_text_atomic(out_dir / "scenario.yaml", scenario_to_yaml(s))
+    loop = ClosedLoop(s)
+    recorder = None
+    if video or figures:
+        from .artifacts import FrameRecorder
+
+        recorder = FrameRecorder(out_dir, s, video=video)
+    rows, summary = loop.run(progress=progress, on_frame=recorder.on_frame if recorder else None)
+    io.write_csv_atomic(out_dir / "timeseries.csv", rows)
+    io.write_csv_atomic(out_dir / "timing.csv", [{k: f"{v * 1e3:.4f}" for k, v in tm.items()}
+                                                for tm in loop.timings])
+    if recorder is not None:
+        recorder.close()
+        if figures:
+            try:
+                from .artifacts import run_figures
+
+                run_figures(out_dir, rows, summary, s)
+            except Exception as exc:  # figures must never lose a run's data
+                summary.setdefault("warnings", []).append(f"figures failed: {exc}")
+    io.write_text_atomic(out_dir / "summary.json", json.dumps(_jsonable(summary), indent=2, sort_keys=True) + "\n")
+    return summary
+
+
+def _jsonable(v):
+    if isinstance(v, dict):
+        return {str(k): _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, (np.floating, float)):
+        f = float(v)
+        return f if math.isfinite(f) else None
+    if isinstance(v, np.integer):
+        return int(v)
+    if isinstance(v, np.bool_):
+        return bool(v)
+    return v

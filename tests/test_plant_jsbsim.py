@@ -1,0 +1,111 @@
+"""JSBSim c172p plant: initial conditions, elevator mapping and sign, glide, determinism."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.errors import PlantError
+from harness.plant_jsbsim import JSBSimPlant
+from harness.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parent.parent
+HEADWIND5 = ROOT / "scenarios" / "headwind5.yaml"
+
+
+def plant(*overrides):
+    p = JSBSimPlant(load_scenario(HEADWIND5, list(overrides)))
+    p.reset()
+    return p
+
+
+@pytest.mark.parametrize("headwind", [-3.0, 0.0, 5.0, 10.0])
+def test_initial_conditions_match_scenario(headwind):
+    p = plant(f"wind.headwind_mps={headwind}")
+    st = p.step(0.0, 1)  # the wind enters at the first step (field-notes recipe)
+    tas = p.property("velocities/vt-fps") * 0.3048
+    assert tas == pytest.approx(36.0, abs=0.02)
+    assert st.vx_mps == pytest.approx(36.0 - headwind, abs=0.02)
+    # wind is the velocity of the air mass: a headwind blows toward -x (south)
+    assert p.property("atmosphere/wind-north-fps") * 0.3048 == pytest.approx(-headwind, abs=1e-9)
+    assert st.pz_m == pytest.approx(250.0 / 9.0, abs=0.01)
+    assert st.px_m == pytest.approx(-250.0 + st.vx_mps * 0.01, abs=0.02)
+    assert abs(st.vz_mps) < 0.2 and abs(st.theta_rad) < 1e-3 and abs(st.q_radps) < 0.05
+    assert p.weight_lb() == pytest.approx(2405.0, abs=1e-6)
+
+
+def test_initial_state_exact_before_first_step():
+    p = JSBSimPlant(load_scenario(HEADWIND5))
+    st = p.reset()
+    assert st.px_m == pytest.approx(-250.0, abs=1e-6)
+    assert st.pz_m == pytest.approx(250.0 / 9, abs=1e-6)
+    assert st.theta_rad == pytest.approx(0.0, abs=1e-9) and st.q_radps == pytest.approx(0.0, abs=1e-9)
+    assert st.camera.x_m == pytest.approx(-250.0 + 1.9, abs=1e-6)  # camera at the nose
+
+
+@pytest.mark.parametrize("weight", [2200.0, 2550.0])
+def test_weight(weight):
+    assert plant(f"weight_lb={weight}").weight_lb() == pytest.approx(weight, abs=1e-6)
+
+
+def test_engine_off():
+    p = plant()
+    assert p.property("propulsion/engine/set-running") == 0
+    assert p.property("fcs/throttle-cmd-norm") == 0
+
+
+def test_elevator_mapping_and_limits():
+    p = plant()
+    trim = p.trim_elevator_deg
+    assert -12 < trim < 0
+    for cmd in (-12.0, -3.0, 0.0, 4.0, 12.0):
+        st = p.step(cmd, 2)
+        # c172p.xml scales by 0.01745 rad/deg, not pi/180: 2e-4 relative
+        assert p.property("fcs/elevator-pos-deg") == pytest.approx(trim + cmd, rel=3e-4)
+        assert st.elevator_deg == pytest.approx(cmd, abs=0.01)
+    p.step(100.0, 1)  # clipped to the airframe's +23 deg
+    assert p.property("fcs/elevator-pos-deg") == pytest.approx(23.0, rel=3e-4)
+    p.step(-100.0, 1)
+    assert p.property("fcs/elevator-pos-deg") == pytest.approx(-28.0, rel=3e-4)
+
+
+def test_positive_elevator_pitches_nose_down():
+    a, b = plant(), plant()
+    for _ in range(50):
+        sa = a.step(+4.0, 2)
+        sb = b.step(-4.0, 2)
+    assert sa.theta_rad < sb.theta_rad - math.radians(3)
+
+
+def test_open_loop_glide_is_finite_and_descends():
+    p = plant()
+    heights = []
+    for _ in range(150):
+        st = p.step(0.0, 2)
+        heights.append(st.pz_m)
+        assert all(math.isfinite(v) for v in (st.px_m, st.pz_m, st.theta_rad, st.airspeed_mps))
+    assert heights[-1] < heights[0] - 3.0
+    assert abs(math.degrees(st.roll_rad)) < 1.0 and abs(st.py_m) < 1.0  # lateral hold
+
+
+def test_determinism_to_the_bit():
+    def trajectory():
+        p = plant("wind.turbulence.enabled=true", "wind.turbulence.severity=3",
+                  "wind.turbulence.wind_at_20ft_mps=5")
+        out = []
+        for k in range(100):
+            st = p.step(2.0 * math.sin(k / 10), 2)
+            out.append((st.px_m, st.pz_m, st.theta_rad, st.q_radps, st.camera.z_m))
+        return np.array(out)
+
+    a, b = trajectory(), trajectory()
+    assert np.array_equal(a, b)
+
+
+def test_bad_command_raises():
+    p = plant()
+    with pytest.raises(PlantError, match="not finite"):
+        p.step(float("nan"), 1)
+    with pytest.raises(PlantError, match="before reset"):
+        JSBSimPlant(load_scenario(HEADWIND5)).step(0.0, 1)
