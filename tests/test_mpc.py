@@ -1,0 +1,303 @@
+"""Tests of harness.mpc against computations that do not use its transform.
+
+The reference is the ORIGINAL discrete LTV model of §VI,
+``x(k+1) = x(k) + tau (A(k tau) x(k) + B u(k) + D)``, simulated forward in
+this file. Parameters are plausible c172p values at 36 m/s (see the brief).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from harness import mpc as mpc_mod
+from harness import qp
+from harness.config import ControllerConfig, ModelParams
+from harness.errors import ScenarioError
+from harness.mpc import MPC, MPCInputError, equilibrium_input
+
+DEG = math.pi / 180.0
+TAU = 0.02
+PARAMS = ModelParams(
+    t_f=8.1,
+    C_v_to_v=1.5,
+    C_v_to_q=12.0,
+    C_theta_to_v=1.5,
+    theta_0=0.0,
+    C_theta_to_q=-12.0,
+    C_q_to_q=-4.0,
+    C_de_to_q=-13.0,
+    delta_0=-0.03,
+    C_w=720.0,
+)
+#: terminal tolerance in the original coordinates [rad, rad/s]
+TERMINAL_TOL = 1e-6
+
+
+def ltv_step(p: ModelParams, x, u, k):
+    """One Euler step of the original LTV model from frame k (u in rad)."""
+    tp, tv, th, q = x
+    T = p.t_f - k * TAU
+    return np.array(
+        [
+            tp + TAU * (tp - tv) / T,
+            tv + TAU * (-p.C_v_to_v * tv + p.C_theta_to_v * (th - p.theta_0)),
+            th + TAU * q,
+            q + TAU * (p.C_v_to_q * tv + p.C_theta_to_q * th + p.C_q_to_q * q
+                       + p.C_de_to_q * (u - p.delta_0)),
+        ]
+    )
+
+
+def history(p, x_km1, u_prev, k):
+    """Full states at k-1 and k, and the (theta_p, theta) pairs the MPC sees."""
+    x_k = ltv_step(p, x_km1, u_prev, k - 1)
+    return x_k, (x_km1[0], x_k[0]), (x_km1[2], x_k[2])
+
+
+def simulate(p, x_k, inputs, k):
+    """States x(k), ..., x(k+len(inputs)) of the LTV model."""
+    xs = [np.asarray(x_k, float)]
+    for i, u in enumerate(inputs):
+        xs.append(ltv_step(p, xs[-1], u, k + i))
+    return np.array(xs)
+
+
+def equilibrium(p):
+    return np.array([0.0, 0.0, p.theta_0, 0.0])
+
+
+X_PERTURBED = np.array([1.0 * DEG, 0.5 * DEG, 2.0 * DEG, 0.0])
+U_PREV = -0.03
+K = 100
+
+
+def test_equilibrium_input_matches_paper_formula():
+    # e~_0 = e_0 - C_theta_to_q p_0 / C_de_to_q with e_0 = delta_0, p_0 = theta_0;
+    # and it is the elevator that holds the equilibrium of the original model.
+    p = dataclasses.replace(PARAMS, theta_0=0.04)
+    e0 = equilibrium_input(p)
+    assert e0 == pytest.approx(p.delta_0 - p.C_theta_to_q * p.theta_0 / p.C_de_to_q, rel=1e-15)
+    x_eq = equilibrium(p)
+    assert np.allclose(ltv_step(p, x_eq, e0, 10), x_eq, atol=1e-15)
+
+
+@pytest.mark.parametrize("mode", ["hard", "soft"])
+def test_plan_meets_terminal_constraint_on_ltv_model(mode):
+    ctrl = MPC(ControllerConfig(terminal=mode), TAU)
+    x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
+    res = ctrl.step(K, PARAMS, tp, th, U_PREV)
+    assert res.ok and res.fallback is None and res.horizon == 150
+    assert res.terminal_violation < 1e-6
+    xs = simulate(PARAMS, x_k, res.planned_u_rad, K)
+    # x(k+H-1) and x(k+H) at the equilibrium: theta_p, theta_v, theta_dot -> 0, theta -> theta_0.
+    assert np.max(np.abs(xs[-1] - equilibrium(PARAMS))) < TERMINAL_TOL
+    assert np.max(np.abs(xs[-2] - equilibrium(PARAMS))) < TERMINAL_TOL
+    assert res.planned_u_rad[-1] == pytest.approx(equilibrium_input(PARAMS), abs=1e-7)
+    assert res.u_rad == res.planned_u_rad[0]
+    assert res.elevator_deg == pytest.approx(res.u_rad / DEG)
+
+
+def affine_map(p, x_k, k, n, rows):
+    """Linear map u -> selected entries of the LTV trajectory, by superposition."""
+    def pick(u):
+        xs = simulate(p, x_k, u, k)
+        return np.array([xs[j][i] for j, i in rows])
+
+    base = pick(np.zeros(n))
+    E = np.column_stack([pick(np.eye(n)[i]) - base for i in range(n)])
+    return E, base
+
+
+def test_matches_equality_constrained_least_squares_kkt():
+    n = 150
+    ctrl = MPC(ControllerConfig(terminal="hard"), TAU)
+    x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
+    res = ctrl.step(K, PARAMS, tp, th, U_PREV)
+    assert res.ok
+    # Terminal conditions written in the original coordinates: x(k+n-1) at the
+    # equilibrium (4 rows) and theta_dot(k+n) = 0 (the 5th independent row).
+    rows = [(n - 1, 0), (n - 1, 1), (n - 1, 2), (n - 1, 3), (n, 3)]
+    E, base = affine_map(PARAMS, x_k, K, n, rows)
+    target = np.array([0.0, 0.0, PARAMS.theta_0, 0.0, 0.0])
+    rs = 1.0 / np.abs(E).max(axis=1)  # row scaling for a well-conditioned KKT
+    E_s, f_s = E * rs[:, None], (target - base) * rs
+    # cost sum_j (u(j) - u(j-1))^2 with u(k-1) = u_prev: ||D u - d||^2
+    D = np.eye(n) - np.eye(n, k=-1)
+    d = np.zeros(n)
+    d[0] = U_PREV
+    kkt = np.block([[2 * D.T @ D, E_s.T], [E_s, np.zeros((5, 5))]])
+    sol = np.linalg.solve(kkt, np.concatenate([2 * D.T @ d, f_s]))
+    u_ref = sol[:n]
+    assert np.max(np.abs(u_ref)) < ctrl.limit_rad  # limits inactive here
+    assert np.max(np.abs(res.planned_u_rad - u_ref)) < 1e-6  # rad
+
+
+def test_limits_respected_when_active():
+    free = MPC(ControllerConfig(terminal="hard"), TAU)
+    x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
+    peak = np.max(np.abs(free.step(K, PARAMS, tp, th, U_PREV).planned_u_rad))
+    limit_deg = 0.8 * peak / DEG
+    ctrl = MPC(ControllerConfig(terminal="hard", elevator_limit_deg=limit_deg), TAU)
+    res = ctrl.step(K, PARAMS, tp, th, U_PREV)
+    assert res.ok
+    u = res.planned_u_rad
+    assert np.max(np.abs(u)) <= limit_deg * DEG + 1e-12
+    assert np.max(np.abs(u)) == pytest.approx(limit_deg * DEG, rel=1e-6)  # active
+    xs = simulate(PARAMS, x_k, u, K)
+    assert np.max(np.abs(xs[-1] - equilibrium(PARAMS))) < TERMINAL_TOL
+
+
+def test_soft_terminal_matches_hard_when_feasible():
+    x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
+    hard = MPC(ControllerConfig(terminal="hard"), TAU).step(K, PARAMS, tp, th, U_PREV)
+    soft_ctrl = MPC(ControllerConfig(terminal="soft"), TAU)
+    soft = soft_ctrl.step(K, PARAMS, tp, th, U_PREV)
+    assert np.max(np.abs(soft.planned_u_rad - hard.planned_u_rad)) < 1e-6
+    assert soft_ctrl.counters["terminal_violations"] == 0
+
+
+def test_infeasible_terminal_soft_acts_and_counts_hard_falls_back():
+    cfg = ControllerConfig(terminal="soft", elevator_limit_deg=1.0)
+    x_big = np.array([3.0 * DEG, 1.0 * DEG, 6.0 * DEG, 0.0])
+    x_k, tp, th = history(PARAMS, x_big, U_PREV, K)
+    soft_ctrl = MPC(cfg, TAU)
+    res = soft_ctrl.step(K, PARAMS, tp, th, U_PREV)
+    assert res.ok and res.fallback is None
+    assert res.terminal_violation > soft_ctrl.violation_tol
+    assert soft_ctrl.counters["terminal_violations"] == 1
+    assert np.max(np.abs(res.planned_u_rad)) <= 1.0 * DEG + 1e-12
+
+    hard_ctrl = MPC(dataclasses.replace(cfg, terminal="hard"), TAU)
+    res = hard_ctrl.step(K, PARAMS, tp, th, U_PREV)
+    assert not res.ok and res.fallback is not None
+    # u_prev (-1.7 deg) is outside this 1 deg limit: the held command is clipped
+    assert res.u_rad == -1.0 * DEG
+    assert hard_ctrl.counters["solver_failures"] == 1
+    res = hard_ctrl.step(K, PARAMS, tp, th, -0.5 * DEG)
+    assert not res.ok and res.u_rad == -0.5 * DEG
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        {"C_de_to_q": float("nan")},
+        {"C_de_to_q": 0.0},
+        {"t_f": K * TAU - 0.5},  # threshold already passed
+        {"theta_0": float("inf")},
+    ],
+)
+def test_fallback_on_invalid_params_holds_u_prev(change):
+    ctrl = MPC(ControllerConfig(), TAU)
+    x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
+    res = ctrl.step(K, dataclasses.replace(PARAMS, **change), tp, th, U_PREV)
+    assert not res.ok and res.fallback
+    assert res.u_rad == U_PREV and res.elevator_deg == pytest.approx(U_PREV / DEG)
+    assert res.planned_u_rad.size == 0
+    assert ctrl.counters["invalid_inputs"] == 1 and ctrl.counters["fallbacks"] == 1
+
+
+def test_fallback_on_nan_measurement():
+    ctrl = MPC(ControllerConfig(), TAU)
+    res = ctrl.step(K, PARAMS, (0.0, float("nan")), (0.0, 0.0), U_PREV)
+    assert not res.ok and res.u_rad == U_PREV
+    res = ctrl.step(K, PARAMS, (0.0, 0.0), (0.0, 0.0), float("nan"))
+    assert not res.ok and res.u_rad == 0.0  # nothing finite to hold: zero deflection
+
+
+def test_wrong_shapes_raise():
+    with pytest.raises(MPCInputError):
+        MPC(ControllerConfig(), TAU).step(K, PARAMS, (0.0,), (0.0, 0.0), U_PREV)
+
+
+@pytest.mark.parametrize("status", ["MaxIterations", "NumericalError", "InsufficientProgress"])
+def test_fallback_on_bad_solver_status(monkeypatch, status):
+    def failing(*args, **kwargs):
+        return qp.QPResult(None, status, False, float("nan"), 50, 1e-3)
+
+    monkeypatch.setattr(mpc_mod.qp, "solve_qp", failing)
+    ctrl = MPC(ControllerConfig(), TAU)
+    x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
+    res = ctrl.step(K, PARAMS, tp, th, U_PREV)
+    assert not res.ok and res.status == status and status in res.fallback
+    assert res.u_rad == U_PREV
+    assert ctrl.counters["solver_failures"] == 1
+
+
+def test_horizon_shrinks_to_frames_left_with_a_minimum():
+    ctrl = MPC(ControllerConfig(terminal="hard"), TAU, min_horizon=25)
+    k = 360  # 0.9 s = 45 frames before t_f = 8.1 s
+    x_k, tp, th = history(PARAMS, 0.3 * X_PERTURBED, U_PREV, k)
+    res = ctrl.step(k, PARAMS, tp, th, U_PREV)
+    assert res.ok and res.horizon == 45 and res.planned_u_rad.size == 45
+    xs = simulate(PARAMS, x_k, res.planned_u_rad, k)  # last step at T = tau
+    assert np.max(np.abs(xs[-1] - equilibrium(PARAMS))) < TERMINAL_TOL
+    assert ctrl.horizon_at(400, PARAMS.t_f) == 25  # 5 frames left: minimum
+    assert ctrl.horizon_at(0, PARAMS.t_f) == 150
+
+
+def test_closed_loop_on_the_model_drives_theta_p_to_zero():
+    # Engage at 3 s from a perturbed state (1.5 deg below the slope, nose 1 deg
+    # low and pitching up at 2 deg/s) and close the loop on the model with the
+    # true params until 8.0 s (t_f = 8.1 s).
+    # The du-only cost spreads the correction over the whole receding 3 s
+    # horizon, so theta_p takes a little longer than H: measured 0.12 deg at
+    # 3.0 s after engaging, < 0.04 deg from 3.3 s on; asserted from 3.5 s.
+    ctrl = MPC(ControllerConfig(), TAU)  # soft terminal, 12 deg limit, H = 150
+    k0 = 150
+    x_prev = np.array([1.5 * DEG, 0.5 * DEG, -1.0 * DEG, 2.0 * DEG])
+    u_prev = PARAMS.delta_0
+    x = ltv_step(PARAMS, x_prev, u_prev, k0 - 1)
+    applied, theta_p = [], []
+    for k in range(k0, 400):
+        res = ctrl.step(k, PARAMS, (x_prev[0], x[0]), (x_prev[2], x[2]), u_prev)
+        assert res.ok
+        u_prev = res.u_rad
+        applied.append(u_prev)
+        x_prev, x = x, ltv_step(PARAMS, x, u_prev, k)
+        theta_p.append(x[0])  # theta_p at frame k+1
+    theta_p = np.abs(theta_p)
+    assert np.max(theta_p[k0 + 175 - k0 - 1:]) < 0.1 * DEG  # from 3.5 s after engaging
+    assert theta_p[-1] < 0.01 * DEG
+    assert abs(x[2] - PARAMS.theta_0) < 0.01 * DEG
+    assert applied[-1] == pytest.approx(equilibrium_input(PARAMS), abs=0.1 * DEG)
+    assert np.max(np.abs(applied)) <= 12.0 * DEG + 1e-12
+    assert ctrl.counters["fallbacks"] == 0
+    assert ctrl.counters["horizon_at_minimum"] > 0  # the last frames ran at the minimum
+
+
+def test_random_params_never_raise_and_respect_limits():
+    # Wild estimates (sign flips, unstable A~, C_de_to_q ~ 0): every frame must
+    # return a finite command within the limits, planned or held.
+    rng = np.random.default_rng(1)
+    ctrl = MPC(ControllerConfig(), TAU)
+    for i in range(200):
+        a = PARAMS.as_array() * np.exp(rng.normal(0.0, 1.5, 10)) * rng.choice([1, -1], 10, p=[0.8, 0.2])
+        if i % 40 == 0:
+            a[7] = 1e-12
+        res = ctrl.step(int(rng.integers(0, 300)), ModelParams.from_array(a),
+                        tuple(rng.normal(0, 0.05, 2)), tuple(rng.normal(0, 0.1, 2)), -0.02)
+        assert math.isfinite(res.u_rad) and abs(res.u_rad) <= ctrl.limit_rad
+        assert res.ok == (res.fallback is None)
+        if not res.ok:
+            assert res.u_rad == -0.02
+    c = ctrl.counters
+    assert c["steps"] == 200 and c["solved"] + c["fallbacks"] == 200
+    assert c["fallbacks"] == c["solver_failures"] + c["invalid_inputs"]
+
+
+@pytest.mark.parametrize(
+    "cfg",
+    [
+        ControllerConfig(horizon=3),
+        ControllerConfig(terminal="squishy"),
+        ControllerConfig(elevator_limit_deg=0.0),
+        ControllerConfig(terminal_penalty=-1.0),
+    ],
+)
+def test_impossible_config_raises_scenario_error(cfg):
+    with pytest.raises(ScenarioError):
+        MPC(cfg, TAU)
