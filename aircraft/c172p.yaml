@@ -21,3 +21,18 @@ wing_leveler:
   roll_d: 0.5
   heading_p: 1.0
   yaw_rate_d: 0.5
+# Reduced-order model (§IV-B) identified against this airframe by
+# scripts/identify_linear_model.py on headwind5 (6 s of elevator doublets; fit R^2
+# 0.944 on the theta_v row, 0.984 on the q row). The linear plant takes its 8
+# dynamic parameters from here; t_f and C_w follow from each scenario's geometry.
+linear_model:
+  t_f: 8.11414
+  C_v_to_v: 1.46534
+  C_v_to_q: 15.4033
+  C_theta_to_v: 1.81655
+  theta_0: 0.0328818
+  C_theta_to_q: -18.0005
+  C_q_to_q: -3.47621
+  C_de_to_q: -9.53963
+  delta_0: 0.0272345
+  C_w: 719.982

@@ -1,0 +1,243 @@
+"""Tests of harness.estimator on synthetic data from the linear model.
+
+The data: the LinearPlant (headwind5 geometry) driven by the §VII excitation
+and then a slow sine, outputs quantized ideally (y1, y2 in 1/fx-rad bins with
+fx ~ 1116 px, z in 1-px bins, random bin phase). Cross-checks: the Y-step
+against scipy.optimize.lsq_linear, the oracle against the true parameters.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import lsq_linear
+
+from harness import estimator as E
+from harness import model as M
+from harness import qp
+from harness.config import EstimatorConfig, ModelParams, Scenario, WindConfig
+from harness.measurement import OutputIntervals, OutputTruth
+from harness.plant_linear import LinearPlant, focal_length_px
+
+#: plausible c172p values at 36 m/s (t_f and C_w are set by the scenario)
+DYN = ModelParams(t_f=1.0, C_v_to_v=1.5, C_v_to_q=12.0, C_theta_to_v=1.5, theta_0=0.0,
+                  C_theta_to_q=-12.0, C_q_to_q=-4.0, C_de_to_q=-13.0, delta_0=-0.03, C_w=1.0)
+
+
+def make_data(T_s=7.0, seed=0, drop=0.0):
+    sc = Scenario(wind=WindConfig(headwind_mps=5.0))
+    plant = LinearPlant(sc, DYN)
+    plant.reset()
+    tau = sc.frame_period_s
+    n = int(round(T_s / tau))
+    xs, us = [plant.x], []
+    for k in range(n - 1):
+        t = k * tau
+        de = sc.excitation.elevator_deg_at(t)
+        if t >= 3.0:
+            de = sc.excitation.elevator_deg_at(2.3) + math.sin(2 * math.pi * 0.7 * (t - 3.0))
+        plant.step(de, sc.steps_per_frame)
+        xs.append(plant.x)
+        us.append(math.radians(de))
+    xs = np.array(xs)
+    Ytrue = np.column_stack([M.outputs(xs), M.width_signal(plant.params, np.arange(n) * tau)])
+    rng = np.random.default_rng(seed)
+    q = np.array([1 / focal_length_px(sc), 1 / focal_length_px(sc), 1.0])
+    phase = rng.uniform(0, 1, 3)
+    lo = (np.floor(Ytrue / q - phase) + phase) * q
+    hi = lo + q
+    missing = rng.uniform(size=n) < drop
+    return dict(tau=tau, truth=plant.params, Y=Ytrue, lo=lo, hi=hi, u=np.array(us), missing=missing)
+
+
+def run(data, n_frames=None, **cfg):
+    est = E.Estimator(EstimatorConfig(**cfg), data["tau"])
+    lo, hi, Y = data["lo"], data["hi"], data["Y"]
+    n = len(Y) if n_frames is None else n_frames
+    out = []
+    for k in range(n):
+        iv = None if data["missing"][k] else OutputIntervals(lo[k, 0], hi[k, 0], lo[k, 1], hi[k, 1],
+                                                             lo[k, 2], hi[k, 2])
+        out.append(est.step(k, iv, data["u"][k - 1] if k else 0.0, OutputTruth(*Y[k])))
+    return est, out
+
+
+def rel_err(params, truth, key):
+    return abs(getattr(params, key) / getattr(truth, key) - 1.0)
+
+
+@pytest.fixture(scope="module")
+def data():
+    return make_data()
+
+
+@pytest.fixture(scope="module")
+def runs(data):
+    return {kind: run(data, kind=kind) for kind in ("basic", "quantized")}
+
+
+def test_collects_before_start_then_estimates(data):
+    est, out = run(data, n_frames=120, kind="basic")
+    for e in out[:100]:                           # t < start_s = 2 s
+        assert not e.ok and e.params is None and math.isnan(e.cost)
+        assert "collecting" in e.status
+    assert out[1].y_hat.shape == (2, 3) and out[1].y_hat_frames == (0, 1)
+    assert all(e.ok for e in out[100:])
+    assert out[-1].y_hat_frames == (118, 119)
+    with pytest.raises(ValueError):
+        out[-1].y_hat[0, 0] = 1.0                 # read-only
+
+
+def test_oracle_recovers_true_parameters(data):
+    est, out = run(data, n_frames=200, kind="oracle")
+    a = out[-1].params.as_array()
+    b = data["truth"].as_array()
+    # exact data from the exact model: the cost's zero is the truth
+    np.testing.assert_allclose(a, b, rtol=1e-6, atol=1e-8)
+    assert out[-1].cost < 1e-12
+
+
+def test_quantized_much_better_than_basic_on_flight_path_gains(runs, data):
+    truth = data["truth"]
+    eb = runs["basic"][1][-1].params
+    eq = runs["quantized"][1][-1].params
+    for key in ("C_v_to_v", "C_theta_to_v"):
+        # acceptance-style criterion: quantized error <= 1/5 of basic's
+        # (measured: basic ~40x off, quantized ~0.5x)
+        assert rel_err(eq, truth, key) <= rel_err(eb, truth, key) / 5, key
+    # an occasional Clarabel InsufficientProgress near the optimum is kept-last, not fatal
+    assert sum(runs["quantized"][1][-1].fallbacks.values()) <= 0.01 * 2 * len(runs["quantized"][1])
+    assert not runs["basic"][1][-1].fallbacks
+
+
+def test_cost_never_increases_within_an_iteration(runs):
+    est = runs["quantized"][0]
+    f = est.cost()
+    for _ in range(4):
+        est._a_step()
+        fa = est.cost()
+        est._y_step()
+        fy = est.cost()
+        assert fa <= f and fy <= fa
+        f = fy
+
+
+def test_cost_never_increases_during_a_run(data):
+    """Every call's sub-steps: f after the call <= f of the same data before it."""
+    est = E.Estimator(EstimatorConfig(kind="quantized"), data["tau"])
+    lo, hi = data["lo"], data["hi"]
+    for k in range(160):
+        iv = OutputIntervals(lo[k, 0], hi[k, 0], lo[k, 1], hi[k, 1], lo[k, 2], hi[k, 2])
+        e = est.step(k, iv, data["u"][k - 1] if k else 0.0)
+        if e.ok:
+            f_after = e.cost
+            est._a_step()
+            est._y_step()
+            assert est.cost() <= f_after
+
+
+def test_y_step_matches_lsq_linear(data):
+    est, _ = run(data, n_frames=130, kind="quantized")
+    lay = est._layout()
+    Y0 = est._win_Y().copy()
+    lo, hi = est._store.lo[est._win()], est._store.hi[est._win()]
+    Q, r = M.linear_form(est._b, lay, est._u, est.tau, est._weights, offsets=True)
+    # reference: the whole 3n-variable box-constrained problem, dense BVLS
+    ref = lsq_linear(Q.toarray(), r, bounds=(lo.ravel(), hi.ravel()), method="bvls", tol=1e-14)
+    f_ref = float(np.sum((Q @ ref.x - r) ** 2))
+    status = est._y_step()
+    assert status in ("y:Solved", "y:AlmostSolved", "y:kept")
+    Y1 = est._win_Y()
+    f_qp = float(np.sum((Q @ Y1.ravel() - r) ** 2))
+    assert np.all(Y1 >= lo) and np.all(Y1 <= hi)
+    # same minimum to 1e-6 (relative), and the same minimizer to 1e-6 of an interval width
+    assert abs(f_qp - f_ref) <= 1e-6 * max(f_ref, 1e-12)
+    width = (hi - lo).ravel()
+    assert np.max(np.abs(Y1.ravel() - ref.x) / width) < 1e-6 or abs(f_qp - f_ref) < 1e-9
+
+
+def test_missing_frames_are_skipped(data):
+    d = make_data(T_s=4.0, seed=3, drop=0.1)
+    est, out = run(d, kind="quantized")
+    e = out[-1]
+    assert e.ok and not e.fallbacks
+    assert np.all(np.isfinite(e.params.as_array()))
+    assert e.n_frames == int(np.count_nonzero(~d["missing"]))
+    np.testing.assert_array_equal(est.frames, np.flatnonzero(~d["missing"]))
+    # a missing frame leaves the estimate as it was
+    k = int(np.flatnonzero(d["missing"][100:])[0]) + 100
+    assert out[k].params == out[k - 1].params and "no_new_frame" in out[k].status
+
+
+def test_failed_qp_never_feeds_downstream(data, monkeypatch):
+    est, _ = run(data, n_frames=120, kind="quantized")
+    Y_before = est.Y
+    monkeypatch.setattr(qp, "least_squares_qp", lambda *a, **k: qp._failure("MaxIterations"))
+    lo, hi, Y = data["lo"], data["hi"], data["Y"]
+    k = 120
+    e = est.step(k, OutputIntervals(lo[k, 0], hi[k, 0], lo[k, 1], hi[k, 1], lo[k, 2], hi[k, 2]),
+                 data["u"][k - 1])
+    assert e.fallbacks["y_step_MaxIterations"] == 2      # one per iteration
+    np.testing.assert_array_equal(est.Y[:-1], Y_before)  # old frames untouched
+    assert e.ok and np.all(np.isfinite(e.params.as_array()))
+
+
+def test_failed_a_step_keeps_last_estimate(data, monkeypatch):
+    est, out = run(data, n_frames=120, kind="basic")
+
+    def boom(*a, **k):
+        raise ValueError("synthetic failure")
+
+    monkeypatch.setattr(E, "least_squares", boom)
+    lo, hi = data["lo"], data["hi"]
+    k = 120
+    e = est.step(k, OutputIntervals(lo[k, 0], hi[k, 0], lo[k, 1], hi[k, 1], lo[k, 2], hi[k, 2]),
+                 data["u"][k - 1])
+    assert e.fallbacks["a_step_failed"] == 1
+    assert e.params == out[-1].params
+
+
+def test_bad_intervals_counted_and_skipped(data):
+    est, out = run(data, n_frames=110, kind="basic")
+    e = est.step(110, OutputIntervals(0.0, float("nan"), 0.0, 1e-3, 100.0, 101.0), data["u"][109])
+    assert e.fallbacks["bad_intervals"] == 1 and e.params == out[-1].params
+
+
+def test_window_bounds_the_problem_and_basic_matches_full_batch(data):
+    _, full = run(data, n_frames=250, kind="basic")
+    est, win = run(data, n_frames=250, kind="basic", window=60)
+    assert win[-1].n_frames == 60
+    # basic's cost is linear in the offset-form parameters except t_f, so the
+    # Gauss-Newton arrival cost is nearly exact
+    np.testing.assert_allclose(win[-1].params.as_array()[[1, 2, 3, 5, 6, 7]],
+                               full[-1].params.as_array()[[1, 2, 3, 5, 6, 7]], rtol=2e-2)
+
+
+def test_config_validation():
+    for bad in (dict(kind="magic"), dict(weighting="sqrt"), dict(window=5), dict(window="last"),
+                dict(iterations=0), dict(observability_index=3)):
+        with pytest.raises(E.EstimatorInputError):
+            E.Estimator(EstimatorConfig(**bad), 0.02)
+    est = E.Estimator(EstimatorConfig(), 0.02)
+    est.step(0, None, 0.0)
+    with pytest.raises(E.EstimatorInputError):
+        est.step(2, None, 0.0)
+
+
+def test_oracle_needs_truth():
+    est = E.Estimator(EstimatorConfig(kind="oracle"), 0.02)
+    with pytest.raises(E.EstimatorInputError):
+        est.step(0, OutputIntervals(0, 1e-3, 0, 1e-3, 100, 101), 0.0)
+
+
+def test_initial_guess_is_data_driven(data):
+    est, out = run(data, n_frames=101, kind="basic", iterations=1)
+    # t_f and C_w from the 1/z line fit are within a few percent before any a-step
+    est2 = E.Estimator(EstimatorConfig(kind="basic"), data["tau"])
+    for k in range(100):
+        lo, hi = data["lo"][k], data["hi"][k]
+        est2.step(k, OutputIntervals(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2]), data["u"][k - 1] if k else 0.0)
+    est2._initialize()
+    a0 = est2._a_out
+    assert abs(a0[M.I_TF] / data["truth"].t_f - 1) < 0.05
+    assert abs(a0[M.I_CW] / data["truth"].C_w - 1) < 0.05
