@@ -249,6 +249,13 @@ class JSBSimPlant:
         up = _body_up(roll, theta, yaw)
         cam = np.array([x, y, z]) + ac.camera_offset_x_m * fwd + ac.camera_offset_z_m * up
         wow = bool(fdm["gear/wow"])
+        airspeed = fdm["velocities/vt-fps"] * FT
+        alpha = fdm["aero/alpha-rad"]
+        if self._t == 0.0:
+            # JSBSim sees the wind written after run_ic() only from the first step on
+            vxa = vx + self.scenario.wind.headwind_mps
+            airspeed = math.hypot(vxa, vz)
+            alpha = theta - math.atan2(vz, vxa)
         return PlantState(
             t_s=self._t,
             px_m=x,
@@ -257,8 +264,8 @@ class JSBSimPlant:
             vz_mps=vz,
             theta_rad=theta,
             q_radps=q,
-            airspeed_mps=fdm["velocities/vt-fps"] * FT,
-            alpha_rad=fdm["aero/alpha-rad"],
+            airspeed_mps=airspeed,
+            alpha_rad=alpha,
             camera=Pose(float(cam[0]), float(cam[1]), float(cam[2]), roll, theta, yaw),
             on_ground=wow,
             py_m=y,

@@ -368,7 +368,8 @@ class ClosedLoop:
         params = getattr(est, "params", None)
         summary["final_params"] = params.as_dict() if params is not None else None
         if s.plant.kind == "linear":
-            true = self.plant.true_params if hasattr(self.plant, "true_params") else true_linear_params(s)
+            # the plant's own parameters: t_f and C_w follow from the scenario's geometry
+            true = self.plant.params
             summary["true_params"] = true.as_dict()
             if params is not None:
                 summary["param_error"] = {
@@ -381,14 +382,18 @@ class ClosedLoop:
         if hasattr(self.plant, "trim_elevator_deg"):
             summary["trim_elevator_deg"] = self.plant.trim_elevator_deg
         fb = dict(self.counters.fallbacks)
-        for src in (self.estimator, self.controller):
-            for key, val in (getattr(src, "counters", None) or {}).items():
-                if val:
-                    fb[f"{type(src).__name__.lower()}_{key}"] = int(val)
-        summary["fallbacks"] = dict(sorted(fb.items()))
+        for key, val in (getattr(est, "fallbacks", None) or {}).items():
+            if val:
+                fb[f"estimator_{key}"] = int(val)
         ctl_counters = getattr(self.controller, "counters", {}) or {}
+        for key in ("solver_failures", "invalid_inputs"):
+            if ctl_counters.get(key):
+                fb[f"mpc_{key}"] = int(ctl_counters[key])
+        summary["fallbacks"] = dict(sorted(fb.items()))
+        summary["mpc_counters"] = {k: int(v) for k, v in sorted(ctl_counters.items())}
+        est_fb = getattr(est, "fallbacks", None) or {}
         summary["solver_failures"] = int(ctl_counters.get("solver_failures", 0)) + int(
-            (getattr(self.estimator, "counters", {}) or {}).get("y_step_failures", 0))
+            sum(v for k, v in est_fb.items() if k.startswith("y_step_") or k.startswith("a_step_")))
         summary["terminal_violations"] = int(ctl_counters.get("terminal_violations", 0))
         if self.faults is not None:
             summary["faults"] = self.faults.counts()

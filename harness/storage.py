@@ -20,6 +20,8 @@ def write_bytes_atomic(path: Path, data: bytes) -> None:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
+        # mkstemp creates 0600; results are for everyone to read
+        os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     except BaseException:
         try:
