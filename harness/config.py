@@ -180,12 +180,16 @@ class ExcitationConfig:
     """Open-loop elevator step sequence (§VII): the elevator takes each
     step's value from its time on, until the next step or the MPC."""
 
+    # Starting level at alpha = 0, below the glide's trim alpha, the c172p
+    # pitches up by itself (about 5 deg in 0.5 s at zero deflection), which would
+    # push the runway's beginning out of the bottom of a 24-deg-tall image. The
+    # sequence therefore opens nose down, then alternates about trim.
     steps: tuple[ExcitationStep, ...] = (
-        ExcitationStep(0.0, 0.0),
-        ExcitationStep(0.5, -3.0),
-        ExcitationStep(1.0, 2.0),
-        ExcitationStep(1.6, -2.0),
-        ExcitationStep(2.2, 1.5),
+        ExcitationStep(0.0, 4.0),
+        ExcitationStep(0.6, 0.0),
+        ExcitationStep(1.2, 3.0),
+        ExcitationStep(1.8, -1.0),
+        ExcitationStep(2.4, 1.0),
     )
     #: scale applied to every step's elevator value (sweeps vary it)
     amplitude_scale: float = 1.0

@@ -107,6 +107,7 @@ class LinearPlant:
                             math.radians(start.pitch_rate_degps)])
         self._k = 0
         self._elevator_deg = 0.0
+        self._arrived = False
         return self.state()
 
     def step(self, elevator_deg: float, n_steps: int) -> PlantState:
@@ -127,7 +128,11 @@ class LinearPlant:
         de = min(max(float(elevator_deg), ac.elevator_min_deg), ac.elevator_max_deg)
         t = self._k * self.tau_s
         if not t + self.tau_s < self.params.t_f:
-            raise PlantError(f"t = {t + self.tau_s:.3f} s reaches the model's t_f = {self.params.t_f:.3f} s")
+            # The model's path ends at the runway's beginning (d = 0 at t_f): the
+            # aircraft has arrived there. Report contact and stop the model.
+            self._arrived = True
+            self._elevator_deg = de
+            return self.state()
         x = M.step_state(self._x, math.radians(de), self._a, self._k, self.tau_s)
         if not np.all(np.isfinite(x)):
             raise PlantError(f"non-finite state {x} at frame {self._k + 1}")
@@ -152,4 +157,4 @@ class LinearPlant:
             t_s=t, px_m=px, pz_m=pz, vx_mps=vx, vz_mps=vz, theta_rad=theta, q_radps=q,
             airspeed_mps=airspeed, alpha_rad=alpha,
             camera=Pose(px, 0.0, pz, 0.0, theta, 0.0),
-            on_ground=pz <= 0.0, elevator_deg=self._elevator_deg)
+            on_ground=pz <= 0.0 or self._arrived, elevator_deg=self._elevator_deg)

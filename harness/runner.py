@@ -167,9 +167,9 @@ class ClosedLoop:
                 image = self.faults.corrupt(k, image)
             detection = self.detector.detect(image)
             c2 = time.perf_counter()
-            seen = _is_detection(detection)
-            meas = self.measurement.measure(detection) if seen else None
-            truth = self.measurement.truth(state.camera)
+            meas = self.measurement.measure(detection) if _is_detection(detection) else None
+            seen = meas is not None
+            truth = self.measurement.truth(state.camera, wbp_row=getattr(detection, "wbp_row", None))
             c3 = time.perf_counter()
             tm.update(render=c1 - c0, detect=c2 - c1, measure=c3 - c2)
 
@@ -239,7 +239,7 @@ class ClosedLoop:
             timings.append(tm)
             u_prev_rad = math.radians(u_deg)
             if state.on_ground and events["contact_t_s"] is None:
-                events["contact_t_s"] = state.t_s
+                events["contact_t_s"] = t + self.tau
                 events["contact_state"] = state
                 if self._structure_contact():
                     events["outcome"], events["outcome_reason"] = "crash", "structure touched the ground"
@@ -270,7 +270,7 @@ class ClosedLoop:
                     ev["outcome"], ev["outcome_reason"] = "crash", f"sink rate {sink:.2f} m/s at contact"
                 else:
                     ev["outcome"], ev["outcome_reason"] = "touchdown", "gear contact"
-            return state.t_s - ev["contact_t_s"] >= s.stop.ground_time_s - 1e-9
+            return t - ev["contact_t_s"] >= s.stop.ground_time_s - 1e-9
         if state.pz_m < s.stop.min_height_m:
             ev["outcome"], ev["outcome_reason"] = "crash", f"height {state.pz_m:.2f} m without gear contact"
             return True
@@ -288,7 +288,12 @@ class ClosedLoop:
 
         row = {"t": t, "phase": phase, "k": k}
         row.update(interval_columns(meas, truth))
-        row["detect_reason"] = "" if _is_detection(detection) else str(getattr(detection, "reason", "not seen"))
+        if meas is not None:
+            row["detect_reason"] = ""
+        elif _is_detection(detection):
+            row["detect_reason"] = "measurement could not be bounded"
+        else:
+            row["detect_reason"] = str(getattr(detection, "reason", "not seen"))
         row.update(
             px_m=st.px_m, pz_m=st.pz_m, vx_mps=st.vx_mps, vz_mps=st.vz_mps,
             theta_rad=st.theta_rad, q_radps=st.q_radps,

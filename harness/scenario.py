@@ -447,6 +447,13 @@ def load_scenario_data(path, overrides=()) -> dict:
     if not path.exists():
         raise ScenarioError(f"{path}: file not found")
     data = _resolve_extends(path)
+    if isinstance(data.get("aircraft"), str):
+        # so that ``--set aircraft.camera_offset_x_m=...`` merges onto the named file
+        problems: list[str] = []
+        mapping = _aircraft_mapping(data["aircraft"], path.resolve().parent, problems)
+        if problems:
+            raise ScenarioError(problems)
+        data["aircraft"] = mapping
     for item in overrides:
         key, value = parse_override(item) if isinstance(item, str) else item
         data = apply_override(data, key, value)
@@ -486,3 +493,144 @@ def with_overrides(s: C.Scenario, overrides) -> C.Scenario:
     for key, value in overrides:
         data = apply_override(data, list(key), value)
     return build_scenario(data)
+
+
+# ------------------------------------------------------------------- sweep files
+
+#: The keys a sweep document may hold (everything else is a typo).
+SWEEP_KEYS = ("base", "name", "grid", "points")
+
+
+def _sweep_key_problem(where: str, key) -> str | None:
+    """A grid or point key must be a dotted scenario key path."""
+    if not isinstance(key, str) or not key.strip():
+        return f"{where}: expected a scenario key path such as wind.headwind_mps, got {_describe(key)}"
+    if any(not part.strip() for part in key.split(".")):
+        return f"{where}: {key!r} has an empty part (expected a key path such as wind.headwind_mps)"
+    if key.split(".")[0] == "extends":
+        return f"{where}: {key!r} cannot be swept (name the file as base instead)"
+    return None
+
+
+def _canonical(value) -> str:
+    import json
+
+    return json.dumps(value, sort_keys=True, separators=(",", ":"), default=str)
+
+
+def load_sweep_file(path) -> dict:
+    """Read and check a sweep file's own keys (the scenarios it makes are
+    validated by :mod:`harness.sweep`, point by point).
+
+    A sweep file holds ``base`` (a scenario file, relative to the sweep file or
+    absolute), an optional ``name`` (default: the file's stem), ``grid`` (a
+    mapping of scenario key paths to non-empty lists of values, crossed) and an
+    optional ``points`` (a list of override mappings, crossed with the grid);
+    at least one of ``grid`` and ``points`` must be present.
+
+    Returns
+    -------
+    dict
+        ``path`` (the resolved sweep file), ``text`` (its contents), ``name``,
+        ``base`` (the resolved base scenario path), ``grid`` (key path ->
+        list, in file order) and ``points`` (list of mappings; ``[]`` if absent).
+
+    Raises
+    ------
+    ScenarioError
+        One line per problem, naming the key and the offending value.
+    """
+    path = Path(path)
+    data = load_yaml_mapping(path)
+    problems: list[str] = []
+    for key in data:
+        if key not in SWEEP_KEYS:
+            problems.append(
+                f"{key}: unknown key in a sweep file (known keys: {', '.join(sorted(SWEEP_KEYS))})"
+            )
+
+    base = data.get("base", _MISSING)
+    base_path = None
+    if base is _MISSING:
+        problems.append("base: missing (the scenario file the sweep varies)")
+    elif not isinstance(base, str) or not base.strip():
+        problems.append(f"base: expected a scenario file path, got {_describe(base)}")
+    else:
+        base_path = Path(base)
+        if not base_path.is_absolute():
+            base_path = path.resolve().parent / base_path
+        if not base_path.is_file():
+            problems.append(f"base: file not found: {base!r} (from {path.name})")
+        base_path = base_path.resolve()
+
+    name = data.get("name", path.stem)
+    if not isinstance(name, str) or not name.strip():
+        problems.append(f"name: expected a non-empty string, got {_describe(name)}")
+    elif "/" in name or "\\" in name or name in (".", ".."):
+        # the name becomes a folder (results/sweeps/<name>/)
+        problems.append(f"name: {name!r} must not contain path separators")
+
+    grid = data.get("grid", {})
+    if grid is None:
+        grid = {}
+    if not isinstance(grid, dict):
+        problems.append(f"grid: expected a mapping of key paths to lists of values, got {_describe(grid)}")
+        grid = {}
+    for key, values in grid.items():
+        bad = _sweep_key_problem(f"grid.{key}", key)
+        if bad:
+            problems.append(bad)
+            continue
+        if not isinstance(values, list):
+            problems.append(f"grid.{key}: expected a non-empty list of values, got {_describe(values)}")
+        elif not values:
+            problems.append(f"grid.{key}: empty list (an axis needs at least one value)")
+        else:
+            seen = {}
+            for i, v in enumerate(values):
+                c = _canonical(v)
+                if c in seen:
+                    problems.append(f"grid.{key}[{i}]: {_describe(v)} repeats grid.{key}[{seen[c]}]")
+                seen.setdefault(c, i)
+    keys = [k for k in grid if isinstance(k, str)]
+    for k in keys:
+        for other in keys:
+            if other != k and k.startswith(other + "."):
+                problems.append(f"grid.{k}: overlaps grid key {other!r} (set it inside {other} instead)")
+
+    points = data.get("points", [])
+    if points is None:
+        points = []
+    if not isinstance(points, list):
+        problems.append(f"points: expected a list of override mappings, got {_describe(points)}")
+        points = []
+    seen_points = {}
+    for i, point in enumerate(points):
+        if not isinstance(point, dict) or not point:
+            problems.append(f"points[{i}]: expected a non-empty mapping of key paths to values, got {_describe(point)}")
+            continue
+        for key in point:
+            bad = _sweep_key_problem(f"points[{i}].{key}", key)
+            if bad:
+                problems.append(bad)
+            elif key in grid:
+                problems.append(f"points[{i}].{key}: also a grid key (set it in one place)")
+        c = _canonical(point)
+        if c in seen_points:
+            problems.append(f"points[{i}]: repeats points[{seen_points[c]}]")
+        seen_points.setdefault(c, i)
+
+    if not grid and not points and "grid" not in data and "points" not in data:
+        problems.append("grid: missing (a sweep needs grid or points)")
+    elif not grid and not points and not problems:
+        problems.append("grid: no values to sweep (grid and points are both empty)")
+    if problems:
+        raise ScenarioError([f"{path}: {p}" for p in problems])
+    return {
+        "path": path.resolve(),
+        "text": path.read_text(),
+        "name": name,
+        "base": base_path,
+        "grid": dict(grid),
+        "points": list(points),
+    }

@@ -1,0 +1,470 @@
+"""Runway detector: from a rendered image to sound pixel-level intervals (§V).
+
+The detector reads only the image (and the grey levels); it never sees the
+geometry. It returns a :class:`Detection` whose intervals provably contain the
+true image quantities under OpenCV's real ``fillPoly`` rule, or a
+:class:`NotSeen` naming why it cannot.
+
+OpenCV's rule (``modules/imgproc/src/drawing.cpp``, ``CollectPolyEdges`` and
+``FillEdgeCollection``; re-checked by ``tests/test_detector.py``):
+
+* a vertex's ``y`` is rounded to a row (``(y + 1/2) >> shift``), its ``x`` keeps
+  ``shift`` fractional bits; the edges are the lines between these moved
+  vertices, so an edge's ``x`` at a row moves by up to ``k / 2`` px, where ``k``
+  is the edge's ``|dx/dy|``;
+* row ``y`` is filled from ``ceil(x_left)`` to ``floor(x_right)``;
+* an 8-connected Bresenham outline through the vertices rounded to whole pixels
+  is painted on top; in a row it reaches up to about ``k / 2 + 1`` px beyond
+  the (moved) edge.
+
+Margins used (true edge position ``x`` at a row's centre, first/last lit
+column ``L`` / ``R``, ``k`` an upper bound on the side's ``|dx/dy|``)::
+
+    x_left  in [L - 1.1 - 0.55 k,  L + 1.3 + 1.15 k]
+    x_right in [R - 1.3 - 1.15 k,  R + 1.1 + 0.55 k]
+
+(fill: ``ceil`` of an edge moved by ``k/2`` gives the inner bound; outline:
+vertex rounding ``1/2 + k/2`` plus half a Bresenham run ``k/2 + 1/2`` gives the
+outer bound; 0.05-0.15 px slack covers the fixed-point edge stepping and the
+slope increase of rounded endpoints). For the near edge (the runway
+beginning, ``|dv/du| <= 0.25``) the lowest lit row ``B`` of a column satisfies
+``v_true in [B - 1.3, B + 1.8]``.
+
+Lines are bounded from many rows/columns at once with exact pairwise
+feasibility (Helly in one dimension): a line through every interval
+``[lo_i, hi_i]`` at ``t_i`` has slope ``q`` iff
+``(lo_i - hi_j) / (t_i - t_j) <= q <= (hi_i - lo_j) / (t_i - t_j)`` for all
+``t_i > t_j``.
+
+Roll is measured from the image: the runway beginning is a world-horizontal
+line whose image tilt equals ``-roll`` up to a yaw term ``beta'`` that is
+bounded from the image as well (see :func:`_roll_interval`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from harness.config import CameraConfig, RunwayConfig
+
+#: near-edge slope |dv/du| beyond which the row selection is not valid (~14 deg roll)
+MAX_NEAR_SLOPE = 0.25
+#: fewest usable rows / columns for a line fit
+MIN_ROWS = 4
+MIN_COLS = 4
+#: at most this many rows/columns enter the O(n^2) pairwise bounds
+MAX_SAMPLES = 48
+# side-edge margins (see module docstring)
+_IN0, _IN1 = 1.1, 0.55
+_OUT0, _OUT1 = 1.3, 1.15
+# near-edge margins
+_NE_LO, _NE_HI = 1.3, 1.8
+#: vertex-row rounding bound (1/2 plus fixed-point slack)
+_ROUND = 0.51
+
+
+@dataclass(frozen=True)
+class NotSeen:
+    """No detection; ``reason`` says why."""
+
+    reason: str
+
+
+@dataclass(frozen=True)
+class Detection:
+    """Sound intervals on image quantities of one frame.
+
+    Angles in radians (vertical angle from the longitudinal axis, negative
+    below), widths in pixels along image rows.
+
+    Attributes
+    ----------
+    phi_b_lo, phi_b_hi : row angle of the runway beginning's centre point.
+    wb_lo, wb_hi : runway width (between the side edges) along the image row
+        through the beginning's centre point.
+    wbp_lo, wbp_hi : width along row ``wbp_row`` (the first full row above the
+        beginning).
+    phi_e_lo, phi_e_hi, we_lo, we_hi : the same at the marker bar's centre point.
+    rows, row_w_lo, row_w_hi : every full runway row and its width interval
+        (the multi-row bound of theta uses them).
+    roll_lo, roll_hi : camera roll [rad].
+    uv_v_lo, uv_v_hi : box (u, v) of the vanishing point of the runway direction.
+    corner_l_lo, corner_l_hi, corner_r_lo, corner_r_hi : boxes (u, v) of the two
+        near corners of the runway (left/right in the image).
+    """
+
+    phi_b_lo: float
+    phi_b_hi: float
+    wb_lo: float
+    wb_hi: float
+    wbp_lo: float
+    wbp_hi: float
+    wbp_row: int
+    phi_e_lo: float
+    phi_e_hi: float
+    we_lo: float
+    we_hi: float
+    rows: np.ndarray = field(repr=False)
+    row_w_lo: np.ndarray = field(repr=False)
+    row_w_hi: np.ndarray = field(repr=False)
+    roll_lo: float = 0.0
+    roll_hi: float = 0.0
+    uv_v_lo: tuple = (0.0, 0.0)
+    uv_v_hi: tuple = (0.0, 0.0)
+    corner_l_lo: tuple = (0.0, 0.0)
+    corner_l_hi: tuple = (0.0, 0.0)
+    corner_r_lo: tuple = (0.0, 0.0)
+    corner_r_hi: tuple = (0.0, 0.0)
+    marker_rows: tuple = (0, 0)
+
+
+# ---------------------------------------------------------------------------
+# line bounds from intervals
+
+
+def _subsample(n: int, m: int = MAX_SAMPLES) -> np.ndarray:
+    if n <= m:
+        return np.arange(n)
+    return (np.arange(m) * (n - 1)) // (m - 1)
+
+
+def slope_bounds(t, lo, hi):
+    """Exact slope range of lines meeting every interval ``[lo_i, hi_i]`` at ``t_i``.
+
+    Returns ``(q_lo, q_hi)``; ``q_lo > q_hi`` means no line fits.
+    """
+    idx = _subsample(len(t))
+    t, lo, hi = t[idx], lo[idx], hi[idx]
+    # t is sorted increasing: pairs i > j have t_i > t_j (ties are skipped)
+    dt = t[:, None] - t[None, :]
+    iu = np.nonzero(dt > 0)
+    d = dt[iu]
+    qlo = (lo[iu[0]] - hi[iu[1]]) / d
+    qhi = (hi[iu[0]] - lo[iu[1]]) / d
+    if len(d) == 0:
+        return -np.inf, np.inf
+    return float(qlo.max()), float(qhi.min())
+
+
+def _mul_range(a_lo, a_hi, b_lo, b_hi):
+    c = (a_lo * b_lo, a_lo * b_hi, a_hi * b_lo, a_hi * b_hi)
+    return min(c), max(c)
+
+
+def line_value(t, lo, hi, q_lo, q_hi, s_lo, s_hi, anchors):
+    """Enclosure of a bounded line's value over ``s in [s_lo, s_hi]``.
+
+    For each anchor ``i``: ``x(s) = x(t_i) + q (s - t_i)`` with
+    ``x(t_i) in [lo_i, hi_i]`` and ``q in [q_lo, q_hi]``; the intersection over
+    anchors is returned.
+    """
+    out_lo, out_hi = -np.inf, np.inf
+    for i in anchors:
+        d_lo, d_hi = _mul_range(q_lo, q_hi, s_lo - t[i], s_hi - t[i])
+        out_lo = max(out_lo, lo[i] + d_lo)
+        out_hi = min(out_hi, hi[i] + d_hi)
+    return out_lo, out_hi
+
+
+def _anchors_near(t, s_mid, count=3):
+    order = np.argsort(np.abs(t - s_mid))
+    return list(order[:count]) + [0, len(t) - 1]
+
+
+def vanishing_row_bounds(v, w_lo, w_hi):
+    """Exact range of the row ``v0`` where a width line ``w = k (v - v0)``,
+    ``k > 0``, meeting every row interval vanishes (all rows below ``v0``).
+
+    For rows i, j the condition ``w_lo_i / (v_i - v0) <= w_hi_j / (v_j - v0)``
+    is linear in ``v0``; every pair gives a half-line.
+    """
+    idx = _subsample(len(v))
+    v, lo, hi = v[idx], np.maximum(w_lo[idx], 0.0), w_hi[idx]
+    a = hi[None, :] - lo[:, None]  # v0 * a <= b
+    b = hi[None, :] * v[:, None] - lo[:, None] * v[None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = b / a
+    upper = np.where(a > 0, r, np.inf).min()
+    lower = np.where(a < 0, r, -np.inf).max()
+    if np.any((a == 0) & (b < 0)):
+        return 1.0, 0.0
+    upper = min(upper, float(v.min()))
+    return float(lower), float(upper)
+
+
+def _intersect(a, b):
+    return max(a[0], b[0]), min(a[1], b[1])
+
+
+class Detector:
+    """Finds the runway in an image and bounds its image quantities.
+
+    Parameters
+    ----------
+    camera : CameraConfig
+        Intrinsics (to turn rows into angles).
+    runway : RunwayConfig
+        Used only for the grey levels.
+    """
+
+    def __init__(self, camera: CameraConfig, runway: RunwayConfig):
+        self.width_px = int(camera.width_px)
+        self.height_px = int(camera.height_px)
+        self.fx = (self.width_px / 2.0) / math.tan(math.radians(camera.hfov_deg) / 2.0)
+        self.fy = (self.height_px / 2.0) / math.tan(math.radians(camera.vfov_deg) / 2.0)
+        self.cx = (self.width_px - 1) / 2.0
+        self.cy = (self.height_px - 1) / 2.0
+        self.background = int(runway.background_level)
+        self.marker = int(runway.marker_level)
+        self._mask = np.zeros((self.height_px, self.width_px), dtype=bool)
+        self._band = (0, 0)
+
+    def row_angle(self, v):
+        """Vertical angle [rad] of image row ``v`` (decreasing in ``v``)."""
+        return np.arctan((self.cy - np.asarray(v, dtype=float)) / self.fy)
+
+    def detect(self, image: np.ndarray):
+        """Return a :class:`Detection` or a :class:`NotSeen`."""
+        H, W = self.height_px, self.width_px
+        if image.shape != (H, W):
+            return NotSeen(f"image shape {image.shape} is not {(H, W)}")
+        # column sums of the image are cheap; the lit rows bound all later work
+        row_any_full = (image != self.background).any(axis=1)
+        if not row_any_full.any():
+            return NotSeen("runway out of view")
+        lit_rows = np.flatnonzero(row_any_full)
+        v_top, v_bot = int(lit_rows[0]), int(lit_rows[-1])
+        if v_bot >= H - 1:
+            return NotSeen("runway beginning below the image")
+        # reuse one buffer: only the previous lit band needs clearing
+        mask = self._mask
+        mask[self._band[0] : self._band[1]] = False
+        np.not_equal(image[v_top : v_bot + 1], self.background, out=mask[v_top : v_bot + 1])
+        self._band = (v_top, v_bot + 1)
+        row_any = row_any_full
+        L = np.zeros(H, dtype=np.int64)
+        R = np.zeros(H, dtype=np.int64)
+        band = mask[v_top : v_bot + 1]
+        L[v_top : v_bot + 1] = np.argmax(band, axis=1)
+        R[v_top : v_bot + 1] = W - 1 - np.argmax(band[:, ::-1], axis=1)
+        width_obs = np.where(row_any, R - L + 1, 0)
+        w_max = int(width_obs.max())
+        # pre-stage: the near edge's slope from the central half of the widest
+        # row's columns; the rows it may cross are excluded from the full rows.
+        # Checked after the corners are known (see below).
+        v_star = int(np.argmax(width_obs))
+        span = R[v_star] - L[v_star]
+        pc0, pc1 = int(L[v_star] + span // 4), int(R[v_star] - span // 4)
+        s_abs = MAX_NEAR_SLOPE
+        if pc1 - pc0 + 1 >= MIN_COLS:
+            sub0 = mask[:, pc0 : pc1 + 1]
+            bot0 = H - 1 - np.argmax(sub0[::-1], axis=0)
+            s_pre = slope_bounds(np.arange(pc0, pc1 + 1, dtype=float), bot0 - _NE_LO, bot0 + _NE_HI)
+            if s_pre[0] <= s_pre[1]:
+                s_abs = min(MAX_NEAR_SLOPE, max(abs(s_pre[0]), abs(s_pre[1])))
+        near_rows = int(math.ceil(s_abs * (w_max + 2))) + 4
+        full_bot = v_bot - near_rows
+        if mask[full_bot:, 0].any() or mask[full_bot:, W - 1].any():
+            return NotSeen("runway beginning not fully within image width")
+        # the far end (also world-horizontal) occupies the top rows
+        far = 3
+        for _ in range(3):
+            probe = min(v_top + far, v_bot)
+            far = int(math.ceil(MAX_NEAR_SLOPE * (width_obs[probe] + 2))) + 3
+        full_top = max(v_top + far, 2)
+        if full_bot - full_top + 1 < MIN_ROWS:
+            return NotSeen("too few rows")
+        rows = np.arange(full_top, full_bot + 1)
+        Lr, Rr = L[rows].astype(float), R[rows].astype(float)
+        # rows touching the image border (or near it, where OpenCV's integer
+        # line clipping acts) are not bounded by the side edges
+        ok = row_any[rows] & (Lr > 0) & (Rr < W - 1)
+        # contiguity: a full row must be one run of lit pixels
+        counts = np.count_nonzero(mask[full_top : full_bot + 1], axis=1)
+        ok &= counts == (Rr - Lr + 1)
+        rows, Lr, Rr = rows[ok], Lr[ok], Rr[ok]
+        if len(rows) < MIN_ROWS or rows[-1] - rows[0] < MIN_ROWS - 1:
+            return NotSeen("too few rows")
+        t = rows.astype(float)
+        dv = t[-1] - t[0]
+        # slope bounds k of each side (see module docstring), then margins
+        kl = (abs(Lr[-1] - Lr[0]) + _IN0 + _OUT0) / (dv - (_IN1 + _OUT1))
+        kr = (abs(Rr[-1] - Rr[0]) + _IN0 + _OUT0) / (dv - (_IN1 + _OUT1))
+        # border proximity: OpenCV clips outline segments in integer arithmetic
+        pad_l, pad_r = 2.0 + kl, 2.0 + kr
+        ok = (Lr > pad_l) & (Rr < W - 1 - pad_r)
+        rows, Lr, Rr, t = rows[ok], Lr[ok], Rr[ok], t[ok]
+        if len(rows) < MIN_ROWS or t[-1] - t[0] < MIN_ROWS - 1:
+            return NotSeen("too few rows")
+        xl_lo, xl_hi = Lr - _IN0 - _IN1 * kl, Lr + _OUT0 + _OUT1 * kl
+        xr_lo, xr_hi = Rr - _OUT0 - _OUT1 * kr, Rr + _IN0 + _IN1 * kr
+        w_lo, w_hi = xr_lo - xl_hi, xr_hi - xl_lo
+        ql = slope_bounds(t, xl_lo, xl_hi)
+        qr = slope_bounds(t, xr_lo, xr_hi)
+        qw = slope_bounds(t, w_lo, w_hi)
+        if ql[0] > ql[1] or qr[0] > qr[1] or qw[0] > qw[1]:
+            return NotSeen("side edges are not straight lines")
+        if qw[0] <= 0.0 and qw[1] <= 0.0:
+            return NotSeen("runway does not widen toward the beginning")
+        # vanishing point of the runway direction
+        vv = vanishing_row_bounds(t, w_lo, w_hi)
+        if not (vv[0] <= vv[1]) or not np.isfinite(vv[0]):
+            return NotSeen("vanishing point cannot be bounded")
+        anc = [0, 1, len(t) - 1]
+        uvl = line_value(t, xl_lo, xl_hi, *ql, *vv, anc)
+        uvr = line_value(t, xr_lo, xr_hi, *qr, *vv, anc)
+        uv_u = _intersect(uvl, uvr)
+        if uv_u[0] > uv_u[1]:
+            return NotSeen("side edges inconsistent")
+
+        # near edge from the lowest lit pixel of each column between the corners
+        b = len(t) - 1
+        xl_near = line_value(t, xl_lo, xl_hi, *ql, t[b], v_bot + 1.0, [b, max(b - 1, 0)])
+        xr_near = line_value(t, xr_lo, xr_hi, *qr, t[b], v_bot + 1.0, [b, max(b - 1, 0)])
+        c0 = int(math.ceil(xl_near[1] + 2.0 + kl))
+        c1 = int(math.floor(xr_near[0] - 2.0 - kr))
+        if c1 - c0 + 1 < MIN_COLS:
+            return NotSeen("too few columns on the runway beginning")
+        cols = np.arange(c0, c1 + 1)
+        sub = mask[full_bot:, c0 : c1 + 1]
+        if not sub.any(axis=0).all():
+            return NotSeen("runway beginning not contiguous")
+        bottoms = full_bot + (sub.shape[0] - 1 - np.argmax(sub[::-1], axis=0))
+        tc = cols.astype(float)
+        y_lo, y_hi = bottoms - _NE_LO, bottoms + _NE_HI
+        sn = slope_bounds(tc, y_lo, y_hi)
+        if sn[0] > sn[1]:
+            return NotSeen("runway beginning is not a straight line")
+        if max(abs(sn[0]), abs(sn[1])) > MAX_NEAR_SLOPE:
+            return NotSeen("roll too large to bound")
+        # corners: intersect side line and near line, iterating on boxes
+        cn = len(tc) - 1
+        corners = []
+        for side, (xlo, xhi, q) in (("l", (xl_lo, xl_hi, ql)), ("r", (xr_lo, xr_hi, qr))):
+            ub = (-0.5, W - 0.5)
+            vb = (float(t[-1]), H - 0.5)
+            for _ in range(40):
+                anc_c = [0, cn] if side == "l" else [cn, 0]
+                vb_new = _intersect(vb, line_value(tc, y_lo, y_hi, *sn, *ub, anc_c))
+                ub_new = _intersect(ub, line_value(t, xlo, xhi, *q, *vb_new, [b, max(b - 1, 0), 0]))
+                if vb_new[0] > vb_new[1] or ub_new[0] > ub_new[1]:
+                    return NotSeen("runway corners inconsistent")
+                done = abs(ub_new[0] - ub[0]) + abs(ub_new[1] - ub[1]) + abs(vb_new[0] - vb[0]) + abs(vb_new[1] - vb[1]) < 1e-6
+                ub, vb = ub_new, vb_new
+                if done:
+                    break
+            corners.append((ub, vb))
+        (ul, vl), (ur, vr) = corners
+        # a posteriori checks of the pre-stage: full rows lie above both near
+        # corners (rounding and outline reach 1.5 rows), the pre-stage columns
+        # lie between the corners
+        if t[-1] > min(vl[0], vr[0]) - 1.5:
+            return NotSeen("runway beginning rows ambiguous")
+        if pc1 - pc0 + 1 >= MIN_COLS and s_abs < MAX_NEAR_SLOPE:
+            if pc0 < ul[1] + 2.0 + kl or pc1 > ur[0] - 2.0 - kr:
+                return NotSeen("runway beginning columns ambiguous")
+            if max(abs(sn[0]), abs(sn[1])) > s_abs + 1e-12 and sn[0] <= sn[1]:
+                # the measured slope range must not exceed the one the rows assumed
+                s_tight = max(abs(sn[0]), abs(sn[1]))
+                if t[-1] > v_bot - (s_tight * (w_max + 2) + 3):
+                    return NotSeen("runway beginning rows ambiguous")
+        # the beginning's centre lies on the segment between the corners
+        vb_lo, vb_hi = min(vl[0], vr[0]), max(vl[1], vr[1])
+        wb = line_value(t, w_lo, w_hi, *qw, vb_lo, vb_hi, [b, max(b - 1, 0), 0])
+        wbp = (float(w_lo[b]), float(w_hi[b]))
+
+        # marker bar
+        mband = image[v_top : v_bot + 1] == self.marker
+        mrows = np.flatnonzero(mband.any(axis=1)) + v_top
+        if len(mrows) == 0:
+            return NotSeen("marker not found")
+        m_top, m_bot = int(mrows[0]), int(mrows[-1])
+        mcols = np.flatnonzero(mband.any(axis=0))
+        if m_top < 1 or m_bot > H - 2 or mcols[0] < 1 or mcols[-1] > W - 2:
+            return NotSeen("marker not fully within image")
+        ve_lo, ve_hi = m_top - _ROUND, m_bot + _ROUND
+        we = line_value(t, w_lo, w_hi, *qw, ve_lo, ve_hi, _anchors_near(t, 0.5 * (ve_lo + ve_hi)))
+        if we[0] > we[1] or wb[0] > wb[1]:
+            return NotSeen("widths inconsistent")
+
+        roll = _roll_interval(
+            sn,
+            self.fx,
+            self.fy,
+            ((uv_u[0] - self.cx) / self.fx, (uv_u[1] - self.cx) / self.fx),
+            ((vv[0] - self.cy) / self.fy, (vv[1] - self.cy) / self.fy),
+            ((min(ul[0], ur[0]) - self.cx) / self.fx, (max(ul[1], ur[1]) - self.cx) / self.fx),
+            ((vb_lo - self.cy) / self.fy, (vb_hi - self.cy) / self.fy),
+        )
+        if roll is None:
+            return NotSeen("roll cannot be bounded")
+        return Detection(
+            phi_b_lo=float(self.row_angle(vb_hi)),
+            phi_b_hi=float(self.row_angle(vb_lo)),
+            wb_lo=float(wb[0]),
+            wb_hi=float(wb[1]),
+            wbp_lo=wbp[0],
+            wbp_hi=wbp[1],
+            wbp_row=int(rows[b]),
+            phi_e_lo=float(self.row_angle(ve_hi)),
+            phi_e_hi=float(self.row_angle(ve_lo)),
+            we_lo=float(we[0]),
+            we_hi=float(we[1]),
+            rows=rows,
+            row_w_lo=w_lo,
+            row_w_hi=w_hi,
+            roll_lo=roll[0],
+            roll_hi=roll[1],
+            uv_v_lo=(float(uv_u[0]), float(vv[0])),
+            uv_v_hi=(float(uv_u[1]), float(vv[1])),
+            corner_l_lo=(float(ul[0]), float(vl[0])),
+            corner_l_hi=(float(ul[1]), float(vl[1])),
+            corner_r_lo=(float(ur[0]), float(vr[0])),
+            corner_r_hi=(float(ur[1]), float(vr[1])),
+            marker_rows=(m_top, m_bot),
+        )
+
+
+def _abs_max(iv):
+    return max(abs(iv[0]), abs(iv[1]))
+
+
+def _roll_interval(s_px, fx, fy, xv, yv, xb, yb):
+    """Roll interval from the near edge's pixel slope ``s_px``.
+
+    In de-rolled normalized coordinates ``(x', y') = R(roll) (x_n, y_n)`` the
+    runway beginning points at the vanishing point of the runway's transverse
+    direction, ``(-1 / (B cos^2 theta), tan theta)`` with ``B = x'_V``; its tilt
+    is ``beta' = atan(B cos^2(theta) D / (1 + B cos^2(theta) x'_B))``, ``D = y'_B - tan theta``,
+    and ``roll = beta' - beta_n`` with ``beta_n`` the tilt in normalized image
+    coordinates. ``|B|``, ``|D|``, ``|x'_B|`` are bounded from the image boxes of
+    the vanishing point ``V`` and of the beginning ``B`` (first by norms, valid
+    for any roll, then refined with the current roll bound).
+    """
+    k = fx / fy
+    bn = (math.atan(s_px[0] * k), math.atan(s_px[1] * k))
+    bn_abs = _abs_max(bn)
+    xv_a, yv_a, xb_a, yb_a = _abs_max(xv), _abs_max(yv), _abs_max(xb), _abs_max(yb)
+    dx = max(abs(xb[1] - xv[0]), abs(xb[0] - xv[1]))
+    dy = max(abs(yb[1] - yv[0]), abs(yb[0] - yv[1]))
+    Bm = math.hypot(xv_a, yv_a)
+    Dm = math.hypot(dx, dy)
+    Xm = math.hypot(xb_a, yb_a)
+    if Bm * Xm >= 1.0:
+        return None
+    bp = math.atan(Bm * Dm / (1.0 - Bm * Xm))
+    phi_max = bn_abs + bp
+    for _ in range(4):
+        if phi_max >= 0.5 * math.pi:
+            return None
+        sphi = math.sin(phi_max)
+        Bm = min(Bm, xv_a + yv_a * sphi)
+        Dm = min(Dm, dx * sphi + dy)
+        Xm = min(Xm, xb_a + yb_a * sphi)
+        bp = min(bp, math.atan(Bm * Dm / (1.0 - Bm * Xm)))
+        phi_max = min(phi_max, bn_abs + bp)
+    lo, hi = -bn[1] - bp, -bn[0] + bp
+    return float(lo), float(hi)
