@@ -214,8 +214,15 @@ class StopConfig:
     max_time_s: float = 60.0
     #: keep simulating this long after the first gear contact
     ground_time_s: float = 0.2
-    #: a gear contact with a sink rate above this is a crash
-    crash_sink_mps: float = 3.0
+    #: a gear contact with a sink rate above this is a crash. The paper's
+    #: controller has no flare, so it meets the ground at the slope's own sink
+    #: rate (ground speed / 9: 3.4 m/s in a 5 m/s headwind, 4 m/s in calm air),
+    #: above the 2.6 m/s FAR-23 limit for the c172's wing loading; such
+    #: contacts are reported as ``hard_landing``, and ``crash`` is kept for
+    #: contacts well beyond it or a structure touching the ground.
+    crash_sink_mps: float = 5.0
+    #: contacts above this sink rate are flagged ``hard_landing``
+    hard_landing_sink_mps: float = 2.6
     #: end (``lost_runway``) after this many consecutive frames without a detection
     #: while the controller still needs the camera
     lost_frames: int = 50

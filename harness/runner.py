@@ -39,7 +39,7 @@ from . import storage as io
 PHASES = ("open_loop", "estimating", "mpc", "disengaged", "ground")
 OUTCOMES = ("touchdown", "crash", "lost_runway", "timeout")
 #: interval columns ``<q>_lo, <q>_hi, <q>_true`` of timeseries.csv
-INTERVAL_QUANTITIES = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z")
+INTERVAL_QUANTITIES = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z", "y1cg", "zcg")
 #: summary keys whose values depend on the machine's speed, not the run
 TIMING_KEYS = ("wall_s", "frame_ms_p50", "frame_ms_p99", "frame_ms_max", "stage_ms")
 
@@ -131,6 +131,10 @@ class ClosedLoop:
         self.detector = Detector(s.camera, s.runway)
         self.measurement = MeasurementModel(s.camera, s.runway, s.glide_slope)
         self.estimator = Estimator(s.estimator, self.tau)
+        from .reference_point import ReferencePoint, lever_arm_m
+
+        # the model describes the CG; the camera is ahead of it (see reference_point)
+        self.reference = ReferencePoint(s.camera, s.runway, self.gamma_r, lever_arm_m(s))
         self.controller = MPC(s.controller, self.tau)
         self.faults = None
         if _faults_active(s):
@@ -168,12 +172,17 @@ class ClosedLoop:
             detection = self.detector.detect(image)
             c2 = time.perf_counter()
             meas = self.measurement.measure(detection) if _is_detection(detection) else None
+            outputs = self.reference.to_cg(meas.outputs) if meas is not None else None
+            if meas is not None and outputs is None:
+                self.counters.count("reference_point_unbounded")
+                meas = None
             seen = meas is not None
             truth = self.measurement.truth(state.camera, wbp_row=getattr(detection, "wbp_row", None))
+            truth_cg = self.reference.truth(state)
             c3 = time.perf_counter()
             tm.update(render=c1 - c0, detect=c2 - c1, measure=c3 - c2)
 
-            est = self.estimator.step(k, meas.outputs if meas else None, u_prev_rad, truth.outputs)
+            est = self.estimator.step(k, outputs, u_prev_rad, truth_cg)
             c4 = time.perf_counter()
             tm["estimate"] = c4 - c3
             tm["a_step"] = (getattr(est, "a_step_ms", 0.0) or 0.0) / 1e3
@@ -219,7 +228,7 @@ class ClosedLoop:
             tm["control"] = c5 - c4
             u_deg = float(np.clip(u_deg, -s.controller.elevator_limit_deg, s.controller.elevator_limit_deg))
 
-            row = self._row(k, t, phase, state, detection, meas, truth, est, u_deg, ctrl)
+            row = self._row(k, t, phase, state, detection, meas, truth, est, u_deg, ctrl, outputs, truth_cg)
             rows.append(row)
             if on_frame is not None:
                 on_frame(k, image, detection, meas, truth, row)
@@ -268,6 +277,11 @@ class ClosedLoop:
                 sink = -cs.vz_mps
                 if sink > s.stop.crash_sink_mps:
                     ev["outcome"], ev["outcome_reason"] = "crash", f"sink rate {sink:.2f} m/s at contact"
+                elif ev["disengage_t_s"] is None and cs.px_m < 0.0:
+                    # flown into the ground short of the runway while still on the camera
+                    ev["outcome"] = "crash"
+                    ev["outcome_reason"] = (f"ground contact {-cs.px_m:.1f} m short of the runway "
+                                            "before disengagement")
                 else:
                     ev["outcome"], ev["outcome_reason"] = "touchdown", "gear contact"
             return t - ev["contact_t_s"] >= s.stop.ground_time_s - 1e-9
@@ -283,11 +297,20 @@ class ClosedLoop:
             return True
         return False
 
-    def _row(self, k, t, phase, st: PlantState, detection, meas, truth, est, u_deg, ctrl) -> dict:
+    def _row(self, k, t, phase, st: PlantState, detection, meas, truth, est, u_deg, ctrl,
+             outputs, truth_cg) -> dict:
         from .measurement import interval_columns
 
         row = {"t": t, "phase": phase, "k": k}
         row.update(interval_columns(meas, truth))
+        nan = float("nan")
+        # the estimator's (CG-referenced) signals beside their truth
+        row.update(
+            y1cg_lo=outputs.y1_lo if outputs else nan, y1cg_hi=outputs.y1_hi if outputs else nan,
+            y1cg_true=truth_cg.y1,
+            zcg_lo=outputs.z_lo if outputs else nan, zcg_hi=outputs.z_hi if outputs else nan,
+            zcg_true=truth_cg.z,
+        )
         if meas is not None:
             row["detect_reason"] = ""
         elif _is_detection(detection):
@@ -352,6 +375,9 @@ class ClosedLoop:
         summary["touchdown_sink_mps"] = float(-cs.vz_mps) if cs is not None else None
         summary["touchdown_airspeed_mps"] = float(cs.airspeed_mps) if cs is not None else None
         summary["touchdown_pitch_deg"] = float(math.degrees(cs.theta_rad)) if cs is not None else None
+        summary["touchdown_on_runway"] = bool(cs.px_m >= 0.0) if cs is not None else None
+        summary["hard_landing"] = (bool(-cs.vz_mps > s.stop.hard_landing_sink_mps)
+                                   if cs is not None else None)
         # soundness
         viol = 0
         widths = {}

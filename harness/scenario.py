@@ -386,6 +386,7 @@ def validate(s: C.Scenario) -> list[str]:
     _check_range(p, "stop.max_time_s", so.max_time_s, 0, 3600, lo_open=True)
     _check_range(p, "stop.ground_time_s", so.ground_time_s, 0, 60)
     _check_range(p, "stop.crash_sink_mps", so.crash_sink_mps, 0, None, lo_open=True)
+    _check_range(p, "stop.hard_landing_sink_mps", so.hard_landing_sink_mps, 0, None, lo_open=True)
     _check_range(p, "stop.lost_frames", so.lost_frames, 1, None)
     f = s.faults
     for key in ("dropout_prob", "salt_prob", "duplicate_prob", "occlusion_fraction"):

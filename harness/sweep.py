@@ -1,0 +1,884 @@
+"""Sweeps: a grid of scenario overrides, run in isolated worker processes.
+
+A sweep file (see :func:`harness.scenario.load_sweep_file`)::
+
+    base: ../headwind5.yaml          # the scenario every point starts from
+    name: wind-resolution            # optional; default the file's stem
+    grid:                            # crossed: one run per combination
+      wind.headwind_mps: [-5, 0, 5]
+      camera:                        # a section key takes partial mappings
+        - {width_px: 320, height_px: 240}
+        - {width_px: 640, height_px: 480}
+      seed: [0, 1, 2]                # optional; else seeds are derived
+    points:                          # optional; crossed with the grid
+      - {estimator.kind: quantized}
+      - {estimator: {kind: basic, iterations: 3}}
+
+Every point is validated (``build_scenario`` on the merged mapping) before
+anything runs. Each run goes to its own Python process (a fresh interpreter
+per run: one JSBSim per process, BLAS pinned to one thread, a hung or dying
+run cannot take the sweep with it) and writes a normal run folder
+``DIR/runs/<run-id>/``; ``DIR/summary.csv`` gets one row per finished run and
+is rewritten atomically as runs complete; ``DIR/logs/<run-id>.log`` holds the
+run's stdout and stderr. At the end come ``DIR/heatmap_<metric>.png`` and
+``DIR/report.md``.
+
+Determinism: a point's run id and (unless ``seed`` is swept) its seed are a
+hash of the sweep name and the point's canonical override text, and
+summary.csv rows are in point order and read back from each run's
+``summary.json``, so the file does not depend on the number of workers, the
+order of completion, or whether a run was resumed.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import io as _io
+import itertools
+import json
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import storage as io
+from .errors import HarnessError, ScenarioError
+
+#: Per-run timeout when none is given [s].
+DEFAULT_TIMEOUT_S = 600.0
+#: Set in every run's process before it starts: N workers x M BLAS threads
+#: would oversubscribe the cores, and the runs' matrices are small anyway.
+BLAS_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+#: Default heatmap axes and panel key.
+DEFAULT_X_KEY = "wind.headwind_mps"
+DEFAULT_Y_KEY = "camera.width_px"
+DEFAULT_PANEL_KEY = "estimator.kind"
+#: summary.csv columns that are not summary.json metrics
+LEAD_COLUMNS = ("run_id",)
+TAIL_COLUMNS = ("wall_s", "status", "error")
+#: ``status`` values
+OK, FAILED = "ok", "failed"
+_CANCELLED = "cancelled"  # internal: a run stopped by Ctrl-C (never written)
+
+_HARNESS_ROOT = Path(__file__).resolve().parent.parent
+
+
+# ------------------------------------------------------------------- the plan
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One run of a sweep.
+
+    Attributes
+    ----------
+    index : int
+        Position in the sweep (points outermost, then grid axes in file order).
+    run_id : str
+        ``p<index>-<hash8>``; the run folder's name.
+    overrides : dict
+        Dotted key path -> value, flattened (``camera: {width_px: 320}`` gives
+        ``camera.width_px``), in application order; ``seed`` only if swept.
+    seed : int
+        The run's seed (swept, or derived from the hash).
+    data : dict
+        The merged scenario mapping the run is built from.
+    resolved : dict
+        The fully resolved scenario (defaults filled in), for figure axes.
+    """
+
+    index: int
+    run_id: str
+    overrides: dict
+    seed: int
+    data: dict
+    resolved: dict
+
+
+@dataclass
+class SweepPlan:
+    name: str
+    path: Path
+    text: str
+    base: Path
+    grid: dict
+    points: list[SweepPoint]
+
+    @property
+    def scenario_dir(self) -> Path:
+        return self.base.parent
+
+
+def _flatten(mapping: dict, prefix: str = "") -> dict:
+    """``{a: {b: 1}, c.d: 2}`` -> ``{"a.b": 1, "c.d": 2}`` (mappings only; lists stay)."""
+    out = {}
+    for key, value in mapping.items():
+        path = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(_flatten(value, path + "."))
+        else:
+            out[path] = value
+    return out
+
+
+def canonical_text(overrides: dict) -> str:
+    """The text a point's id and derived seed are hashed from."""
+    return json.dumps(overrides, sort_keys=True, separators=(",", ":"), default=str)
+
+
+def point_hash(sweep_name: str, overrides: dict) -> str:
+    return hashlib.sha256(f"{sweep_name}\n{canonical_text(overrides)}".encode()).hexdigest()
+
+
+def derived_seed(digest: str) -> int:
+    """A seed in the scenario's valid range [0, 2**31 - 1] from a point's hash."""
+    return int(digest[8:24], 16) % (2**31)
+
+
+def _lookup(mapping: dict, dotted: str, default=None):
+    node = mapping
+    for part in dotted.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return default
+        node = node[part]
+    return node
+
+
+def plan_sweep(path) -> SweepPlan:
+    """Read a sweep file and expand and validate all its points.
+
+    Raises
+    ------
+    ScenarioError
+        Problems of the sweep file itself, or of any point: one line per
+        problem, prefixed with the point's run id and overrides.
+    """
+    from .scenario import (apply_override, build_scenario, load_scenario_data, load_sweep_file,
+                           scenario_to_dict)
+
+    doc = load_sweep_file(path)
+    name, base = doc["name"], doc["base"]
+    base_data = load_scenario_data(base)
+    grid_axes = [[(key, v) for v in values] for key, values in doc["grid"].items()]
+    explicit = doc["points"] or [{}]
+    problems: list[str] = []
+    points: list[SweepPoint] = []
+    index = 0
+    for pi, extra in enumerate(explicit):
+        for combo in itertools.product(*grid_axes):
+            overrides: dict = {}
+            clashes = []
+            for key, value in list(combo) + list(extra.items()):
+                flat = _flatten({key: value}) if isinstance(value, dict) else {key: value}
+                for k, v in flat.items():
+                    if k in overrides:
+                        clashes.append(k)
+                    overrides[k] = v
+            digest = point_hash(name, overrides)
+            run_id = f"p{index:04d}-{digest[:8]}"
+            label = f"{run_id} ({_describe_overrides(overrides)})"
+            for k in clashes:
+                problems.append(f"{label}: {k}: set twice (by the grid and by points[{pi}])")
+            seed = overrides.get("seed", derived_seed(digest))
+            data = apply_override(base_data, ["name"], f"{name}-{run_id}")
+            if "seed" not in overrides:
+                data = apply_override(data, ["seed"], seed)
+            for k, v in overrides.items():
+                data = apply_override(data, k.split("."), v)
+            try:
+                scenario = build_scenario(data, base.parent)
+            except ScenarioError as exc:
+                problems.extend(f"{label}: {p}" for p in exc.problems)
+                resolved = {}
+            else:
+                resolved = scenario_to_dict(scenario)
+                seed = scenario.seed
+            points.append(SweepPoint(index, run_id, overrides, seed, data, resolved))
+            index += 1
+    if problems:
+        raise ScenarioError(problems)
+    return SweepPlan(name, doc["path"], doc["text"], base, doc["grid"], points)
+
+
+def _describe_overrides(overrides: dict) -> str:
+    return ", ".join(f"{k}={json.dumps(v, default=str)}" for k, v in overrides.items()) or "base"
+
+
+# ------------------------------------------------------------ one isolated run
+
+
+def execute_run(task: dict) -> None:
+    """The default run function: build the scenario and call the runner.
+
+    Runs inside the run's own process. ``task`` holds ``scenario`` (the merged
+    mapping), ``scenario_dir``, ``run_dir`` and ``figures``.
+    """
+    from .runner import execute
+    from .scenario import build_scenario
+
+    s = build_scenario(task["scenario"], Path(task["scenario_dir"]))
+    execute(s, Path(task["run_dir"]), progress=False, video=False, figures=bool(task["figures"]))
+
+
+def function_ref(fn) -> str:
+    """``module:qualname`` of a top-level function, for the run's process to import."""
+    if isinstance(fn, str):
+        return fn
+    module, qual = getattr(fn, "__module__", None), getattr(fn, "__qualname__", "")
+    if not module or module == "__main__" or "<" in qual:
+        raise HarnessError(
+            f"run function {fn!r} must be a top-level function of an importable module "
+            "(each run imports it in a fresh process)"
+        )
+    return f"{module}:{qual}"
+
+
+def _resolve_ref(ref: str):
+    import importlib
+
+    module, _, qual = ref.partition(":")
+    obj = importlib.import_module(module)
+    for part in qual.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+def read_summary(run_dir: Path):
+    """A completed run's summary.json as a dict, or None if absent or unreadable."""
+    try:
+        data = json.loads((Path(run_dir) / "summary.json").read_text())
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def run_isolated(task: dict, run_fn_ref: str, timeout_s: float, cancel: threading.Event | None = None) -> dict:
+    """Run one task in a fresh Python process and wait for it.
+
+    Returns ``{"run_id", "status", "error", "wall_s"}``; never raises for a
+    run's own failure: an exception, a timeout (the process is killed) and a
+    dying process all come back as ``status == "failed"`` with the reason.
+    Also runs on Dask workers, so it uses only ``task``'s paths.
+    """
+    run_dir, log_path = Path(task["run_dir"]), Path(task["log"])
+    result_path = log_path.with_suffix(".result.json")
+    log_path.parent.mkdir(parents=True, exist_ok=True)
+    for stale in (result_path,):
+        stale.unlink(missing_ok=True)
+    payload = dict(task, run_fn=run_fn_ref, result=str(result_path))
+    env = dict(os.environ)
+    env.update(BLAS_ENV)
+    env.setdefault("MPLBACKEND", "Agg")
+    env["PYTHONPATH"] = os.pathsep.join(
+        [str(_HARNESS_ROOT)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+    t0 = time.monotonic()
+    with open(log_path, "wb") as log:
+        proc = subprocess.Popen(
+            [sys.executable, "-c", "import sys; from harness.sweep import _child_main; sys.exit(_child_main())"],
+            stdin=subprocess.PIPE, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=str(run_dir.parent),
+        )
+        try:
+            proc.stdin.write(json.dumps(payload).encode())
+            proc.stdin.close()
+        except BrokenPipeError:  # the process died at start-up; its exit code says why
+            pass
+        deadline = t0 + timeout_s
+        reason = None
+        while True:
+            step = max(0.0, deadline - time.monotonic())
+            if cancel is not None:
+                step = min(step, 0.2)
+            try:
+                proc.wait(timeout=step)
+                break
+            except subprocess.TimeoutExpired:
+                if cancel is not None and cancel.is_set():
+                    reason = _CANCELLED
+                elif time.monotonic() >= deadline:
+                    reason = f"timeout: no result after {timeout_s:g} s (worker killed)"
+                if reason:
+                    proc.kill()
+                    proc.wait()
+                    break
+    wall_s = time.monotonic() - t0
+    out = {"run_id": task["run_id"], "status": FAILED, "error": "", "wall_s": wall_s}
+    if reason == _CANCELLED:
+        out.update(status=_CANCELLED, error="interrupted")
+        return out
+    if reason:
+        out["error"] = reason
+        return out
+    try:
+        child = json.loads(result_path.read_text())
+        result_path.unlink(missing_ok=True)
+    except (OSError, ValueError):
+        child = None
+    if child is None:
+        rc = proc.returncode
+        if rc < 0:
+            try:
+                what = f"worker killed by signal {signal.Signals(-rc).name}"
+            except ValueError:
+                what = f"worker killed by signal {-rc}"
+        else:
+            what = f"worker died (exit code {rc}) without a result"
+        tail = _log_tail(log_path)
+        out["error"] = what + (f"; last output: {tail}" if tail else "")
+        return out
+    out.update(status=child["status"], error=child.get("error", ""), wall_s=child.get("wall_s", wall_s))
+    if out["status"] == OK and read_summary(run_dir) is None:
+        out.update(status=FAILED, error="run finished without writing a readable summary.json")
+    return out
+
+
+def _log_tail(path: Path, limit: int = 300) -> str:
+    try:
+        lines = [ln.strip() for ln in path.read_text(errors="replace").splitlines() if ln.strip()]
+    except OSError:
+        return ""
+    return lines[-1][:limit] if lines else ""
+
+
+def _child_main() -> int:
+    """Entry point of a run's process: the task arrives as JSON on stdin."""
+    # Ctrl-C reaches the whole process group; the sweep decides what stops.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    task = json.loads(sys.stdin.buffer.read())
+    for entry in reversed(task.get("sys_path", [])):
+        if entry not in sys.path:
+            sys.path.insert(0, entry)
+    t0 = time.perf_counter()
+    try:
+        run_fn = _resolve_ref(task["run_fn"])
+        run_fn(task)
+        result = {"status": OK, "error": ""}
+    except BaseException as exc:  # a run's failure is data, not a crash of the sweep
+        traceback.print_exc()
+        text = " ".join(str(exc).split())
+        result = {"status": FAILED, "error": f"{type(exc).__name__}: {text}" if text else type(exc).__name__}
+    result["wall_s"] = time.perf_counter() - t0
+    sys.stdout.flush()
+    sys.stderr.flush()
+    io.write_text_atomic(Path(task["result"]), json.dumps(result))
+    return 0
+
+
+# ------------------------------------------------------------ summary.csv rows
+
+
+def flatten_metrics(summary: dict, prefix: str = "") -> dict:
+    """Scalar metrics of a summary, nested dicts flattened with '.' (lists skipped)."""
+    out = {}
+    for key, value in summary.items():
+        path = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(flatten_metrics(value, path + "."))
+        elif not isinstance(value, list):
+            out[path] = value
+    return out
+
+
+def is_timing_column(name: str) -> bool:
+    """Columns that depend on the machine's speed, not the run (wall_s,
+    frame_ms_*, stage_ms.*): leave them out of reproducibility checks."""
+    from .runner import TIMING_KEYS
+
+    return any(name == k or name.startswith(k + ".") for k in TIMING_KEYS)
+
+
+def _row(point: SweepPoint, result: dict, summary: dict | None) -> dict:
+    row = {"run_id": point.run_id}
+    row.update({k: v for k, v in point.overrides.items() if k != "seed"})
+    row["seed"] = point.seed
+    row["outcome"] = (summary or {}).get("outcome", "")
+    metrics = flatten_metrics(summary or {})
+    for key in ("outcome", "seed", "wall_s"):
+        metrics.pop(key, None)
+    row["_metrics"] = metrics
+    wall = (summary or {}).get("wall_s")
+    # the runner's own measurement when there is one: the same for fresh and resumed runs
+    row["wall_s"] = wall if isinstance(wall, (int, float)) and not isinstance(wall, bool) else result.get("wall_s")
+    row["status"] = result["status"]
+    row["error"] = result.get("error", "")
+    return row
+
+
+def write_summary_csv(path: Path, plan: SweepPlan, rows: dict) -> list[dict]:
+    """Write the finished runs' rows in point order; returns them (flat)."""
+    axis_cols: list[str] = []
+    for p in plan.points:
+        for k in p.overrides:
+            if k != "seed" and k not in axis_cols:
+                axis_cols.append(k)
+    ordered = [rows[p.run_id] for p in plan.points if p.run_id in rows]
+    metric_cols = sorted({k for r in ordered for k in r["_metrics"]} - set(axis_cols) - {"run_id", "status", "error"})
+    columns = list(LEAD_COLUMNS) + axis_cols + ["seed", "outcome"] + metric_cols + list(TAIL_COLUMNS)
+    flat = []
+    for r in ordered:
+        f = {k: v for k, v in r.items() if k != "_metrics"}
+        for k, v in r["_metrics"].items():
+            f.setdefault(k, v)
+        flat.append(f)
+    io.write_csv_atomic(path, flat, columns)
+    return flat
+
+
+# ------------------------------------------------------------------- progress
+
+
+class SweepProgress:
+    """``sweep NAME [####----] 12/60 done, 1 failed, 2 running, ETA 3m20s`` on stderr."""
+
+    def __init__(self, name: str, total: int, skipped: int, enabled: bool, slots: int = 1):
+        self.name, self.total, self.enabled, self.slots = name, total, enabled, slots
+        self.done = skipped
+        self.failed = 0
+        self.session_done = 0
+        self.running = 0
+        self.t0 = time.monotonic()
+        self.tty = sys.stderr.isatty()
+        self._last = 0.0
+
+    def finished(self, status: str):
+        if status == FAILED:
+            self.failed += 1
+        else:
+            self.done += 1
+        self.session_done += 1
+        self.show(force=True)
+
+    def eta_s(self):
+        remaining = self.total - self.done - self.failed
+        if self.session_done == 0:
+            return None
+        return (time.monotonic() - self.t0) / self.session_done * remaining
+
+    def show(self, force: bool = False):
+        if not self.enabled:
+            return
+        now = time.monotonic()
+        if not force and (not self.tty or now - self._last < 1.0):
+            return
+        self._last = now
+        n = self.done + self.failed
+        frac = n / max(self.total, 1)
+        bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
+        eta = self.eta_s()
+        eta_s = "--" if eta is None else _fmt_duration(eta)
+        line = (f"sweep {self.name} [{bar}] {n}/{self.total} finished, {self.failed} failed, "
+                f"{min(self.running, self.slots, self.total - n)} running, ETA {eta_s}")
+        sys.stderr.write(("\r" + line + "  ") if self.tty else (line + "\n"))
+        sys.stderr.flush()
+
+    def close(self):
+        if self.enabled and self.tty:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def _fmt_duration(s: float) -> str:
+    s = int(round(s))
+    if s >= 3600:
+        return f"{s // 3600}h{s % 3600 // 60:02d}m"
+    if s >= 60:
+        return f"{s // 60}m{s % 60:02d}s"
+    return f"{s}s"
+
+
+# ------------------------------------------------------------------ executors
+
+
+def _run_local(tasks, ref, timeout_s, workers, on_result, on_start, bar):
+    cancel = threading.Event()
+
+    def one(task):
+        on_start(task)
+        return run_isolated(task, ref, timeout_s, cancel)
+
+    ex = cf.ThreadPoolExecutor(max_workers=workers, thread_name_prefix="sweep-run")
+    futures = [ex.submit(one, t) for t in tasks]
+    try:
+        pending = set(futures)
+        while pending:
+            done, pending = cf.wait(pending, timeout=1.0, return_when=cf.FIRST_COMPLETED)
+            # report in submission order among those done together, for tidy logs
+            for fut in sorted(done, key=futures.index):
+                on_result(fut.result())
+            bar.show()
+    except BaseException:
+        cancel.set()  # kills the running processes within 0.2 s
+        for fut in futures:
+            fut.cancel()
+        raise
+    finally:
+        ex.shutdown(wait=True, cancel_futures=True)
+
+
+def _run_dask(tasks, ref, timeout_s, address, on_result, bar):
+    try:
+        from distributed import Client, as_completed
+    except ImportError as exc:
+        raise HarnessError(
+            "--dask needs the optional cluster extra: pip install -e '.[cluster]' "
+            f"(dask[distributed]); import failed: {exc}"
+        ) from None
+    try:
+        client = Client(address, timeout=30)
+    except (OSError, TimeoutError) as exc:
+        raise HarnessError(f"--dask {address}: cannot connect to the scheduler ({exc})") from None
+    futures, run_ids = [], {}
+    try:
+        token = hashlib.sha256(f"{time.time_ns()}-{os.getpid()}".encode()).hexdigest()[:8]
+        for t in tasks:
+            # runs are isolated in their own process on the worker, so a dying
+            # run never kills a Dask worker and Dask has nothing to retry
+            fut = client.submit(run_isolated, t, ref, timeout_s, key=f"sweep-{t['run_id']}-{token}",
+                                pure=False, retries=0)
+            futures.append(fut)
+            run_ids[fut.key] = t["run_id"]
+        bar.slots = bar.running = max(1, sum(client.nthreads().values()))
+        for fut in as_completed(futures):
+            try:
+                res = fut.result()
+            except Exception as exc:  # the Dask worker itself failed
+                res = {"run_id": run_ids[fut.key], "status": FAILED,
+                       "error": f"dask: {type(exc).__name__}: {exc}", "wall_s": None}
+            on_result(res)
+            bar.show()
+    except BaseException:
+        if futures:
+            client.cancel(futures)
+        raise
+    finally:
+        client.close()
+
+
+# ---------------------------------------------------------------------- sweep
+
+
+@dataclass
+class SweepResult:
+    out_dir: Path
+    rows: list[dict]
+    n_ok: int
+    n_failed: int
+    n_resumed: int
+    elapsed_s: float
+    figures: list[Path] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def runs_per_min(self) -> float:
+        ran = self.n_ok + self.n_failed - self.n_resumed
+        return 60.0 * ran / self.elapsed_s if self.elapsed_s > 0 else float("nan")
+
+
+def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: float = DEFAULT_TIMEOUT_S,
+          dask_address: str | None = None, progress: bool = True, run_fn=execute_run,
+          run_figures: bool = False, heatmap_axes: tuple[str, str, str] | None = None) -> SweepResult:
+    """Run a sweep into ``out_dir``.
+
+    Parameters
+    ----------
+    plan : SweepPlan or path
+        A planned sweep (:func:`plan_sweep`) or a sweep file.
+    out_dir : path
+        The sweep folder; must be empty or absent unless ``resume``.
+    workers : int
+        Runs at a time on this machine (ignored with ``dask_address``).
+    resume : bool
+        Keep runs whose summary.json is readable; delete and redo the rest.
+    timeout_s : float
+        A run still going after this long is killed and recorded as failed.
+    dask_address : str, optional
+        Submit the runs to this Dask distributed scheduler instead (the sweep
+        folder must be on a filesystem the workers share).
+    run_fn : callable or ``"module:function"``
+        What a run's process calls with the task mapping; a top-level function
+        (each run imports it afresh). It must write ``task["run_dir"]``, with
+        ``summary.json`` last.
+    run_figures : bool
+        Also draw each run's own figures (slow; off for sweeps).
+    heatmap_axes : (x_key, y_key, panel_key), optional
+        Default: :func:`choose_heatmap_axes`.
+    """
+    if not isinstance(plan, SweepPlan):
+        plan = plan_sweep(plan)
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ScenarioError(f"--workers: expected an integer >= 1, got {workers!r}")
+    if not (isinstance(timeout_s, (int, float)) and math.isfinite(timeout_s) and timeout_s > 0):
+        raise ScenarioError(f"--timeout: expected a number of seconds > 0, got {timeout_s!r}")
+    ref = function_ref(run_fn)
+    out_dir = Path(out_dir).resolve()
+    if out_dir.exists() and any(out_dir.iterdir()) and not resume:
+        raise FileExistsError(
+            f"sweep folder {out_dir} exists and is not empty; use --resume to continue it or another --out"
+        )
+    runs_dir, logs_dir = out_dir / "runs", out_dir / "logs"
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    logs_dir.mkdir(parents=True, exist_ok=True)
+    io.write_text_atomic(out_dir / "sweep.yaml", plan.text)
+
+    rows: dict[str, dict] = {}
+    by_id = {p.run_id: p for p in plan.points}
+    tasks = []
+    for p in plan.points:
+        run_dir = runs_dir / p.run_id
+        summary = read_summary(run_dir) if resume else None
+        if summary is not None:
+            rows[p.run_id] = _row(p, {"status": OK, "error": "", "wall_s": None}, summary)
+            continue
+        if run_dir.exists():  # half-written by an interrupted or failed run
+            shutil.rmtree(run_dir)
+        tasks.append({
+            "run_id": p.run_id, "run_dir": str(run_dir), "log": str(logs_dir / f"{p.run_id}.log"),
+            "scenario": p.data, "scenario_dir": str(plan.scenario_dir), "figures": bool(run_figures),
+            # so the run's process can import run functions the way this one does
+            "sys_path": [os.path.abspath(s) if s else os.getcwd() for s in sys.path],
+        })
+    n_resumed = len(rows)
+    summary_csv = out_dir / "summary.csv"
+    write_summary_csv(summary_csv, plan, rows)
+    bar = SweepProgress(plan.name, len(plan.points), n_resumed, progress, slots=workers)
+    lock = threading.Lock()
+
+    def on_start(task):
+        with lock:
+            bar.running += 1
+
+    def on_result(res):
+        if res["status"] == _CANCELLED:
+            return
+        p = by_id[res["run_id"]]
+        summary = read_summary(runs_dir / p.run_id) if res["status"] == OK else None
+        rows[p.run_id] = _row(p, res, summary)
+        write_summary_csv(summary_csv, plan, rows)
+        if dask_address is None:  # with Dask, "running" is the cluster's thread count
+            with lock:
+                bar.running = max(0, bar.running - 1)
+        bar.finished(res["status"])
+
+    t0 = time.monotonic()
+    bar.show(force=True)
+    try:
+        if tasks:
+            if dask_address:
+                _run_dask(tasks, ref, timeout_s, dask_address, on_result, bar)
+            else:
+                _run_local(tasks, ref, timeout_s, min(workers, len(tasks)), on_result, on_start, bar)
+    finally:
+        bar.close()
+    elapsed = time.monotonic() - t0
+    flat = write_summary_csv(summary_csv, plan, rows)
+    n_failed = sum(1 for r in flat if r["status"] == FAILED)
+    result = SweepResult(out_dir, flat, len(flat) - n_failed, n_failed, n_resumed, elapsed)
+    try:
+        axes = heatmap_axes or choose_heatmap_axes(plan)
+        result.figures = write_heatmaps(plan, flat, out_dir, *axes)
+        write_report(plan, flat, out_dir, *axes, result=result)
+    except Exception as exc:  # figures must never lose a sweep's data
+        result.warnings.append(f"figures/report failed: {type(exc).__name__}: {exc}")
+    return result
+
+
+def run_sweep(args) -> int:
+    """``harness sweep``: 0 when every run finished, 1 when some failed (their
+    reasons are in summary.csv), 2 for bad input."""
+    plan = plan_sweep(args.file)
+    out = Path(args.out) if getattr(args, "out", None) else Path("results") / "sweeps" / plan.name
+    timeout = args.timeout if getattr(args, "timeout", None) is not None else DEFAULT_TIMEOUT_S
+    try:
+        res = sweep(plan, out, workers=args.workers, resume=args.resume, timeout_s=timeout,
+                    dask_address=getattr(args, "dask", None), progress=not args.quiet)
+    except KeyboardInterrupt:
+        print(f"sweep interrupted; finished runs are in {out / 'summary.csv'}; "
+              "continue with --resume", file=sys.stderr)
+        raise
+    for w in res.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    print(f"sweep {plan.name}: {len(plan.points)} runs, {res.n_ok} ok ({res.n_resumed} resumed), "
+          f"{res.n_failed} failed; {res.elapsed_s:.1f} s, {res.runs_per_min:.2f} runs/min")
+    print(f"summary: {res.out_dir / 'summary.csv'}")
+    print(f"report: {res.out_dir / 'report.md'}")
+    if res.n_failed:
+        print(f"error: {res.n_failed} run(s) failed (see the error column and logs/)", file=sys.stderr)
+        return 1
+    return 0
+
+
+# --------------------------------------------------------------- figures, report
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def choose_heatmap_axes(plan: SweepPlan) -> tuple[str, str, str]:
+    """The two heatmap axes and the panel key.
+
+    The defaults (headwind x camera width, a panel per estimator) when the
+    sweep varies either of them; otherwise the sweep's first varying numeric
+    key paths (in file order), so any two-axis sweep gets a useful map.
+    """
+    varying = []
+    for p in plan.points:
+        for k in p.overrides:
+            if k in ("seed", DEFAULT_PANEL_KEY) or k in varying:
+                continue
+            values = {json.dumps(_lookup(q.resolved, k), default=str) for q in plan.points}
+            if len(values) > 1 and all(_is_number(_lookup(q.resolved, k)) for q in plan.points):
+                varying.append(k)
+    x, y = DEFAULT_X_KEY, DEFAULT_Y_KEY
+    if x not in varying and y not in varying:
+        rest = list(varying)
+        x = rest.pop(0) if rest else x
+        y = rest.pop(0) if rest else y
+    elif x not in varying:
+        x = next((k for k in varying if k != y), x)
+    elif y not in varying:
+        y = next((k for k in varying if k != x), y)
+    return x, y, DEFAULT_PANEL_KEY
+
+
+def _sorted_values(values):
+    vals = list(dict.fromkeys(values))
+    if all(_is_number(v) for v in vals):
+        return sorted(vals)
+    return sorted(vals, key=str)
+
+
+def aggregate_cells(plan: SweepPlan, rows: list[dict], x_key: str, y_key: str, panel_key: str) -> dict:
+    """Per (panel, y, x) cell: runs, failed, touchdowns, success rate (failed
+    runs count as not touchdown) and the mean glide-slope rms error of the
+    runs that report one."""
+    by_id = {p.run_id: p for p in plan.points}
+    cells: dict = {}
+    for r in rows:
+        p = by_id[r["run_id"]]
+        key = (_lookup(p.resolved, panel_key), _lookup(p.resolved, y_key), _lookup(p.resolved, x_key))
+        c = cells.setdefault(key, {"runs": 0, "failed": 0, "touchdown": 0, "gs": []})
+        c["runs"] += 1
+        c["failed"] += r["status"] == FAILED
+        c["touchdown"] += r["status"] == OK and r.get("outcome") == "touchdown"
+        gs = r.get("gs_error_rms_deg")
+        if r["status"] == OK and _is_number(gs) and math.isfinite(gs):
+            c["gs"].append(float(gs))
+    for c in cells.values():
+        c["success_rate"] = c["touchdown"] / c["runs"]
+        c["gs_error_rms_deg"] = sum(c["gs"]) / len(c["gs"]) if c["gs"] else float("nan")
+    return cells
+
+
+HEATMAP_METRICS = (
+    ("success_rate", "success rate (touchdown), mean over seeds", "RdYlGn", (0.0, 1.0)),
+    ("gs_error_rms_deg", "glide-slope error rms [deg], mean over seeds", "viridis", None),
+)
+
+
+def write_heatmaps(plan: SweepPlan, rows: list[dict], out_dir: Path, x_key: str = DEFAULT_X_KEY,
+                   y_key: str = DEFAULT_Y_KEY, panel_key: str = DEFAULT_PANEL_KEY) -> list[Path]:
+    """``out_dir/heatmap_<metric>.png``: x_key across, y_key up, a panel per
+    panel_key value, each cell annotated with its value."""
+    import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    if not rows:
+        return []
+    cells = aggregate_cells(plan, rows, x_key, y_key, panel_key)
+    panels = _sorted_values(k[0] for k in cells)
+    ys = _sorted_values(k[1] for k in cells)
+    xs = _sorted_values(k[2] for k in cells)
+    written = []
+    for metric, title, cmap, limits in HEATMAP_METRICS:
+        grids = []
+        for panel in panels:
+            g = np.full((len(ys), len(xs)), np.nan)
+            for (pv, yv, xv), c in cells.items():
+                if pv == panel:
+                    g[ys.index(yv), xs.index(xv)] = c[metric]
+            grids.append(g)
+        finite = np.concatenate([g[np.isfinite(g)] for g in grids]) if grids else np.array([])
+        vmin, vmax = limits if limits else ((float(finite.min()), float(finite.max())) if finite.size else (0, 1))
+        if vmax <= vmin:
+            vmax = vmin + 1e-9
+        fig = Figure(figsize=(1.0 + 0.9 * len(xs) * len(panels) + 1.0, 1.2 + 0.6 * len(ys) + 0.6),
+                     constrained_layout=True)
+        FigureCanvasAgg(fig)
+        axs = fig.subplots(1, len(panels), squeeze=False)[0]
+        im = None
+        for ax, panel, g in zip(axs, panels, grids):
+            im = ax.imshow(np.ma.masked_invalid(g), origin="lower", aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax)
+            ax.set_xticks(range(len(xs)), [f"{v:g}" if _is_number(v) else str(v) for v in xs])
+            ax.set_yticks(range(len(ys)), [f"{v:g}" if _is_number(v) else str(v) for v in ys])
+            ax.set_xlabel(x_key)
+            ax.set_ylabel(y_key)
+            ax.set_title(f"{panel_key} = {panel}")
+            for i in range(len(ys)):
+                for j in range(len(xs)):
+                    v = g[i, j]
+                    text = "n/a" if not np.isfinite(v) else f"{v:.2f}"
+                    shade = 0.5 if not np.isfinite(v) else (v - vmin) / (vmax - vmin)
+                    color = "black" if 0.25 < shade < 0.8 or cmap == "RdYlGn" else "white"
+                    ax.text(j, i, text, ha="center", va="center", fontsize=8, color=color)
+        fig.colorbar(im, ax=list(axs), shrink=0.9)
+        fig.suptitle(f"{plan.name}: {title}")
+        buf = _io.BytesIO()
+        fig.savefig(buf, format="png", dpi=110)
+        path = Path(out_dir) / f"heatmap_{metric}.png"
+        io.write_bytes_atomic(path, buf.getvalue())
+        written.append(path)
+    return written
+
+
+def write_report(plan: SweepPlan, rows: list[dict], out_dir: Path, x_key: str, y_key: str, panel_key: str,
+                 result: SweepResult | None = None) -> Path:
+    """``out_dir/report.md``: the per-cell table, the heatmaps, the failed runs."""
+    cells = aggregate_cells(plan, rows, x_key, y_key, panel_key)
+    n_failed = sum(r["status"] == FAILED for r in rows)
+    lines = [f"# Sweep `{plan.name}`", "",
+             f"- sweep file: `{plan.path}`", f"- base scenario: `{plan.base}`",
+             f"- runs: {len(plan.points)} planned, {len(rows)} finished, {n_failed} failed"]
+    if result is not None:
+        lines.append(f"- this invocation: {result.n_ok + result.n_failed - result.n_resumed} runs in "
+                     f"{result.elapsed_s:.1f} s ({result.runs_per_min:.2f} runs/min), "
+                     f"{result.n_resumed} resumed")
+    lines += ["- per-run data: `summary.csv`, run folders in `runs/`, logs in `logs/`", ""]
+    for metric, title, _cmap, _lim in HEATMAP_METRICS:
+        if (Path(out_dir) / f"heatmap_{metric}.png").exists():
+            lines += [f"![{title}](heatmap_{metric}.png)", ""]
+    lines += ["## Results per cell", "",
+              "Success rate: outcome == touchdown over all runs of the cell (failed runs count as "
+              "not touchdown); glide-slope error: mean `gs_error_rms_deg` of the runs that report one.", "",
+              f"| {panel_key} | {y_key} | {x_key} | runs | failed | touchdown | success rate | gs error rms [deg] |",
+              "|---|---|---|---|---|---|---|---|"]
+    panels = _sorted_values(k[0] for k in cells)
+    ys = _sorted_values(k[1] for k in cells)
+    xs = _sorted_values(k[2] for k in cells)
+    for pv in panels:
+        for yv in ys:
+            for xv in xs:
+                c = cells.get((pv, yv, xv))
+                if c is None:
+                    continue
+                gs = c["gs_error_rms_deg"]
+                gs_s = f"{gs:.3f}" if math.isfinite(gs) else "n/a"
+                lines.append(f"| {pv} | {yv} | {xv} | {c['runs']} | {c['failed']} | {c['touchdown']} | "
+                             f"{c['success_rate']:.2f} | {gs_s} |")
+    failed = [r for r in rows if r["status"] == FAILED]
+    if failed:
+        lines += ["", "## Failed runs", "", "| run | error |", "|---|---|"]
+        for r in failed:
+            err = str(r.get("error", "")).replace("|", "\\|")
+            lines.append(f"| `{r['run_id']}` | {err} |")
+    path = Path(out_dir) / "report.md"
+    io.write_text_atomic(path, "\n".join(lines) + "\n")
+    return path

@@ -1,0 +1,7 @@
+# Four short runs for CI: 2 headwinds x 2 estimators on the 150 m approach.
+# Seeds are derived from the sweep name and each point's overrides.
+base: ../smoke.yaml
+name: smoke-sweep
+grid:
+  wind.headwind_mps: [0.0, 5.0]
+  estimator.kind: [quantized, basic]

@@ -1,0 +1,16 @@
+# Headwind x camera resolution x estimator, three seeds each (120 runs).
+# `make sweep SWEEP=wind-resolution ARGS="--workers 4"`; results in
+# results/sweeps/wind-resolution/ (summary.csv, heatmap_*.png, report.md).
+base: ../headwind5.yaml
+name: wind-resolution
+grid:
+  wind.headwind_mps: [-5.0, 0.0, 5.0, 10.0, 15.0]
+  # a section key takes partial mappings, so width and height change together
+  # (the field of view stays 32x24 deg: only the pixel size changes)
+  camera:
+    - {width_px: 320, height_px: 240}
+    - {width_px: 640, height_px: 480}
+    - {width_px: 1280, height_px: 960}
+    - {width_px: 1920, height_px: 1440}
+  estimator.kind: [quantized, basic]
+  seed: [0, 1, 2]

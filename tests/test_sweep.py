@@ -1,0 +1,362 @@
+"""Sweeps: planning and validation, failure isolation, resume, determinism,
+Dask, and (once the closed loop exists) a real two-worker smoke sweep.
+
+Fake run functions live in tests/sweep_fakes.py: each run imports its run
+function in a fresh process, so they must be top-level and importable.
+"""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+import sweep_fakes
+from harness import sweep as sw
+from harness.cli import main
+from harness.errors import ScenarioError
+from harness.scenario import load_sweep_file
+
+ROOT = Path(__file__).resolve().parent.parent
+SMOKE = ROOT / "scenarios" / "smoke.yaml"
+TESTS = Path(__file__).resolve().parent
+
+
+def write_sweep(tmp_path, body: str, name: str = "sweep.yaml", base: Path = SMOKE) -> Path:
+    p = tmp_path / name
+    p.write_text(f"base: {base}\n" + textwrap.dedent(body))
+    return p
+
+
+def read_rows(path: Path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def without_timing(rows: list[dict]) -> list[dict]:
+    return [{k: v for k, v in r.items() if not sw.is_timing_column(k)} for r in rows]
+
+
+def calls(out: Path) -> list[str]:
+    f = out / "calls.txt"
+    return f.read_text().split() if f.exists() else []
+
+
+GRID6 = """\
+name: six
+grid:
+  wind.headwind_mps: [0.0, 5.0, 10.0]
+  estimator.kind: [quantized, basic]
+"""
+
+
+# ------------------------------------------------------------------ sweep files
+
+
+def test_shipped_sweeps_plan_and_validate():
+    wr = sw.plan_sweep(ROOT / "scenarios" / "sweeps" / "wind-resolution.yaml")
+    assert len(wr.points) == 5 * 4 * 2 * 3
+    assert wr.base == (ROOT / "scenarios" / "headwind5.yaml").resolve()
+    first = wr.points[0]
+    assert first.overrides == {"wind.headwind_mps": -5.0, "camera.width_px": 320, "camera.height_px": 240,
+                               "estimator.kind": "quantized", "seed": 0}
+    assert first.resolved["camera"]["hfov_deg"] == 32.0  # the rest of the section is kept
+    assert {(p.resolved["camera"]["width_px"], p.resolved["camera"]["height_px"]) for p in wr.points} == {
+        (320, 240), (640, 480), (1280, 960), (1920, 1440)}
+    assert sorted({p.seed for p in wr.points}) == [0, 1, 2]
+    assert sw.choose_heatmap_axes(wr) == ("wind.headwind_mps", "camera.width_px", "estimator.kind")
+    smoke = sw.plan_sweep(ROOT / "scenarios" / "sweeps" / "smoke.yaml")
+    assert len(smoke.points) == 4
+    assert all(p.resolved["start"]["distance_m"] == 150.0 for p in smoke.points)
+
+
+def test_run_ids_and_derived_seeds_are_stable(tmp_path):
+    a = sw.plan_sweep(write_sweep(tmp_path, GRID6, "a.yaml"))
+    b = sw.plan_sweep(write_sweep(tmp_path, GRID6, "b.yaml"))
+    assert [(p.run_id, p.seed) for p in a.points] == [(p.run_id, p.seed) for p in b.points]
+    assert len({p.run_id for p in a.points}) == 6 and len({p.seed for p in a.points}) == 6
+    assert all(p.run_id.startswith(f"p{p.index:04d}-") for p in a.points)
+    # the seed derives from the sweep name too
+    renamed = sw.plan_sweep(write_sweep(tmp_path, GRID6.replace("six", "seven"), "c.yaml"))
+    assert [p.seed for p in renamed.points] != [p.seed for p in a.points]
+
+
+def test_points_cross_the_grid_and_accept_nested_or_dotted_keys(tmp_path):
+    plan = sw.plan_sweep(write_sweep(tmp_path, """\
+        grid:
+          seed: [3, 4]
+        points:
+          - {estimator.kind: basic}
+          - {estimator: {kind: quantized, iterations: 3}}
+        """))
+    assert [p.overrides for p in plan.points] == [
+        {"seed": 3, "estimator.kind": "basic"}, {"seed": 4, "estimator.kind": "basic"},
+        {"seed": 3, "estimator.kind": "quantized", "estimator.iterations": 3},
+        {"seed": 4, "estimator.kind": "quantized", "estimator.iterations": 3}]
+    assert [p.seed for p in plan.points] == [3, 4, 3, 4]
+    assert plan.points[2].resolved["estimator"]["iterations"] == 3
+
+
+@pytest.mark.parametrize("body, expected", [
+    ("grid: {wind.headwind_mps: [1]}\ncolour: red\n", "colour: unknown key in a sweep file"),
+    ("grid: {wind.headwind_mps: []}\n", "grid.wind.headwind_mps: empty list"),
+    ("grid: {wind.headwind_mps: 5}\n", "grid.wind.headwind_mps: expected a non-empty list of values, got 5"),
+    ("grid: {wind.headwind_mps: [1, 2, 1]}\n", "grid.wind.headwind_mps[2]: 1 repeats grid.wind.headwind_mps[0]"),
+    ("grid: {camera: [{width_px: 320}], camera.height_px: [240]}\n", "grid.camera.height_px: overlaps grid key"),
+    ("grid: {wind..headwind_mps: [1]}\n", "has an empty part"),
+    ("name: a/b\ngrid: {seed: [1]}\n", "name: 'a/b' must not contain path separators"),
+    ("points: [{seed: 1}, {seed: 1}]\n", "points[1]: repeats points[0]"),
+    ("grid: {seed: [1]}\npoints: [{seed: 2}]\n", "points[0].seed: also a grid key"),
+    ("name: x\n", "grid: missing (a sweep needs grid or points)"),
+])
+def test_sweep_file_problems_name_key_and_value(tmp_path, body, expected):
+    with pytest.raises(ScenarioError) as exc:
+        load_sweep_file(write_sweep(tmp_path, body))
+    assert any(expected in p for p in exc.value.problems), exc.value.problems
+
+
+def test_sweep_file_base_must_exist(tmp_path):
+    p = tmp_path / "s.yaml"
+    p.write_text("base: ../nowhere.yaml\ngrid: {seed: [1]}\n")
+    with pytest.raises(ScenarioError, match=r"base: file not found: '../nowhere.yaml' \(from s.yaml\)"):
+        load_sweep_file(p)
+    p.write_text("grid: {seed: [1]}\n")
+    with pytest.raises(ScenarioError, match="base: missing"):
+        load_sweep_file(p)
+
+
+def test_bad_points_are_reported_by_id_before_anything_runs(tmp_path, capsys):
+    f = write_sweep(tmp_path, """\
+        grid:
+          wind.headwind_mps: [0.0, -35.0]
+          camera: [{width_px: 320}, {width_px: -1}]
+        """)
+    out = tmp_path / "out"
+    assert main(["sweep", str(f), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    plan_ids = [f"p{i:04d}-" for i in range(4)]
+    assert len(err) == 4, err  # one line per problem: -35 m/s in two points, -1 px in two
+    assert all(line.startswith("error: p000") for line in err)
+    assert any(line.startswith(f"error: {plan_ids[1]}") and "camera.width_px: -1 is outside (0, 10000]" in line
+               for line in err)
+    assert any(line.startswith(f"error: {plan_ids[2]}") and "wind.headwind_mps: -35.0 is outside [-30, 30]" in line
+               for line in err)
+    assert "(wind.headwind_mps=-35.0, camera.width_px=320)" in "\n".join(err)
+    assert not out.exists()
+
+
+def test_clash_between_grid_section_and_point_is_reported(tmp_path):
+    f = write_sweep(tmp_path, """\
+        grid:
+          camera: [{width_px: 320, height_px: 240}]
+        points: [{camera.width_px: 640}]
+        """)
+    with pytest.raises(ScenarioError, match=r"camera.width_px: set twice"):
+        sw.plan_sweep(f)
+
+
+# ---------------------------------------------------------------- running them
+
+
+def test_failures_are_recorded_and_the_sweep_goes_on(tmp_path):
+    f = write_sweep(tmp_path, """\
+        grid:
+          wind.headwind_mps: [0.0, 1.0, 2.0, 3.0, 5.0]
+        """)
+    out = tmp_path / "out"
+    t0 = time.monotonic()
+    res = sw.sweep(f, out, workers=2, timeout_s=2.0, run_fn=sweep_fakes.misbehaving_run, progress=False)
+    assert time.monotonic() - t0 < 20
+    rows = read_rows(out / "summary.csv")
+    by_wind = {float(r["wind.headwind_mps"]): r for r in rows}
+    assert [r["status"] for r in rows] == ["ok", "failed", "failed", "failed", "ok"]
+    assert res.n_ok == 2 and res.n_failed == 3
+    assert by_wind[1.0]["error"] == "RuntimeError: plant diverged at t = 3.2 s"
+    assert by_wind[2.0]["error"] == "timeout: no result after 2 s (worker killed)"
+    assert by_wind[3.0]["error"].startswith("worker died (exit code 3) without a result")
+    assert "segfault imitation" in by_wind[3.0]["error"]
+    assert by_wind[0.0]["outcome"] == "touchdown" and by_wind[1.0]["outcome"] == ""
+    assert float(by_wind[2.0]["wall_s"]) >= 2.0
+    # the traceback is in the run's log; completed runs are normal run folders
+    log = (out / "logs" / f"{by_wind[1.0]['run_id']}.log").read_text()
+    assert "Traceback" in log and "plant diverged" in log
+    assert (out / "runs" / by_wind[0.0]["run_id"] / "summary.json").exists()
+    assert not (out / "runs" / by_wind[1.0]["run_id"] / "summary.json").exists()
+    # figures and report still come out; failed runs count as not touchdown
+    assert (out / "heatmap_success_rate.png").stat().st_size > 1000
+    assert (out / "heatmap_gs_error_rms_deg.png").stat().st_size > 1000
+    report = (out / "report.md").read_text()
+    assert "| quantized | 640 | 1.0 | 1 | 1 | 0 | 0.00 | n/a |" in report
+    assert "timeout: no result after 2 s" in report
+
+
+def test_summary_csv_columns(tmp_path):
+    out = tmp_path / "out"
+    sw.sweep(write_sweep(tmp_path, GRID6), out, workers=2, run_fn=sweep_fakes.fake_run, progress=False)
+    rows = read_rows(out / "summary.csv")
+    cols = list(rows[0])
+    assert cols[:5] == ["run_id", "wind.headwind_mps", "estimator.kind", "seed", "outcome"]
+    assert cols[-3:] == ["wall_s", "status", "error"]
+    assert {"gs_error_rms_deg", "mean_interval_width.y1", "mean_interval_width.z", "stage_ms.render.p50",
+            "frame_ms_p50"} <= set(cols)
+    assert "warnings" not in cols  # lists are not scalar metrics
+    assert [r["run_id"] for r in rows] == [p.run_id for p in sw.plan_sweep(write_sweep(tmp_path, GRID6)).points]
+    assert {r["outcome"] for r in rows} == {"touchdown", "crash"}
+    assert all(r["status"] == "ok" and r["error"] == "" for r in rows)
+
+
+def test_results_do_not_depend_on_the_number_of_workers(tmp_path):
+    f = write_sweep(tmp_path, GRID6)
+    one, two = tmp_path / "w1", tmp_path / "w2"
+    sw.sweep(f, one, workers=1, run_fn=sweep_fakes.fake_run, progress=False)
+    sw.sweep(f, two, workers=2, run_fn=sweep_fakes.fake_run, progress=False)
+    r1, r2 = read_rows(one / "summary.csv"), read_rows(two / "summary.csv")
+    assert list(r1[0]) == list(r2[0])
+    assert without_timing(r1) == without_timing(r2)
+    assert r1[0]["stage_ms.render.p50"] != r2[0]["stage_ms.render.p50"]  # timing does differ
+
+
+def test_resume_skips_completed_runs_and_redoes_the_rest(tmp_path):
+    f = write_sweep(tmp_path, """\
+        grid:
+          wind.headwind_mps: [0.0, 1.0, 5.0, 10.0]
+        """)
+    out = tmp_path / "out"
+    res = sw.sweep(f, out, workers=2, run_fn=sweep_fakes.misbehaving_run, progress=False)
+    assert res.n_failed == 1
+    plan = sw.plan_sweep(f)
+    ids = [p.run_id for p in plan.points]
+    assert (out / "runs" / ids[1] / "timeseries.csv").exists()  # the failed run's half-written folder
+    # a run interrupted before its summary.json, and one whose summary.json is torn
+    (out / "runs" / ids[2] / "summary.json").unlink()
+    (out / "runs" / ids[3] / "summary.json").write_text('{"outcome": "touch')
+    first = read_rows(out / "summary.csv")
+    # without --resume a non-empty folder is refused
+    with pytest.raises(FileExistsError, match="--resume"):
+        sw.sweep(f, out, run_fn=sweep_fakes.fake_run, progress=False)
+    (out / "calls.txt").unlink()
+    res = sw.sweep(f, out, workers=2, resume=True, run_fn=sweep_fakes.fake_run, progress=False)
+    assert sorted(calls(out)) == sorted(ids[1:])
+    assert res.n_resumed == 1 and res.n_ok == 4 and res.n_failed == 0
+    rows = read_rows(out / "summary.csv")
+    assert [r["status"] for r in rows] == ["ok"] * 4
+    assert rows[0] == first[0]  # the kept run's row is read back unchanged
+    assert (out / "runs" / ids[1] / "summary.json").exists()
+    # resuming a finished sweep runs nothing
+    (out / "calls.txt").unlink()
+    assert sw.sweep(f, out, resume=True, run_fn=sweep_fakes.fake_run, progress=False).n_resumed == 4
+    assert calls(out) == []
+
+
+def test_ctrl_c_then_resume_finishes_the_sweep(tmp_path):
+    f = write_sweep(tmp_path, """\
+        grid:
+          wind.headwind_mps: [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]
+        """)
+    out = tmp_path / "out"
+    driver = (f"import sys; sys.path.insert(0, {str(TESTS)!r}); import sweep_fakes; "
+              "from harness.sweep import sweep; "
+              f"sweep({str(f)!r}, {str(out)!r}, workers=2, run_fn=sweep_fakes.slow_run, progress=False)")
+    proc = subprocess.Popen([sys.executable, "-c", driver], stderr=subprocess.PIPE, start_new_session=True)
+    deadline = time.monotonic() + 30
+    while len(calls(out)) < 3 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGINT)  # what the terminal's Ctrl-C does
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode != 0 and b"KeyboardInterrupt" in err
+    done = read_rows(out / "summary.csv")
+    assert 0 < len(done) < 8 and all(r["status"] == "ok" for r in done)
+    res = sw.sweep(f, out, workers=2, resume=True, run_fn=sweep_fakes.fake_run, progress=False)
+    # runs that finished while the sweep was stopping are kept too (summary.json is atomic)
+    assert len(done) <= res.n_resumed < 8 and res.n_ok == 8 and res.n_failed == 0
+    rows = read_rows(out / "summary.csv")
+    assert [r["status"] for r in rows] == ["ok"] * 8
+    assert {r["run_id"]: r for r in rows if r["run_id"] in {d["run_id"] for d in done}} == {
+        d["run_id"]: d for d in done}
+
+
+def test_a_run_function_that_writes_no_summary_fails_its_run(tmp_path):
+    out = tmp_path / "out"
+    res = sw.sweep(write_sweep(tmp_path, "grid: {seed: [1]}\n"), out, run_fn=sweep_fakes.no_summary_run,
+                   progress=False)
+    assert res.n_failed == 1
+    assert read_rows(out / "summary.csv")[0]["error"] == "run finished without writing a readable summary.json"
+
+
+def test_run_function_must_be_importable(tmp_path):
+    def local(task):
+        pass
+
+    with pytest.raises(Exception, match="top-level function"):
+        sw.sweep(write_sweep(tmp_path, "grid: {seed: [1]}\n"), tmp_path / "o", run_fn=local, progress=False)
+
+
+def test_runs_are_pinned_to_one_blas_thread(tmp_path, monkeypatch):
+    monkeypatch.setenv("OMP_NUM_THREADS", "8")
+    out = tmp_path / "out"
+    sw.sweep(write_sweep(tmp_path, "grid: {seed: [1]}\n"), out, run_fn=sweep_fakes.env_run, progress=False)
+    row = read_rows(out / "summary.csv")[0]
+    assert row["status"] == "ok", row["error"]
+    # set in the process's environment at start, so before numpy could load
+    assert (row["env.OPENBLAS_NUM_THREADS"], row["env.OMP_NUM_THREADS"], row["env.MKL_NUM_THREADS"]) == ("1",) * 3
+    assert row["numpy_loaded_at_start"] == "0"
+
+
+# ---------------------------------------------------------------------- dask
+
+
+def test_dask_gives_the_same_rows_as_the_local_pool(tmp_path):
+    if importlib.util.find_spec("distributed") is None:
+        pytest.skip("dask.distributed is not installed (pip install -e '.[cluster]')")
+    from distributed import LocalCluster
+
+    f = write_sweep(tmp_path, GRID6)
+    local, remote = tmp_path / "local", tmp_path / "dask"
+    sw.sweep(f, local, workers=2, run_fn=sweep_fakes.fake_run, progress=False)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        res = sw.sweep(f, remote, dask_address=cluster.scheduler_address, run_fn=sweep_fakes.fake_run,
+                       progress=False)
+    assert res.n_ok == 6
+    assert without_timing(read_rows(local / "summary.csv")) == without_timing(read_rows(remote / "summary.csv"))
+
+
+def test_dask_missing_gives_a_clear_error(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # makes the import fail
+    with pytest.raises(Exception, match=r"--dask needs the optional cluster extra"):
+        sw.sweep(write_sweep(tmp_path, "grid: {seed: [1]}\n"), tmp_path / "o", dask_address="tcp://127.0.0.1:1",
+                 run_fn=sweep_fakes.fake_run, progress=False)
+
+
+# ------------------------------------------------------------ the real runner
+
+_LOOP_MODULES = ("harness.camera", "harness.detector", "harness.estimator", "harness.mpc")
+_missing = [m for m in _LOOP_MODULES if importlib.util.find_spec(m) is None]
+
+
+@pytest.mark.skipif(bool(_missing), reason=f"closed loop not complete yet: {', '.join(_missing)} missing")
+def test_smoke_sweep_end_to_end_on_two_workers(tmp_path, capsys):
+    out = tmp_path / "smoke"
+    code = main(["sweep", str(ROOT / "scenarios" / "sweeps" / "smoke.yaml"), "--workers", "2",
+                 "--out", str(out), "--timeout", "300", "--quiet"])
+    rows = read_rows(out / "summary.csv")
+    assert code == 0, [r["error"] for r in rows]
+    assert len(rows) == 4 and all(r["status"] == "ok" for r in rows)
+    assert all(r["outcome"] in ("touchdown", "crash", "lost_runway", "timeout") for r in rows)
+    for r in rows:
+        run = out / "runs" / r["run_id"]
+        assert {"scenario.yaml", "timeseries.csv", "timing.csv", "summary.json"} <= {p.name for p in run.iterdir()}
+    assert (out / "heatmap_success_rate.png").exists() and (out / "report.md").exists()
+    assert "runs/min" in capsys.readouterr().out
+    # the real loop is as reproducible as the fakes: one worker gives the same rows
+    one = tmp_path / "smoke1"
+    assert main(["sweep", str(ROOT / "scenarios" / "sweeps" / "smoke.yaml"), "--workers", "1",
+                 "--out", str(one), "--timeout", "300", "--quiet"]) == 0
+    assert without_timing(read_rows(one / "summary.csv")) == without_timing(rows)
