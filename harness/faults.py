@@ -56,11 +56,25 @@ class FaultInjector:
             self._counts["dropout"] += 1
             out = np.full_like(image, self.runway.background_level)
         elif cfg.duplicate_prob and self._previous is not None and u_dup < cfg.duplicate_prob:
+            # the previously delivered frame, exactly, delivered again
             self._counts["duplicate"] += 1
-            out = self._previous.copy()
+            self._advance_noise(out.shape)
+            return self._previous.copy()
         else:
             out = image.copy()
-        self._previous = image
+        out = self._degrade(out)
+        self._previous = out
+        return out
+
+    def _advance_noise(self, shape):
+        # keep the random stream aligned whether or not a frame was duplicated
+        if self.cfg.noise_sigma:
+            self.rng.normal(0.0, self.cfg.noise_sigma, shape)
+        if self.cfg.salt_prob:
+            self.rng.random(shape)
+
+    def _degrade(self, out: np.ndarray) -> np.ndarray:
+        cfg = self.cfg
         if cfg.occlusion_fraction:
             cols = int(round(cfg.occlusion_fraction * out.shape[1]))
             out[:, :cols] = self.runway.background_level

@@ -140,7 +140,8 @@ class ClosedLoop:
         if _faults_active(s):
             from .faults import FaultInjector
 
-            self.faults = FaultInjector(s.faults, s.seed)
+            self.faults = FaultInjector(s.faults, s.seed, s.runway)
+        self._previous_image = None
         self.counters = Counters()
 
     # ---------------------------------------------------------------- the loop
@@ -169,7 +170,16 @@ class ClosedLoop:
             c1 = time.perf_counter()
             if self.faults is not None:
                 image = self.faults.corrupt(k, image)
-            detection = self.detector.detect(image)
+            if self._previous_image is not None and np.array_equal(image, self._previous_image):
+                # A frame identical to the last one is stale (the scene always moves
+                # during an approach): its intervals would bound an earlier pose.
+                from .detector import NotSeen
+
+                detection = NotSeen("frame identical to the previous one (stale)")
+                self.counters.count("stale_frame")
+            else:
+                detection = self.detector.detect(image)
+            self._previous_image = image
             c2 = time.perf_counter()
             meas = self.measurement.measure(detection) if _is_detection(detection) else None
             outputs = self.reference.to_cg(meas.outputs) if meas is not None else None

@@ -1,0 +1,86 @@
+"""Measured interval containment under each image fault (README's fault table).
+
+For random realistic poses on the approach, renders the runway, corrupts the
+frame with one fault at a time, runs the detector and measurement model, and
+counts detected frames and frames whose intervals all contain the truth.
+
+Usage: python scripts/fault_containment.py [--poses 1500] [--seed 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from harness.camera import Camera  # noqa: E402
+from harness.config import CameraConfig, FaultsConfig, GlideSlopeConfig, Pose, RunwayConfig  # noqa: E402
+from harness.detector import Detector  # noqa: E402
+from harness.faults import FaultInjector  # noqa: E402
+from harness.measurement import MeasurementModel, violations  # noqa: E402
+
+FAULTS = {
+    "none": FaultsConfig(),
+    "salt 1e-3": FaultsConfig(salt_prob=1e-3),
+    "salt 1e-2": FaultsConfig(salt_prob=1e-2),
+    "noise 5": FaultsConfig(noise_sigma=5.0),
+    "noise 20": FaultsConfig(noise_sigma=20.0),
+    "blur 0.7": FaultsConfig(blur_px=0.7),
+    "blur 1.5": FaultsConfig(blur_px=1.5),
+    "occlusion 0.2": FaultsConfig(occlusion_fraction=0.2),
+    "occlusion 0.5": FaultsConfig(occlusion_fraction=0.5),
+}
+
+
+def random_poses(n, rng):
+    for _ in range(n):
+        d = rng.uniform(35, 400)
+        h = d / 9 * rng.uniform(0.85, 1.15)
+        yield Pose(-d, rng.uniform(-2, 2), h, math.radians(rng.uniform(-1, 1)),
+                   math.radians(rng.uniform(-8, 5)), math.radians(rng.uniform(-1, 1)))
+
+
+def measure(poses_n=1500, seed=3):
+    cam, rw, gs = CameraConfig(), RunwayConfig(), GlideSlopeConfig()
+    camera, det, mm = Camera(cam, rw), Detector(cam, rw), MeasurementModel(cam, rw, gs)
+    poses = list(random_poses(poses_n, np.random.default_rng(seed)))
+    results = {}
+    for name, cfg in FAULTS.items():
+        inj = FaultInjector(cfg, seed, rw)
+        detected = sound = 0
+        for k, pose in enumerate(poses):
+            image = inj.corrupt(k, camera.render(pose))
+            d = det.detect(image)
+            if getattr(d, "reason", None):
+                continue
+            m = mm.measure(d)
+            if m is None:
+                continue
+            detected += 1
+            sound += int(not violations(m, mm.truth(pose, wbp_row=d.wbp_row)))
+        results[name] = (detected, sound)
+    return len(poses), results
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--poses", type=int, default=1500)
+    ap.add_argument("--seed", type=int, default=3)
+    args = ap.parse_args(argv)
+    n, res = measure(args.poses, args.seed)
+    print(f"| fault | detected / {n} | containment of detected |")
+    print("| --- | --- | --- |")
+    for name, (det, ok) in res.items():
+        rate = f"{100 * ok / det:.1f} %" if det else "n/a"
+        print(f"| {name} | {det} | {rate} |")
+
+
+if __name__ == "__main__":
+    main()

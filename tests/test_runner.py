@@ -1,0 +1,93 @@
+"""The closed loop and its run folder."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.runner import execute
+from harness.scenario import load_scenario
+from harness.storage import read_csv
+
+ROOT = Path(__file__).resolve().parent.parent
+SMOKE = ROOT / "scenarios" / "smoke.yaml"
+
+SUMMARY_KEYS = {
+    "outcome", "gs_error_rms_deg", "gs_error_max_deg", "height_error_at_disengage_m", "touchdown_x_m",
+    "touchdown_sink_mps", "touchdown_airspeed_mps", "solver_failures", "frames", "interval_violations",
+    "mean_interval_width", "final_params", "fallbacks", "frame_ms_p50", "frame_ms_p99", "wall_s",
+}
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("smoke") / "run"
+    summary = execute(load_scenario(SMOKE), out, figures=False)
+    return out, summary
+
+
+def test_run_folder_contents(smoke_run):
+    out, summary = smoke_run
+    for name in ("scenario.yaml", "timeseries.csv", "timing.csv", "summary.json"):
+        assert (out / name).is_file(), name
+    on_disk = json.loads((out / "summary.json").read_text())
+    assert SUMMARY_KEYS <= set(on_disk)
+    assert on_disk["outcome"] in ("touchdown", "crash", "lost_runway", "timeout")
+    cols = read_csv(out / "timeseries.csv")
+    assert list(cols)[:2] == ["t", "phase"]
+    assert len(cols["t"]) == summary["frames"]
+    assert not list(out.glob(".*.tmp"))  # no temporary files left behind
+
+
+def test_every_interval_contains_the_truth(smoke_run):
+    out, summary = smoke_run
+    assert summary["detected_frames"] > 0.7 * summary["frames"]
+    assert summary["interval_violations"] == 0
+    cols = read_csv(out / "timeseries.csv")
+    for q in ("phi_b", "wb", "theta", "y1", "z", "y1cg", "zcg"):
+        lo, hi, tr = (np.array(cols[f"{q}_{s}"], dtype=float) for s in ("lo", "hi", "true"))
+        ok = np.isfinite(lo)
+        assert np.all((lo[ok] <= tr[ok]) & (tr[ok] <= hi[ok])), q
+
+
+def test_closed_loop_engages_and_reduces_the_glide_slope_error(smoke_run):
+    out, summary = smoke_run
+    cols = read_csv(out / "timeseries.csv")
+    phase = np.array(cols["phase"])
+    t = np.array(cols["t"], dtype=float)
+    thp = np.degrees(np.abs(np.array(cols["theta_p_rad"], dtype=float)))
+    mpc = phase == "mpc"
+    assert mpc.sum() > 50, "the MPC never flew"
+    t_engage = t[mpc][0]
+    early = thp[(t >= t_engage) & (t < t_engage + 0.5)].mean()
+    late = thp[mpc][-25:].mean()
+    assert late < 0.5 * early, (early, late)
+    assert summary["engage_t_s"] == pytest.approx(t_engage)
+
+
+def test_same_scenario_and_seed_give_identical_files(tmp_path):
+    s = load_scenario(SMOKE, ["stop.max_time_s=2.2"])
+    a = tmp_path / "a"
+    execute(s, a, figures=False)
+    # re-run from the resolved scenario.yaml of the first run
+    b = tmp_path / "b"
+    execute(load_scenario(a / "scenario.yaml"), b, figures=False)
+    assert (a / "timeseries.csv").read_bytes() == (b / "timeseries.csv").read_bytes()
+    sa = json.loads((a / "summary.json").read_text())
+    sb = json.loads((b / "summary.json").read_text())
+    timing = ("wall_s", "frame_ms_p50", "frame_ms_p99", "frame_ms_max", "stage_ms")
+    for key in timing:
+        sa.pop(key, None)
+        sb.pop(key, None)
+    assert sa == sb
+
+
+def test_refuses_to_overwrite_a_run(tmp_path):
+    out = tmp_path / "r"
+    out.mkdir()
+    (out / "x").write_text("keep")
+    with pytest.raises(FileExistsError):
+        execute(load_scenario(SMOKE), out, figures=False)
+    assert (out / "x").read_text() == "keep"
