@@ -47,13 +47,26 @@ are held fixed.
 
 Window (``cfg.window``)
 -----------------------
-``"all"``: every measured frame (the paper's reference; exact). An integer
-``N``: the last ``N`` measured frames. When a frame leaves, the residual rows
-that involve it (its ``z`` row and the modeling error that starts at it) are
-folded into a Gaussian prior on ``a`` by Gauss-Newton linearization at the
-current estimate (information form: ``H += J'J``, ``g += J'(J a - r)``),
-the arrival cost ``||R (b - b_prior)||^2`` with ``R'R = H`` joins the a-step.
-The ``Y`` of departed frames is frozen at its last estimate.
+``"all"``: every measured frame in both steps (the paper's reference; exact,
+unchanged). An integer ``W``: a bounded-cost approximation of the same
+minimization. The cost ``f`` keeps every frame's residual (:attr:`Estimate.cost`,
+:meth:`Estimator.cost` and ``n_frames`` are over all frames) and:
+
+* the a-step fits ``b`` to every frame, by damped Gauss-Newton on the 10x10
+  normal equations (:func:`gauss_newton`, :class:`harness.model.OffsetSystem`:
+  a few vector operations on O(N) entries per iteration, no SciPy
+  least_squares overhead);
+* the Y-step re-optimizes the ``y`` of the last ``W`` frames, then of one
+  ``W``-frame block of older frames that cycles through the history (each an
+  exact block minimization with every other ``y`` held, so ``f`` never
+  increases); ``z`` of every frame in closed form. The QP of a block is built
+  as dense per-row blocks (:func:`harness.model.y_row_coefficients`) summed into a
+  fixed banded pattern with numpy, and solved by a :class:`harness.qp.ReusableQP`
+  that Clarabel updates in place (one set-up per block size).
+
+Holding the older ``y`` fixed for good (without the cycling block) biased the
+a-step badly: ``y`` fitted under the early, poor estimates stayed in the cost
+(scripts/bench_estimator.py, 500 m: f 40x the full batch's, C_v_to_v -80 %).
 
 Initialization (``cfg.initial`` is None)
 ----------------------------------------
@@ -86,8 +99,9 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Mapping
 
+import clarabel
 import numpy as np
-import scipy.linalg as sla
+import scipy.sparse as sp
 from scipy.optimize import least_squares
 
 from . import model as M
@@ -143,7 +157,7 @@ class Estimate:
         cumulative count of failures by kind (``a_step_failed``,
         ``a_step_nonfinite``, ``y_step_<ClarabelStatus>``, ``bad_intervals``).
     n_frames : int
-        measured frames in the cost (the window).
+        measured frames in the cost (every measured frame, in both window modes).
     """
 
     k: int
@@ -226,19 +240,18 @@ class Estimator:
         self.cfg = cfg
         self.tau = float(frame_period_s)
         self.window = None if window == "all" else int(window)
-        #: per-departed-frame discount of the arrival cost (see the module docstring)
-        self.forgetting = 1.0
         self._store = _Store()
         self._u = np.zeros(1024)
         self._last_k = -1
         self._b = None                   # estimate in offset form (see harness.model)
         self._a_out = None               # the same in ModelParams order
         self._weights = None
-        self._i0 = 0                     # first stored position in the window
-        self._H = np.zeros((M.N_PARAMS, M.N_PARAMS))
-        self._g = np.zeros(M.N_PARAMS)
-        self._R = None                   # arrival-cost factor, R'R = H
-        self._b_prior = None
+        self._i0 = 0                     # first stored position in the Y-step window
+        self._qps = {}                   # windowed Y-step: reusable QPs by size
+        self._refresh = 0                # next history position the Y-step refreshes
+        self._layout_cache = (-1, None)
+        #: per-run counters of the windowed path (solver set-ups, a-step iterations)
+        self.stats = {"qp_setups": 0, "a_iterations": 0, "a_steps": 0}
         self._fallbacks: dict[str, int] = {}
         self._cost = float("nan")
 
@@ -318,20 +331,22 @@ class Estimator:
         self._slide_window()
         a_ms = y_ms = 0.0
         iters = 1 if self.cfg.kind in ("basic", "oracle") else self.cfg.iterations
+        a_step = self._a_step if self.window is None else self._a_step_fast
+        y_step = self._y_step if self.window is None else self._y_step_window
         for _ in range(iters):
             t0 = time.perf_counter()
-            status.append(self._a_step())
+            status.append(a_step())
             a_ms += 1e3 * (time.perf_counter() - t0)
             if self.cfg.kind == "quantized":
                 t0 = time.perf_counter()
-                status.append(self._y_step())
+                status.append(y_step())
                 y_ms += 1e3 * (time.perf_counter() - t0)
         return self._report(k, True, status, iters, a_ms, y_ms)
 
     def cost(self, a=None) -> float:
-        """``f`` of the current window (arrival cost included) at ``a`` (default: the estimate)."""
+        """``f`` over every measured frame at ``a`` (default: the estimate)."""
         b = self._b if a is None else M.to_offset_form(a)
-        return self._full_cost(b, self._win_Y())
+        return self._full_cost(b, self._cost_Y())
 
     # ------------------------------------------------------------------
     # internals
@@ -350,7 +365,7 @@ class Estimator:
             y_hat, frames = None, ()
         ok = estimating and self._b is not None
         if ok:
-            self._cost = self._full_cost(self._b, self._win_Y())
+            self._cost = self._full_cost(self._b, self._cost_Y())
             self._a_out = M.from_offset_form(self._b, fallback=self._a_out)
         return Estimate(
             k=k, ok=ok,
@@ -360,7 +375,7 @@ class Estimator:
             iterations=iters, status=tuple(status),
             a_step_ms=a_ms, y_step_ms=y_ms,
             fallbacks=MappingProxyType(dict(self._fallbacks)),
-            n_frames=st.n - self._i0,
+            n_frames=st.n,
         )
 
     def _initialize(self) -> bool:
@@ -410,14 +425,22 @@ class Estimator:
         return a
 
     def _win(self):
+        """Positions of the Y-step's frames (every frame for ``window="all"``)."""
         st = self._store
         return slice(self._i0, st.n)
 
     def _win_Y(self):
         return self._store.Y[self._win()]
 
+    def _cost_Y(self):
+        return self._store.Y[:self._store.n]
+
     def _layout(self):
-        return M.build_layout(self._store.frames[self._win()])
+        """Layout of every measured frame (the cost's), cached per frame count."""
+        n = self._store.n
+        if self._layout_cache[0] != n:
+            self._layout_cache = (n, M.build_layout(self._store.frames[:n]))
+        return self._layout_cache[1]
 
     def _t_f_lower(self):
         return self._store.frames[self._store.n - 1] * self.tau + 2 * self.tau
@@ -427,62 +450,16 @@ class Estimator:
             res = M.residuals(a, Y, self._layout(), self._u, self.tau, self._weights, offsets=True)
         except M.ModelError:
             return float("inf")
-        f = float(res @ res)
-        if self._R is not None:
-            p = self._R @ (a - self._b_prior)
-            f += float(p @ p)
-        return f
+        return float(res @ res)
 
     def _slide_window(self):
-        if self.window is None:
-            return
-        st = self._store
-        new_i0 = max(0, st.n - self.window)
-        if new_i0 <= self._i0:
-            return
-        old_i0 = self._i0
-        n_leave = new_i0 - old_i0
-        # leaving rows: the z rows of the leaving frames and the modeling errors
-        # that start at them (those need the next two frames as well)
-        sl = slice(old_i0, min(new_i0 + 2, st.n))
-        lay = M.build_layout(st.frames[sl])
-        Y = st.Y[sl]
-        w = self._weights
-        try:
-            res = M.residuals(self._b, Y, lay, self._u, self.tau, w, offsets=True)
-            J = M.jacobian_a(self._b, Y, lay, self._u, self.tau, w, offsets=True)
-        except M.ModelError:
-            self._count("arrival_cost_failed")
-            self._i0 = new_i0
-            return
-        m = lay.pos.size
-        rows_model = np.flatnonzero(lay.pos - 2 < n_leave)
-        rows = np.concatenate([2 * rows_model, 2 * rows_model + 1, 2 * m + np.arange(n_leave)])
-        res, J = res[rows], J[rows]
-        if not (np.all(np.isfinite(res)) and np.all(np.isfinite(J))):
-            self._count("arrival_cost_nonfinite")
-            self._i0 = new_i0
-            return
-        lam = self.forgetting ** n_leave
-        self._H = lam * self._H + J.T @ J
-        self._g = lam * self._g + J.T @ (J @ self._b - res)
-        # prior mean and square-root factor from the information form; the
-        # pseudo-inverse keeps directions the departed data did not inform free
-        evals, evecs = np.linalg.eigh(self._H)
-        tol = evals.max() * 1e-12 if evals.max() > 0 else 0.0
-        keep = evals > tol
-        inv = (evecs[:, keep] / evals[keep]) @ evecs[:, keep].T
-        self._b_prior = inv @ self._g
-        # in the uninformed directions keep the prior at the current estimate
-        # (their R rows are zero, so the value does not matter for the cost)
-        self._R = (np.sqrt(evals[keep])[:, None] * evecs[:, keep].T)
-        self._i0 = new_i0
+        if self.window is not None:
+            self._i0 = max(0, self._store.n - self.window)
 
     def _a_step(self) -> str:
         lay = self._layout()
         Y = self._win_Y()
         u, tau, w = self._u, self.tau, self._weights
-        R, ap = self._R, self._b_prior
         lb = np.full(M.N_PARAMS, -np.inf)
         lb[M.I_TF] = self._t_f_lower()
         ub = np.full(M.N_PARAMS, np.inf)
@@ -493,16 +470,10 @@ class Estimator:
         f_old = self._full_cost(a_old, Y)
 
         def fun(a):
-            r = M.residuals(a, Y, lay, u, tau, w, offsets=True)
-            if R is not None:
-                r = np.concatenate([r, R @ (a - ap)])
-            return r
+            return M.residuals(a, Y, lay, u, tau, w, offsets=True)
 
         def jac(a):
-            J = M.jacobian_a(a, Y, lay, u, tau, w, offsets=True)
-            if R is not None:
-                J = np.vstack([J, R])
-            return J
+            return M.jacobian_a(a, Y, lay, u, tau, w, offsets=True)
 
         try:
             sol = least_squares(fun, a0, jac=jac, bounds=(lb, ub), method="trf", x_scale="jac",
@@ -580,3 +551,233 @@ class Estimator:
             return "y:kept"
         st.Y[win] = Y_new
         return status
+
+    # ------------------------------------------------------------------
+    # windowed path (cfg.window an integer; see "Window" in the module docstring)
+    # ------------------------------------------------------------------
+
+    def _a_step_fast(self) -> str:
+        """The a-step over every frame by damped Gauss-Newton on the 10x10 normal equations."""
+        st = self._store
+        n = st.n
+        Y = st.Y[:n]
+        lb = self._t_f_lower()
+        try:
+            S = M.OffsetSystem(self._layout(), Y, self._u, self.tau, self._weights)
+            f_old = _sq(S, self._b)
+            b0 = self._b.copy()
+            if b0[M.I_TF] <= lb:
+                b0[M.I_TF] = lb + self.tau
+            b, f_new, nit = gauss_newton(S, b0, lb, max_iter=A_MAX_ITER)
+        except (M.ModelError, ValueError, np.linalg.LinAlgError, FloatingPointError) as exc:
+            self._count("a_step_failed")
+            return f"a:failed({type(exc).__name__})"
+        self.stats["a_iterations"] += nit
+        self.stats["a_steps"] += 1
+        if not (np.all(np.isfinite(b)) and math.isfinite(f_new)):
+            self._count("a_step_nonfinite")
+            return "a:nonfinite"
+        if not f_new <= f_old:
+            return "a:kept"
+        self._b = b
+        return "a:ok"
+
+    def _window_qp(self, nv: int) -> qp.ReusableQP:
+        """The Y-step QP for ``nv`` variables: banded upper-triangular P, box rows [I; -I]."""
+        if nv not in self._qps:
+            if len(self._qps) >= 3:
+                self._qps.pop(next(iter(self._qps)))
+            indptr, indices = band_pattern(nv, Y_BANDWIDTH)
+            eye = sp.identity(nv, format="csc")
+            A = sp.vstack([eye, -eye], format="csc")
+            # the variables are scaled to unit boxes and the objective to O(1)
+            # here, so Clarabel's own equilibration (which update() would keep
+            # from the first problem) is off; so is iterative refinement (the
+            # move is checked against f below): together ~2x faster per solve
+            settings = qp.default_settings(equilibrate_enable=False, iterative_refinement_enable=False)
+            self._qps[nv] = qp.ReusableQP(indptr, indices, A, [clarabel.NonnegativeConeT(2 * nv)], settings)
+            self.stats["qp_setups"] += 1
+        return self._qps[nv]
+
+    def _y_step_window(self) -> str:
+        """The windowed Y-step: the last ``W`` frames' ``y``, then a ``W``-frame block of older ones.
+
+        Each block is an exact minimization over its ``y`` with every other
+        ``y`` held, so ``f`` does not increase; ``z`` of every frame is set
+        in closed form with the first block. The older block cycles through
+        the history, so every ``y`` keeps being re-optimized (a frozen ``y``
+        fitted under an early, poor ``a`` would otherwise bias the a-step).
+        """
+        st = self._store
+        n, i0, W = st.n, self._i0, self.window
+        status = self._y_block(i0, n, update_z=True)
+        if i0 > 0 and status in ("y:Solved", "y:AlmostSolved", "y:kept", "y:empty", "y:optimal"):
+            c = self._refresh
+            if c + W > i0:
+                c = max(0, i0 - W)
+            self._y_block(c, min(c + W, i0), update_z=False)
+            self._refresh = c + W if c + W < i0 else 0
+        return status
+
+    def _y_block(self, i0: int, i1: int, update_z: bool) -> str:
+        """Minimize ``f`` over the ``y`` of stored positions ``i0 .. i1-1`` (and every ``z``)."""
+        st = self._store
+        n = st.n
+        a = self._b
+        tf, cw = a[M.I_TF], a[M.I_CW]
+        t = st.frames[:n] * self.tau
+        if not np.all(tf - t > 0):
+            self._count("y_step_model_error")
+            return "y:model_error"
+        z_new = np.clip(cw / (tf - t), st.lo[:n, 2], st.hi[:n, 2]) if update_z else st.Y[:n, 2]
+        # modeling errors that involve a block frame: positions i0 .. i1 + 1
+        s0 = max(0, i0 - 2)
+        e0 = min(n, i1 + 2)
+        off = i0 - s0
+        lay = M.build_layout(st.frames[s0:e0])
+        try:
+            C, c = M.y_row_coefficients(a, lay, self._u, self.tau, self._weights)
+        except M.ModelError:
+            self._count("y_step_model_error")
+            return "y:model_error"
+        nw = i1 - i0
+        nv = 2 * nw
+        y_all = st.Y[s0:e0, :2].ravel()           # frame-major (y1, y2), from s0
+        y_old = y_all[2 * off:2 * off + nv]
+        lo, hi = st.lo[i0:i1, :2].ravel(), st.hi[i0:i1, :2].ravel()
+        width = hi - lo
+        status = "y:empty"
+        y_new = y_old.copy()
+        if lay.pos.size:
+            v = 2 * (lay.pos - 2 - off)[:, None] + np.arange(6)      # (m, 6) window variable
+            res0 = np.einsum("mej,mj->me", C, y_all[v + 2 * off]) + c
+            f_y = float(np.sum(res0 * res0))
+            inside = (v >= 0) & (v < nv)
+            vi = np.where(inside, v, 0)
+            used = np.bincount(v[inside], minlength=nv) > 0
+            free = used & (width > 1e-12 * np.maximum(1.0, np.abs(lo)))
+            if np.any(free) and f_y > 0:
+                g = 1.0 / math.sqrt(f_y)
+                s = np.where(free, width, 1.0)
+                live = inside & free[vi]
+                Cs = C * (g * np.where(live, s[vi], 0.0))[:, None, :]     # (m, 2, 6)
+                r0 = g * res0
+                indptr, _ = band_pattern(nv, Y_BANDWIDTH)
+                ti, tj = _PAIRS
+                # P = 2 sum_rows Cs' Cs on the band; (v_i, v_j) with v_i <= v_j
+                vals = 2.0 * np.einsum("mep,mep->mp", Cs[:, :, ti], Cs[:, :, tj])
+                col, row = vi[:, tj], vi[:, ti]
+                idx = indptr[col] + row - np.maximum(0, col - Y_BANDWIDTH)
+                P_data = np.bincount(idx.ravel(), weights=vals.ravel(), minlength=int(indptr[-1]))
+                q = np.bincount(vi.ravel(), weights=2.0 * np.einsum("mej,me->mj", Cs, r0).ravel(),
+                                minlength=nv)
+                lb_s = np.where(free, (lo - y_old) / s, -1.0)
+                ub_s = np.where(free, (hi - y_old) / s, 1.0)
+                res = self._window_qp(nv).solve(P_data, q, np.concatenate([ub_s, -lb_s]))
+                if not res.ok:
+                    self._count(f"y_step_{res.status}")
+                    return f"y:{res.status}"
+                y_new = np.where(free, np.clip(y_old + res.x * s, lo, hi), y_old)
+                status = f"y:{res.status}"
+            elif np.any(free):
+                status = "y:optimal"
+        Y_old = st.Y[:n]
+        Y_new = Y_old.copy()
+        Y_new[i0:i1, :2] = y_new.reshape(nw, 2)
+        Y_new[:, 2] = z_new
+        if not np.all(np.isfinite(Y_new)):
+            self._count("y_step_nonfinite")
+            return "y:nonfinite"
+        if self._full_cost(a, Y_new) > self._full_cost(a, Y_old):
+            return "y:kept"
+        st.Y[:n] = Y_new
+        return status
+
+
+#: half-bandwidth of the windowed Y-step's P: a modeling error couples the
+#: (y1, y2) of three consecutive frames, variables v .. v + 5
+Y_BANDWIDTH = 5
+#: (i, j), i <= j, pairs of a modeling error's six variables
+_PAIRS = tuple(np.array(x) for x in zip(*[(i, j) for j in range(6) for i in range(j + 1)]))
+#: Gauss-Newton iterations per windowed a-step (it stops earlier when converged)
+A_MAX_ITER = 30
+
+
+def band_pattern(n: int, bw: int):
+    """CSC ``(indptr, indices)`` of the upper triangle of an ``n x n`` band of half-width ``bw``."""
+    key = (n, bw)
+    hit = _BAND_CACHE.get(key)
+    if hit is None:
+        cols = np.arange(n)
+        first = np.maximum(0, cols - bw)
+        indptr = np.concatenate([[0], np.cumsum(cols - first + 1)])
+        indices = np.concatenate([np.arange(f, c + 1) for f, c in zip(first, cols)]) if n else np.zeros(0, int)
+        hit = (indptr.astype(np.int64), indices.astype(np.int64))
+        _BAND_CACHE.clear()
+        _BAND_CACHE[key] = hit
+    return hit
+
+
+_BAND_CACHE: dict = {}
+
+
+def _sq(S, b) -> float:
+    r = S.residual(b)
+    return float(r @ r)
+
+
+def gauss_newton(S, b0, tf_lower: float, max_iter: int = 30, rtol: float = 1e-10):
+    """Minimize ``||S.residual(b)||^2`` over ``b`` with ``b[t_f] >= tf_lower``, from ``b0``.
+
+    Levenberg-Marquardt on the column-scaled 10x10 normal equations; a step
+    is taken only if it lowers the cost (so the result's cost never exceeds
+    ``b0``'s). A step that would cross the ``t_f`` bound is recomputed with
+    ``t_f`` on the bound. Stops when an accepted step lowers the cost by less
+    than ``rtol`` relative, or when no damping gives a decrease.
+
+    Returns ``(b, f, iterations)``.
+    """
+    b = np.asarray(b0, dtype=float).copy()
+    r = S.residual(b)
+    f = float(r @ r)
+    mu = 0.0
+    it = 0
+    eye = np.eye(b.size)
+    for it in range(1, max_iter + 1):
+        J = S.jacobian(b)
+        H = J.T @ J
+        gr = J.T @ r
+        d = np.sqrt(np.diag(H))
+        d[d == 0] = 1.0
+        Hs = H / np.outer(d, d)
+        gs = gr / d
+        accepted = False
+        for _ in range(12):
+            step = np.linalg.solve(Hs + mu * eye, -gs) / d
+            if b[M.I_TF] + step[M.I_TF] < tf_lower:
+                # t_f on its bound, the rest re-solved with that t_f step fixed
+                dtf = tf_lower - b[M.I_TF]
+                k = np.arange(b.size) != M.I_TF
+                Hk = Hs[np.ix_(k, k)] + mu * eye[:-1, :-1]
+                sk = np.linalg.solve(Hk, -gs[k] - Hs[k, M.I_TF] * (dtf * d[M.I_TF]))
+                step = np.zeros_like(b)
+                step[k] = sk / d[k]
+                step[M.I_TF] = dtf
+            b_new = b + step
+            try:
+                r_new = S.residual(b_new)
+                f_new = float(r_new @ r_new)
+            except M.ModelError:
+                f_new = math.inf
+            if f_new < f:
+                accepted = True
+                break
+            mu = max(10.0 * mu, 1e-8)
+        if not accepted:
+            break
+        df = f - f_new
+        b, r, f = b_new, r_new, f_new
+        mu = 0.0 if mu <= 1e-6 else 0.1 * mu
+        if df <= rtol * f:
+            break
+    return b, f, it

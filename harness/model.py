@@ -427,3 +427,132 @@ def linear_form(a, layout: ResidualLayout, u_rad, tau_s: float, weights=None, *,
     const_z = a[I_CW] / (a[I_TF] - t) / w[2]
     const = np.concatenate([np.stack([const_e1, const_e2], axis=1).ravel(), const_z])
     return Q, -const
+
+
+# --------------------------------------------------------------------------
+# fast paths for the windowed estimator (offset form only)
+# --------------------------------------------------------------------------
+
+class OffsetSystem:
+    """Residual and Jacobian in the offset form ``b`` for fixed ``Y``.
+
+    The same functions as :func:`residuals` / :func:`jacobian_a` with
+    ``offsets=True`` (same row order and weighting), with everything that
+    depends on ``Y`` only (the gathers of ``P = y1 + y2``, ``T = y2`` at
+    ``k-2, k-1, k``, ``u(k-2)``, the frame times) done once at construction,
+    so that an a-step's many evaluations cost a few vector operations on
+    ``m + n`` entries each. ``residual(b)`` raises :class:`ModelError` where
+    :func:`residuals` would (a frame at or after ``t_f``).
+    """
+
+    def __init__(self, layout: ResidualLayout, Y, u_rad, tau_s: float, weights=None):
+        w = _weights(weights)
+        Y, u_rad = _check(Y, layout, u_rad, tau_s)
+        i = layout.pos
+        self.m = m = i.size
+        self.n = layout.n_frames
+        self.tau = tau = float(tau_s)
+        self.w = w
+        P = Y[:, 0] + Y[:, 1]
+        T = Y[:, 1]
+        self.P0, self.P1, self.P2 = P[i - 2], P[i - 1], P[i]
+        self.T0, self.T1, self.T2 = T[i - 2], T[i - 1], T[i]
+        k = layout.frames[i].astype(float)
+        self.km1 = (k - 1.0) * tau            # t(k-1)
+        self.km2 = (k - 2.0) * tau            # t(k-2)
+        self.u0 = u_rad[layout.frames[i] - 2] if m else np.zeros(0)
+        self.t = layout.frames * tau
+        self.z = Y[:, 2].copy()
+        self.dT = self.T1 - self.T0
+        self.T_lin = 2.0 * self.T1 - self.T0 - self.T2
+        self.dP = self.P0 - self.P1
+        self.n_rows = 2 * m + self.n
+        # Jacobian columns that do not depend on b
+        tau2 = tau * tau
+        self._JT_const = (tau2 * self.T0, tau * self.dT, tau2 * self.u0, -tau2 * np.ones(m))
+
+    def _common(self, b):
+        tf, cvv, cvq, ctv, c_th, ctq, cqq, cde, c_de, cw = b
+        tau = self.tau
+        dt1 = tf - self.km1
+        if self.m and not np.all(dt1 > 0):
+            raise ModelError("a modeling error involves a frame at or after t_f")
+        dt = tf - self.t
+        if self.n and not np.all(dt > 0):
+            raise ModelError("a z residual involves a frame at or after t_f")
+        g0 = (tf - self.km2) / tau
+        s1 = tau / dt1
+        v0 = self.P0 + g0 * self.dP
+        v1 = (1.0 - tau * cvv) * v0 + tau * ctv * self.T0 - tau * c_th
+        return g0, s1, v0, v1, dt
+
+    def residual(self, b) -> np.ndarray:
+        b = np.asarray(b, dtype=float)
+        tf, cvv, cvq, ctv, c_th, ctq, cqq, cde, c_de, cw = b
+        tau = self.tau
+        tau2 = tau * tau
+        g0, s1, v0, v1, dt = self._common(b)
+        eP = (self.P1 - self.P2) + s1 * (self.P1 - v1)
+        eT = self.T_lin + tau * cqq * self.dT + tau2 * (cvq * v0 + ctq * self.T0 + cde * self.u0 - c_de)
+        w = self.w
+        out = np.empty(self.n_rows)
+        m2 = 2 * self.m
+        out[0:m2:2] = (eP - eT) / w[0]
+        out[1:m2:2] = eT / w[1]
+        out[m2:] = (cw / dt - self.z) / w[2]
+        return out
+
+    def jacobian(self, b) -> np.ndarray:
+        """``d residual / d b``, ``(rows, 10)`` (a fresh array)."""
+        b = np.asarray(b, dtype=float)
+        tf, cvv, cvq, ctv, c_th, ctq, cqq, cde, c_de, cw = b
+        tau = self.tau
+        tau2 = tau * tau
+        g0, s1, v0, v1, dt = self._common(b)
+        alpha = 1.0 - tau * cvv
+        dv0_dtf = self.dP / tau
+        m, w = self.m, self.w
+        JP = np.zeros((m, N_PARAMS))
+        JP[:, I_TF] = (-s1 * s1 / tau) * (self.P1 - v1) - s1 * alpha * dv0_dtf
+        JP[:, I_CVV] = s1 * tau * v0
+        JP[:, I_CTV] = -s1 * tau * self.T0
+        JP[:, I_TH0] = s1 * tau
+        JT = np.zeros((m, N_PARAMS))
+        JT[:, I_TF] = tau2 * cvq * dv0_dtf
+        JT[:, I_CVQ] = tau2 * v0
+        JT[:, I_CTQ], JT[:, I_CQQ], JT[:, I_CDE], JT[:, I_D0] = self._JT_const
+        J = np.zeros((self.n_rows, N_PARAMS))
+        J[0:2 * m:2] = (JP - JT) / w[0]
+        J[1:2 * m:2] = JT / w[1]
+        J[2 * m:, I_TF] = -cw / (dt * dt) / w[2]
+        J[2 * m:, I_CW] = 1.0 / dt / w[2]
+        return J
+
+
+def y_row_coefficients(b, layout: ResidualLayout, u_rad, tau_s: float, weights=None):
+    """Per-modeling-error coefficients of the weighted ``(e1, e2)`` on ``y`` (offset form).
+
+    Returns ``C`` of shape ``(m, 2, 6)`` and ``c`` of shape ``(m, 2)`` such that
+    the weighted residual rows ``(e1, e2)`` of modeling error ``j`` (at layout
+    position ``i = layout.pos[j]``) are ``C[j] @ v + c[j]`` with ``v = (y1, y2)
+    at i-2, (y1, y2) at i-1, (y1, y2) at i`` (variable order frame-major, the
+    order of a row-major ``(n, 2)`` array of ``y``). These are the entries of
+    :func:`linear_form`'s ``Q`` and ``-r`` rearranged as dense blocks.
+    """
+    b = _params_array(b)
+    w = _weights(weights)
+    u_rad = np.asarray(u_rad, dtype=float).ravel()
+    c = _coefficients(b, layout, u_rad, tau_s, True)
+    m = layout.pos.size
+    zeros = np.zeros(m)
+    dP_dP = c.cPP
+    dP_dT = np.stack([c.cPT0, zeros, zeros], axis=1)
+    dT_dP = np.stack([c.cTP[:, 0], c.cTP[:, 1], zeros], axis=1)
+    dT_dT = c.cTT
+    C = np.empty((m, 2, 6))
+    C[:, 0, 0::2] = (dP_dP - dT_dP) / w[0]
+    C[:, 0, 1::2] = (dP_dP + dP_dT - dT_dP - dT_dT) / w[0]
+    C[:, 1, 0::2] = dT_dP / w[1]
+    C[:, 1, 1::2] = (dT_dP + dT_dT) / w[1]
+    const = np.stack([(c.cP - c.cT) / w[0], c.cT / w[1]], axis=1)
+    return C, const

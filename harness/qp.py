@@ -192,3 +192,68 @@ def least_squares_qp(M, r, **kwargs) -> QPResult:
     P = 2.0 * (M.T @ M)
     q = -2.0 * (M.T @ r)
     return solve_qp(P, np.asarray(q).ravel(), **kwargs)
+
+
+class ReusableQP:
+    """A Clarabel solver kept across solves of problems with one fixed structure.
+
+    The problem is :func:`solve_qp`'s with ``P`` given by the values ``P_data``
+    on a fixed upper-triangular CSC pattern (``P_indptr``, ``P_indices``;
+    explicit zeros are kept as structural entries), a fixed constraint matrix
+    ``A`` and cones, and only ``P_data``, ``q`` and ``b`` changing between
+    solves. The first solve sets Clarabel up (symbolic factorization of the
+    KKT pattern, equilibration); later solves overwrite the data in place
+    with ``DefaultSolver.update`` (which needs presolve off and structural
+    zeros kept, so both are forced off). Clarabel keeps the equilibration of
+    the first problem, so the caller should keep the data of comparable scale
+    from solve to solve (e.g. variables scaled to O(1) ranges). A failed
+    solve discards the solver, so the next one starts from scratch.
+
+    The variables are the solver's (no scaling is applied here).
+    """
+
+    def __init__(self, P_indptr, P_indices, A, cones, settings: clarabel.DefaultSettings | None = None):
+        self.n = int(len(P_indptr) - 1)
+        self._indptr = np.asarray(P_indptr, dtype=np.int64)
+        self._indices = np.asarray(P_indices, dtype=np.int64)
+        self.nnz = int(self._indptr[-1])
+        self._A = sp.csc_matrix(A)
+        if self._A.shape[1] != self.n:
+            raise ValueError("A and P have different numbers of columns")
+        self._cones = list(cones)
+        settings = settings or default_settings()
+        settings.presolve_enable = False
+        settings.input_sparse_dropzeros = False
+        self._settings = settings
+        self._solver = None
+        #: solver set-ups so far (the first solve and any after a failure)
+        self.setups = 0
+
+    def solve(self, P_data, q, b) -> QPResult:
+        P_data = np.asarray(P_data, dtype=float).ravel()
+        q = np.asarray(q, dtype=float).ravel()
+        b = np.asarray(b, dtype=float).ravel()
+        if P_data.size != self.nnz or q.size != self.n or b.size != self._A.shape[0]:
+            return _failure("NonFiniteInput: wrong data sizes for this structure")
+        for name, arr in (("P", P_data), ("q", q), ("b", b)):
+            problem = _finite(name, arr)
+            if problem:
+                return _failure(f"NonFiniteInput: {problem}")
+        t0 = time.perf_counter()
+        if self._solver is None:
+            P = sp.csc_matrix((P_data, self._indices, self._indptr), shape=(self.n, self.n))
+            self._solver = clarabel.DefaultSolver(P, q, self._A, b, self._cones, self._settings)
+            self.setups += 1
+        else:
+            self._solver.update(P=P_data, q=q, b=b)
+        sol = self._solver.solve()
+        elapsed = time.perf_counter() - t0
+        status = str(sol.status).split(".")[-1]
+        x = np.asarray(sol.x, dtype=float)
+        ok = status in OK_STATUSES and x.size == self.n and bool(np.all(np.isfinite(x)))
+        if status in OK_STATUSES and not ok:
+            status = "NonFiniteSolution"
+        if not ok:
+            self._solver = None
+        return QPResult(x if ok else None, status, ok,
+                        float(sol.obj_val) if ok else float("nan"), int(sol.iterations), elapsed)

@@ -8,14 +8,16 @@ against scipy.optimize.lsq_linear, the oracle against the true parameters.
 
 import math
 
+import clarabel
 import numpy as np
 import pytest
+import scipy.sparse as sp
 from scipy.optimize import lsq_linear
 
 from harness import estimator as E
 from harness import model as M
 from harness import qp
-from harness.config import EstimatorConfig, ModelParams, Scenario, WindConfig
+from harness.config import PARAM_KEYS, EstimatorConfig, ModelParams, Scenario, WindConfig
 from harness.measurement import OutputIntervals, OutputTruth
 from harness.plant_linear import LinearPlant, focal_length_px
 
@@ -203,14 +205,127 @@ def test_bad_intervals_counted_and_skipped(data):
     assert e.fallbacks["bad_intervals"] == 1 and e.params == out[-1].params
 
 
-def test_window_bounds_the_problem_and_basic_matches_full_batch(data):
+def test_window_basic_matches_full_batch(data):
+    """basic has no Y-step, so a window changes only the a-step's solver (Gauss-Newton
+    on the normal equations instead of least_squares): same minimizer."""
     _, full = run(data, n_frames=250, kind="basic")
     est, win = run(data, n_frames=250, kind="basic", window=60)
-    assert win[-1].n_frames == 60
-    # basic's cost is linear in the offset-form parameters except t_f, so the
-    # Gauss-Newton arrival cost is nearly exact
-    np.testing.assert_allclose(win[-1].params.as_array()[[1, 2, 3, 5, 6, 7]],
-                               full[-1].params.as_array()[[1, 2, 3, 5, 6, 7]], rtol=2e-2)
+    assert win[-1].n_frames == 250                  # every frame stays in the cost
+    np.testing.assert_allclose(win[-1].params.as_array(), full[-1].params.as_array(), rtol=1e-6)
+    assert win[-1].cost <= full[-1].cost * (1 + 1e-9)
+
+
+def test_window_covering_the_run_is_the_full_batch(data):
+    """window >= frames: the fast path solves the very subproblems of the reference."""
+    _, full = run(data, n_frames=170, kind="quantized")
+    _, win = run(data, n_frames=170, kind="quantized", window=10_000)
+    np.testing.assert_allclose(win[-1].params.as_array(), full[-1].params.as_array(), rtol=1e-4)
+    assert abs(win[-1].cost / full[-1].cost - 1) < 1e-3
+
+
+def test_window_agrees_with_full_batch(runs, data):
+    """W = 100 of 350 frames vs the full batch on the same run. Tolerances: the
+    well-determined parameters (t_f, C_w, the pitch dynamics) within 3 %, the
+    flight-path gains (which both leave far from converged at 2 iterations per
+    frame) within 30 %, f within a factor 2."""
+    est, win = run(data, kind="quantized", window=100)
+    full = runs["quantized"][1][-1]
+    a_w, a_f = win[-1].params.as_array(), full.params.as_array()
+    for key in ("t_f", "C_w", "C_v_to_q", "C_theta_to_q", "C_q_to_q", "C_de_to_q"):
+        i = PARAM_KEYS.index(key)
+        assert abs(a_w[i] / a_f[i] - 1) < 0.03, key
+    for key in ("C_v_to_v", "C_theta_to_v"):
+        i = PARAM_KEYS.index(key)
+        assert abs(a_w[i] / a_f[i] - 1) < 0.30, key
+    assert win[-1].cost < 2 * full.cost
+    assert not win[-1].fallbacks
+    assert est.stats["qp_setups"] <= 3 * (100 - 0) + 3     # fixed-size window: set up once per size
+
+
+def test_window_cost_never_increases(data):
+    """Window mode: f after every sub-step <= f before it, per call and per iteration."""
+    est = E.Estimator(EstimatorConfig(kind="quantized", window=40), data["tau"])
+    lo, hi = data["lo"], data["hi"]
+    for k in range(190):
+        iv = OutputIntervals(lo[k, 0], hi[k, 0], lo[k, 1], hi[k, 1], lo[k, 2], hi[k, 2])
+        e = est.step(k, iv, data["u"][k - 1] if k else 0.0)
+        if e.ok:
+            f = e.cost
+            for _ in range(2):
+                est._a_step_fast()
+                fa = est.cost()
+                est._y_step_window()
+                fy = est.cost()
+                assert fa <= f and fy <= fa
+                f = fy
+    assert est._i0 == 190 - 40 and not e.fallbacks
+
+
+def test_window_y_block_matches_lsq_linear(data):
+    """One windowed Y block against dense BVLS over the same variables, the rest held."""
+    est, _ = run(data, n_frames=170, kind="quantized", window=50)
+    n, i0 = est._store.n, est._i0
+    lay = est._layout()
+    Y0 = est._cost_Y().copy()
+    Q, r = M.linear_form(est._b, lay, est._u, est.tau, est._weights, offsets=True)
+    Qd = Q.toarray()
+    cols = np.array([3 * i + j for i in range(i0, n) for j in (0, 1)])
+    zcols = 3 * np.arange(n) + 2
+    # z in closed form first (the block does that too), then BVLS on the block's y
+    a = est._b
+    Yz = Y0.copy()
+    Yz[:, 2] = np.clip(a[M.I_CW] / (a[M.I_TF] - lay.frames * est.tau), est._store.lo[:n, 2],
+                       est._store.hi[:n, 2])
+    rest = np.setdiff1d(np.arange(3 * n), cols)
+    rhs = r - Qd[:, rest] @ Yz.ravel()[rest]
+    lo = est._store.lo[i0:n, :2].ravel()
+    hi = est._store.hi[i0:n, :2].ravel()
+    ref = lsq_linear(Qd[:, cols], rhs, bounds=(lo, hi), method="bvls", tol=1e-14)
+    f_ref = float(np.sum((Qd[:, cols] @ ref.x - rhs) ** 2))
+    status = est._y_block(i0, n, update_z=True)
+    assert status in ("y:Solved", "y:AlmostSolved", "y:kept")
+    Y1 = est._cost_Y()
+    np.testing.assert_array_equal(Y1[:i0, :2], Y0[:i0, :2])       # older y held
+    np.testing.assert_allclose(Y1[:, 2], Yz[:, 2])
+    f_qp = float(np.sum((Q @ Y1.ravel() - r) ** 2))
+    assert abs(f_qp - f_ref) <= 1e-6 * max(f_ref, 1e-12)
+    assert zcols.size == n
+
+
+def test_window_failed_qp_never_feeds_downstream(data, monkeypatch):
+    est, _ = run(data, n_frames=150, kind="quantized", window=40)
+    Y_before = est.Y
+    monkeypatch.setattr(qp.ReusableQP, "solve", lambda *a, **k: qp._failure("MaxIterations"))
+    lo, hi = data["lo"], data["hi"]
+    k = 150
+    e = est.step(k, OutputIntervals(lo[k, 0], hi[k, 0], lo[k, 1], hi[k, 1], lo[k, 2], hi[k, 2]),
+                 data["u"][k - 1])
+    assert e.fallbacks["y_step_MaxIterations"] == 2
+    np.testing.assert_array_equal(est.Y[:-1, :2], Y_before[:, :2])
+    assert e.ok and np.all(np.isfinite(e.params.as_array()))
+
+
+def test_reusable_qp_matches_solve_qp():
+    rng = np.random.default_rng(4)
+    nv = 40
+    indptr, indices = E.band_pattern(nv, E.Y_BANDWIDTH)
+    eye = sp.identity(nv, format="csc")
+    A = sp.vstack([eye, -eye], format="csc")
+    R = qp.ReusableQP(indptr, indices, A, [clarabel.NonnegativeConeT(2 * nv)])
+    for _ in range(3):
+        B = sp.random(60, nv, density=0.1, random_state=rng) + sp.diags(np.ones(nv), shape=(60, nv))
+        P = (B.T @ B).toarray()
+        band = np.abs(np.subtract.outer(np.arange(nv), np.arange(nv))) <= E.Y_BANDWIDTH
+        P = P * band
+        P = P + nv * np.eye(nv) * 0.1
+        q = rng.normal(size=nv)
+        Pu = sp.csc_matrix(np.triu(P))
+        data = np.array([P[i, j] for j in range(nv) for i in indices[indptr[j]:indptr[j + 1]]])
+        res = R.solve(data, q, np.ones(2 * nv))
+        ref = qp.solve_qp(Pu + sp.triu(Pu, 1).T, q, lb=-np.ones(nv), ub=np.ones(nv))
+        assert res.ok and ref.ok
+        np.testing.assert_allclose(res.x, ref.x, atol=1e-6)
+    assert R.setups == 1
 
 
 def test_config_validation():

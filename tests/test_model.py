@@ -166,3 +166,41 @@ def test_evaluation_after_t_f_rejected():
     a[M.I_TF] = 0.3
     with pytest.raises(M.ModelError):
         M.residuals(a, Y, lay, u, TAU)
+
+
+def test_offset_system_matches_residuals_and_jacobian():
+    rng = np.random.default_rng(7)
+    n = 120
+    frames = np.flatnonzero(rng.uniform(size=n) > 0.1)
+    lay = M.build_layout(frames)
+    Y = np.column_stack([rng.normal(0, 0.05, frames.size), rng.normal(0, 0.05, frames.size),
+                         rng.uniform(80, 120, frames.size)])
+    u = rng.normal(0, 0.05, n)
+    b = M.to_offset_form(PARAMS)
+    w = (1e-3, 9e-4, 1.0)
+    S = M.OffsetSystem(lay, Y, u, TAU, w)
+    r0 = M.residuals(b, Y, lay, u, TAU, w, offsets=True)
+    J0 = M.jacobian_a(b, Y, lay, u, TAU, w, offsets=True)
+    np.testing.assert_allclose(S.residual(b), r0, rtol=1e-12, atol=1e-12 * np.abs(r0).max())
+    np.testing.assert_allclose(S.jacobian(b), J0, rtol=1e-12, atol=1e-12 * np.abs(J0).max())
+    bad = b.copy()
+    bad[M.I_TF] = frames[-1] * TAU
+    with pytest.raises(M.ModelError):
+        S.residual(bad)
+
+
+def test_y_row_coefficients_are_linear_form_blocks():
+    rng = np.random.default_rng(8)
+    n = 60
+    frames = np.flatnonzero(rng.uniform(size=n) > 0.15)
+    lay = M.build_layout(frames)
+    u = rng.normal(0, 0.05, n)
+    b = M.to_offset_form(PARAMS)
+    w = (1e-3, 9e-4, 2.0)
+    C, c = M.y_row_coefficients(b, lay, u, TAU, w)
+    Q, r = M.linear_form(b, lay, u, TAU, w, offsets=True)
+    Qd = Q.toarray()
+    for j, i in enumerate(lay.pos):
+        cols = [3 * (i - 2), 3 * (i - 2) + 1, 3 * (i - 1), 3 * (i - 1) + 1, 3 * i, 3 * i + 1]
+        np.testing.assert_array_equal(Qd[2 * j:2 * j + 2][:, cols], C[j])
+        np.testing.assert_array_equal(-r[2 * j:2 * j + 2], c[j])
