@@ -40,7 +40,22 @@ class FaultInjector:
         self.rng = np.random.default_rng([int(seed), 0xFA17])
         self._burst_left = 0
         self._previous = None
+        self._previous_k = -1
         self._counts = {"dropout": 0, "duplicate": 0, "salt": 0, "noise": 0, "blur": 0, "occlusion": 0}
+
+    def deliver(self, k: int, image: np.ndarray) -> tuple[np.ndarray, int]:
+        """The frame delivered at frame ``k`` and the frame index it was taken at.
+
+        Cameras stamp their frames; a frame delivered twice carries its old
+        stamp, which is how the loop recognizes it (identical pixels alone
+        would not do: far from the runway consecutive frames can be identical).
+        """
+        before = self._counts["duplicate"]
+        out = self.corrupt(k, image)
+        if self._counts["duplicate"] > before:
+            return out, self._previous_k
+        self._previous_k = k
+        return out, k
 
     def corrupt(self, k: int, image: np.ndarray) -> np.ndarray:
         """The frame the detector sees in place of ``image`` (never modified in place)."""

@@ -141,7 +141,6 @@ class ClosedLoop:
             from .faults import FaultInjector
 
             self.faults = FaultInjector(s.faults, s.seed, s.runway)
-        self._previous_image = None
         self.counters = Counters()
 
     # ---------------------------------------------------------------- the loop
@@ -168,18 +167,18 @@ class ClosedLoop:
             c0 = time.perf_counter()
             image = self.camera.render(state.camera)
             c1 = time.perf_counter()
+            taken_k = k
             if self.faults is not None:
-                image = self.faults.corrupt(k, image)
-            if self._previous_image is not None and np.array_equal(image, self._previous_image):
-                # A frame identical to the last one is stale (the scene always moves
-                # during an approach): its intervals would bound an earlier pose.
+                image, taken_k = self.faults.deliver(k, image)
+            if taken_k != k:
+                # A frame delivered twice bounds the pose of the frame it was taken
+                # at, not this one: not a measurement of frame k.
                 from .detector import NotSeen
 
-                detection = NotSeen("frame identical to the previous one (stale)")
+                detection = NotSeen(f"stale frame (taken at frame {taken_k}, delivered again)")
                 self.counters.count("stale_frame")
             else:
                 detection = self.detector.detect(image)
-            self._previous_image = image
             c2 = time.perf_counter()
             meas = self.measurement.measure(detection) if _is_detection(detection) else None
             outputs = self.reference.to_cg(meas.outputs) if meas is not None else None

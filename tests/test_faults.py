@@ -66,7 +66,7 @@ def test_duplicate_frames_are_stale_in_the_loop():
                        "controller.engage_s=5"])
     loop = ClosedLoop(s)
     rows, summary = loop.run()
-    stale = [r for r in rows if r["detect_reason"].startswith("frame identical")]
+    stale = [r for r in rows if r["detect_reason"].startswith("stale frame")]
     assert summary["faults"]["duplicate"] == len(stale) > 0
     assert summary["fallbacks"]["stale_frame"] == len(stale)
     assert summary["interval_violations"] == 0
