@@ -167,6 +167,11 @@ class ControllerConfig:
     terminal: str = "soft"
     #: exact-penalty weight on the terminal-constraint violation (scaled units)
     terminal_penalty: float = 1.0e4
+    #: 0: the MPC's state is the estimator's outputs at the latest two frames (the
+    #: paper). L > 0: the state is recovered at frame k - L, where the outputs are
+    #: pinned by model residuals on both sides, and predicted to frame k through
+    #: the estimated model with the known elevator inputs.
+    state_lag_frames: int = 0
 
 
 @dataclass(frozen=True)

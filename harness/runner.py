@@ -159,6 +159,7 @@ class ClosedLoop:
         bar = Progress(progress, s.stop.max_time_s * 0 + _expected_time(s), s.name)
         max_frames = int(math.floor(s.stop.max_time_s / self.tau + 1e-9)) + 1
         est = None
+        u_hist: list[float] = []  # elevator [rad] applied over frame j -> j + 1
         wall0 = time.perf_counter()
         for k in range(max_frames):
             t = k * self.tau
@@ -225,10 +226,8 @@ class ClosedLoop:
                 if params is None or y_hat is None or not getattr(est, "ok", False):
                     self.counters.count("mpc_no_estimate")
                 else:
-                    (y1a, y2a, _za), (y1b, y2b, _zb) = y_hat
-                    ctrl = self.controller.step(
-                        k, params, (y1a + y2a, y1b + y2b), (y2a, y2b), u_prev_rad
-                    )
+                    theta_p_hist, theta_hist = self._mpc_history(k, est, params, u_hist)
+                    ctrl = self.controller.step(k, params, theta_p_hist, theta_hist, u_prev_rad)
                     if ctrl.ok:
                         u_deg = float(ctrl.elevator_deg)
                     else:
@@ -252,6 +251,7 @@ class ClosedLoop:
                 break
 
             p0 = time.perf_counter()
+            u_hist.append(math.radians(u_deg))
             state = self.plant.step(u_deg, self.n_sub)
             tm["physics"] = time.perf_counter() - p0
             timings.append(tm)
@@ -271,6 +271,40 @@ class ClosedLoop:
         return rows, summary
 
     # ---------------------------------------------------------------- helpers
+
+    def _mpc_history(self, k, est, params, u_hist):
+        """theta_p and theta at frames (k - 1, k) for the MPC's state (see
+        ``controller.state_lag_frames``)."""
+        lag = self.s.controller.state_lag_frames
+        (y1a, y2a, _za), (y1b, y2b, _zb) = est.y_hat
+        paper = (y1a + y2a, y1b + y2b), (y2a, y2b)
+        if lag == 0:
+            return paper
+        from . import model as M
+
+        frames = self.estimator.frames
+        Y = self.estimator.Y
+        for L in range(lag, 1, -1):
+            j0 = k - L
+            i = int(np.searchsorted(frames, j0))
+            if i + 1 < frames.size and frames[i] == j0 and frames[i + 1] == j0 + 1:
+                break
+        else:
+            self.counters.count("mpc_state_from_latest_outputs")
+            return paper
+        try:
+            x = M.recover_state(params, Y[i, :2], Y[i + 1, :2], j0, self.tau)
+            prev = x
+            for j in range(j0, k):
+                prev = x
+                x = M.step_state(x, u_hist[j], params, j, self.tau)
+        except Exception:  # a model error (t_f passed) falls back to the paper's state
+            self.counters.count("mpc_state_from_latest_outputs")
+            return paper
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(prev))):
+            self.counters.count("mpc_state_from_latest_outputs")
+            return paper
+        return (float(prev[0]), float(x[0])), (float(prev[2]), float(x[2]))
 
     def _structure_contact(self) -> bool:
         check = getattr(self.plant, "structure_contact", None)

@@ -365,6 +365,7 @@ def validate(s: C.Scenario) -> list[str]:
             f"elevator range [{ac.elevator_min_deg:g}, {ac.elevator_max_deg:g}] deg"
         )
     _check_range(p, "controller.engage_s", ctl.engage_s, 0, None)
+    _check_range(p, "controller.state_lag_frames", ctl.state_lag_frames, 0, 500)
     if ctl.engage_s < est.start_s:
         p.append(
             f"controller.engage_s: {ctl.engage_s!r} is before estimator.start_s = {est.start_s!r}"
