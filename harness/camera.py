@@ -81,6 +81,35 @@ def _clip_near(poly_c: np.ndarray, near: float) -> np.ndarray:
     return np.array(out) if out else np.zeros((0, 3))
 
 
+def split_at_rows(poly: np.ndarray) -> np.ndarray:
+    """Insert a vertex wherever an edge of a closed image polygon crosses an
+    integer row (pixel-centre row), exactly on that row.
+
+    The polygon is unchanged (the new vertices are collinear), but OpenCV's
+    rounding of vertex rows then only moves the original corners: every other
+    vertex already lies on a row, so each edge piece spans at most one row and
+    its fill and outline follow the true edge (see :meth:`Camera.render`).
+    """
+    n = len(poly)
+    if n < 2:
+        return poly
+    out = []
+    for i in range(n):
+        a, b = poly[i], poly[(i + 1) % n]
+        out.append(a[None, :])
+        ya, yb = a[1], b[1]
+        if yb > ya:
+            rows = np.arange(math.floor(ya) + 1, math.ceil(yb), dtype=float)
+        elif yb < ya:
+            rows = np.arange(math.ceil(ya) - 1, math.floor(yb), -1, dtype=float)
+        else:
+            continue
+        if len(rows):
+            x = a[0] + (b[0] - a[0]) * (rows - ya) / (yb - ya)
+            out.append(np.column_stack([x, rows]))
+    return np.concatenate(out)
+
+
 def _clip_2d(poly: np.ndarray, lo_x: float, hi_x: float, lo_y: float, hi_y: float) -> np.ndarray:
     """Sutherland-Hodgman clip of an image polygon against an axis-aligned box."""
     for axis, bound, keep_ge in ((0, lo_x, True), (0, hi_x, False), (1, lo_y, True), (1, hi_y, False)):
@@ -189,15 +218,36 @@ class Camera:
         """Render the runway and marker into a uint8 image (height_px, width_px).
 
         Polygons are clipped in floating point against the near plane and a
-        box just outside the image, then filled by ``cv2.fillPoly`` with
-        ``FILL_SHIFT`` fractional bits (8-connected, OpenCV's own rule).
+        box just outside the image, split at every integer row
+        (:func:`split_at_rows`), then filled by ``cv2.fillPoly`` with
+        ``FILL_SHIFT`` fractional bits (8-connected, OpenCV's own rule). With
+        the split, a side edge's lit extent in a row is the row's rounded edge
+        position (up to a Bresenham run for edges steeper than 1 px per row)
+        and a shallow edge's outline is the rounded edge row: the detector's
+        margins (``harness.detector``) rely on this.
+
+        The marker only recolours pixels the runway lit (it is a bar painted on
+        the runway), so its own corner rounding cannot widen the runway.
         """
-        img = np.full((self.height_px, self.width_px), self.runway.background_level, dtype=np.uint8)
+        H, W = self.height_px, self.width_px
+        img = np.full((H, W), self.runway.background_level, dtype=np.uint8)
         scale = float(1 << FILL_SHIFT)
-        for poly, level in ((self._runway_poly, self.runway.runway_level), (self._marker_poly, self.runway.marker_level)):
-            uv = self._image_polygon(poly, pose)
-            if len(uv) < 3:
-                continue
-            pts = np.round(uv * scale).astype(np.int32).reshape(1, -1, 2)
-            cv2.fillPoly(img, pts, int(level), lineType=cv2.LINE_8, shift=FILL_SHIFT)
+        uv = self._image_polygon(self._runway_poly, pose)
+        if len(uv) < 3:
+            return img
+        pts = np.round(split_at_rows(uv) * scale).astype(np.int32).reshape(1, -1, 2)
+        cv2.fillPoly(img, pts, int(self.runway.runway_level), lineType=cv2.LINE_8, shift=FILL_SHIFT)
+        uv = self._image_polygon(self._marker_poly, pose)
+        if len(uv) < 3:
+            return img
+        r0 = max(int(math.floor(uv[:, 1].min())) - 1, 0)
+        r1 = min(int(math.ceil(uv[:, 1].max())) + 2, H)
+        if r1 <= r0:
+            return img
+        band = np.zeros((r1 - r0, W), dtype=np.uint8)
+        mp = split_at_rows(uv - np.array([0.0, r0]))
+        pts = np.round(mp * scale).astype(np.int32).reshape(1, -1, 2)
+        cv2.fillPoly(band, pts, 1, lineType=cv2.LINE_8, shift=FILL_SHIFT)
+        sub = img[r0:r1]
+        np.copyto(sub, np.uint8(self.runway.marker_level), where=(band != 0) & (sub != self.runway.background_level))
         return img

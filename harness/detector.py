@@ -57,11 +57,33 @@ MIN_ROWS = 4
 MIN_COLS = 4
 #: at most this many rows/columns enter the O(n^2) pairwise bounds
 MAX_SAMPLES = 48
-# side-edge margins (see module docstring)
-_IN0, _IN1 = 1.1, 0.55
-_OUT0, _OUT1 = 1.3, 1.15
-# near-edge margins
-_NE_LO, _NE_HI = 1.3, 1.8
+#: per-row rounding bound of a side edge / the near edge: 1/2 px plus the
+#: 1/256-px vertex quantization and floating-point slack
+_E = 0.51
+#: near edge, columns of the first and last run of equal bottom rows (the
+#: pieces next to a corner, whose row OpenCV rounds): |v - B| <= _NE_CORNER + |s|/2
+_NE_CORNER = 0.77
+#: slack added to every near-edge margin
+_NE_EPS = 0.02
+
+
+def side_extra(k):
+    """Extra outward margins ``(m_left, m_right)`` [px] of a side edge whose
+    ``|dx/dy|`` is at most ``k``: a Bresenham run of ``n <= floor(k + 1)``
+    pixels between two rows puts ``ceil(n/2) - 1`` (left edge) or
+    ``floor(n/2)`` (right edge, OpenCV draws left to right) of them into the
+    row above/below the rounded vertex."""
+    n = np.floor(np.asarray(k, dtype=float) + 1.0 + 1e-6)
+    return np.maximum(0.0, np.ceil(n / 2.0) - 1.0), np.floor(n / 2.0)
+
+
+def side_margins(k):
+    """Margins ``(lo_l, hi_l, lo_r, hi_r)``: ``x_left in [L - lo_l, L + hi_l]``,
+    ``x_right in [R - lo_r, R + hi_r]`` for a row's first / last lit column."""
+    ml, mr = side_extra(k)
+    return _E, _E + ml, _E + mr, _E
+
+
 #: vertex-row rounding bound (1/2 plus fixed-point slack)
 _ROUND = 0.51
 
@@ -119,6 +141,12 @@ class Detection:
     corner_r_lo: tuple = (0.0, 0.0)
     corner_r_hi: tuple = (0.0, 0.0)
     marker_rows: tuple = (0, 0)
+    #: the near edge (runway beginning): columns, bounds on its row there, and
+    #: its pixel slope dv/du (the measurement model locates the centre on it)
+    near_cols: np.ndarray = field(default=None, repr=False)
+    near_v_lo: np.ndarray = field(default=None, repr=False)
+    near_v_hi: np.ndarray = field(default=None, repr=False)
+    near_slope: tuple = (0.0, 0.0)
 
 
 # ---------------------------------------------------------------------------
@@ -154,19 +182,23 @@ def _mul_range(a_lo, a_hi, b_lo, b_hi):
     return min(c), max(c)
 
 
-def line_value(t, lo, hi, q_lo, q_hi, s_lo, s_hi, anchors):
+def line_value(t, lo, hi, q_lo, q_hi, s_lo, s_hi, anchors=None):
     """Enclosure of a bounded line's value over ``s in [s_lo, s_hi]``.
 
     For each anchor ``i``: ``x(s) = x(t_i) + q (s - t_i)`` with
     ``x(t_i) in [lo_i, hi_i]`` and ``q in [q_lo, q_hi]``; the intersection over
-    anchors is returned.
+    anchors (all of them when ``anchors`` is None) is returned. With all
+    anchors this is exact when ``s`` lies outside the range of ``t``.
     """
-    out_lo, out_hi = -np.inf, np.inf
-    for i in anchors:
-        d_lo, d_hi = _mul_range(q_lo, q_hi, s_lo - t[i], s_hi - t[i])
-        out_lo = max(out_lo, lo[i] + d_lo)
-        out_hi = min(out_hi, hi[i] + d_hi)
-    return out_lo, out_hi
+    if anchors is not None:
+        idx = np.asarray(anchors)
+        t, lo, hi = t[idx], lo[idx], hi[idx]
+    a = s_lo - t
+    b = s_hi - t
+    p1, p2, p3, p4 = q_lo * a, q_lo * b, q_hi * a, q_hi * b
+    d_lo = np.minimum(np.minimum(p1, p2), np.minimum(p3, p4))
+    d_hi = np.maximum(np.maximum(p1, p2), np.maximum(p3, p4))
+    return float((lo + d_lo).max()), float((hi + d_hi).min())
 
 
 def _anchors_near(t, s_mid, count=3):
@@ -262,10 +294,14 @@ class Detector:
         if pc1 - pc0 + 1 >= MIN_COLS:
             sub0 = mask[:, pc0 : pc1 + 1]
             bot0 = H - 1 - np.argmax(sub0[::-1], axis=0)
-            s_pre = slope_bounds(np.arange(pc0, pc1 + 1, dtype=float), bot0 - _NE_LO, bot0 + _NE_HI)
+            m_pre = _NE_CORNER + 0.5 * MAX_NEAR_SLOPE + _NE_EPS
+            s_pre = slope_bounds(np.arange(pc0, pc1 + 1, dtype=float), bot0 - m_pre, bot0 + m_pre)
             if s_pre[0] <= s_pre[1]:
                 s_abs = min(MAX_NEAR_SLOPE, max(abs(s_pre[0]), abs(s_pre[1])))
-        near_rows = int(math.ceil(s_abs * (w_max + 2))) + 4
+        # the near edge spans at most the lit columns below the widest row
+        ext = int(R[v_star : v_bot + 1].max() - L[v_star : v_bot + 1].min()) + 1
+        w_ext = max(w_max, ext)
+        near_rows = int(math.ceil(s_abs * (w_ext + 2))) + 4
         full_bot = v_bot - near_rows
         if mask[full_bot:, 0].any() or mask[full_bot:, W - 1].any():
             return NotSeen("runway beginning not fully within image width")
@@ -291,16 +327,19 @@ class Detector:
         t = rows.astype(float)
         dv = t[-1] - t[0]
         # slope bounds k of each side (see module docstring), then margins
-        kl = (abs(Lr[-1] - Lr[0]) + _IN0 + _OUT0) / (dv - (_IN1 + _OUT1))
-        kr = (abs(Rr[-1] - Rr[0]) + _IN0 + _OUT0) / (dv - (_IN1 + _OUT1))
+        # (per-row error at most _E below and _E + (k + 1) / 2 above)
+        kl = (abs(Lr[-1] - Lr[0]) + 2 * _E + 0.5) / (dv - 0.5)
+        kr = (abs(Rr[-1] - Rr[0]) + 2 * _E + 0.5) / (dv - 0.5)
         # border proximity: OpenCV clips outline segments in integer arithmetic
         pad_l, pad_r = 2.0 + kl, 2.0 + kr
         ok = (Lr > pad_l) & (Rr < W - 1 - pad_r)
         rows, Lr, Rr, t = rows[ok], Lr[ok], Rr[ok], t[ok]
         if len(rows) < MIN_ROWS or t[-1] - t[0] < MIN_ROWS - 1:
             return NotSeen("too few rows")
-        xl_lo, xl_hi = Lr - _IN0 - _IN1 * kl, Lr + _OUT0 + _OUT1 * kl
-        xr_lo, xr_hi = Rr - _OUT0 - _OUT1 * kr, Rr + _IN0 + _IN1 * kr
+        lo_l, hi_l, _, _ = side_margins(kl)
+        _, _, lo_r, hi_r = side_margins(kr)
+        xl_lo, xl_hi = Lr - lo_l, Lr + hi_l
+        xr_lo, xr_hi = Rr - lo_r, Rr + hi_r
         w_lo, w_hi = xr_lo - xl_hi, xr_hi - xl_lo
         ql = slope_bounds(t, xl_lo, xl_hi)
         qr = slope_bounds(t, xr_lo, xr_hi)
@@ -314,16 +353,16 @@ class Detector:
         if not (vv[0] <= vv[1]) or not np.isfinite(vv[0]):
             return NotSeen("vanishing point cannot be bounded")
         anc = [0, 1, len(t) - 1]
-        uvl = line_value(t, xl_lo, xl_hi, *ql, *vv, anc)
-        uvr = line_value(t, xr_lo, xr_hi, *qr, *vv, anc)
+        uvl = line_value(t, xl_lo, xl_hi, *ql, *vv)
+        uvr = line_value(t, xr_lo, xr_hi, *qr, *vv)
         uv_u = _intersect(uvl, uvr)
         if uv_u[0] > uv_u[1]:
             return NotSeen("side edges inconsistent")
 
         # near edge from the lowest lit pixel of each column between the corners
         b = len(t) - 1
-        xl_near = line_value(t, xl_lo, xl_hi, *ql, t[b], v_bot + 1.0, [b, max(b - 1, 0)])
-        xr_near = line_value(t, xr_lo, xr_hi, *qr, t[b], v_bot + 1.0, [b, max(b - 1, 0)])
+        xl_near = line_value(t, xl_lo, xl_hi, *ql, t[b], v_bot + 1.0)
+        xr_near = line_value(t, xr_lo, xr_hi, *qr, t[b], v_bot + 1.0)
         c0 = int(math.ceil(xl_near[1] + 2.0 + kl))
         c1 = int(math.floor(xr_near[0] - 2.0 - kr))
         if c1 - c0 + 1 < MIN_COLS:
@@ -334,8 +373,26 @@ class Detector:
             return NotSeen("runway beginning not contiguous")
         bottoms = full_bot + (sub.shape[0] - 1 - np.argmax(sub[::-1], axis=0))
         tc = cols.astype(float)
-        y_lo, y_hi = bottoms - _NE_LO, bottoms + _NE_HI
-        sn = slope_bounds(tc, y_lo, y_hi)
+        # columns of the first and last run of equal bottoms may belong to a
+        # piece next to a corner (rounded row): wider margins there
+        ch = np.flatnonzero(bottoms[1:] != bottoms[:-1])
+        edge_run = np.zeros(len(cols), dtype=bool)
+        if len(ch):
+            edge_run[: ch[0] + 1] = True
+            edge_run[ch[-1] + 1 :] = True
+        else:
+            edge_run[:] = True
+        m0 = _NE_CORNER + 0.5 * MAX_NEAR_SLOPE + _NE_EPS
+        sn = slope_bounds(tc, bottoms - m0, bottoms + m0)
+        if sn[0] > sn[1]:
+            return NotSeen("runway beginning is not a straight line")
+        s_abs_n = min(max(abs(sn[0]), abs(sn[1])), MAX_NEAR_SLOPE)
+        m_edge = _NE_CORNER + 0.5 * s_abs_n + _NE_EPS
+        # interior runs: v - B in [-1/2 - max(0, -s)/2, 1/2 + max(0, s)/2]
+        m_lo = np.where(edge_run, m_edge, 0.5 + 0.5 * max(0.0, -sn[0]) + _NE_EPS)
+        m_hi = np.where(edge_run, m_edge, 0.5 + 0.5 * max(0.0, sn[1]) + _NE_EPS)
+        y_lo, y_hi = bottoms - m_lo, bottoms + m_hi
+        sn = _intersect(sn, slope_bounds(tc, y_lo, y_hi))
         if sn[0] > sn[1]:
             return NotSeen("runway beginning is not a straight line")
         if max(abs(sn[0]), abs(sn[1])) > MAX_NEAR_SLOPE:
@@ -348,11 +405,11 @@ class Detector:
             vb = (float(t[-1]), H - 0.5)
             for _ in range(40):
                 anc_c = [0, cn] if side == "l" else [cn, 0]
-                vb_new = _intersect(vb, line_value(tc, y_lo, y_hi, *sn, *ub, anc_c))
-                ub_new = _intersect(ub, line_value(t, xlo, xhi, *q, *vb_new, [b, max(b - 1, 0), 0]))
+                vb_new = _intersect(vb, line_value(tc, y_lo, y_hi, *sn, *ub))
+                ub_new = _intersect(ub, line_value(t, xlo, xhi, *q, *vb_new))
                 if vb_new[0] > vb_new[1] or ub_new[0] > ub_new[1]:
                     return NotSeen("runway corners inconsistent")
-                done = abs(ub_new[0] - ub[0]) + abs(ub_new[1] - ub[1]) + abs(vb_new[0] - vb[0]) + abs(vb_new[1] - vb[1]) < 1e-6
+                done = abs(ub_new[0] - ub[0]) + abs(ub_new[1] - ub[1]) + abs(vb_new[0] - vb[0]) + abs(vb_new[1] - vb[1]) < 1e-3
                 ub, vb = ub_new, vb_new
                 if done:
                     break
@@ -369,11 +426,11 @@ class Detector:
             if max(abs(sn[0]), abs(sn[1])) > s_abs + 1e-12 and sn[0] <= sn[1]:
                 # the measured slope range must not exceed the one the rows assumed
                 s_tight = max(abs(sn[0]), abs(sn[1]))
-                if t[-1] > v_bot - (s_tight * (w_max + 2) + 3):
+                if t[-1] > v_bot - (s_tight * (w_ext + 2) + 3):
                     return NotSeen("runway beginning rows ambiguous")
         # the beginning's centre lies on the segment between the corners
         vb_lo, vb_hi = min(vl[0], vr[0]), max(vl[1], vr[1])
-        wb = line_value(t, w_lo, w_hi, *qw, vb_lo, vb_hi, [b, max(b - 1, 0), 0])
+        wb = line_value(t, w_lo, w_hi, *qw, vb_lo, vb_hi)
         wbp = (float(w_lo[b]), float(w_hi[b]))
 
         # marker bar
@@ -386,7 +443,7 @@ class Detector:
         if m_top < 1 or m_bot > H - 2 or mcols[0] < 1 or mcols[-1] > W - 2:
             return NotSeen("marker not fully within image")
         ve_lo, ve_hi = m_top - _ROUND, m_bot + _ROUND
-        we = line_value(t, w_lo, w_hi, *qw, ve_lo, ve_hi, _anchors_near(t, 0.5 * (ve_lo + ve_hi)))
+        we = line_value(t, w_lo, w_hi, *qw, ve_lo, ve_hi)
         if we[0] > we[1] or wb[0] > wb[1]:
             return NotSeen("widths inconsistent")
 
@@ -425,6 +482,10 @@ class Detector:
             corner_r_lo=(float(ur[0]), float(vr[0])),
             corner_r_hi=(float(ur[1]), float(vr[1])),
             marker_rows=(m_top, m_bot),
+            near_cols=tc,
+            near_v_lo=y_lo,
+            near_v_hi=y_hi,
+            near_slope=(float(sn[0]), float(sn[1])),
         )
 
 

@@ -43,8 +43,6 @@ import numpy as np  # noqa: E402
 from harness.config import CameraConfig, GlideSlopeConfig, Pose, RunwayConfig  # noqa: E402
 from harness.errors import ScenarioError  # noqa: E402
 
-#: theta sub-intervals for the dependency-reduced interval evaluation of y1, z
-THETA_SPLITS = 16
 #: outward padding of every final bound (floating-point rounding, ~100 ops)
 _PAD = 1e-9
 
@@ -95,7 +93,11 @@ class Truth:
 
 
 def _iv(lo, hi):
-    return np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    return float(lo), float(hi)
+
+
+# scalar interval arithmetic on (lo, hi) float pairs (plain Python: these are
+# a few dozen operations per frame, where numpy's per-call cost dominates)
 
 
 def _add(a, b):
@@ -108,35 +110,34 @@ def _sub(a, b):
 
 def _mul(a, b):
     p, q, r, t = a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]
-    return np.minimum(np.minimum(p, q), np.minimum(r, t)), np.maximum(np.maximum(p, q), np.maximum(r, t))
+    return min(p, q, r, t), max(p, q, r, t)
 
 
 def _div(a, b):
-    if np.any((b[0] <= 0) & (b[1] >= 0)):
+    if b[0] <= 0 <= b[1]:
         raise ZeroDivisionError
     return _mul(a, (1.0 / b[1], 1.0 / b[0]))
 
 
 def _sq(a):
-    lo = np.where((a[0] <= 0) & (a[1] >= 0), 0.0, np.minimum(a[0] ** 2, a[1] ** 2))
-    return lo, np.maximum(a[0] ** 2, a[1] ** 2)
+    lo = 0.0 if a[0] <= 0 <= a[1] else min(a[0] * a[0], a[1] * a[1])
+    return lo, max(a[0] * a[0], a[1] * a[1])
 
 
 def _abs(a):
-    lo = np.where((a[0] <= 0) & (a[1] >= 0), 0.0, np.minimum(np.abs(a[0]), np.abs(a[1])))
-    return lo, np.maximum(np.abs(a[0]), np.abs(a[1]))
+    lo = 0.0 if a[0] <= 0 <= a[1] else min(abs(a[0]), abs(a[1]))
+    return lo, max(abs(a[0]), abs(a[1]))
 
 
 def _sin(a):
     # monotone on [-pi/2, pi/2], where every angle here lies
-    return np.sin(a[0]), np.sin(a[1])
+    return math.sin(a[0]), math.sin(a[1])
 
 
 def _cos(a):
     # on [-pi/2, pi/2]: maximum 1 at 0
-    c0, c1 = np.cos(a[0]), np.cos(a[1])
-    hi = np.where((a[0] <= 0) & (a[1] >= 0), 1.0, np.maximum(c0, c1))
-    return np.minimum(c0, c1), hi
+    c0, c1 = math.cos(a[0]), math.cos(a[1])
+    return min(c0, c1), (1.0 if a[0] <= 0 <= a[1] else max(c0, c1))
 
 
 def _scale(a, k):
@@ -144,7 +145,7 @@ def _scale(a, k):
 
 
 def _hull(a, b):
-    return np.minimum(a[0], b[0]), np.maximum(a[1], b[1])
+    return min(a[0], b[0]), max(a[1], b[1])
 
 
 class MeasurementModel:
@@ -166,11 +167,13 @@ class MeasurementModel:
       corners: ``z = mu / d = 2 fx |P_R - P_L| / |P_R + P_L|`` (``h`` cancels),
       and ``tan(theta_p + gamma_R) = p_z / p_x = -1 / X_B`` with
       ``X_B = cos(psi) F_B - sin(psi) Lat_B`` (``tan psi = x'_V cos theta``), so
-      ``y1 = atan(p_z / p_x) - theta - gamma_R``.
+      ``y1 = atan(p_z / p_x) - theta - gamma_R``. Both are evaluated at the
+      beginning's centre point in forms where theta cancels exactly up to
+      small yaw terms (see :meth:`_centre`), so the theta interval barely
+      widens them.
 
     All bounds come from interval arithmetic (monotone pieces evaluated at
-    their end points, the theta interval split into ``THETA_SPLITS`` pieces to
-    tame the dependency on theta) -- no local solver.
+    their end points) -- no local solver.
     """
 
     def __init__(self, camera: CameraConfig, runway: RunwayConfig, glide_slope: GlideSlopeConfig):
@@ -221,7 +224,6 @@ class MeasurementModel:
         x_v, y_v = self._norm(d.uv_v_lo, d.uv_v_hi)
         tan_t = _add(_mul(y_v, cr), _mul(x_v, sr))
         th_lo, th_hi = float(np.arctan(tan_t[0])), float(np.arctan(tan_t[1]))
-        xvp = _sub(_mul(x_v, cr), _mul(y_v, sr))  # x'_V
 
         # two-row theta (eq. 13 with w_b' and w_e only) for the tightness report
         th2 = (float("nan"), float("nan"))
@@ -233,67 +235,11 @@ class MeasurementModel:
             # ve is the marker row interval's centre; only use it when narrow
             th2 = two
 
-        # theta split into pieces (arrays of shape (N,))
-        edges = np.linspace(th_lo, th_hi, THETA_SPLITS + 1)
-        th = _iv(edges[:-1], edges[1:])
-        ct, st = _cos(th), _sin(th)
-        xl, yl = self._norm(d.corner_l_lo, d.corner_l_hi)
-        xr, yr = self._norm(d.corner_r_lo, d.corner_r_hi)
-
-        def derolled(x, y):
-            return _sub(_mul(x, cr), _mul(y, sr)), _add(_mul(x, sr), _mul(y, cr))
-
-        xpl, ypl = derolled(xl, yl)
-        xpr, ypr = derolled(xr, yr)
-        dxn, dyn = _sub(xr, xl), _sub(yr, yl)
-        dxp, dyp = derolled(dxn, dyn)
-
-        def g_of(yp):
-            # g = y' cos(theta) - sin(theta): increasing in y', decreasing in theta
-            return yp[0] * np.cos(th[1]) - np.sin(th[1]), yp[1] * np.cos(th[0]) - np.sin(th[0])
-
-        def f_of(yp):
-            # F = cot(-(theta + alpha)), alpha = atan(-y'): decreasing in y', increasing in theta
-            def f(y, t):
-                return (np.cos(t) + y * np.sin(t)) / (y * np.cos(t) - np.sin(t))
-
-            return f(yp[1], th[0]), f(yp[0], th[1])
-
-        gl, gr = g_of(ypl), g_of(ypr)
-        if np.any(gl[0] <= 0) or np.any(gr[0] <= 0):
-            return None  # a corner could be at or above the horizon
-        fl, fr = f_of(ypl), f_of(ypr)
-        sum_f = _add(fl, fr)
-        gxi = _hull(gl, gr)
-        d_f = _scale(_div(dyp, _sq(gxi)), -1.0)  # mean value theorem, dF/dy' = -1/g^2
-        latl = _scale(_div(xpl, gl), -1.0)
-        latr = _scale(_div(xpr, gr), -1.0)
-        sum_l = _add(latl, latr)
-        # Lat_R - Lat_L = -(dx'/g_R - x'_L dy' cos(theta) / (g_R g_L))
-        d_l = _scale(_sub(_div(dxp, gr), _div(_mul(_mul(xpl, dyp), ct), _mul(gr, gl))), -1.0)
-        tan_psi = _mul(xvp, ct)
-        sec_psi = np.sqrt(1.0 + _sq(tan_psi)[0]), np.sqrt(1.0 + _sq(tan_psi)[1])
-        # the near edge is perpendicular to the runway: |P_R - P_L| = |Lat_R - Lat_L| sec(psi)
-        # (exact); also |P_R - P_L| >= sqrt(dF^2 + dLat^2) bounds it from the
-        # tilt -- take the tighter upper bound
-        d_abs = _abs(d_l)
-        num_lo = (d_abs[0] * sec_psi[0]) ** 2
-        num_hi = np.minimum((d_abs[1] * sec_psi[1]) ** 2, _add(_sq(d_f), _sq(d_l))[1])
-        num_lo = np.maximum(num_lo, _add(_sq(d_f), _sq(d_l))[0])
-        den = _add(_add(_sq(sum_f), _sq(sum_l)), _iv(4.0, 4.0))
-        z_lo = float(np.min(2.0 * self.fx * np.sqrt(num_lo / den[1])))
-        z_hi = float(np.max(2.0 * self.fx * np.sqrt(num_hi / den[0])))
-
-        c_psi = 1.0 / sec_psi[1], 1.0 / sec_psi[0]
-        s_psi = _div(tan_psi, sec_psi)
-        x_b = _sub(_mul(c_psi, _scale(sum_f, 0.5)), _mul(s_psi, _scale(sum_l, 0.5)))
-        if np.any(x_b[0] <= 0):
+        centre = self._centre(d, roll, th_lo, th_hi, x_v, y_v)
+        if centre is None:
             return None
-        # atan(p_z / p_x) = -atan(1 / X_B): increasing in X_B
-        e_lo, e_hi = -np.arctan(1.0 / x_b[0]), -np.arctan(1.0 / x_b[1])
-        y1_lo = float(np.min(e_lo - th[1])) - self.gamma_r
-        y1_hi = float(np.max(e_hi - th[0])) - self.gamma_r
-        if not all(np.isfinite([z_lo, z_hi, y1_lo, y1_hi, th_lo, th_hi])):
+        y1_lo, y1_hi, z_lo, z_hi, phi_b = centre
+        if not all(math.isfinite(x) for x in (z_lo, z_hi, y1_lo, y1_hi, th_lo, th_hi)) or z_lo <= 0:
             return None
         out = OutputIntervals(
             y1_lo=y1_lo - _PAD,
@@ -305,8 +251,8 @@ class MeasurementModel:
         )
         return Measurement(
             outputs=out,
-            phi_b_lo=d.phi_b_lo,
-            phi_b_hi=d.phi_b_hi,
+            phi_b_lo=phi_b[0],
+            phi_b_hi=phi_b[1],
             wb_lo=d.wb_lo,
             wb_hi=d.wb_hi,
             wbp_lo=d.wbp_lo,
@@ -321,6 +267,119 @@ class MeasurementModel:
             theta2_hi=th2[1],
             wbp_row=d.wbp_row,
         )
+
+    def _centre(self, d, roll, th_lo, th_hi, x_v, y_v):
+        """y1, z and phi_b from the runway beginning's centre point.
+
+        The centre ``M`` of the near edge projects to
+        ``m = p_L + lam (p_R - p_L)`` with ``lam = g_L / (g_L + g_R)`` (depths
+        are inversely proportional to ``g = y' cos(theta) - sin(theta)`` on
+        the ground plane); its row comes from the near-edge line (tight in the
+        middle). With ``alpha = atan(y'_M)``, ``delta = alpha - theta`` and
+        ``D = cos(psi) cos(delta) + sin(psi) x'_M cos(alpha)``:
+
+        * ``y1 = -alpha - gamma_R + (delta - atan2(sin delta, D))`` -- exact; the
+          bracket vanishes without yaw and is bounded by the mean value theorem;
+        * ``z = fx cos(alpha) sec(psi) |x'_R / (1 + e_R) - x'_L / (1 + e_L)| /
+          sqrt(1 + x'_M^2 cos^2 alpha)`` with ``e_i = (y'_i - y'_M) cos(theta) / g_M``
+          -- exact; theta enters only through the small ``e_i`` and ``psi``.
+
+        Differences along the near edge use its slope bound, not the
+        difference of the corner boxes. Returns ``(y1_lo, y1_hi, z_lo, z_hi,
+        (phi_b_lo, phi_b_hi))`` or None.
+        """
+        from harness.detector import line_value
+
+        fx, fy, cx, cy = self.fx, self.fy, self.cx, self.cy
+        cr, sr = _cos(roll), _sin(roll)
+        th = _iv(th_lo, th_hi)
+        ct, st = _cos(th), _sin(th)
+        ul, ur = _iv(d.corner_l_lo[0], d.corner_l_hi[0]), _iv(d.corner_r_lo[0], d.corner_r_hi[0])
+        vl, vr = _iv(d.corner_l_lo[1], d.corner_l_hi[1]), _iv(d.corner_r_lo[1], d.corner_r_hi[1])
+        s_px = _iv(*d.near_slope)
+        du = _sub(ur, ul)  # u_R - u_L (> 0)
+        if du[0] <= 0:
+            return None
+
+        def derolled(x, y):
+            return _sub(_mul(x, cr), _mul(y, sr)), _add(_mul(x, sr), _mul(y, cr))
+
+        def norm(u, v):
+            return _scale(_add(u, _iv(-cx, -cx)), 1.0 / fx), _scale(_add(v, _iv(-cy, -cy)), 1.0 / fy)
+
+        # corners (for g and the ends of the segment)
+        _, ypl = derolled(*norm(ul, vl))
+        _, ypr = derolled(*norm(ur, vr))
+        # g_L - g_R = (y'_L - y'_R) cos(theta), y'_R - y'_L from the slope
+        dxn = _scale(du, 1.0 / fx)
+        dyn = _scale(_mul(s_px, du), 1.0 / fy)
+        _, dyp = derolled(dxn, dyn)  # y'_R - y'_L
+        gl = _sub(_mul(ypl, ct), st)
+        gr = _sub(_mul(ypr, ct), st)
+        if gl[0] <= 0 or gr[0] <= 0:
+            return None
+        # lam - 1/2 = (g_L - g_R) / (2 (g_L + g_R))
+        lam = _add(_iv(0.5, 0.5), _div(_scale(_mul(dyp, ct), -0.5), _add(gl, gr)))
+        lam = (max(float(lam[0]), 0.0), min(float(lam[1]), 1.0))
+        # u_M = (1 - lam) u_L + lam u_R: increasing in u_L, u_R; in lam by du > 0
+        um = (float((1 - lam[0]) * ul[0] + lam[0] * ur[0]), float((1 - lam[1]) * ul[1] + lam[1] * ur[1]))
+        if d.near_cols is None:
+            return None
+        vm = line_value(d.near_cols, d.near_v_lo, d.near_v_hi, s_px[0], s_px[1], um[0], um[1])
+        vm = (max(vm[0], min(vl[0], vr[0])), min(vm[1], max(vl[1], vr[1])))
+        if vm[0] > vm[1]:
+            return None
+        um_iv, vm_iv = _iv(*um), _iv(*vm)
+        xpm, ypm = derolled(*norm(um_iv, vm_iv))
+        alpha = (math.atan(ypm[0]), math.atan(ypm[1]))
+        delta = _sub(alpha, th)
+        if delta[0] <= 0:
+            return None
+        gm = _sub(_mul(ypm, ct), st)
+        if gm[0] <= 0:
+            return None
+        # yaw of the runway relative to the heading
+        xvp = _sub(_mul(x_v, cr), _mul(y_v, sr))
+        tan_psi = _mul(xvp, ct)
+        sec_psi = math.sqrt(1.0 + _sq(tan_psi)[0]), math.sqrt(1.0 + _sq(tan_psi)[1])
+        c_psi = 1.0 / sec_psi[1], 1.0 / sec_psi[0]
+        s_psi = _div(tan_psi, sec_psi)
+        c_al = _cos(alpha)
+        # y1 correction c = delta - atan2(sin delta, D) = (1 - rho) tan(delta) / (1 + xi^2),
+        # rho = cos(delta) / D, xi between tan(delta) and rho tan(delta)
+        cd = _cos(delta)
+        e1 = _add(_mul(cd, _sub(c_psi, _iv(1.0, 1.0))), _mul(_mul(s_psi, xpm), c_al))  # D - cos(delta)
+        dd = _add(cd, e1)
+        if dd[0] <= 0:
+            return None
+        tdl = math.tan(delta[0]), math.tan(delta[1])
+        rho = _div(cd, dd)
+        xi_hi = max(float(tdl[1]), float(_mul(rho, tdl)[1]))
+        wgt = _iv(1.0 / (1.0 + xi_hi**2), 1.0)
+        corr = _mul(_mul(_div(e1, dd), tdl), wgt)
+        y1 = _add(_scale(alpha, -1.0), corr)
+        y1_lo, y1_hi = float(y1[0]) - self.gamma_r, float(y1[1]) - self.gamma_r
+        # z: x'_R - x'_L from the slope; e_i = (y'_i - y'_M) cos(theta) / g_M
+        dxp, _ = derolled(dxn, dyn)  # x'_R - x'_L
+        xpl, _ = derolled(*norm(ul, vl))
+        xpr = _add(xpl, dxp)
+        lam_iv = _iv(*lam)
+        dy_rm = _mul(_sub(_iv(1.0, 1.0), lam_iv), dyp)  # y'_R - y'_M
+        dy_lm = _scale(_mul(lam_iv, dyp), -1.0)  # y'_L - y'_M
+        er = _div(_mul(dy_rm, ct), gm)
+        el = _div(_mul(dy_lm, ct), gm)
+        # x'/(1+e) = x' - x' e/(1+e)
+        one = _iv(1.0, 1.0)
+        corr_r = _div(_mul(xpr, er), _add(one, er))
+        corr_l = _div(_mul(xpl, el), _add(one, el))
+        span = _sub(dxp, _sub(corr_r, corr_l))
+        if span[0] <= 0:
+            return None
+        den = math.sqrt(1.0 + _sq(_mul(xpm, c_al))[0]), math.sqrt(1.0 + _sq(_mul(xpm, c_al))[1])
+        z = _mul(_mul(_scale(c_al, fx), (sec_psi[0], sec_psi[1])), _div(span, den))
+        phi_b = (float(np.arctan((cy - vm[1]) / fy)), float(np.arctan((cy - vm[0]) / fy)))
+        phi_b = (max(phi_b[0], d.phi_b_lo), min(phi_b[1], d.phi_b_hi))
+        return y1_lo, y1_hi, float(z[0]), float(z[1]), phi_b
 
     # -- truth ---------------------------------------------------------------
 

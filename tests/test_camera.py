@@ -9,7 +9,7 @@ import cv2
 import numpy as np
 import pytest
 
-from harness.camera import Camera, FILL_SHIFT, body_to_runway, cam_from_runway
+from harness.camera import Camera, FILL_SHIFT, body_to_runway, cam_from_runway, split_at_rows
 from harness.config import CameraConfig, Pose, RunwayConfig
 from harness.errors import ScenarioError
 
@@ -160,6 +160,42 @@ def test_opencv_fill_rule_as_documented():
                         xe = x0 + (x1 - x0) * (yy - y0) / (y1 - y0)
                         ok |= abs(x - xe) <= 1.0 + 0.5 * k + 0.5 + 1e-9
             assert ok, (y, x)
+
+
+def test_row_split_fill_rule():
+    """With the polygon split at integer rows (what Camera.render does), the
+    first / last lit column of a row is the rounded edge position, shifted by
+    ceil(n/2) - 1 (left edge) or floor(n/2) (right edge) for a Bresenham run of
+    n px to the next row -- exactly, up to the 1/256-px vertex quantization.
+    The detector's side margins (``side_margins``) follow from this rule."""
+    from harness.detector import side_margins
+
+    rng = np.random.default_rng(8)
+    H, W = 120, 200
+    n_rows = 0
+    for _ in range(1500):
+        # a trapezoid with a near-horizontal top and bottom and slanted sides
+        y0, y1 = rng.uniform(5, 40), rng.uniform(70, 115)
+        xl0, xr0 = rng.uniform(60, 95), rng.uniform(105, 140)
+        kl, kr = rng.uniform(-4, 1.5), rng.uniform(-1.5, 4)
+        tl, tr = rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2)
+        pa = np.array([[xl0, y0], [xr0, y0 + tl], [xr0 + kr * (y1 - y0), y1 + tr], [xl0 + kl * (y1 - y0), y1]])
+        if pa[:, 0].min() < 2 or pa[:, 0].max() > W - 3 or pa[3, 0] > pa[2, 0] - 10:
+            continue
+        pf = np.round(split_at_rows(pa) * (1 << FILL_SHIFT)).astype(np.int32)
+        img = np.zeros((H, W), np.uint8)
+        cv2.fillPoly(img, pf.reshape(1, -1, 2), 255, lineType=cv2.LINE_8, shift=FILL_SHIFT)
+        for v in range(int(math.ceil(y0 + 0.2)) + 2, int(math.floor(y1 - 0.2)) - 1):
+            row = img[v] > 0  # rows clear of the corners
+            L, R = int(np.argmax(row)), W - 1 - int(np.argmax(row[::-1]))
+            xl = pa[0, 0] + (pa[3, 0] - pa[0, 0]) * (v - pa[0, 1]) / (pa[3, 1] - pa[0, 1])
+            xr = pa[1, 0] + (pa[2, 0] - pa[1, 0]) * (v - pa[1, 1]) / (pa[2, 1] - pa[1, 1])
+            lo_l, hi_l, _, _ = side_margins(abs(kl))
+            _, _, lo_r, hi_r = side_margins(abs((pa[2, 0] - pa[1, 0]) / (pa[2, 1] - pa[1, 1])))
+            assert L - lo_l <= xl <= L + hi_l, (v, L, xl, kl)
+            assert R - lo_r <= xr <= R + hi_r, (v, R, xr, kr)
+            n_rows += 1
+    assert n_rows > 10000
 
 
 def test_invalid_config_raises():

@@ -9,9 +9,7 @@ import numpy as np
 
 from harness.camera import Camera
 from harness.config import CameraConfig, Pose, RunwayConfig
-from harness.detector import (
-    _IN0, _IN1, _OUT0, _OUT1, Detection, Detector, NotSeen, slope_bounds, vanishing_row_bounds,
-)  # fmt: skip
+from harness.detector import Detection, Detector, NotSeen, side_margins, slope_bounds, vanishing_row_bounds
 
 CC, RC = CameraConfig(), RunwayConfig()
 CAM, DET = Camera(CC, RC), Detector(CC, RC)
@@ -41,7 +39,8 @@ def test_not_seen_reasons():
 
 def test_row_margins_contain_true_side_edges():
     """For every full row of every detected frame, the true side-edge crossing
-    lies within the documented margins of the first/last lit column."""
+    lies within the documented margins of the first/last lit column
+    (``side_margins``: 0.51 px plus a Bresenham run for |dx/dy| >= 1)."""
     rng = np.random.default_rng(11)
     n_rows = 0
     for _ in range(300):
@@ -68,9 +67,10 @@ def test_row_margins_contain_true_side_edges():
             il, ir = (0, 1) if xs[0] < xs[1] else (1, 0)
             L = np.argmax(mask[v])
             R = w - 1 - np.argmax(mask[v, ::-1])
-            kl, kr = ks[il], ks[ir]
-            assert L - _IN0 - _IN1 * kl <= xs[il] <= L + _OUT0 + _OUT1 * kl
-            assert R - _OUT0 - _OUT1 * kr <= xs[ir] <= R + _IN0 + _IN1 * kr
+            lo_l, hi_l, _, _ = side_margins(ks[il])
+            _, _, lo_r, hi_r = side_margins(ks[ir])
+            assert L - lo_l <= xs[il] <= L + hi_l
+            assert R - lo_r <= xs[ir] <= R + hi_r
             n_rows += 1
     assert n_rows > 1000
 
