@@ -42,7 +42,8 @@ def format_value(v) -> str:
     if isinstance(v, float):
         if math.isnan(v):
             return "nan"
-        return repr(v)
+        # float() first: numpy 2 reprs np.float64 (a float subclass) as "np.float64(...)"
+        return repr(float(v))
     if v is None:
         return ""
     try:

@@ -1,9 +1,9 @@
-# A short approach for CI: 150 m out, so the run lasts a few seconds.
+# A short approach for CI: headwind5 from 200 m (about 6.5 s of flight). The
+# MPC flies for only about 2.5 s before disengaging, so it uses a 2-s horizon
+# (100 frames) to bring the aircraft onto the slope in time.
 extends: headwind5.yaml
 name: smoke
 start:
-  distance_m: 150.0
-estimator:
-  start_s: 1.0
+  distance_m: 200.0
 controller:
-  engage_s: 1.5
+  horizon: 100
