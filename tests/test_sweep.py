@@ -75,7 +75,7 @@ def test_shipped_sweeps_plan_and_validate():
     assert sw.choose_heatmap_axes(wr) == ("wind.headwind_mps", "camera.width_px", "estimator.kind")
     smoke = sw.plan_sweep(ROOT / "scenarios" / "sweeps" / "smoke.yaml")
     assert len(smoke.points) == 4
-    assert all(p.resolved["start"]["distance_m"] == 150.0 for p in smoke.points)
+    assert all(p.resolved["start"]["distance_m"] == 200.0 for p in smoke.points)
 
 
 def test_run_ids_and_derived_seeds_are_stable(tmp_path):
