@@ -38,8 +38,12 @@ def bench_one(path, overrides):
     s = load_scenario(path, overrides)
     loop = ClosedLoop(s)
     rows, summary = loop.run(progress=False)
-    timings = loop.timings
+    # statistics over the frames where the whole pipeline runs (estimator and MPC);
+    # open-loop and disengaged frames are cheaper and would dilute the percentiles
+    active = [tm for tm, row in zip(loop.timings, rows) if row["phase"] in ("estimating", "mpc")]
+    timings = active or loop.timings
     out = {"scenario": s.name, "overrides": list(overrides), "frames": len(rows),
+           "start_distance_m": s.start.distance_m,
            "outcome": summary["outcome"], "estimator_window": s.estimator.window}
     stages = {}
     for key in STAGES:
@@ -52,6 +56,9 @@ def bench_one(path, overrides):
                                "max": float(total.max())}
     sim_time = len(rows) * s.frame_period_s
     out["stages_ms"] = stages
+    out["active_frames"] = len(active)
+    out["closed_loop"] = {k: summary.get(k) for k in ("gs_error_rms_deg", "gs_error_max_deg",
+                                                       "height_error_at_disengage_m", "touchdown_x_m")}
     out["wall_s"] = summary["wall_s"]
     out["real_time_factor"] = sim_time / summary["wall_s"]
     out["frame_budget_ms"] = 1e3 * s.frame_period_s
@@ -59,7 +66,8 @@ def bench_one(path, overrides):
 
 
 def print_table(res):
-    print(f"\n{res['scenario']} {' '.join(res['overrides'])}: {res['frames']} frames, outcome {res['outcome']}, "
+    print(f"\n{res['scenario']} {' '.join(res['overrides'])}: {res['frames']} frames "
+          f"({res['active_frames']} estimating or MPC, the statistics below), outcome {res['outcome']}, "
           f"real-time factor {res['real_time_factor']:.2f} (budget {res['frame_budget_ms']:.0f} ms/frame)")
     print(f"  {'stage':<14}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}")
     for key, v in res["stages_ms"].items():
@@ -72,17 +80,21 @@ def main(argv=None):
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--far-distance", type=float, default=500.0)
     ap.add_argument("--out", default="bench.json")
+    ap.add_argument("--windows", nargs="+", default=["all", "100"],
+                    help="estimator.window values to measure (default: the full batch and 100 frames)")
     args = ap.parse_args(argv)
-    near = bench_one(args.scenario, args.set)
-    print_table(near)
-    far = bench_one(args.scenario, args.set + [f"start.distance_m={args.far_distance}",
-                                               "stop.max_time_s=60"])
-    print_table(far)
-    ratio = far["stages_ms"]["total_compute"]["p99"] / near["stages_ms"]["total_compute"]["p99"]
-    print(f"\np99 total compute, {args.far_distance:g} m start / 250 m start: {ratio:.2f}")
     result = {"machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
-                          "platform": platform.platform()},
-              "near": near, "far": far, "p99_ratio_far_over_near": ratio}
+                          "platform": platform.platform()}, "configs": {}}
+    for window in args.windows:
+        extra = args.set + [f"estimator.window={window}"]
+        near = bench_one(args.scenario, extra)
+        print_table(near)
+        far = bench_one(args.scenario, extra + [f"start.distance_m={args.far_distance}", "stop.max_time_s=60"])
+        print_table(far)
+        ratio = far["stages_ms"]["total_compute"]["p99"] / near["stages_ms"]["total_compute"]["p99"]
+        print(f"\nwindow {window}: p99 total compute, {args.far_distance:g} m start / "
+              f"{near['start_distance_m']:g} m start: {ratio:.2f}")
+        result["configs"][f"window={window}"] = {"near": near, "far": far, "p99_ratio_far_over_near": ratio}
     storage.write_text_atomic(Path(args.out), json.dumps(result, indent=2) + "\n")
     print(f"wrote {args.out}")
 

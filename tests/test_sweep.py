@@ -63,15 +63,16 @@ grid:
 
 def test_shipped_sweeps_plan_and_validate():
     wr = sw.plan_sweep(ROOT / "scenarios" / "sweeps" / "wind-resolution.yaml")
-    assert len(wr.points) == 5 * 4 * 2 * 3
+    assert len(wr.points) == 5 * 4 * 2 * 2
     assert wr.base == (ROOT / "scenarios" / "headwind5.yaml").resolve()
     first = wr.points[0]
     assert first.overrides == {"wind.headwind_mps": -5.0, "camera.width_px": 320, "camera.height_px": 240,
-                               "estimator.kind": "quantized", "seed": 0}
+                               "estimator.kind": "quantized", "excitation.amplitude_scale": 1.0}
     assert first.resolved["camera"]["hfov_deg"] == 32.0  # the rest of the section is kept
     assert {(p.resolved["camera"]["width_px"], p.resolved["camera"]["height_px"]) for p in wr.points} == {
         (320, 240), (640, 480), (1280, 960), (1920, 1440)}
-    assert sorted({p.seed for p in wr.points}) == [0, 1, 2]
+    assert sorted({p.resolved["excitation"]["amplitude_scale"] for p in wr.points}) == [0.8, 1.0]
+    assert len({p.seed for p in wr.points}) == len(wr.points)  # derived from each point
     assert sw.choose_heatmap_axes(wr) == ("wind.headwind_mps", "camera.width_px", "estimator.kind")
     smoke = sw.plan_sweep(ROOT / "scenarios" / "sweeps" / "smoke.yaml")
     assert len(smoke.points) == 4

@@ -1,10 +1,11 @@
 # headwind5 (the paper's §VII run on JSBSim) and the cases beyond the paper:
 # other winds, start distances and weights, each with the quantized and the
-# basic estimator. scripts/criteria_table.py checks the acceptance criteria.
+# basic estimator, and the oracle (true outputs) to tell estimation from
+# control limits. scripts/criteria_table.py checks the acceptance criteria.
 name: beyond-paper
 base: ../headwind5.yaml
 grid:
-  estimator.kind: [quantized, basic]
+  estimator.kind: [quantized, basic, oracle]
 points:
   - {wind: {headwind_mps: 5.0}}
   - {wind: {headwind_mps: 0.0}}

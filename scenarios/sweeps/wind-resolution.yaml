@@ -1,5 +1,9 @@
-# Headwind x camera resolution x estimator, three seeds each (120 runs).
-# `make sweep SWEEP=wind-resolution ARGS="--workers 4"`; results in
+# Headwind x camera resolution x estimator, with two excitation amplitudes as
+# replicates (80 runs). JSBSim 1.3.3's turbulence ignores both random-seed
+# properties (tested: identical gusts for every seed), and nothing else in a
+# clean JSBSim run is random, so seeds would only repeat the same run; the
+# excitation amplitude is what varies between replicates instead.
+# `make sweep SWEEP=wind-resolution ARGS="--workers 2"`; results in
 # results/sweeps/wind-resolution/ (summary.csv, heatmap_*.png, report.md).
 base: ../headwind5.yaml
 name: wind-resolution
@@ -13,4 +17,4 @@ grid:
     - {width_px: 1280, height_px: 960}
     - {width_px: 1920, height_px: 1440}
   estimator.kind: [quantized, basic]
-  seed: [0, 1, 2]
+  excitation.amplitude_scale: [1.0, 0.8]
