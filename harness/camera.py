@@ -164,10 +164,7 @@ class Camera:
         self.runway = runway
         self.width_px = int(camera.width_px)
         self.height_px = int(camera.height_px)
-        self.fx = (self.width_px / 2.0) / math.tan(math.radians(camera.hfov_deg) / 2.0)
-        self.fy = (self.height_px / 2.0) / math.tan(math.radians(camera.vfov_deg) / 2.0)
-        self.cx = (self.width_px - 1) / 2.0
-        self.cy = (self.height_px - 1) / 2.0
+        self.fx, self.fy, self.cx, self.cy = camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px
         half = runway.width_m / 2.0
         m0, m1 = runway.marker_distance_m, runway.marker_distance_m + runway.marker_depth_m
         self._runway_poly = np.array(

@@ -76,6 +76,28 @@ class CameraConfig:
     vfov_deg: float = 24.0
     fps: float = 50.0
 
+    # Intrinsics, pixel centres at integer coordinates (OpenCV's convention):
+    # the principal point is the image centre, (W - 1) / 2, (H - 1) / 2.
+    @property
+    def fx_px(self) -> float:
+        import math
+
+        return (self.width_px / 2.0) / math.tan(math.radians(self.hfov_deg) / 2.0)
+
+    @property
+    def fy_px(self) -> float:
+        import math
+
+        return (self.height_px / 2.0) / math.tan(math.radians(self.vfov_deg) / 2.0)
+
+    @property
+    def cx_px(self) -> float:
+        return (self.width_px - 1) / 2.0
+
+    @property
+    def cy_px(self) -> float:
+        return (self.height_px - 1) / 2.0
+
 
 @dataclass(frozen=True)
 class RunwayConfig:
@@ -297,6 +319,10 @@ class FaultsConfig:
     blur_px: float = 0.0
     occlusion_fraction: float = 0.0
     duplicate_prob: float = 0.0
+    #: the detector's robust mode (nearest-level classification, salt filter,
+    #: margins widened by max(1, ceil(2 blur_px)) px): containment is measured,
+    #: not proven; off = strict mode, which rejects any non-clean frame
+    robust_detector: bool = False
 
 
 @dataclass(frozen=True)

@@ -46,6 +46,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import cv2
 import numpy as np
 
 from harness.config import CameraConfig, RunwayConfig
@@ -231,6 +232,39 @@ def _intersect(a, b):
     return max(a[0], b[0]), min(a[1], b[1])
 
 
+@dataclass(frozen=True)
+class ImageTolerance:
+    """Robust mode of the :class:`Detector` (off by default: strict mode).
+
+    Attributes
+    ----------
+    level_classification : classify every pixel by the nearest known grey
+        level (thresholds at the midpoints) instead of rejecting images holding
+        other levels. Gaussian noise of ``sigma`` flips a pixel with probability
+        ``<= 2 Q(d / sigma)``, ``d`` the smallest half-gap between levels
+        (63.5 for 0/128/255): ``< 1e-36`` per pixel for sigma 5, ``~7e-4`` for
+        sigma 20 (those flips are then isolated pixels: see ``salt_filter``).
+    salt_filter : drop lit pixels with no lit 4-neighbour, and marker pixels
+        with no marker 8-neighbour (a real runway row run and a real marker bar
+        are >= 2 px wide, or the strict detector rejects the frame anyway).
+        Salt attached to the runway's boundary is not removed: it moves a
+        boundary by 1 px, covered by ``extra_margin_px >= 1``.
+    extra_margin_px : added to every edge margin (side edges, near edge,
+        marker rows) and to the distances kept from corners and borders. For
+        Gaussian blur of sigma ``s`` use ``>= ceil(2 s)``; for salt/noise 1.
+    """
+
+    level_classification: bool = True
+    salt_filter: bool = True
+    extra_margin_px: float = 1.0
+
+    @classmethod
+    def for_faults(cls, faults) -> "ImageTolerance":
+        """Tolerance for a ``FaultsConfig``: margin ``max(1, ceil(2 blur_px))``."""
+        blur = float(getattr(faults, "blur_px", 0.0) or 0.0)
+        return cls(True, True, float(max(1, math.ceil(2.0 * blur))))
+
+
 class Detector:
     """Finds the runway in an image and bounds its image quantities.
 
@@ -239,36 +273,124 @@ class Detector:
     camera : CameraConfig
         Intrinsics (to turn rows into angles).
     runway : RunwayConfig
-        Used only for the grey levels.
+        The grey levels, and the runway width and marker distance for the
+        size-consistency check (a one-sided occluder shrinks the width).
+    tolerance : ImageTolerance or None
+        None (default): strict mode, any grey level other than the three
+        known ones gives ``NotSeen("unexpected grey levels (noise or blur)")``.
+        An :class:`ImageTolerance`: robust mode (see there).
+    reject_vertical_edges : a side edge lit at one image column in every full
+        row is taken for an occluder's edge -> NotSeen. A real runway edge is
+        that vertical only with the camera right above it (lateral offset =
+        half the width); False restores the pre-fault-check behaviour exactly.
     """
 
-    def __init__(self, camera: CameraConfig, runway: RunwayConfig):
+    def __init__(self, camera: CameraConfig, runway: RunwayConfig, tolerance: "ImageTolerance | None" = None,
+                 *, reject_vertical_edges: bool = True):
+        self.tolerance = tolerance
+        #: a side edge at one image column over every full row is taken for an
+        #: occluder's edge (a real one needs the camera right above that edge)
+        self.reject_vertical_edges = bool(reject_vertical_edges)
+        self._e = float(tolerance.extra_margin_px) if tolerance is not None else 0.0
+        self.runway_level = int(runway.runway_level)
+        self.width_m = float(runway.width_m)
+        self.marker_x = (float(runway.marker_distance_m), float(runway.marker_distance_m + runway.marker_depth_m))
+        levels = np.array(sorted({int(runway.background_level), int(runway.runway_level), int(runway.marker_level)}))
+        self._levels = levels
+        self._foreign_lut = np.ones(256, dtype=np.uint8)
+        self._foreign_lut[levels] = 0
+        # nearest-level lookup table (ties to the lower level)
+        g = np.arange(256)
+        self._lut = levels[np.argmin(np.abs(g[:, None] - levels[None, :]) * 2 + (levels[None, :] > g[:, None]), axis=1)].astype(np.uint8)
         self.width_px = int(camera.width_px)
         self.height_px = int(camera.height_px)
-        self.fx = (self.width_px / 2.0) / math.tan(math.radians(camera.hfov_deg) / 2.0)
-        self.fy = (self.height_px / 2.0) / math.tan(math.radians(camera.vfov_deg) / 2.0)
-        self.cx = (self.width_px - 1) / 2.0
-        self.cy = (self.height_px - 1) / 2.0
+        self.fx, self.fy, self.cx, self.cy = camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px
         self.background = int(runway.background_level)
         self.marker = int(runway.marker_level)
         self._mask = np.zeros((self.height_px, self.width_px), dtype=bool)
         self._band = (0, 0)
 
+    def _size_consistent(self, wb, vb, vm, v0) -> bool:
+        """Known-size check: with ``r = (v_m - v_0) / (v_b - v_0)`` (rows of the
+        marker, the beginning and the vanishing point) the depth of the
+        beginning is ``z_b = x_m cos(a) r / (1 - r)`` (``a`` the camera's
+        depression, from ``v_0``), so its width is ``fx W / z_b``. Interval
+        arithmetic over the boxes; False when the measured width interval
+        misses the predicted one (a one-sided occluder halves a width but not
+        the rows). The relation is exact for zero roll; it held on every clean
+        frame of the soundness sets (22,500 poses, roll up to 5 deg)."""
+        if not (v0[1] < vm[0] and vm[1] < vb[0]):
+            return True
+        r_lo = (vm[0] - v0[1]) / (vb[1] - v0[1])
+        r_hi = (vm[1] - v0[0]) / (vb[0] - v0[0])
+        if not (0.0 < r_lo <= r_hi < 1.0):
+            return True
+        a = [math.atan((self.cy - v) / self.fy) for v in v0]
+        c_hi = 1.0 if a[0] * a[1] <= 0 else max(math.cos(a[0]), math.cos(a[1]))
+        c_lo = min(math.cos(a[0]), math.cos(a[1]))
+        k = self.fx * self.width_m
+        p_lo = k * (1.0 - r_hi) / (self.marker_x[1] * c_hi * r_hi)
+        p_hi = k * (1.0 - r_lo) / (self.marker_x[0] * c_lo * r_lo)
+        return wb[1] >= p_lo and wb[0] <= p_hi
+
     def row_angle(self, v):
         """Vertical angle [rad] of image row ``v`` (decreasing in ``v``)."""
         return np.arctan((self.cy - np.asarray(v, dtype=float)) / self.fy)
+
+    def _clean(self, image):
+        tol = self.tolerance
+        if tol.level_classification:
+            image = self._lut[image] if image.dtype == np.uint8 else self._lut[np.clip(np.rint(image), 0, 255).astype(np.uint8)]
+        elif self._foreign_levels(image):
+            return None
+        if tol.salt_filter:
+            image = image.copy()
+            lit = image != self.background
+            nb = np.zeros(lit.shape, dtype=bool)
+            nb[1:] |= lit[:-1]
+            nb[:-1] |= lit[1:]
+            nb[:, 1:] |= lit[:, :-1]
+            nb[:, :-1] |= lit[:, 1:]
+            image[lit & ~nb] = self.background
+            mk = image == self.marker
+            nm = np.zeros(mk.shape, dtype=bool)
+            for dy in (-1, 0, 1):
+                for dx in (-1, 0, 1):
+                    if dy or dx:
+                        src = mk[max(dy, 0) : mk.shape[0] + min(dy, 0), max(dx, 0) : mk.shape[1] + min(dx, 0)]
+                        nm[max(-dy, 0) : mk.shape[0] + min(-dy, 0), max(-dx, 0) : mk.shape[1] + min(-dx, 0)] |= src
+            image[mk & ~nm] = self.runway_level
+        return image
+
+    def _foreign_levels(self, image) -> bool:
+        if image.dtype == np.uint8:
+            return cv2.countNonZero(cv2.LUT(image, self._foreign_lut)) > 0
+        return not np.isin(image, self._levels).all()
 
     def detect(self, image: np.ndarray):
         """Return a :class:`Detection` or a :class:`NotSeen`."""
         H, W = self.height_px, self.width_px
         if image.shape != (H, W):
             return NotSeen(f"image shape {image.shape} is not {(H, W)}")
+        if self.tolerance is not None:
+            image = self._clean(image)
+            if image is None:
+                return NotSeen("unexpected grey levels (noise or blur)")
+        return self._detect(image)
+
+    def _detect(self, image: np.ndarray):
+        H, W = self.height_px, self.width_px
+        e = self._e
         # column sums of the image are cheap; the lit rows bound all later work
         row_any_full = (image != self.background).any(axis=1)
         if not row_any_full.any():
             return NotSeen("runway out of view")
         lit_rows = np.flatnonzero(row_any_full)
         v_top, v_bot = int(lit_rows[0]), int(lit_rows[-1])
+        # a foreign grey level is never the background, so it lies in the lit
+        # band: checking the band checks the image (cleaned images pass)
+        if self._foreign_levels(image[v_top : v_bot + 1]):
+            return NotSeen("unexpected grey levels (noise or blur)")
         if v_bot >= H - 1:
             return NotSeen("runway beginning below the image")
         # reuse one buffer: only the previous lit band needs clearing
@@ -294,14 +416,14 @@ class Detector:
         if pc1 - pc0 + 1 >= MIN_COLS:
             sub0 = mask[:, pc0 : pc1 + 1]
             bot0 = H - 1 - np.argmax(sub0[::-1], axis=0)
-            m_pre = _NE_CORNER + 0.5 * MAX_NEAR_SLOPE + _NE_EPS
+            m_pre = _NE_CORNER + 0.5 * MAX_NEAR_SLOPE + _NE_EPS + e
             s_pre = slope_bounds(np.arange(pc0, pc1 + 1, dtype=float), bot0 - m_pre, bot0 + m_pre)
             if s_pre[0] <= s_pre[1]:
                 s_abs = min(MAX_NEAR_SLOPE, max(abs(s_pre[0]), abs(s_pre[1])))
         # the near edge spans at most the lit columns below the widest row
         ext = int(R[v_star : v_bot + 1].max() - L[v_star : v_bot + 1].min()) + 1
         w_ext = max(w_max, ext)
-        near_rows = int(math.ceil(s_abs * (w_ext + 2))) + 4
+        near_rows = int(math.ceil(s_abs * (w_ext + 2) + e)) + 4
         full_bot = v_bot - near_rows
         if mask[full_bot:, 0].any() or mask[full_bot:, W - 1].any():
             return NotSeen("runway beginning not fully within image width")
@@ -309,7 +431,7 @@ class Detector:
         far = 3
         for _ in range(3):
             probe = min(v_top + far, v_bot)
-            far = int(math.ceil(MAX_NEAR_SLOPE * (width_obs[probe] + 2))) + 3
+            far = int(math.ceil(MAX_NEAR_SLOPE * (width_obs[probe] + 2) + e)) + 3
         full_top = max(v_top + far, 2)
         if full_bot - full_top + 1 < MIN_ROWS:
             return NotSeen("too few rows")
@@ -328,18 +450,20 @@ class Detector:
         dv = t[-1] - t[0]
         # slope bounds k of each side (see module docstring), then margins
         # (per-row error at most _E below and _E + (k + 1) / 2 above)
-        kl = (abs(Lr[-1] - Lr[0]) + 2 * _E + 0.5) / (dv - 0.5)
-        kr = (abs(Rr[-1] - Rr[0]) + 2 * _E + 0.5) / (dv - 0.5)
+        kl = (abs(Lr[-1] - Lr[0]) + 2 * (_E + e) + 0.5) / (dv - 0.5)
+        kr = (abs(Rr[-1] - Rr[0]) + 2 * (_E + e) + 0.5) / (dv - 0.5)
         # border proximity: OpenCV clips outline segments in integer arithmetic
-        pad_l, pad_r = 2.0 + kl, 2.0 + kr
+        pad_l, pad_r = 2.0 + kl + e, 2.0 + kr + e
         ok = (Lr > pad_l) & (Rr < W - 1 - pad_r)
         rows, Lr, Rr, t = rows[ok], Lr[ok], Rr[ok], t[ok]
         if len(rows) < MIN_ROWS or t[-1] - t[0] < MIN_ROWS - 1:
             return NotSeen("too few rows")
+        if self.reject_vertical_edges and (Lr.min() == Lr.max() or Rr.min() == Rr.max()):
+            return NotSeen("side edge is a vertical image line (occluder?)")
         lo_l, hi_l, _, _ = side_margins(kl)
         _, _, lo_r, hi_r = side_margins(kr)
-        xl_lo, xl_hi = Lr - lo_l, Lr + hi_l
-        xr_lo, xr_hi = Rr - lo_r, Rr + hi_r
+        xl_lo, xl_hi = Lr - (lo_l + e), Lr + (hi_l + e)
+        xr_lo, xr_hi = Rr - (lo_r + e), Rr + (hi_r + e)
         w_lo, w_hi = xr_lo - xl_hi, xr_hi - xl_lo
         ql = slope_bounds(t, xl_lo, xl_hi)
         qr = slope_bounds(t, xr_lo, xr_hi)
@@ -363,8 +487,8 @@ class Detector:
         b = len(t) - 1
         xl_near = line_value(t, xl_lo, xl_hi, *ql, t[b], v_bot + 1.0)
         xr_near = line_value(t, xr_lo, xr_hi, *qr, t[b], v_bot + 1.0)
-        c0 = int(math.ceil(xl_near[1] + 2.0 + kl))
-        c1 = int(math.floor(xr_near[0] - 2.0 - kr))
+        c0 = int(math.ceil(xl_near[1] + 2.0 + kl + e))
+        c1 = int(math.floor(xr_near[0] - 2.0 - kr - e))
         if c1 - c0 + 1 < MIN_COLS:
             return NotSeen("too few columns on the runway beginning")
         cols = np.arange(c0, c1 + 1)
@@ -382,15 +506,15 @@ class Detector:
             edge_run[ch[-1] + 1 :] = True
         else:
             edge_run[:] = True
-        m0 = _NE_CORNER + 0.5 * MAX_NEAR_SLOPE + _NE_EPS
+        m0 = _NE_CORNER + 0.5 * MAX_NEAR_SLOPE + _NE_EPS + e
         sn = slope_bounds(tc, bottoms - m0, bottoms + m0)
         if sn[0] > sn[1]:
             return NotSeen("runway beginning is not a straight line")
         s_abs_n = min(max(abs(sn[0]), abs(sn[1])), MAX_NEAR_SLOPE)
-        m_edge = _NE_CORNER + 0.5 * s_abs_n + _NE_EPS
+        m_edge = _NE_CORNER + 0.5 * s_abs_n + _NE_EPS + e
         # interior runs: v - B in [-1/2 - max(0, -s)/2, 1/2 + max(0, s)/2]
-        m_lo = np.where(edge_run, m_edge, 0.5 + 0.5 * max(0.0, -sn[0]) + _NE_EPS)
-        m_hi = np.where(edge_run, m_edge, 0.5 + 0.5 * max(0.0, sn[1]) + _NE_EPS)
+        m_lo = np.where(edge_run, m_edge, 0.5 + 0.5 * max(0.0, -sn[0]) + _NE_EPS + e)
+        m_hi = np.where(edge_run, m_edge, 0.5 + 0.5 * max(0.0, sn[1]) + _NE_EPS + e)
         y_lo, y_hi = bottoms - m_lo, bottoms + m_hi
         sn = _intersect(sn, slope_bounds(tc, y_lo, y_hi))
         if sn[0] > sn[1]:
@@ -418,15 +542,15 @@ class Detector:
         # a posteriori checks of the pre-stage: full rows lie above both near
         # corners (rounding and outline reach 1.5 rows), the pre-stage columns
         # lie between the corners
-        if t[-1] > min(vl[0], vr[0]) - 1.5:
+        if t[-1] > min(vl[0], vr[0]) - 1.5 - e:
             return NotSeen("runway beginning rows ambiguous")
         if pc1 - pc0 + 1 >= MIN_COLS and s_abs < MAX_NEAR_SLOPE:
-            if pc0 < ul[1] + 2.0 + kl or pc1 > ur[0] - 2.0 - kr:
+            if pc0 < ul[1] + 2.0 + kl + e or pc1 > ur[0] - 2.0 - kr - e:
                 return NotSeen("runway beginning columns ambiguous")
             if max(abs(sn[0]), abs(sn[1])) > s_abs + 1e-12 and sn[0] <= sn[1]:
                 # the measured slope range must not exceed the one the rows assumed
                 s_tight = max(abs(sn[0]), abs(sn[1]))
-                if t[-1] > v_bot - (s_tight * (w_ext + 2) + 3):
+                if t[-1] > v_bot - (s_tight * (w_ext + 2) + 3 + e):
                     return NotSeen("runway beginning rows ambiguous")
         # the beginning's centre lies on the segment between the corners
         vb_lo, vb_hi = min(vl[0], vr[0]), max(vl[1], vr[1])
@@ -442,10 +566,12 @@ class Detector:
         mcols = np.flatnonzero(mband.any(axis=0))
         if m_top < 1 or m_bot > H - 2 or mcols[0] < 1 or mcols[-1] > W - 2:
             return NotSeen("marker not fully within image")
-        ve_lo, ve_hi = m_top - _ROUND, m_bot + _ROUND
+        ve_lo, ve_hi = m_top - (_ROUND + e), m_bot + (_ROUND + e)
         we = line_value(t, w_lo, w_hi, *qw, ve_lo, ve_hi)
         if we[0] > we[1] or wb[0] > wb[1]:
             return NotSeen("widths inconsistent")
+        if not self._size_consistent(wb, (vb_lo, vb_hi), (ve_lo, ve_hi), vv):
+            return NotSeen("runway narrower or wider than its known size allows (occluded?)")
 
         roll = _roll_interval(
             sn,

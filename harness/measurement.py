@@ -184,10 +184,7 @@ class MeasurementModel:
         self.glide_slope = glide_slope
         self.width_px = int(camera.width_px)
         self.height_px = int(camera.height_px)
-        self.fx = (self.width_px / 2.0) / math.tan(math.radians(camera.hfov_deg) / 2.0)
-        self.fy = (self.height_px / 2.0) / math.tan(math.radians(camera.vfov_deg) / 2.0)
-        self.cx = (self.width_px - 1) / 2.0
-        self.cy = (self.height_px - 1) / 2.0
+        self.fx, self.fy, self.cx, self.cy = camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px
         self.gamma_r = glide_slope.gamma_r_rad
         self.mu = self.fx * runway.width_m
         self._camera_obj = None

@@ -71,8 +71,7 @@ class ReferencePoint:
                  max_yaw_rad: float = MAX_YAW_RAD):
         self.lever_m = float(lever_m)
         self.gamma_r = float(gamma_r)
-        fx = (camera.width_px / 2.0) / math.tan(math.radians(camera.hfov_deg) / 2.0)
-        self.mu_px = fx * runway.width_m
+        self.mu_px = camera.fx_px * runway.width_m
         self.max_yaw = float(max_yaw_rad)
         half_h = math.radians(camera.hfov_deg) / 2.0
         half_v = math.radians(camera.vfov_deg) / 2.0

@@ -128,7 +128,12 @@ class ClosedLoop:
         self.gamma_r = s.glide_slope.gamma_r_rad
         self.plant = make_plant(s)
         self.camera = Camera(s.camera, s.runway)
-        self.detector = Detector(s.camera, s.runway)
+        tolerance = None
+        if s.faults.robust_detector:
+            from .detector import ImageTolerance
+
+            tolerance = ImageTolerance.for_faults(s.faults)
+        self.detector = Detector(s.camera, s.runway, tolerance)
         self.measurement = MeasurementModel(s.camera, s.runway, s.glide_slope)
         self.estimator = Estimator(s.estimator, self.tau)
         from .reference_point import ReferencePoint, lever_arm_m

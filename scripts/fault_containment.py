@@ -1,8 +1,10 @@
 """Measured interval containment under each image fault (README's fault table).
 
 For random realistic poses on the approach, renders the runway, corrupts the
-frame with one fault at a time, runs the detector and measurement model, and
-counts detected frames and frames whose intervals all contain the truth.
+frame with one fault at a time, runs the detector (strict mode, and robust mode
+``Detector(cam, rw, ImageTolerance.for_faults(faults))``) and the measurement
+model, and counts detected frames and frames whose intervals all contain the
+truth.
 
 Usage: python scripts/fault_containment.py [--poses 1500] [--seed 3]
 """
@@ -12,7 +14,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +23,7 @@ sys.path.insert(0, str(ROOT))
 
 from harness.camera import Camera  # noqa: E402
 from harness.config import CameraConfig, FaultsConfig, GlideSlopeConfig, Pose, RunwayConfig  # noqa: E402
-from harness.detector import Detector  # noqa: E402
+from harness.detector import Detector, ImageTolerance  # noqa: E402
 from harness.faults import FaultInjector  # noqa: E402
 from harness.measurement import MeasurementModel, violations  # noqa: E402
 
@@ -47,26 +48,36 @@ def random_poses(n, rng):
                    math.radians(rng.uniform(-8, 5)), math.radians(rng.uniform(-1, 1)))
 
 
-def measure(poses_n=1500, seed=3):
+def count(det, mm, images, poses):
+    detected = sound = 0
+    for image, pose in zip(images, poses):
+        d = det.detect(image)
+        if getattr(d, "reason", None):
+            continue
+        m = mm.measure(d)
+        if m is None:
+            continue
+        detected += 1
+        sound += int(not violations(m, mm.truth(pose, wbp_row=d.wbp_row)))
+    return detected, sound
+
+
+def measure(poses_n=1500, seed=3, faults=FAULTS):
     cam, rw, gs = CameraConfig(), RunwayConfig(), GlideSlopeConfig()
-    camera, det, mm = Camera(cam, rw), Detector(cam, rw), MeasurementModel(cam, rw, gs)
+    camera, strict, mm = Camera(cam, rw), Detector(cam, rw), MeasurementModel(cam, rw, gs)
     poses = list(random_poses(poses_n, np.random.default_rng(seed)))
+    clean = [camera.render(p) for p in poses]
     results = {}
-    for name, cfg in FAULTS.items():
+    for name, cfg in faults.items():
         inj = FaultInjector(cfg, seed, rw)
-        detected = sound = 0
-        for k, pose in enumerate(poses):
-            image = inj.corrupt(k, camera.render(pose))
-            d = det.detect(image)
-            if getattr(d, "reason", None):
-                continue
-            m = mm.measure(d)
-            if m is None:
-                continue
-            detected += 1
-            sound += int(not violations(m, mm.truth(pose, wbp_row=d.wbp_row)))
-        results[name] = (detected, sound)
+        images = [inj.corrupt(k, img) for k, img in enumerate(clean)]
+        robust = Detector(cam, rw, ImageTolerance.for_faults(cfg))
+        results[name] = count(strict, mm, images, poses) + count(robust, mm, images, poses)
     return len(poses), results
+
+
+def _rate(ok, det):
+    return f"{100 * ok / det:.1f} %" if det else "n/a"
 
 
 def main(argv=None):
@@ -75,11 +86,10 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=3)
     args = ap.parse_args(argv)
     n, res = measure(args.poses, args.seed)
-    print(f"| fault | detected / {n} | containment of detected |")
-    print("| --- | --- | --- |")
-    for name, (det, ok) in res.items():
-        rate = f"{100 * ok / det:.1f} %" if det else "n/a"
-        print(f"| {name} | {det} | {rate} |")
+    print(f"| fault | strict detected / {n} | strict sound | robust detected / {n} | robust sound |")
+    print("| --- | --- | --- | --- | --- |")
+    for name, (d1, s1, d2, s2) in res.items():
+        print(f"| {name} | {d1} | {_rate(s1, d1)} | {d2} | {_rate(s2, d2)} |")
 
 
 if __name__ == "__main__":
