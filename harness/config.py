@@ -127,10 +127,27 @@ class TurbulenceConfig:
 
 
 @dataclass(frozen=True)
+class GustConfig:
+    """One JSBSim cosine gust (``atmosphere/cosine-gust/*``, local frame)."""
+
+    #: time the gust starts [s]
+    t_s: float
+    #: peak speed of the gust [m/s]
+    magnitude_mps: float
+    #: ``head`` (against the flight), ``tail``, ``up`` or ``down``
+    direction: str = "head"
+    #: ramp-up, steady and ramp-down durations [s]
+    ramp_s: float = 0.5
+    steady_s: float = 1.0
+
+
+@dataclass(frozen=True)
 class WindConfig:
     #: steady horizontal wind against the direction of flight; negative = tailwind
     headwind_mps: float = 0.0
     turbulence: TurbulenceConfig = field(default_factory=TurbulenceConfig)
+    #: discrete gusts, in time order
+    gusts: tuple[GustConfig, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -139,6 +139,7 @@ class JSBSimPlant:
         fdm["fcs/pitch-trim-cmd-norm"] = 0.0
         fdm["fcs/elevator-cmd-norm"] = 0.0
         self._fdm = fdm
+        self._next_gust = 0
         self._t = 0.0
         self._elevator_deg = 0.0
         self._lat_origin = fdm["position/lat-geod-rad"]
@@ -194,6 +195,26 @@ class JSBSimPlant:
             return elevator_deg / ac.elevator_max_deg
         return -elevator_deg / ac.elevator_min_deg
 
+    _GUST_AXES = {"head": (-1.0, 0.0, 0.0), "tail": (1.0, 0.0, 0.0), "up": (0.0, 0.0, -1.0),
+                  "down": (0.0, 0.0, 1.0)}  # local NED components (the runway heads north)
+
+    def _start_gusts(self):
+        gusts = self.scenario.wind.gusts
+        while self._next_gust < len(gusts) and self._t + 1e-9 >= gusts[self._next_gust].t_s:
+            g = gusts[self._next_gust]
+            fdm = self._fdm
+            x, y, z = self._GUST_AXES[g.direction]
+            fdm["atmosphere/cosine-gust/startup-duration-sec"] = g.ramp_s
+            fdm["atmosphere/cosine-gust/steady-duration-sec"] = g.steady_s
+            fdm["atmosphere/cosine-gust/end-duration-sec"] = g.ramp_s
+            fdm["atmosphere/cosine-gust/magnitude-ft_sec"] = g.magnitude_mps / FT
+            fdm["atmosphere/cosine-gust/frame"] = 3
+            fdm["atmosphere/cosine-gust/X-velocity-ft_sec"] = x
+            fdm["atmosphere/cosine-gust/Y-velocity-ft_sec"] = y
+            fdm["atmosphere/cosine-gust/Z-velocity-ft_sec"] = z
+            fdm["atmosphere/cosine-gust/start"] = 1
+            self._next_gust += 1
+
     def _lateral_hold(self):
         fdm = self._fdm
         g = self.aircraft.wing_leveler
@@ -220,6 +241,7 @@ class JSBSimPlant:
         fdm = self._fdm
         fdm["fcs/elevator-cmd-norm"] = self._elevator_norm(absolute)
         for _ in range(int(n_steps)):
+            self._start_gusts()
             self._lateral_hold()
             self._check(fdm.run(), "run()")
             self._t += self.scenario.sim.dt_s

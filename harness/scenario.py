@@ -332,6 +332,13 @@ def validate(s: C.Scenario) -> list[str]:
             f"{st.airspeed_mps - ws.headwind_mps:g} m/s (must be > 5 m/s)"
         )
     _check_range(p, "wind.turbulence.severity", ws.turbulence.severity, 0, 7)
+    for i, g in enumerate(ws.gusts):
+        _check_range(p, f"wind.gusts[{i}].t_s", g.t_s, 0, None)
+        _check_range(p, f"wind.gusts[{i}].magnitude_mps", g.magnitude_mps, 0, 30)
+        _check_range(p, f"wind.gusts[{i}].ramp_s", g.ramp_s, 0, 60, lo_open=True)
+        _check_range(p, f"wind.gusts[{i}].steady_s", g.steady_s, 0, 60)
+        if g.direction not in ("head", "tail", "up", "down"):
+            p.append(f"wind.gusts[{i}].direction: expected 'head', 'tail', 'up' or 'down', got {g.direction!r}")
     _check_range(p, "wind.turbulence.wind_at_20ft_mps", ws.turbulence.wind_at_20ft_mps, 0, 40)
     ac = s.aircraft
     if ac.elevator_min_deg >= 0 or ac.elevator_max_deg <= 0:

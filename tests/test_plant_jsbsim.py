@@ -109,3 +109,21 @@ def test_bad_command_raises():
         p.step(float("nan"), 1)
     with pytest.raises(PlantError, match="before reset"):
         JSBSimPlant(load_scenario(HEADWIND5)).step(0.0, 1)
+
+
+def test_cosine_gust_changes_airspeed_and_height():
+    calm, head, up = (plant(f"wind.gusts={g}") for g in (
+        "[]", "[{t_s: 0.5, magnitude_mps: 5, direction: head}]",
+        "[{t_s: 0.5, magnitude_mps: 3, direction: up}]"))
+    for _ in range(60):
+        sc, sh, su = calm.step(0.0, 2), head.step(0.0, 2), up.step(0.0, 2)
+    # a 5 m/s headwind gust adds about 5 m/s of airspeed once it is steady
+    assert sh.airspeed_mps - sc.airspeed_mps == pytest.approx(5.0, abs=0.5)
+    assert su.pz_m > sc.pz_m + 0.1  # an updraft lifts the aircraft
+
+
+def test_bad_gust_direction_is_named():
+    from harness.errors import ScenarioError
+
+    with pytest.raises(ScenarioError, match=r"wind.gusts\[0\].direction: expected"):
+        load_scenario(HEADWIND5, ["wind.gusts=[{t_s: 1, magnitude_mps: 2, direction: sideways}]"])
