@@ -15,3 +15,4 @@ points:
   - {faults: {blur_px: 0.7, robust_detector: true}}
   - {faults: {occlusion_fraction: 0.2}}
   - {wind: {turbulence: {enabled: true, severity: 2, wind_at_20ft_mps: 4.0}}}
+  - {wind: {gusts: [{t_s: 4.0, magnitude_mps: 3.0, direction: up, ramp_s: 0.5, steady_s: 0.5}]}}
