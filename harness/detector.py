@@ -160,6 +160,40 @@ def _subsample(n: int, m: int = MAX_SAMPLES) -> np.ndarray:
     return (np.arange(m) * (n - 1)) // (m - 1)
 
 
+#: per sample count n: (subsample indices, pair indices i > j of the subsample);
+#: the detector calls the pairwise bounds ~7 times a frame, always with few
+#: distinct n, so the index arrays are built once
+_PAIR_CACHE: dict = {}
+
+
+def _pairs(n: int):
+    c = _PAIR_CACHE.get(n)
+    if c is None:
+        idx = _subsample(n)
+        i, j = np.tril_indices(len(idx), -1)  # row-major, like np.nonzero(dt > 0)
+        c = _PAIR_CACHE[n] = (idx, i, j)
+    return c
+
+
+def _slope_bounds_sorted(t, lo, hi):
+    """:func:`slope_bounds` for strictly increasing ``t`` (the detector's rows
+    and columns), for ``k`` interval sets at once: ``lo``, ``hi`` of shape
+    ``(k, n)``. Returns lists ``(q_lo[k], q_hi[k])``; same values as
+    ``slope_bounds`` row by row (every pair i > j has ``t_i > t_j``, so the
+    pairs are the cached lower triangle instead of ``np.nonzero(dt > 0)``)."""
+    idx, i, j = _pairs(t.shape[0])
+    if len(i) == 0:
+        k = lo.shape[0]
+        return [-np.inf] * k, [np.inf] * k
+    if len(idx) != t.shape[0]:
+        t, lo, hi = t[idx], np.take(lo, idx, axis=1), np.take(hi, idx, axis=1)
+    d = t[i] - t[j]
+    # np.take: ~3x faster than fancy indexing lo[:, i] on 2-D arrays
+    qlo = (np.take(lo, i, axis=1) - np.take(hi, j, axis=1)) / d
+    qhi = (np.take(hi, i, axis=1) - np.take(lo, j, axis=1)) / d
+    return qlo.max(axis=1).tolist(), qhi.min(axis=1).tolist()
+
+
 def slope_bounds(t, lo, hi):
     """Exact slope range of lines meeting every interval ``[lo_i, hi_i]`` at ``t_i``.
 
@@ -202,6 +236,20 @@ def line_value(t, lo, hi, q_lo, q_hi, s_lo, s_hi, anchors=None):
     return float((lo + d_lo).max()), float((hi + d_hi).min())
 
 
+def _line_values(t, lo, hi, q_lo, q_hi, s_lo, s_hi):
+    """:func:`line_value` (all anchors) for ``k`` lines at once, element by
+    element the same arithmetic (so the same floats), in one set of numpy
+    calls: ``lo``, ``hi`` of shape ``(k, n)`` or ``(n,)`` (shared), the other
+    arguments length-``k`` arrays. Returns lists ``(lo[k], hi[k])``."""
+    a = s_lo[:, None] - t
+    b = s_hi[:, None] - t
+    ql, qh = q_lo[:, None], q_hi[:, None]
+    p1, p2, p3, p4 = ql * a, ql * b, qh * a, qh * b
+    d_lo = np.minimum(np.minimum(p1, p2), np.minimum(p3, p4))
+    d_hi = np.maximum(np.maximum(p1, p2), np.maximum(p3, p4))
+    return (lo + d_lo).max(axis=1).tolist(), (hi + d_hi).min(axis=1).tolist()
+
+
 def _anchors_near(t, s_mid, count=3):
     order = np.argsort(np.abs(t - s_mid))
     return list(order[:count]) + [0, len(t) - 1]
@@ -214,15 +262,17 @@ def vanishing_row_bounds(v, w_lo, w_hi):
     For rows i, j the condition ``w_lo_i / (v_i - v0) <= w_hi_j / (v_j - v0)``
     is linear in ``v0``; every pair gives a half-line.
     """
-    idx = _subsample(len(v))
+    idx = _pairs(len(v))[0]
     v, lo, hi = v[idx], np.maximum(w_lo[idx], 0.0), w_hi[idx]
     a = hi[None, :] - lo[:, None]  # v0 * a <= b
     b = hi[None, :] * v[:, None] - lo[:, None] * v[None, :]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        r = b / a
-    upper = np.where(a > 0, r, np.inf).min()
-    lower = np.where(a < 0, r, -np.inf).max()
-    if np.any((a == 0) & (b < 0)):
+    # divide only where a != 0 (no warnings to silence); the reductions read
+    # only entries with a > 0 / a < 0, the rest of r is never looked at
+    pos, neg = a > 0, a < 0
+    r = np.divide(b, a, out=np.empty_like(b), where=pos | neg)
+    upper = r.min(where=pos, initial=np.inf)
+    lower = r.max(where=neg, initial=-np.inf)
+    if ((a == 0) & (b < 0)).any():
         return 1.0, 0.0
     upper = min(upper, float(v.min()))
     return float(lower), float(upper)
@@ -297,6 +347,7 @@ class Detector:
         self.marker_x = (float(runway.marker_distance_m), float(runway.marker_distance_m + runway.marker_depth_m))
         levels = np.array(sorted({int(runway.background_level), int(runway.runway_level), int(runway.marker_level)}))
         self._levels = levels
+        self._levels_list = [int(x) for x in levels]
         self._foreign_lut = np.ones(256, dtype=np.uint8)
         self._foreign_lut[levels] = 0
         # nearest-level lookup table (ties to the lower level)
@@ -364,7 +415,11 @@ class Detector:
 
     def _foreign_levels(self, image) -> bool:
         if image.dtype == np.uint8:
-            return cv2.countNonZero(cv2.LUT(image, self._foreign_lut)) > 0
+            # one compare per known level (<= 3) beats cv2.LUT + countNonZero
+            f = image != self._levels_list[0]
+            for lv in self._levels_list[1:]:
+                f &= image != lv
+            return bool(f.any())
         return not np.isin(image, self._levels).all()
 
     def detect(self, image: np.ndarray):
@@ -403,7 +458,9 @@ class Detector:
         R = np.zeros(H, dtype=np.int64)
         band = mask[v_top : v_bot + 1]
         L[v_top : v_bot + 1] = np.argmax(band, axis=1)
-        R[v_top : v_bot + 1] = W - 1 - np.argmax(band[:, ::-1], axis=1)
+        # last lit column: argmax on a reversed view walks memory backwards
+        # (slow); cv2.flip makes a contiguous mirrored copy of the 0/1 bytes
+        R[v_top : v_bot + 1] = W - 1 - np.argmax(cv2.flip(band.view(np.uint8), 1).view(bool), axis=1)
         width_obs = np.where(row_any, R - L + 1, 0)
         w_max = int(width_obs.max())
         # pre-stage: the near edge's slope from the central half of the widest
@@ -414,10 +471,13 @@ class Detector:
         pc0, pc1 = int(L[v_star] + span // 4), int(R[v_star] - span // 4)
         s_abs = MAX_NEAR_SLOPE
         if pc1 - pc0 + 1 >= MIN_COLS:
-            sub0 = mask[:, pc0 : pc1 + 1]
+            # lowest lit row per column (H - 1 for an empty column, like argmax
+            # of all-False); rows above v_top are all False and are skipped
+            sub0 = mask[v_top:, pc0 : pc1 + 1]
             bot0 = H - 1 - np.argmax(sub0[::-1], axis=0)
             m_pre = _NE_CORNER + 0.5 * MAX_NEAR_SLOPE + _NE_EPS + e
-            s_pre = slope_bounds(np.arange(pc0, pc1 + 1, dtype=float), bot0 - m_pre, bot0 + m_pre)
+            qs = _slope_bounds_sorted(np.arange(pc0, pc1 + 1, dtype=float), (bot0 - m_pre)[None], (bot0 + m_pre)[None])
+            s_pre = (qs[0][0], qs[1][0])
             if s_pre[0] <= s_pre[1]:
                 s_abs = min(MAX_NEAR_SLOPE, max(abs(s_pre[0]), abs(s_pre[1])))
         # the near edge spans at most the lit columns below the widest row
@@ -441,7 +501,7 @@ class Detector:
         # line clipping acts) are not bounded by the side edges
         ok = row_any[rows] & (Lr > 0) & (Rr < W - 1)
         # contiguity: a full row must be one run of lit pixels
-        counts = np.count_nonzero(mask[full_top : full_bot + 1], axis=1)
+        counts = cv2.reduce(mask[full_top : full_bot + 1].view(np.uint8), 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S)[:, 0]
         ok &= counts == (Rr - Lr + 1)
         rows, Lr, Rr = rows[ok], Lr[ok], Rr[ok]
         if len(rows) < MIN_ROWS or rows[-1] - rows[0] < MIN_ROWS - 1:
@@ -465,9 +525,8 @@ class Detector:
         xl_lo, xl_hi = Lr - (lo_l + e), Lr + (hi_l + e)
         xr_lo, xr_hi = Rr - (lo_r + e), Rr + (hi_r + e)
         w_lo, w_hi = xr_lo - xl_hi, xr_hi - xl_lo
-        ql = slope_bounds(t, xl_lo, xl_hi)
-        qr = slope_bounds(t, xr_lo, xr_hi)
-        qw = slope_bounds(t, w_lo, w_hi)
+        q_lo, q_hi = _slope_bounds_sorted(t, np.stack((xl_lo, xr_lo, w_lo)), np.stack((xl_hi, xr_hi, w_hi)))
+        ql, qr, qw = (q_lo[0], q_hi[0]), (q_lo[1], q_hi[1]), (q_lo[2], q_hi[2])
         if ql[0] > ql[1] or qr[0] > qr[1] or qw[0] > qw[1]:
             return NotSeen("side edges are not straight lines")
         if qw[0] <= 0.0 and qw[1] <= 0.0:
@@ -476,23 +535,24 @@ class Detector:
         vv = vanishing_row_bounds(t, w_lo, w_hi)
         if not (vv[0] <= vv[1]) or not np.isfinite(vv[0]):
             return NotSeen("vanishing point cannot be bounded")
-        anc = [0, 1, len(t) - 1]
-        uvl = line_value(t, xl_lo, xl_hi, *ql, *vv)
-        uvr = line_value(t, xr_lo, xr_hi, *qr, *vv)
-        uv_u = _intersect(uvl, uvr)
+        # both side lines at once: rows (left, right)
+        x_lo, x_hi = np.stack((xl_lo, xr_lo)), np.stack((xl_hi, xr_hi))
+        qx_lo, qx_hi = np.array((ql[0], qr[0])), np.array((ql[1], qr[1]))
+        a, c = _line_values(t, x_lo, x_hi, qx_lo, qx_hi, np.array((vv[0], vv[0])), np.array((vv[1], vv[1])))
+        uv_u = _intersect((a[0], c[0]), (a[1], c[1]))
         if uv_u[0] > uv_u[1]:
             return NotSeen("side edges inconsistent")
 
         # near edge from the lowest lit pixel of each column between the corners
         b = len(t) - 1
-        xl_near = line_value(t, xl_lo, xl_hi, *ql, t[b], v_bot + 1.0)
-        xr_near = line_value(t, xr_lo, xr_hi, *qr, t[b], v_bot + 1.0)
+        a, c = _line_values(t, x_lo, x_hi, qx_lo, qx_hi, np.array((t[b], t[b])), np.array((v_bot + 1.0, v_bot + 1.0)))
+        xl_near, xr_near = (a[0], c[0]), (a[1], c[1])
         c0 = int(math.ceil(xl_near[1] + 2.0 + kl + e))
         c1 = int(math.floor(xr_near[0] - 2.0 - kr - e))
         if c1 - c0 + 1 < MIN_COLS:
             return NotSeen("too few columns on the runway beginning")
         cols = np.arange(c0, c1 + 1)
-        sub = mask[full_bot:, c0 : c1 + 1]
+        sub = mask[full_bot : v_bot + 1, c0 : c1 + 1]
         if not sub.any(axis=0).all():
             return NotSeen("runway beginning not contiguous")
         bottoms = full_bot + (sub.shape[0] - 1 - np.argmax(sub[::-1], axis=0))
@@ -507,7 +567,8 @@ class Detector:
         else:
             edge_run[:] = True
         m0 = _NE_CORNER + 0.5 * MAX_NEAR_SLOPE + _NE_EPS + e
-        sn = slope_bounds(tc, bottoms - m0, bottoms + m0)
+        qs = _slope_bounds_sorted(tc, (bottoms - m0)[None], (bottoms + m0)[None])
+        sn = (qs[0][0], qs[1][0])
         if sn[0] > sn[1]:
             return NotSeen("runway beginning is not a straight line")
         s_abs_n = min(max(abs(sn[0]), abs(sn[1])), MAX_NEAR_SLOPE)
@@ -516,28 +577,40 @@ class Detector:
         m_lo = np.where(edge_run, m_edge, 0.5 + 0.5 * max(0.0, -sn[0]) + _NE_EPS + e)
         m_hi = np.where(edge_run, m_edge, 0.5 + 0.5 * max(0.0, sn[1]) + _NE_EPS + e)
         y_lo, y_hi = bottoms - m_lo, bottoms + m_hi
-        sn = _intersect(sn, slope_bounds(tc, y_lo, y_hi))
+        qs = _slope_bounds_sorted(tc, y_lo[None], y_hi[None])
+        sn = _intersect(sn, (qs[0][0], qs[1][0]))
         if sn[0] > sn[1]:
             return NotSeen("runway beginning is not a straight line")
         if max(abs(sn[0]), abs(sn[1])) > MAX_NEAR_SLOPE:
             return NotSeen("roll too large to bound")
-        # corners: intersect side line and near line, iterating on boxes
-        cn = len(tc) - 1
-        corners = []
-        for side, (xlo, xhi, q) in (("l", (xl_lo, xl_hi, ql)), ("r", (xr_lo, xr_hi, qr))):
-            ub = (-0.5, W - 0.5)
-            vb = (float(t[-1]), H - 0.5)
-            for _ in range(40):
-                anc_c = [0, cn] if side == "l" else [cn, 0]
-                vb_new = _intersect(vb, line_value(tc, y_lo, y_hi, *sn, *ub))
-                ub_new = _intersect(ub, line_value(t, xlo, xhi, *q, *vb_new))
-                if vb_new[0] > vb_new[1] or ub_new[0] > ub_new[1]:
+        # corners: intersect side line and near line, iterating on boxes. The
+        # two sides are independent fixed-point iterations; they run in
+        # lockstep so each step is one set of numpy calls for both. A side
+        # that has converged (or used its 40 steps) is frozen: it is still
+        # evaluated but its boxes and checks are no longer updated, so every
+        # side follows exactly its own sequence.
+        ub = [(-0.5, W - 0.5), (-0.5, W - 0.5)]
+        vb = [(float(t[-1]), H - 0.5), (float(t[-1]), H - 0.5)]
+        active = [True, True]
+        steps = [0, 0]
+        sn_lo, sn_hi = np.array((sn[0], sn[0])), np.array((sn[1], sn[1]))
+        while active[0] or active[1]:
+            a, c = _line_values(tc, y_lo, y_hi, sn_lo, sn_hi, np.array((ub[0][0], ub[1][0])), np.array((ub[0][1], ub[1][1])))
+            vb_new = [_intersect(vb[0], (a[0], c[0])), _intersect(vb[1], (a[1], c[1]))]
+            a, c = _line_values(t, x_lo, x_hi, qx_lo, qx_hi, np.array((vb_new[0][0], vb_new[1][0])), np.array((vb_new[0][1], vb_new[1][1])))
+            for k in (0, 1):
+                if not active[k]:
+                    continue
+                ub_new = _intersect(ub[k], (a[k], c[k]))
+                if vb_new[k][0] > vb_new[k][1] or ub_new[0] > ub_new[1]:
                     return NotSeen("runway corners inconsistent")
-                done = abs(ub_new[0] - ub[0]) + abs(ub_new[1] - ub[1]) + abs(vb_new[0] - vb[0]) + abs(vb_new[1] - vb[1]) < 1e-3
-                ub, vb = ub_new, vb_new
-                if done:
-                    break
-            corners.append((ub, vb))
+                u0, v0 = ub[k], vb[k]
+                done = abs(ub_new[0] - u0[0]) + abs(ub_new[1] - u0[1]) + abs(vb_new[k][0] - v0[0]) + abs(vb_new[k][1] - v0[1]) < 1e-3
+                ub[k], vb[k] = ub_new, vb_new[k]
+                steps[k] += 1
+                if done or steps[k] == 40:
+                    active[k] = False
+        corners = list(zip(ub, vb))
         (ul, vl), (ur, vr) = corners
         # a posteriori checks of the pre-stage: full rows lie above both near
         # corners (rounding and outline reach 1.5 rows), the pre-stage columns
@@ -554,7 +627,6 @@ class Detector:
                     return NotSeen("runway beginning rows ambiguous")
         # the beginning's centre lies on the segment between the corners
         vb_lo, vb_hi = min(vl[0], vr[0]), max(vl[1], vr[1])
-        wb = line_value(t, w_lo, w_hi, *qw, vb_lo, vb_hi)
         wbp = (float(w_lo[b]), float(w_hi[b]))
 
         # marker bar
@@ -567,7 +639,10 @@ class Detector:
         if m_top < 1 or m_bot > H - 2 or mcols[0] < 1 or mcols[-1] > W - 2:
             return NotSeen("marker not fully within image")
         ve_lo, ve_hi = m_top - (_ROUND + e), m_bot + (_ROUND + e)
-        we = line_value(t, w_lo, w_hi, *qw, ve_lo, ve_hi)
+        # widths at the beginning and at the marker: one call for both lines
+        a, c = _line_values(t, w_lo, w_hi, np.array((qw[0], qw[0])), np.array((qw[1], qw[1])),
+                            np.array((vb_lo, ve_lo)), np.array((vb_hi, ve_hi)))
+        wb, we = (a[0], c[0]), (a[1], c[1])
         if we[0] > we[1] or wb[0] > wb[1]:
             return NotSeen("widths inconsistent")
         if not self._size_consistent(wb, (vb_lo, vb_hi), (ve_lo, ve_hi), vv):
