@@ -161,7 +161,7 @@ class ClosedLoop:
         events = {"engage_t_s": None, "disengage_t_s": None, "disengage_k": None,
                   "contact_t_s": None, "contact_state": None, "lost_streak": 0,
                   "outcome": None, "outcome_reason": ""}
-        bar = Progress(progress, s.stop.max_time_s * 0 + _expected_time(s), s.name)
+        bar = Progress(progress, _expected_time(s), s.name)
         max_frames = int(math.floor(s.stop.max_time_s / self.tau + 1e-9)) + 1
         est = None
         u_hist: list[float] = []  # elevator [rad] applied over frame j -> j + 1
@@ -509,11 +509,14 @@ def _is_detection(d) -> bool:
     return d is not None and not getattr(d, "reason", None) and getattr(d, "seen", True)
 
 
+#: the detector's reason when the runway's beginning no longer fits in the image width (§VII's
+#: disengagement condition)
+DISENGAGE_REASON = "runway beginning not fully within image width"
+
+
 def _beginning_out_of_width(d) -> bool:
     """The detector's own word that the runway's beginning overflows the image width."""
-    if _is_detection(d):
-        return False
-    return getattr(d, "beginning_exceeds_width", False) or "width" in str(getattr(d, "reason", ""))
+    return not _is_detection(d) and getattr(d, "reason", None) == DISENGAGE_REASON
 
 
 # -------------------------------------------------------------------- run folder

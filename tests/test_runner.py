@@ -91,3 +91,17 @@ def test_refuses_to_overwrite_a_run(tmp_path):
     with pytest.raises(FileExistsError):
         execute(load_scenario(SMOKE), out, figures=False)
     assert (out / "x").read_text() == "keep"
+
+
+def test_disengagement_reason_is_the_detectors():
+    """Close to the runway its beginning outgrows the image width: the detector's reason
+    must be the one the runner disengages on."""
+    from harness.camera import Camera
+    from harness.config import CameraConfig, Pose, RunwayConfig
+    from harness.detector import Detector
+    from harness.runner import DISENGAGE_REASON
+
+    cam, rw = CameraConfig(), RunwayConfig()
+    d = 25.0
+    det = Detector(cam, rw).detect(Camera(cam, rw).render(Pose(-d, 0.0, d / 9, 0.0, 0.0, 0.0)))
+    assert getattr(det, "reason", None) == DISENGAGE_REASON
