@@ -36,7 +36,9 @@ FAULTS = {
     "blur 0.7": FaultsConfig(blur_px=0.7),
     "blur 1.5": FaultsConfig(blur_px=1.5),
     "occlusion 0.2": FaultsConfig(occlusion_fraction=0.2),
+    "occlusion 0.35": FaultsConfig(occlusion_fraction=0.35),
     "occlusion 0.5": FaultsConfig(occlusion_fraction=0.5),
+    "occlusion 0.65": FaultsConfig(occlusion_fraction=0.65),
 }
 
 

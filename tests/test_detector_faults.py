@@ -36,8 +36,11 @@ CASES = {
     "blur 0.7": (FaultsConfig(blur_px=0.7), 1.0),
     "blur 1.5": (FaultsConfig(blur_px=1.5), 1.0),
     "occlusion 0.2": (FaultsConfig(occlusion_fraction=0.2), 1.0),
-    "occlusion 0.5": (FaultsConfig(occlusion_fraction=0.5), 0.0),
+    "occlusion 0.35": (FaultsConfig(occlusion_fraction=0.35), 1.0),
+    "occlusion 0.5": (FaultsConfig(occlusion_fraction=0.5), 1.0),
+    "occlusion 0.65": (FaultsConfig(occlusion_fraction=0.65), 1.0),
 }
+OCCLUSIONS = [name for name in CASES if name.startswith("occlusion")]
 
 
 def _images(cfg):
@@ -48,8 +51,6 @@ def _images(cfg):
 @pytest.mark.parametrize("name", list(CASES))
 def test_strict_mode_sound(name):
     cfg, _ = CASES[name]
-    if name == "occlusion 0.5":
-        pytest.xfail("known gap: an occluder edge crossing a side edge at a small angle passes every check")
     det, sound = count(Detector(CC, RC), MM, _images(cfg), POSES)
     assert sound == det, f"{name}: {det - sound} unsound of {det}"
 
@@ -61,6 +62,23 @@ def test_robust_mode_containment(name):
     print(f"{name}: robust detected {det}/{len(POSES)}, sound {sound}")
     if det:
         assert sound / det >= claimed
+
+
+@pytest.mark.parametrize("name", OCCLUSIONS)
+def test_strict_mode_sound_under_occlusion_600(name):
+    """The former gap (an occluder's boundary column crossing a side edge at
+    a small angle passed the straight-line and known-size checks: 12 of 12
+    strict detections unsound at 0.5 on these 600 poses): strict mode is 100 %
+    sound at every occlusion fraction; the kink check names the occluder."""
+    cfg, _ = CASES[name]
+    poses = list(random_poses(600, np.random.default_rng(3)))
+    inj = FaultInjector(cfg, 3, RC)
+    images = [inj.corrupt(k, CAM.render(p)) for k, p in enumerate(poses)]
+    det, sound = count(Detector(CC, RC), MM, images, poses)
+    assert sound == det, f"{name}: {det - sound} unsound of {det}"
+    if name == "occlusion 0.5":
+        reasons = [getattr(Detector(CC, RC).detect(im), "reason", None) for im in images]
+        assert "side edge bends into a vertical image line (occluder?)" in reasons
 
 
 def test_grey_level_reason():
