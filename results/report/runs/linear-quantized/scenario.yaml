@@ -41,6 +41,7 @@ wind:
     enabled: false
     severity: 0
     wind_at_20ft_mps: 0.0
+  gusts: []
 start:
   distance_m: 250.0
   airspeed_mps: 36.0
@@ -109,3 +110,4 @@ faults:
   blur_px: 0.0
   occlusion_fraction: 0.0
   duplicate_prob: 0.0
+  robust_detector: false
