@@ -145,14 +145,7 @@ def _columns(rows_or_cols) -> dict:
     if isinstance(rows_or_cols, dict):
         raw = rows_or_cols
     else:
-        keys: list[str] = []
-        seen = set()
-        for r in rows_or_cols:
-            for key in r:
-                if key not in seen:
-                    seen.add(key)
-                    keys.append(key)
-        raw = {key: [r.get(key) for r in rows_or_cols] for key in keys}
+        raw = {key: [r.get(key) for r in rows_or_cols] for key in io_store.columns_of(rows_or_cols)}
     out = {}
     for key, vals in raw.items():
         if key in ("phase", "detect_reason"):

@@ -58,16 +58,22 @@ def format_value(v) -> str:
     return str(v)
 
 
+def columns_of(rows) -> list[str]:
+    """The union of the rows' keys, in first-seen order."""
+    columns: list[str] = []
+    seen = set()
+    for row in rows:
+        for key in row:
+            if key not in seen:
+                seen.add(key)
+                columns.append(key)
+    return columns
+
+
 def write_csv_atomic(path: Path, rows: list[dict], columns: list[str] | None = None) -> None:
     """Write dict rows; the columns are the union of keys in first-seen order."""
     if columns is None:
-        columns = []
-        seen = set()
-        for row in rows:
-            for key in row:
-                if key not in seen:
-                    seen.add(key)
-                    columns.append(key)
+        columns = columns_of(rows)
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(columns)
