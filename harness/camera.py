@@ -90,24 +90,62 @@ def split_at_rows(poly: np.ndarray) -> np.ndarray:
     vertex already lies on a row, so each edge piece spans at most one row and
     its fill and outline follow the true edge (see :meth:`Camera.render`).
     """
-    n = len(poly)
-    if n < 2:
+    if len(poly) < 2:
         return poly
-    out = []
+    return _split_rows(np.asarray(poly).tolist())
+
+
+def _split_rows(pts: list) -> np.ndarray:
+    """:func:`split_at_rows` of a polygon given as a list of ``[x, y]`` floats.
+
+    Per-edge row ranges are found in Python scalars (a polygon has few
+    edges), then every output vertex is evaluated in one vectorized pass
+    instead of ~8 numpy calls per edge. Each output element is the same float
+    operation as in the per-edge form, ``a_x + (b_x - a_x) * (row - a_y) /
+    (b_y - a_y)`` with integer rows (exact), so the result is bit-identical.
+    Slot 0 of each edge's run is the edge's start vertex itself.
+    """
+    n = len(pts)
+    x0s, dxs, y0s, dys, starts, steps, c1s = [], [], [], [], [], [], []
+    total = 0
     for i in range(n):
-        a, b = poly[i], poly[(i + 1) % n]
-        out.append(a[None, :])
-        ya, yb = a[1], b[1]
+        xa, ya = pts[i]
+        xb, yb = pts[(i + 1) % n]
         if yb > ya:
-            rows = np.arange(math.floor(ya) + 1, math.ceil(yb), dtype=float)
+            s, st = math.floor(ya) + 1, 1
+            c = math.ceil(yb) - s  # len(np.arange(s, ceil(yb)))
         elif yb < ya:
-            rows = np.arange(math.ceil(ya) - 1, math.floor(yb), -1, dtype=float)
+            s, st = math.ceil(ya) - 1, -1
+            c = s - math.floor(yb)  # len(np.arange(s, floor(yb), -1))
         else:
-            continue
-        if len(rows):
-            x = a[0] + (b[0] - a[0]) * (rows - ya) / (yb - ya)
-            out.append(np.column_stack([x, rows]))
-    return np.concatenate(out)
+            s, st, c = 0, 1, 0
+        if c < 0:
+            c = 0
+        total += c
+        x0s.append(xa)
+        dxs.append(xb - xa)
+        y0s.append(ya)
+        # an edge without inserted rows only emits its vertex (slot 0, taken
+        # from x0/y0): a dummy divisor keeps 0/0 warnings away
+        dys.append(yb - ya if c else 1.0)
+        starts.append(s - st)  # slot j holds row start + (j - 1) * step
+        steps.append(st)
+        c1s.append(c + 1)
+    if total == 0:
+        return np.array(pts, dtype=float)
+    c1 = np.array(c1s)
+    par = np.repeat(np.array((x0s, dxs, y0s, dys)), c1, axis=1)
+    ist = np.repeat(np.array((starts, steps)), c1, axis=1)
+    j = np.arange(n + total) - np.repeat(np.cumsum(c1) - c1, c1)
+    rows = (ist[0] + j * ist[1]).astype(float)
+    x = par[0] + par[1] * (rows - par[2]) / par[3]
+    vert = j == 0
+    out = np.empty((n + total, 2))
+    np.copyto(out[:, 0], x)
+    np.copyto(out[:, 1], rows)
+    np.copyto(out[:, 0], par[0], where=vert)
+    np.copyto(out[:, 1], par[2], where=vert)
+    return out
 
 
 def _clip_2d(poly: np.ndarray, lo_x: float, hi_x: float, lo_y: float, hi_y: float) -> np.ndarray:
@@ -171,6 +209,11 @@ class Camera:
             [[0.0, half, 0.0], [runway.length_m, half, 0.0], [runway.length_m, -half, 0.0], [0.0, -half, 0.0]]
         )
         self._marker_poly = np.array([[m0, half, 0.0], [m1, half, 0.0], [m1, -half, 0.0], [m0, -half, 0.0]])
+        # per-camera constants of render()
+        self._background = np.full((self.height_px, self.width_px), runway.background_level, dtype=np.uint8)
+        self._background_level = runway.background_level
+        self._runway_level = int(runway.runway_level)
+        self._marker_u8 = np.uint8(runway.marker_level)
 
     @property
     def K(self) -> np.ndarray:
@@ -202,14 +245,59 @@ class Camera:
         return uv, z
 
     def _image_polygon(self, poly_runway: np.ndarray, pose: Pose) -> np.ndarray:
-        pc = _clip_near(self.to_camera(poly_runway, pose), NEAR_M)
-        if len(pc) < 3:
-            return np.zeros((0, 2))
-        uv = np.empty((len(pc), 2))
-        uv[:, 0] = self.fx * pc[:, 0] / pc[:, 2] + self.cx
-        uv[:, 1] = self.fy * pc[:, 1] / pc[:, 2] + self.cy
+        return self._image_polygon_list(self.to_camera(poly_runway, pose))
+
+    def _image_polygon_list(self, pc: np.ndarray):
+        """Near-clip, project and box-clip camera-frame points (N, 3); returns a
+        list of ``[u, v]`` (possibly empty). The clips run on Python floats:
+        for a handful of vertices that is several times faster than numpy
+        rows, and every value is the same IEEE double operation as
+        :func:`_clip_near` / :func:`_clip_2d` (numpy float64 scalars round
+        the same way), so the polygon is bit-identical."""
+        near = NEAR_M
+        pts = pc.tolist()
+        n = len(pts)
+        if all(p[2] >= near for p in pts):
+            clipped = pts  # Sutherland-Hodgman keeps every vertex, in order
+        else:
+            clipped = []
+            for i in range(n):
+                a, b = pts[i], pts[(i + 1) % n]
+                ina, inb = a[2] >= near, b[2] >= near
+                if ina:
+                    clipped.append(a)
+                if ina != inb:
+                    t = (near - a[2]) / (b[2] - a[2])
+                    clipped.append([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])])
+        if len(clipped) < 3:
+            return []
+        fx, fy, cx, cy = self.fx, self.fy, self.cx, self.cy
+        poly = [[fx * p[0] / p[2] + cx, fy * p[1] / p[2] + cy] for p in clipped]
         m = CLIP_MARGIN_PX
-        return _clip_2d(uv, -0.5 - m, self.width_px - 0.5 + m, -0.5 - m, self.height_px - 0.5 + m)
+        for axis, bound, keep_ge in ((0, -0.5 - m, True), (0, self.width_px - 0.5 + m, False),
+                                     (1, -0.5 - m, True), (1, self.height_px - 0.5 + m, False)):
+            if not poly:
+                return poly
+            if keep_ge:
+                inside = [p[axis] >= bound for p in poly]
+            else:
+                inside = [p[axis] <= bound for p in poly]
+            if all(inside):
+                continue  # nothing to clip on this side
+            out = []
+            n = len(poly)
+            for i in range(n):
+                a, b = poly[i], poly[(i + 1) % n]
+                ina, inb = inside[i], inside[(i + 1) % n]
+                if ina:
+                    out.append(a)
+                if ina != inb:
+                    t = (bound - a[axis]) / (b[axis] - a[axis])
+                    p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+                    p[axis] = bound
+                    out.append(p)
+            poly = out
+        return poly
 
     def render(self, pose: Pose) -> np.ndarray:
         """Render the runway and marker into a uint8 image (height_px, width_px).
@@ -227,24 +315,30 @@ class Camera:
         the runway), so its own corner rounding cannot widen the runway.
         """
         H, W = self.height_px, self.width_px
-        img = np.full((H, W), self.runway.background_level, dtype=np.uint8)
+        # a fresh image each call (callers keep frames), copied from a template
+        img = self._background.copy()
         scale = float(1 << FILL_SHIFT)
-        uv = self._image_polygon(self._runway_poly, pose)
+        # one rotation for both polygons (same function, same matrix)
+        rot = cam_from_runway(pose)
+        pos = np.array([pose.x_m, pose.y_m, pose.z_m])
+        uv = self._image_polygon_list((self._runway_poly - pos) @ rot.T)
         if len(uv) < 3:
             return img
-        pts = np.round(split_at_rows(uv) * scale).astype(np.int32).reshape(1, -1, 2)
-        cv2.fillPoly(img, pts, int(self.runway.runway_level), lineType=cv2.LINE_8, shift=FILL_SHIFT)
-        uv = self._image_polygon(self._marker_poly, pose)
+        pts = np.round(_split_rows(uv) * scale).astype(np.int32).reshape(1, -1, 2)
+        cv2.fillPoly(img, pts, self._runway_level, lineType=cv2.LINE_8, shift=FILL_SHIFT)
+        uv = self._image_polygon_list((self._marker_poly - pos) @ rot.T)
         if len(uv) < 3:
             return img
-        r0 = max(int(math.floor(uv[:, 1].min())) - 1, 0)
-        r1 = min(int(math.ceil(uv[:, 1].max())) + 2, H)
+        vs = [p[1] for p in uv]
+        r0 = max(int(math.floor(min(vs))) - 1, 0)
+        r1 = min(int(math.ceil(max(vs))) + 2, H)
         if r1 <= r0:
             return img
         band = np.zeros((r1 - r0, W), dtype=np.uint8)
-        mp = split_at_rows(uv - np.array([0.0, r0]))
+        # same float subtraction as ``uv - [0, r0]`` (x - 0.0 == x)
+        mp = _split_rows([[p[0] - 0.0, p[1] - r0] for p in uv])
         pts = np.round(mp * scale).astype(np.int32).reshape(1, -1, 2)
         cv2.fillPoly(band, pts, 1, lineType=cv2.LINE_8, shift=FILL_SHIFT)
         sub = img[r0:r1]
-        np.copyto(sub, np.uint8(self.runway.marker_level), where=(band != 0) & (sub != self.runway.background_level))
+        np.copyto(sub, self._marker_u8, where=(band != 0) & (sub != self._background_level))
         return img

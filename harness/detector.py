@@ -186,11 +186,12 @@ def _slope_bounds_sorted(t, lo, hi):
         k = lo.shape[0]
         return [-np.inf] * k, [np.inf] * k
     if len(idx) != t.shape[0]:
-        t, lo, hi = t[idx], np.take(lo, idx, axis=1), np.take(hi, idx, axis=1)
+        t, lo, hi = t[idx], lo.take(idx, axis=1), hi.take(idx, axis=1)
     d = t[i] - t[j]
-    # np.take: ~3x faster than fancy indexing lo[:, i] on 2-D arrays
-    qlo = (np.take(lo, i, axis=1) - np.take(hi, j, axis=1)) / d
-    qhi = (np.take(hi, i, axis=1) - np.take(lo, j, axis=1)) / d
+    # take: ~3x faster than fancy indexing lo[:, i] on 2-D arrays; the
+    # ndarray method skips np.take's Python wrapper (~0.7 us a call)
+    qlo = (lo.take(i, axis=1) - hi.take(j, axis=1)) / d
+    qhi = (hi.take(i, axis=1) - lo.take(j, axis=1)) / d
     return qlo.max(axis=1).tolist(), qhi.min(axis=1).tolist()
 
 
@@ -248,6 +249,33 @@ def _line_values(t, lo, hi, q_lo, q_hi, s_lo, s_hi):
     d_lo = np.minimum(np.minimum(p1, p2), np.minimum(p3, p4))
     d_hi = np.maximum(np.maximum(p1, p2), np.maximum(p3, p4))
     return (lo + d_lo).max(axis=1).tolist(), (hi + d_hi).min(axis=1).tolist()
+
+
+def _row_counts(m):
+    """Lit pixels per row of a 2-D bool array (int32), as
+    ``cv2.reduce(m.view(np.uint8), 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S)[:, 0]``.
+
+    Each bool is one 0/1 byte, so the popcount of a row's 8-byte words sums
+    to its count: 8x fewer elements, and no cv2 thread hand-off (the
+    cv2.reduce call cost 20-45 us inside the detector, ~5 us when warm).
+    """
+    if _HAS_BITWISE_COUNT and m.ndim == 2 and m.shape[1] % 8 == 0 and m.flags.c_contiguous:
+        return np.bitwise_count(m.view(np.uint64)).sum(axis=1, dtype=np.int32)
+    return cv2.reduce(m.view(np.uint8), 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S)[:, 0]
+
+
+def _rows_differ(image, level):
+    """``(image != level).any(axis=1)``. For a C-contiguous uint8 image whose
+    width is a multiple of 8, compares 8-byte words against the level
+    replicated in every byte: a row holds a pixel != level iff one of its
+    words differs, so the same booleans from 8x fewer elements."""
+    if (image.dtype == np.uint8 and image.ndim == 2 and image.shape[1] % 8 == 0 and image.flags.c_contiguous
+            and 0 <= level <= 255):
+        return (image.view(np.uint64) != np.uint64(level * 0x0101010101010101)).any(axis=1)
+    return (image != level).any(axis=1)
+
+
+_HAS_BITWISE_COUNT = hasattr(np, "bitwise_count")  # numpy >= 2.0
 
 
 def _anchors_near(t, s_mid, count=3):
@@ -391,7 +419,7 @@ class Detector:
         p_hi = k * (1.0 - r_lo) / (self.marker_x[0] * c_lo * r_lo)
         return wb[1] >= p_lo and wb[0] <= p_hi
 
-    def _occluder_kink(self, mask, L, R, row_any, v_top, v_bot, r0, r1) -> bool:
+    def _occluder_kink(self, mask, L, R, row_any, v_top, v_bot, r0, r1, counts=None) -> bool:
         """True when a side edge runs straight down one image column for far
         longer than the edge's own staircase allows (an occluder's boundary).
 
@@ -414,7 +442,8 @@ class Detector:
         W = self.width_px
         e = self._e
         band = slice(v_top, v_bot + 1)
-        counts = cv2.reduce(mask[band].view(np.uint8), 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S)[:, 0]
+        if counts is None:  # lit pixels per band row (_detect passes them in)
+            counts = _row_counts(mask[band])
         Lb, Rb = L[band], R[band]
         good = row_any[band] & (counts == Rb - Lb + 1) & (Lb > 0) & (Rb < W - 1)
         # the maximal block of good rows containing the full rows
@@ -443,10 +472,12 @@ class Detector:
             if i0 + ends[k_ext] - 1 < r0 - v_top or i0 + starts[k_ext] > r1 - v_top:
                 continue
             # a run of one row may be a far/near-edge row: not a staircase step
-            inner = [lengths[k] for k in range(1, n - 1) if k != k_ext and lengths[k] >= 2]
+            # Python ints: the comprehension indexed numpy scalars (~1 us each)
+            lens = lengths.tolist()
+            inner = [lens[k] for k in range(1, n - 1) if k != k_ext and lens[k] >= 2]
             if not inner:
                 continue
-            if lengths[k_ext] > 2 * max(inner) + 4 + 2 * e:
+            if lens[k_ext] > 2 * max(inner) + 4 + 2 * e:
                 return True
         return False
 
@@ -503,7 +534,7 @@ class Detector:
         H, W = self.height_px, self.width_px
         e = self._e
         # column sums of the image are cheap; the lit rows bound all later work
-        row_any_full = (image != self.background).any(axis=1)
+        row_any_full = _rows_differ(image, self.background)
         if not row_any_full.any():
             return NotSeen("runway out of view")
         lit_rows = np.flatnonzero(row_any_full)
@@ -539,10 +570,14 @@ class Detector:
         if pc1 - pc0 + 1 >= MIN_COLS:
             # lowest lit row per column (H - 1 for an empty column, like argmax
             # of all-False); rows above v_top are all False and are skipped
-            sub0 = mask[v_top:, pc0 : pc1 + 1]
+            # Only the MAX_SAMPLES subsampled columns enter the slope bounds,
+            # so only they are scanned; a sample of <= MAX_SAMPLES columns is
+            # used whole by _slope_bounds_sorted, with the same pairs.
+            cols0 = pc0 + _pairs(pc1 - pc0 + 1)[0]
+            sub0 = mask[v_top:, cols0]
             bot0 = H - 1 - np.argmax(sub0[::-1], axis=0)
             m_pre = _NE_CORNER + 0.5 * MAX_NEAR_SLOPE + _NE_EPS + e
-            qs = _slope_bounds_sorted(np.arange(pc0, pc1 + 1, dtype=float), (bot0 - m_pre)[None], (bot0 + m_pre)[None])
+            qs = _slope_bounds_sorted(cols0.astype(float), (bot0 - m_pre)[None], (bot0 + m_pre)[None])
             s_pre = (qs[0][0], qs[1][0])
             if s_pre[0] <= s_pre[1]:
                 s_abs = min(MAX_NEAR_SLOPE, max(abs(s_pre[0]), abs(s_pre[1])))
@@ -567,7 +602,9 @@ class Detector:
         # line clipping acts) are not bounded by the side edges
         ok = row_any[rows] & (Lr > 0) & (Rr < W - 1)
         # contiguity: a full row must be one run of lit pixels
-        counts = cv2.reduce(mask[full_top : full_bot + 1].view(np.uint8), 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S)[:, 0]
+        # counts of the whole lit band, once: the kink check reads them too
+        band_counts = _row_counts(mask[v_top : v_bot + 1])
+        counts = band_counts[full_top - v_top : full_bot - v_top + 1]
         ok &= counts == (Rr - Lr + 1)
         rows, Lr, Rr = rows[ok], Lr[ok], Rr[ok]
         if len(rows) < MIN_ROWS or rows[-1] - rows[0] < MIN_ROWS - 1:
@@ -725,7 +762,8 @@ class Detector:
         )
         if roll is None:
             return NotSeen("roll cannot be bounded")
-        if self.reject_vertical_edges and self._occluder_kink(mask, L, R, row_any, v_top, v_bot, int(rows[0]), int(rows[-1])):
+        if self.reject_vertical_edges and self._occluder_kink(mask, L, R, row_any, v_top, v_bot, int(rows[0]), int(rows[-1]),
+                                                              counts=band_counts):
             return NotSeen("side edge bends into a vertical image line (occluder?)")
         return Detection(
             phi_b_lo=float(self.row_angle(vb_hi)),
