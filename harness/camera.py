@@ -66,21 +66,6 @@ def cam_from_runway(pose: Pose) -> np.ndarray:
     return _CAM_FROM_BODY @ body_to_runway(pose).T
 
 
-def _clip_near(poly_c: np.ndarray, near: float) -> np.ndarray:
-    """Sutherland-Hodgman clip of a camera-frame polygon against z >= near."""
-    out = []
-    n = len(poly_c)
-    for i in range(n):
-        a, b = poly_c[i], poly_c[(i + 1) % n]
-        ina, inb = a[2] >= near, b[2] >= near
-        if ina:
-            out.append(a)
-        if ina != inb:
-            t = (near - a[2]) / (b[2] - a[2])
-            out.append(a + t * (b - a))
-    return np.array(out) if out else np.zeros((0, 3))
-
-
 def split_at_rows(poly: np.ndarray) -> np.ndarray:
     """Insert a vertex wherever an edge of a closed image polygon crosses an
     integer row (pixel-centre row), exactly on that row.
@@ -146,28 +131,6 @@ def _split_rows(pts: list) -> np.ndarray:
     np.copyto(out[:, 0], par[0], where=vert)
     np.copyto(out[:, 1], par[2], where=vert)
     return out
-
-
-def _clip_2d(poly: np.ndarray, lo_x: float, hi_x: float, lo_y: float, hi_y: float) -> np.ndarray:
-    """Sutherland-Hodgman clip of an image polygon against an axis-aligned box."""
-    for axis, bound, keep_ge in ((0, lo_x, True), (0, hi_x, False), (1, lo_y, True), (1, hi_y, False)):
-        if len(poly) == 0:
-            return poly
-        out = []
-        n = len(poly)
-        for i in range(n):
-            a, b = poly[i], poly[(i + 1) % n]
-            ina = a[axis] >= bound if keep_ge else a[axis] <= bound
-            inb = b[axis] >= bound if keep_ge else b[axis] <= bound
-            if ina:
-                out.append(a)
-            if ina != inb:
-                t = (bound - a[axis]) / (b[axis] - a[axis])
-                p = a + t * (b - a)
-                p[axis] = bound
-                out.append(p)
-        poly = np.array(out) if out else np.zeros((0, 2))
-    return poly
 
 
 class Camera:
@@ -244,16 +207,12 @@ class Camera:
         uv[:, 1] = self.fy * pc[:, 1] / z + self.cy
         return uv, z
 
-    def _image_polygon(self, poly_runway: np.ndarray, pose: Pose) -> np.ndarray:
-        return self._image_polygon_list(self.to_camera(poly_runway, pose))
-
     def _image_polygon_list(self, pc: np.ndarray):
         """Near-clip, project and box-clip camera-frame points (N, 3); returns a
         list of ``[u, v]`` (possibly empty). The clips run on Python floats:
         for a handful of vertices that is several times faster than numpy
-        rows, and every value is the same IEEE double operation as
-        :func:`_clip_near` / :func:`_clip_2d` (numpy float64 scalars round
-        the same way), so the polygon is bit-identical."""
+        rows (Sutherland-Hodgman against the near plane, then against a box
+        0.5 px outside the outermost pixel centres)."""
         near = NEAR_M
         pts = pc.tolist()
         n = len(pts)

@@ -67,7 +67,6 @@ class JSBSimPlant:
         self._m_per_rad_lat = _WGS84_A * (1 - _WGS84_E2) / (1 - _WGS84_E2 * s2) ** 1.5
         self._m_per_rad_lon = _WGS84_A / math.sqrt(1 - _WGS84_E2 * s2) * math.cos(phi)
         self._t = 0.0
-        self._elevator_deg = 0.0
 
     # ------------------------------------------------------------------ setup
 
@@ -141,7 +140,6 @@ class JSBSimPlant:
         self._fdm = fdm
         self._next_gust = 0
         self._t = 0.0
-        self._elevator_deg = 0.0
         self._lat_origin = fdm["position/lat-geod-rad"]
         self._lon_origin = fdm["position/long-gc-rad"]
         self._x_offset = -s.start.distance_m
@@ -237,7 +235,6 @@ class JSBSimPlant:
             raise PlantError(f"elevator command is not finite: {elevator_deg!r}")
         ac = self.aircraft
         absolute = float(np.clip(self.trim_elevator_deg + elevator_deg, ac.elevator_min_deg, ac.elevator_max_deg))
-        self._elevator_deg = absolute - self.trim_elevator_deg
         fdm = self._fdm
         fdm["fcs/elevator-cmd-norm"] = self._elevator_norm(absolute)
         for _ in range(int(n_steps)):

@@ -44,8 +44,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from .config import CameraConfig, PlantState, RunwayConfig
 from .measurement import OutputIntervals, OutputTruth
 
@@ -130,14 +128,4 @@ def lever_arm_m(scenario) -> float:
     return float(scenario.aircraft.camera_offset_x_m)
 
 
-def contains(iv: OutputIntervals, truth: OutputTruth) -> dict:
-    """Per-signal containment flags (for checks and tests)."""
-    return {
-        "y1": bool(iv.y1_lo <= truth.y1 <= iv.y1_hi),
-        "y2": bool(iv.y2_lo <= truth.y2 <= iv.y2_hi),
-        "z": bool(iv.z_lo <= truth.z <= iv.z_hi),
-    }
-
-
-__all__ = ["ReferencePoint", "lever_arm_m", "contains", "MAX_YAW_RAD"]
-_ = np  # numpy kept for callers that vectorize over frames
+__all__ = ["ReferencePoint", "lever_arm_m", "MAX_YAW_RAD"]

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -35,6 +34,8 @@ import numpy as np
 from .config import PARAM_KEYS, ModelParams, PlantState, Scenario
 from .errors import HarnessError
 from . import storage as io
+from .detector import NotSeen
+from .measurement import interval_columns
 
 PHASES = ("open_loop", "estimating", "mpc", "disengaged", "ground")
 OUTCOMES = ("touchdown", "crash", "lost_runway", "timeout")
@@ -179,8 +180,6 @@ class ClosedLoop:
             if taken_k != k:
                 # A frame delivered twice bounds the pose of the frame it was taken
                 # at, not this one: not a measurement of frame k.
-                from .detector import NotSeen
-
                 detection = NotSeen(f"stale frame (taken at frame {taken_k}, delivered again)")
                 self.counters.count("stale_frame")
             else:
@@ -200,8 +199,8 @@ class ClosedLoop:
             est = self.estimator.step(k, outputs, u_prev_rad, truth_cg)
             c4 = time.perf_counter()
             tm["estimate"] = c4 - c3
-            tm["a_step"] = (getattr(est, "a_step_ms", 0.0) or 0.0) / 1e3
-            tm["y_step"] = (getattr(est, "y_step_ms", 0.0) or 0.0) / 1e3
+            tm["a_step"] = est.a_step_ms / 1e3
+            tm["y_step"] = est.y_step_ms / 1e3
 
             # --- supervisor: which phase this frame is in
             if state.on_ground or events["contact_t_s"] is not None:
@@ -226,9 +225,8 @@ class ClosedLoop:
             elif phase == "mpc":
                 if events["engage_t_s"] is None:
                     events["engage_t_s"] = t
-                params = getattr(est, "params", None)
-                y_hat = getattr(est, "y_hat", None)
-                if params is None or y_hat is None or not getattr(est, "ok", False):
+                params = est.params
+                if params is None or est.y_hat is None or not est.ok:
                     self.counters.count("mpc_no_estimate")
                 else:
                     theta_p_hist, theta_hist = self._mpc_history(k, est, params, u_hist)
@@ -347,8 +345,6 @@ class ClosedLoop:
 
     def _row(self, k, t, phase, st: PlantState, detection, meas, truth, est, u_deg, ctrl,
              outputs, truth_cg) -> dict:
-        from .measurement import interval_columns
-
         row = {"t": t, "phase": phase, "k": k}
         row.update(interval_columns(meas, truth))
         nan = float("nan")
@@ -374,15 +370,15 @@ class ClosedLoop:
             py_m=st.py_m, roll_rad=st.roll_rad, yaw_rad=st.yaw_rad,
             elevator_deg=u_deg,
         )
-        params = getattr(est, "params", None)
+        params = est.params
         for key in PARAM_KEYS:
-            row[f"est_{key}"] = getattr(params, key) if params is not None else float("nan")
-        y_hat = getattr(est, "y_hat", None)
+            row[f"est_{key}"] = getattr(params, key) if params is not None else nan
+        y_hat = est.y_hat
         if y_hat is not None:
             row["y1_est"], row["y2_est"], row["z_est"] = y_hat[-1]
         else:
             row["y1_est"] = row["y2_est"] = row["z_est"] = float("nan")
-        row["est_cost"] = float(getattr(est, "cost", float("nan")) or float("nan")) if est is not None else float("nan")
+        row["est_cost"] = float(est.cost)
         row["mpc_ok"] = "" if ctrl is None else int(bool(ctrl.ok))
         row["mpc_terminal_violation"] = float("nan") if ctrl is None else float(ctrl.terminal_violation)
         return row
@@ -444,7 +440,7 @@ class ClosedLoop:
         summary["detected_frames"] = len(detected)
         summary["mean_interval_width"] = widths
         # estimates
-        params = getattr(est, "params", None)
+        params = est.params
         summary["final_params"] = params.as_dict() if params is not None else None
         if s.plant.kind == "linear":
             # the plant's own parameters: t_f and C_w follow from the scenario's geometry
@@ -461,7 +457,7 @@ class ClosedLoop:
         if hasattr(self.plant, "trim_elevator_deg"):
             summary["trim_elevator_deg"] = self.plant.trim_elevator_deg
         fb = dict(self.counters.fallbacks)
-        for key, val in (getattr(est, "fallbacks", None) or {}).items():
+        for key, val in est.fallbacks.items():
             if val:
                 fb[f"estimator_{key}"] = int(val)
         ctl_counters = getattr(self.controller, "counters", {}) or {}
@@ -470,7 +466,7 @@ class ClosedLoop:
                 fb[f"mpc_{key}"] = int(ctl_counters[key])
         summary["fallbacks"] = dict(sorted(fb.items()))
         summary["mpc_counters"] = {k: int(v) for k, v in sorted(ctl_counters.items())}
-        est_fb = getattr(est, "fallbacks", None) or {}
+        est_fb = est.fallbacks
         summary["solver_failures"] = int(ctl_counters.get("solver_failures", 0)) + int(
             sum(v for k, v in est_fb.items() if k.startswith("y_step_") or k.startswith("a_step_")))
         summary["terminal_violations"] = int(ctl_counters.get("terminal_violations", 0))
@@ -506,7 +502,7 @@ def _expected_time(s: Scenario) -> float:
 
 
 def _is_detection(d) -> bool:
-    return d is not None and not getattr(d, "reason", None) and getattr(d, "seen", True)
+    return not isinstance(d, NotSeen)
 
 
 #: the detector's reason when the runway's beginning no longer fits in the image width (§VII's

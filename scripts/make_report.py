@@ -365,7 +365,7 @@ def main(argv=None) -> int:
             f"- code: commit {git_state()}; Python {platform.python_version()} on {platform.platform()}",
             f"- mode: {'QUICK (runs cut at ' + str(QUICK_MAX_TIME_S) + ' s; not the paper setting)' if args.quick else 'full runs'}",
             f"- overrides on every run: {', '.join(f'`{x}`' for x in args.set) or 'none'}",
-            f"- run folders: `report/runs/` (each with scenario.yaml, timeseries.csv, summary.json)",
+            "- run folders: `report/runs/` (each with scenario.yaml, timeseries.csv, summary.json)",
             f"- total wall time: {time.perf_counter() - t0:.0f} s",
             ""]
     if runs.errors:

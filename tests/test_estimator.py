@@ -141,7 +141,6 @@ def test_cost_never_increases_during_a_run(data):
 def test_y_step_matches_lsq_linear(data):
     est, _ = run(data, n_frames=130, kind="quantized")
     lay = est._layout()
-    Y0 = est._win_Y().copy()
     lo, hi = est._store.lo[est._win()], est._store.hi[est._win()]
     Q, r = M.linear_form(est._b, lay, est._u, est.tau, est._weights, offsets=True)
     # reference: the whole 3n-variable box-constrained problem, dense BVLS
@@ -175,7 +174,7 @@ def test_failed_qp_never_feeds_downstream(data, monkeypatch):
     est, _ = run(data, n_frames=120, kind="quantized")
     Y_before = est.Y
     monkeypatch.setattr(qp, "least_squares_qp", lambda *a, **k: qp._failure("MaxIterations"))
-    lo, hi, Y = data["lo"], data["hi"], data["Y"]
+    lo, hi = data["lo"], data["hi"]
     k = 120
     e = est.step(k, OutputIntervals(lo[k, 0], hi[k, 0], lo[k, 1], hi[k, 1], lo[k, 2], hi[k, 2]),
                  data["u"][k - 1])

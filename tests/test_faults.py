@@ -1,6 +1,5 @@
 """Fault injection: reproducible, counted, and never a silent unsound interval."""
 
-import math
 
 import numpy as np
 import pytest

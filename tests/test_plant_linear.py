@@ -1,7 +1,6 @@
 """Tests of harness.plant_linear.LinearPlant."""
 
 import math
-from dataclasses import replace
 
 import numpy as np
 import pytest

@@ -1,7 +1,6 @@
 """The closed loop and its run folder."""
 
 import json
-import math
 from pathlib import Path
 
 import numpy as np

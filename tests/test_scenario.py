@@ -111,7 +111,7 @@ def test_empty_file_and_non_mapping(tmp_path):
 
 
 def test_extends_chain_and_override_order(tmp_path):
-    a = write(tmp_path, "a.yaml", f"extends: {HEADWIND5}\nname: a\nwind: {{headwind_mps: 1.0}}\n")
+    write(tmp_path, "a.yaml", f"extends: {HEADWIND5}\nname: a\nwind: {{headwind_mps: 1.0}}\n")
     b = write(tmp_path, "b.yaml", "extends: a.yaml\nname: b\ncamera: {width_px: 800}\n")
     s = load_scenario(b)
     assert s.name == "b" and s.wind.headwind_mps == 1.0 and s.camera.width_px == 800

@@ -8,7 +8,6 @@ function in a fresh process, so they must be top-level and importable.
 from __future__ import annotations
 
 import csv
-import importlib.util
 import os
 import signal
 import subprocess
@@ -315,9 +314,7 @@ def test_runs_are_pinned_to_one_blas_thread(tmp_path, monkeypatch):
 
 
 def test_dask_gives_the_same_rows_as_the_local_pool(tmp_path):
-    if importlib.util.find_spec("distributed") is None:
-        pytest.skip("dask.distributed is not installed (pip install -e '.[cluster]')")
-    from distributed import LocalCluster
+    from distributed import LocalCluster  # in the test extra: a missing install fails here
 
     f = write_sweep(tmp_path, GRID6)
     local, remote = tmp_path / "local", tmp_path / "dask"
@@ -338,11 +335,6 @@ def test_dask_missing_gives_a_clear_error(tmp_path, monkeypatch):
 
 # ------------------------------------------------------------ the real runner
 
-_LOOP_MODULES = ("harness.camera", "harness.detector", "harness.estimator", "harness.mpc")
-_missing = [m for m in _LOOP_MODULES if importlib.util.find_spec(m) is None]
-
-
-@pytest.mark.skipif(bool(_missing), reason=f"closed loop not complete yet: {', '.join(_missing)} missing")
 def test_smoke_sweep_end_to_end_on_two_workers(tmp_path, capsys):
     out = tmp_path / "smoke"
     code = main(["sweep", str(ROOT / "scenarios" / "sweeps" / "smoke.yaml"), "--workers", "2",
