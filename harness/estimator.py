@@ -251,7 +251,8 @@ class Estimator:
         self._refresh = 0                # next history position the Y-step refreshes
         self._layout_cache = (-1, None)
         #: per-run counters of the windowed path (solver set-ups, a-step iterations)
-        self.stats = {"qp_setups": 0, "a_iterations": 0, "a_steps": 0}
+        self.stats = {"qp_setups": 0, "a_iterations": 0, "a_steps": 0,
+                      "y_solves": 0, "y_ipm_iterations": 0}
         self._fallbacks: dict[str, int] = {}
         self._cost = float("nan")
 
@@ -620,16 +621,23 @@ class Estimator:
         return status
 
     def _y_block(self, i0: int, i1: int, update_z: bool) -> str:
-        """Minimize ``f`` over the ``y`` of stored positions ``i0 .. i1-1`` (and every ``z``)."""
+        """Minimize ``f`` over the ``y`` of stored positions ``i0 .. i1-1`` (and every ``z``).
+
+        ``z`` enters only its own rows, so its closed-form update is exact on
+        its own. The ``y`` block changes only the modeling errors that involve
+        a block frame; the move is kept only if their sum of squares does not
+        increase (an exact test of ``f`` not increasing, at O(W) cost).
+        """
         st = self._store
         n = st.n
         a = self._b
         tf, cw = a[M.I_TF], a[M.I_CW]
-        t = st.frames[:n] * self.tau
-        if not np.all(tf - t > 0):
-            self._count("y_step_model_error")
-            return "y:model_error"
-        z_new = np.clip(cw / (tf - t), st.lo[:n, 2], st.hi[:n, 2]) if update_z else st.Y[:n, 2]
+        if update_z:
+            t = st.frames[:n] * self.tau
+            if not np.all(tf - t > 0):
+                self._count("y_step_model_error")
+                return "y:model_error"
+            st.Y[:n, 2] = np.clip(cw / (tf - t), st.lo[:n, 2], st.hi[:n, 2])
         # modeling errors that involve a block frame: positions i0 .. i1 + 1
         s0 = max(0, i0 - 2)
         e0 = min(n, i1 + 2)
@@ -642,56 +650,63 @@ class Estimator:
             return "y:model_error"
         nw = i1 - i0
         nv = 2 * nw
+        if not lay.pos.size:
+            return "y:empty"
         y_all = st.Y[s0:e0, :2].ravel()           # frame-major (y1, y2), from s0
         y_old = y_all[2 * off:2 * off + nv]
         lo, hi = st.lo[i0:i1, :2].ravel(), st.hi[i0:i1, :2].ravel()
         width = hi - lo
-        status = "y:empty"
-        y_new = y_old.copy()
-        if lay.pos.size:
-            v = 2 * (lay.pos - 2 - off)[:, None] + np.arange(6)      # (m, 6) window variable
-            res0 = np.einsum("mej,mj->me", C, y_all[v + 2 * off]) + c
-            f_y = float(np.sum(res0 * res0))
-            inside = (v >= 0) & (v < nv)
-            vi = np.where(inside, v, 0)
-            used = np.bincount(v[inside], minlength=nv) > 0
-            free = used & (width > 1e-12 * np.maximum(1.0, np.abs(lo)))
-            if np.any(free) and f_y > 0:
-                g = 1.0 / math.sqrt(f_y)
-                s = np.where(free, width, 1.0)
-                live = inside & free[vi]
-                Cs = C * (g * np.where(live, s[vi], 0.0))[:, None, :]     # (m, 2, 6)
-                r0 = g * res0
-                indptr, _ = band_pattern(nv, Y_BANDWIDTH)
-                ti, tj = _PAIRS
-                # P = 2 sum_rows Cs' Cs on the band; (v_i, v_j) with v_i <= v_j
-                vals = 2.0 * np.einsum("mep,mep->mp", Cs[:, :, ti], Cs[:, :, tj])
-                col, row = vi[:, tj], vi[:, ti]
-                idx = indptr[col] + row - np.maximum(0, col - Y_BANDWIDTH)
-                P_data = np.bincount(idx.ravel(), weights=vals.ravel(), minlength=int(indptr[-1]))
-                q = np.bincount(vi.ravel(), weights=2.0 * np.einsum("mej,me->mj", Cs, r0).ravel(),
-                                minlength=nv)
-                lb_s = np.where(free, (lo - y_old) / s, -1.0)
-                ub_s = np.where(free, (hi - y_old) / s, 1.0)
-                res = self._window_qp(nv).solve(P_data, q, np.concatenate([ub_s, -lb_s]))
-                if not res.ok:
-                    self._count(f"y_step_{res.status}")
-                    return f"y:{res.status}"
-                y_new = np.where(free, np.clip(y_old + res.x * s, lo, hi), y_old)
-                status = f"y:{res.status}"
-            elif np.any(free):
-                status = "y:optimal"
-        Y_old = st.Y[:n]
-        Y_new = Y_old.copy()
-        Y_new[i0:i1, :2] = y_new.reshape(nw, 2)
-        Y_new[:, 2] = z_new
-        if not np.all(np.isfinite(Y_new)):
+        v = 2 * (lay.pos - 2 - off)[:, None] + np.arange(6)      # (m, 6) block variable
+        res0 = np.einsum("mej,mj->me", C, y_all[v + 2 * off]) + c
+        f_y = float(np.sum(res0 * res0))
+        inside = (v >= 0) & (v < nv)
+        vi = np.where(inside, v, 0)
+        used = np.bincount(v[inside], minlength=nv) > 0
+        free = used & (width > 1e-12 * np.maximum(1.0, np.abs(lo)))
+        if not np.any(free):
+            return "y:empty"
+        if not f_y > 0:
+            return "y:optimal"
+        # the move d = y - y_old in units of the interval width, objective
+        # divided by f_y (order 1): neither moves the minimizer
+        g = 1.0 / math.sqrt(f_y)
+        s = np.where(free, width, 1.0)
+        live = inside & free[vi]
+        Cs = C * (g * np.where(live, s[vi], 0.0))[:, None, :]     # (m, 2, 6)
+        r0 = g * res0
+        ti, tj = _PAIRS
+        bw = Y_BANDWIDTH
+        # P = 2 sum_rows Cs' Cs in upper band storage: P[vi, vj] at [bw + vi - vj, vj]
+        vals = 2.0 * np.einsum("mep,mep->mp", Cs[:, :, ti], Cs[:, :, tj])
+        row, col = vi[:, ti], vi[:, tj]
+        band = bw + row - col
+        idx = np.where((band >= 0) & (band <= bw), band * nv + col, 0)   # others carry 0
+        Pb = np.bincount(idx.ravel(), weights=vals.ravel(), minlength=(bw + 1) * nv).reshape(bw + 1, nv)
+        q = np.bincount(vi.ravel(), weights=2.0 * np.einsum("mej,me->mj", Cs, r0).ravel(), minlength=nv)
+        lb_s = np.where(free, (lo - y_old) / s, 0.0)
+        ub_s = np.where(free, (hi - y_old) / s, 0.0)
+        indptr, indices = band_pattern(nv, bw)
+        cols = np.repeat(np.arange(nv), np.diff(indptr))
+        # held variables: a unit box and no objective (Clarabel needs a non-empty interior)
+        b = np.concatenate([np.where(free, ub_s, 1.0), -np.where(free, lb_s, -1.0)])
+        res = self._window_qp(nv).solve(Pb[bw + indices - cols, cols], q, b)
+        self.stats["y_solves"] += 1
+        self.stats["y_ipm_iterations"] += res.iterations
+        if not res.ok:
+            self._count(f"y_step_{res.status}")
+            return f"y:{res.status}"
+        y_new = np.where(free, np.clip(y_old + res.x * s, lo, hi), y_old)
+        if not np.all(np.isfinite(y_new)):
             self._count("y_step_nonfinite")
             return "y:nonfinite"
-        if self._full_cost(a, Y_new) > self._full_cost(a, Y_old):
+        y_all_new = y_all.copy()
+        y_all_new[2 * off:2 * off + nv] = y_new
+        res1 = np.einsum("mej,mj->me", C, y_all_new[v + 2 * off]) + c
+        if float(np.sum(res1 * res1)) > f_y:
+            # solver tolerance near the optimum: keep the better point
             return "y:kept"
-        st.Y[:n] = Y_new
-        return status
+        st.Y[i0:i1, :2] = y_new.reshape(nw, 2)
+        return f"y:{res.status}"
 
 
 #: half-bandwidth of the windowed Y-step's P: a modeling error couples the
@@ -713,7 +728,8 @@ def band_pattern(n: int, bw: int):
         indptr = np.concatenate([[0], np.cumsum(cols - first + 1)])
         indices = np.concatenate([np.arange(f, c + 1) for f, c in zip(first, cols)]) if n else np.zeros(0, int)
         hit = (indptr.astype(np.int64), indices.astype(np.int64))
-        _BAND_CACHE.clear()
+        if len(_BAND_CACHE) >= 4:
+            _BAND_CACHE.pop(next(iter(_BAND_CACHE)))
         _BAND_CACHE[key] = hit
     return hit
 

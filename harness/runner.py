@@ -442,6 +442,7 @@ class ClosedLoop:
         # estimates
         params = est.params
         summary["final_params"] = params.as_dict() if params is not None else None
+        summary["final_cost"] = float(est.cost) if params is not None else None
         if s.plant.kind == "linear":
             # the plant's own parameters: t_f and C_w follow from the scenario's geometry
             true = self.plant.params

@@ -1,0 +1,117 @@
+"""The bounded-cost estimator against the full batch, from a window-linear sweep.
+
+Reads DIR/summary.csv (``harness sweep scenarios/sweeps/window-linear.yaml
+--out DIR``) and prints, for closed loop and open loop, each estimator
+configuration's (``estimator.window`` x ``estimator.iterations``) median over
+the sweep's points of every parameter's final relative error, its ratio to
+the reference configuration's (default: the full batch at 2 iterations, as
+shipped), the outcomes, and the median of the runs' per-frame compute p99.
+A configuration is *within 10 %* of the reference on a parameter when its
+median error is at most 1.1 times the reference's. Writes the Markdown to --md.
+
+Usage: python scripts/window_table.py DIR [--reference all:2] [--md results/window.md]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import statistics
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from harness.config import PARAM_KEYS  # noqa: E402
+from harness.storage import write_text_atomic  # noqa: E402
+
+#: parameters reported (t_f and C_w are fixed by z to ~0.1 % by every configuration)
+KEYS = tuple(k for k in PARAM_KEYS if k not in ("t_f", "C_w"))
+TOLERANCE = 1.10
+
+
+def _f(v):
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def _median(vals):
+    vals = [v for v in vals if v == v]
+    return statistics.median(vals) if vals else float("nan")
+
+
+def config_of(row) -> str:
+    return f"{row['estimator.window']}:{int(_f(row['estimator.iterations']))}"
+
+
+def table(rows, reference="all:2"):
+    out = []
+    modes = {"closed loop (MPC from 3 s)": lambda r: _f(r["controller.engage_s"]) < 100,
+             "open loop (excitation only)": lambda r: _f(r["controller.engage_s"]) >= 100}
+    for mode, pick in modes.items():
+        sel = [r for r in rows if pick(r)]
+        if not sel:
+            continue
+        configs = sorted({config_of(r) for r in sel}, key=lambda c: (c.split(":")[0] != "all", c))
+        if reference not in configs:
+            raise SystemExit(f"reference configuration {reference!r} is not in the sweep ({configs})")
+        n_pts = len({r["seed"] for r in sel})
+        med = {}
+        for c in configs:
+            ok = [r for r in sel if config_of(r) == c and r.get("status") == "ok"]
+            for key in KEYS:
+                med[(c, key)] = _median([abs(_f(r.get(f"param_error.{key}"))) for r in ok])
+            med[(c, "p99")] = _median([_f(r.get("frame_ms_p99")) for r in ok])
+            med[(c, "est_p99")] = _median([_f(r.get("stage_ms.estimate.p99")) for r in ok])
+            outcomes = [r.get("outcome") or r.get("status") for r in sel if config_of(r) == c]
+            med[(c, "outcomes")] = ", ".join(f"{o} {outcomes.count(o)}" for o in sorted(set(outcomes)))
+        out.append(f"\n**{mode}**: median over {n_pts} points of |estimate - truth| / |truth| at the end "
+                   f"of the run; in brackets the ratio to `{reference}` (window:iterations); "
+                   f"bold: more than {TOLERANCE:.2f} x the reference\n")
+        out.append("| parameter | " + " | ".join(f"`{c}`" for c in configs) + " |")
+        out.append("| --- |" + " --- |" * len(configs))
+        for key in KEYS:
+            cells = []
+            for c in configs:
+                m, ref = med[(c, key)], med[(reference, key)]
+                if c == reference or not (ref > 0):
+                    cells.append(f"{100 * m:.1f} %")
+                else:
+                    ratio = m / ref
+                    cell = f"{100 * m:.1f} % ({ratio:.2f})"
+                    cells.append(f"**{cell}**" if ratio > TOLERANCE else cell)
+            out.append(f"| `{key}` | " + " | ".join(cells) + " |")
+        out.append("| compute p99 per frame [ms], median of runs | "
+                   + " | ".join(f"{med[(c, 'p99')]:.1f}" for c in configs) + " |")
+        out.append("| estimator p99 per frame [ms], median of runs | "
+                   + " | ".join(f"{med[(c, 'est_p99')]:.1f}" for c in configs) + " |")
+        out.append("| outcomes | " + " | ".join(med[(c, "outcomes")] for c in configs) + " |")
+        for c in configs:
+            if c == reference:
+                continue
+            over = [k for k in KEYS if med[(c, k)] > TOLERANCE * med[(reference, k)]]
+            verdict = "within 10 % on every parameter" if not over else "over on " + ", ".join(over)
+            out.append(f"\n`{c}` against `{reference}`: {verdict}")
+    return "\n".join(out) + "\n"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("dir")
+    ap.add_argument("--reference", default="all:2", help="window:iterations of the reference (default all:2)")
+    ap.add_argument("--md", default=None)
+    args = ap.parse_args(argv)
+    with open(Path(args.dir) / "summary.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    text = table(rows, args.reference)
+    print(text)
+    if args.md:
+        write_text_atomic(Path(args.md), "# Windowed estimator against the full batch "
+                          "(generated by scripts/window_table.py)\n" + text)
+
+
+if __name__ == "__main__":
+    main()
