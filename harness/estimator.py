@@ -56,10 +56,21 @@ minimization. The cost ``f`` keeps every frame's residual (:attr:`Estimate.cost`
   normal equations (:func:`gauss_newton`, :class:`harness.model.OffsetSystem`:
   a few vector operations on O(N) entries per iteration, no SciPy
   least_squares overhead);
-* the Y-step re-optimizes the ``y`` of the last ``W`` frames, then of one
+* up to ``2 W`` measured frames the Y-step is one block of every frame (the
+  full batch's own Y-step, so the two estimators agree exactly there: the
+  first seconds decide which local minimum the alternation settles in, and
+  a window from the first frame on sent it to a wrong-signed ``C_de_to_q``
+  in a JSBSim run at 7.5 m/s headwind that the full batch flew); its QP is
+  no larger than the two ``W``-frame blocks that follow;
+* beyond that the Y-step re-optimizes the ``y`` of the last ``W`` frames, then of one
   ``W``-frame block of older frames that cycles through the history (each an
   exact block minimization with every other ``y`` held, so ``f`` never
-  increases); ``z`` of every frame in closed form. The QP of a block is built
+  increases); ``z`` of every frame in closed form. Every other sweep of the
+  history starts half a block later, so that no block boundary stays put: the
+  ``y`` are coupled along the whole run (a modeling error is a second-order
+  recursion in them, and the Y-step's ``P`` has condition numbers of 1e11 and
+  more), and block coordinate descent with fixed boundaries converged
+  measurably slower. The QP of a block is built
   as dense per-row blocks (:func:`harness.model.y_row_coefficients`) summed into a
   fixed banded pattern with numpy, and solved by a :class:`harness.qp.ReusableQP`
   that Clarabel updates in place (one set-up per block size).
@@ -249,6 +260,7 @@ class Estimator:
         self._i0 = 0                     # first stored position in the Y-step window
         self._qps = {}                   # windowed Y-step: reusable QPs by size
         self._refresh = 0                # next history position the Y-step refreshes
+        self._phase = 0                  # 0 / 1: history blocks start at 0 / W/2 mod W
         self._layout_cache = (-1, None)
         #: per-run counters of the windowed path (solver set-ups, a-step iterations)
         self.stats = {"qp_setups": 0, "a_iterations": 0, "a_steps": 0,
@@ -611,13 +623,26 @@ class Estimator:
         """
         st = self._store
         n, i0, W = st.n, self._i0, self.window
+        if n <= 2 * W:
+            # one block of every frame, the full batch's own Y-step, at the
+            # cost of the two W-frame blocks that follow
+            return self._y_block(0, n, update_z=True)
         status = self._y_block(i0, n, update_z=True)
         if i0 > 0 and status in ("y:Solved", "y:AlmostSolved", "y:kept", "y:empty", "y:optimal"):
             c = self._refresh
             if c + W > i0:
                 c = max(0, i0 - W)
             self._y_block(c, min(c + W, i0), update_z=False)
-            self._refresh = c + W if c + W < i0 else 0
+            if c + W < i0:
+                self._refresh = c + W
+            else:
+                # one sweep of the history done: the next starts half a block
+                # later, so that the block boundaries, across which the coupled
+                # y are held, move (with fixed boundaries f ended 3 % higher at
+                # 3 iterations per frame and 12 % at 4, scripts/bench_estimator.py
+                # at 250 m)
+                self._phase ^= 1
+                self._refresh = (W // 2) * self._phase
         return status
 
     def _y_block(self, i0: int, i1: int, update_z: bool) -> str:

@@ -6,8 +6,12 @@ estimator a-step and Y-step, MPC, total compute) as p50 / p99 / max in ms,
 and the real-time factor. Writes ``bench.json``. One process, BLAS pinned to
 one thread (the Makefile exports the variables), as in a sweep worker.
 
+Each configuration is ``WINDOW[:ITERATIONS]`` (``estimator.window`` and, if
+given, ``estimator.iterations``); the default measures the paper's full batch
+as shipped and the 100-frame window at 3 iterations per frame.
+
 Usage: python scripts/bench.py [--out bench.json] [--scenario scenarios/headwind5.yaml]
-       [--set key=value ...] [--far-distance 500]
+       [--set key=value ...] [--far-distance 500] [--configs all 100:3 ...]
 """
 
 from __future__ import annotations
@@ -44,7 +48,8 @@ def bench_one(path, overrides):
     timings = active or loop.timings
     out = {"scenario": s.name, "overrides": list(overrides), "frames": len(rows),
            "start_distance_m": s.start.distance_m,
-           "outcome": summary["outcome"], "estimator_window": s.estimator.window}
+           "outcome": summary["outcome"], "estimator_window": s.estimator.window,
+           "estimator_iterations": s.estimator.iterations}
     stages = {}
     for key in STAGES:
         v = np.array([tm.get(key, 0.0) for tm in timings]) * 1e3
@@ -80,21 +85,24 @@ def main(argv=None):
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--far-distance", type=float, default=500.0)
     ap.add_argument("--out", default="bench.json")
-    ap.add_argument("--windows", nargs="+", default=["all", "100"],
-                    help="estimator.window values to measure (default: the full batch and 100 frames)")
+    ap.add_argument("--configs", nargs="+", default=["all", "100:3"],
+                    help="WINDOW[:ITERATIONS] estimator configurations (default: all 100:3)")
     args = ap.parse_args(argv)
     result = {"machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
                           "platform": platform.platform()}, "configs": {}}
-    for window in args.windows:
+    for config in args.configs:
+        window, _, iterations = config.partition(":")
         extra = args.set + [f"estimator.window={window}"]
+        if iterations:
+            extra.append(f"estimator.iterations={iterations}")
         near = bench_one(args.scenario, extra)
         print_table(near)
         far = bench_one(args.scenario, extra + [f"start.distance_m={args.far_distance}", "stop.max_time_s=60"])
         print_table(far)
         ratio = far["stages_ms"]["total_compute"]["p99"] / near["stages_ms"]["total_compute"]["p99"]
-        print(f"\nwindow {window}: p99 total compute, {args.far_distance:g} m start / "
+        print(f"\n{config}: p99 total compute, {args.far_distance:g} m start / "
               f"{near['start_distance_m']:g} m start: {ratio:.2f}")
-        result["configs"][f"window={window}"] = {"near": near, "far": far, "p99_ratio_far_over_near": ratio}
+        result["configs"][config] = {"near": near, "far": far, "p99_ratio_far_over_near": ratio}
     storage.write_text_atomic(Path(args.out), json.dumps(result, indent=2) + "\n")
     print(f"wrote {args.out}")
 

@@ -258,11 +258,13 @@ SWEEPS = (
     ("estimators-linear", "The paper's first experiment, five times: linear plant, quantized vs basic"),
     ("beyond-paper", "headwind5 and the cases beyond the paper on JSBSim"),
     ("wind-resolution", "Where vision-only landing works: wind x camera resolution"),
+    ("window-linear", "Bounded per-frame cost: the windowed estimator against the full batch, linear plant"),
+    ("window-jsbsim", "Bounded per-frame cost: the windowed estimator against the full batch, JSBSim"),
 )
 
 
 def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
-    """Sections 3-5: the shipped sweeps, run fresh, with their tables and heatmaps.
+    """Sections 3-7: the shipped sweeps, run fresh, with their tables and heatmaps.
 
     Each sweep's summary.csv, report.md and heatmaps are kept under
     ``report/sweeps/<name>/`` (its run folders are not committed).
@@ -272,6 +274,7 @@ def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
     sys.path.insert(0, str(REPO / "scripts"))
     import criteria_table
     import estimator_table
+    import window_table
     from harness.sweep import sweep
 
     lines: list[str] = []
@@ -297,6 +300,12 @@ def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
                   f"Table: [summary.csv](report/sweeps/{name}/summary.csv).", ""]
         if name == "estimators-linear":
             lines += [estimator_table.table(rows), ""]
+        elif name == "window-linear":
+            lines += [window_table.table(rows), ""]
+        elif name == "window-jsbsim":
+            with open(out / "summary.csv", newline="") as fh:
+                fields = csv.DictReader(fh).fieldnames or []
+            lines += [window_table.jsbsim_table(rows, window_table.sweep_axes(fields)), ""]
         else:
             lines += [criteria_table.table(rows, 0.5, 0.5), ""]
         if name == "wind-resolution":

@@ -1,4 +1,4 @@
-"""The bounded-cost estimator against the full batch, from a window-linear sweep.
+"""The bounded-cost estimator against the full batch, from a window-linear or window-jsbsim sweep.
 
 Reads DIR/summary.csv (``harness sweep scenarios/sweeps/window-linear.yaml
 --out DIR``) and prints, for closed loop and open loop, each estimator
@@ -7,9 +7,16 @@ the sweep's points of every parameter's final relative error, its ratio to
 the reference configuration's (default: the full batch at 2 iterations, as
 shipped), the outcomes, and the median of the runs' per-frame compute p99.
 A configuration is *within 10 %* of the reference on a parameter when its
-median error is at most 1.1 times the reference's. Writes the Markdown to --md.
+median error is at most 1.1 times the reference's.
 
-Usage: python scripts/window_table.py DIR [--reference all:2] [--md results/window.md]
+With ``--jsbsim`` (a window-jsbsim sweep: JSBSim, closed loop, no truth for
+the parameters) it prints instead, per point, each configuration's outcome
+and closed-loop metrics (glide-slope error max / rms, height error at
+disengagement, touchdown x and sink), and the medians over the points.
+
+Writes the Markdown to --md.
+
+Usage: python scripts/window_table.py DIR [--jsbsim] [--reference all:2] [--md results/window.md]
 """
 
 from __future__ import annotations
@@ -22,20 +29,15 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "scripts"))
 
 from harness.config import PARAM_KEYS  # noqa: E402
 from harness.storage import write_text_atomic  # noqa: E402
+from estimator_table import _f  # noqa: E402  (scripts/ is on the path when run as a script)
 
 #: parameters reported (t_f and C_w are fixed by z to ~0.1 % by every configuration)
 KEYS = tuple(k for k in PARAM_KEYS if k not in ("t_f", "C_w"))
 TOLERANCE = 1.10
-
-
-def _f(v):
-    try:
-        return float(v)
-    except (TypeError, ValueError):
-        return float("nan")
 
 
 def _median(vals):
@@ -98,15 +100,78 @@ def table(rows, reference="all:2"):
     return "\n".join(out) + "\n"
 
 
+#: closed-loop metrics of the JSBSim table: (summary key, header, format)
+METRICS = (("gs_error_max_deg", "gs max [deg]", "{:.2f}"), ("gs_error_rms_deg", "gs rms [deg]", "{:.2f}"),
+           ("height_error_at_disengage_m", "height err [m]", "{:+.2f}"),
+           ("touchdown_x_m", "touchdown x [m]", "{:+.0f}"), ("touchdown_sink_mps", "sink [m/s]", "{:.2f}"))
+
+
+def sweep_axes(fields) -> list:
+    """A sweep summary.csv's axis columns: those between ``run_id`` and ``seed``."""
+    fields = list(fields)
+    return fields[1:fields.index("seed")] if "seed" in fields else []
+
+
+def jsbsim_table(rows, axes, reference="all:2"):
+    """Per-point closed-loop metrics of every configuration (see the module docstring)."""
+    point_axes = [a for a in axes if a not in ("estimator.window", "estimator.iterations")]
+    configs = sorted({config_of(r) for r in rows}, key=lambda c: (c.split(":")[0] != "all", c))
+    if reference not in configs:
+        raise SystemExit(f"reference configuration {reference!r} is not in the sweep ({configs})")
+    points = []
+    for r in rows:
+        p = tuple((a, r[a]) for a in point_axes if r.get(a) not in (None, ""))
+        if p not in points:
+            points.append(p)
+    by = {(tuple((a, r[a]) for a in point_axes if r.get(a) not in (None, "")), config_of(r)): r for r in rows}
+    out = [f"\nJSBSim closed loop, one run per point and configuration (window:iterations); "
+           f"reference `{reference}`\n"]
+    out.append("| point | " + " | ".join(f"`{c}`" for c in configs) + " |")
+    out.append("| --- |" + " --- |" * len(configs))
+    for p in points:
+        cells = []
+        for c in configs:
+            r = by.get((p, c))
+            if r is None:
+                cells.append("n/a")
+                continue
+            o = r.get("outcome") or r.get("status")
+            if r.get("hard_landing") in ("True", "true", "1"):
+                o += " (hard)"
+            cells.append(f"{o}, {_f(r.get('gs_error_max_deg')):.2f} deg")
+        label = ", ".join(f"{a.split('.')[-1]} {v}" for a, v in p) or "base"
+        out.append(f"| {label} | " + " | ".join(cells) + " |")
+    out.append("\nmedians over the points (touchdowns: count of points)\n")
+    out.append("| metric | " + " | ".join(f"`{c}`" for c in configs) + " |")
+    out.append("| --- |" + " --- |" * len(configs))
+    for key, head, fmt in METRICS:
+        cells = []
+        for c in configs:
+            vals = [_f(by[(p, c)].get(key)) for p in points if (p, c) in by]
+            m = _median([abs(v) if key.startswith("height") else v for v in vals])
+            cells.append(fmt.format(m) if m == m else "n/a")
+        out.append(f"| {head}{' (abs)' if key.startswith('height') else ''} | " + " | ".join(cells) + " |")
+    out.append("| touchdowns | " + " | ".join(
+        str(sum(1 for p in points if (p, c) in by and by[(p, c)].get("outcome") == "touchdown")) for c in configs)
+        + " |")
+    out.append("| compute p99 per frame [ms], median | " + " | ".join(
+        f"{_median([_f(by[(p, c)].get('frame_ms_p99')) for p in points if (p, c) in by]):.1f}" for c in configs)
+        + " |")
+    return "\n".join(out) + "\n"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("dir")
     ap.add_argument("--reference", default="all:2", help="window:iterations of the reference (default all:2)")
+    ap.add_argument("--jsbsim", action="store_true", help="a window-jsbsim sweep: closed-loop metrics")
     ap.add_argument("--md", default=None)
     args = ap.parse_args(argv)
     with open(Path(args.dir) / "summary.csv", newline="") as fh:
-        rows = list(csv.DictReader(fh))
-    text = table(rows, args.reference)
+        reader = csv.DictReader(fh)
+        rows = list(reader)
+        fields = reader.fieldnames or []
+    text = jsbsim_table(rows, sweep_axes(fields), args.reference) if args.jsbsim else table(rows, args.reference)
     print(text)
     if args.md:
         write_text_atomic(Path(args.md), "# Windowed estimator against the full batch "

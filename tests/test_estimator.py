@@ -222,12 +222,23 @@ def test_window_covering_the_run_is_the_full_batch(data):
     assert abs(win[-1].cost / full[-1].cost - 1) < 1e-3
 
 
+def test_window_is_the_full_batch_up_to_two_windows(data):
+    """Up to 2 W frames the windowed Y-step is one block of every frame (the full
+    batch's, at the cost of the two blocks it does later): same estimates."""
+    _, full = run(data, n_frames=170, kind="quantized")
+    _, win = run(data, n_frames=170, kind="quantized", window=85)
+    np.testing.assert_allclose(win[-1].params.as_array(), full[-1].params.as_array(), rtol=1e-4)
+    assert abs(win[-1].cost / full[-1].cost - 1) < 1e-3
+
+
 def test_window_agrees_with_full_batch(runs, data):
-    """W = 100 of 350 frames vs the full batch on the same run. Tolerances: the
-    well-determined parameters (t_f, C_w, the pitch dynamics) within 3 %, the
-    flight-path gains (which both leave far from converged at 2 iterations per
-    frame) within 30 %, f within a factor 2."""
-    est, win = run(data, kind="quantized", window=100)
+    """W = 100 at 3 iterations per frame (headwind5-realtime's setting) vs the full
+    batch at 2 on the same 350 frames. Tolerances: the well-determined parameters
+    (t_f, C_w, the pitch dynamics) within 3 %, the flight-path gains (which the
+    full batch leaves far from converged) within 30 %, f within a factor 2. (The
+    10 % criterion on the errors is a statement about medians over many runs:
+    scenarios/sweeps/window-linear.yaml.)"""
+    est, win = run(data, kind="quantized", window=100, iterations=3)
     full = runs["quantized"][1][-1]
     a_w, a_f = win[-1].params.as_array(), full.params.as_array()
     for key in ("t_f", "C_w", "C_v_to_q", "C_theta_to_q", "C_q_to_q", "C_de_to_q"):
@@ -258,6 +269,37 @@ def test_window_cost_never_increases(data):
                 assert fa <= f and fy <= fa
                 f = fy
     assert est._i0 == 190 - 40 and not e.fallbacks
+
+
+def test_window_history_blocks_cover_every_frame_and_move(data, monkeypatch):
+    """The cycling history block reaches every older frame, and its boundaries
+    alternate between two phases half a block apart (so none stays put)."""
+    W = 20
+    est = E.Estimator(EstimatorConfig(kind="quantized", window=W), data["tau"])
+    calls = []
+    real = est._y_block
+
+    def spy(i0, i1, update_z):
+        calls.append((est._store.n, i0, i1, update_z))
+        return real(i0, i1, update_z)
+
+    monkeypatch.setattr(est, "_y_block", spy)
+    lo, hi = data["lo"], data["hi"]
+    for k in range(220):
+        iv = OutputIntervals(lo[k, 0], hi[k, 0], lo[k, 1], hi[k, 1], lo[k, 2], hi[k, 2])
+        est.step(k, iv, data["u"][k - 1] if k else 0.0)
+    history = [(n, i0, i1) for n, i0, i1, z in calls if not z]
+    recent = [(n, i0, i1) for n, i0, i1, z in calls if z]
+    assert recent and all(i1 == n and i1 - i0 == min(W, n) for n, i0, i1 in recent)
+    assert history and all(0 <= i0 < i1 <= n - W and i1 - i0 <= W for n, i0, i1 in history)
+    starts = {i0 % W for n, i0, i1 in history if i1 - i0 == W and i1 < n - W}
+    assert {0, W // 2} <= starts
+    # the last 60 frames' calls touch every history frame of the run's end
+    n_end = calls[-1][0]
+    seen = np.zeros(n_end - W, bool)
+    for n, i0, i1 in history[-60:]:
+        seen[i0:i1] = True
+    assert seen.all()
 
 
 def test_window_y_block_matches_lsq_linear(data):

@@ -141,3 +141,9 @@ def test_resolved_yaml_round_trips(tmp_path):
     p = tmp_path / "resolved.yaml"
     p.write_text(scenario_to_yaml(s))
     assert load_scenario(p) == s
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "scenarios").glob("*.yaml")), ids=lambda p: p.name)
+def test_every_shipped_scenario_validates(path):
+    s = load_scenario(path)
+    assert s.name == path.stem or path.stem == "base"

@@ -353,3 +353,10 @@ def test_smoke_sweep_end_to_end_on_two_workers(tmp_path, capsys):
     assert main(["sweep", str(ROOT / "scenarios" / "sweeps" / "smoke.yaml"), "--workers", "1",
                  "--out", str(one), "--timeout", "300", "--quiet"]) == 0
     assert without_timing(read_rows(one / "summary.csv")) == without_timing(rows)
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "scenarios" / "sweeps").glob("*.yaml")), ids=lambda p: p.name)
+def test_every_shipped_sweep_plans(path):
+    """Every point of every shipped sweep file is a valid scenario (plan_sweep validates all)."""
+    plan = sw.plan_sweep(path)
+    assert plan.points and len({p.run_id for p in plan.points}) == len(plan.points)

@@ -1,0 +1,50 @@
+"""scripts/window_table.py: the windowed-vs-full-batch tables from sweep rows."""
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
+
+import window_table as T  # noqa: E402
+from harness.config import PARAM_KEYS  # noqa: E402
+
+
+def _row(window, iterations, engage, seed, err, outcome="touchdown", p99=10.0):
+    r = {"estimator.window": str(window), "estimator.iterations": str(iterations),
+         "controller.engage_s": str(engage), "seed": str(seed), "status": "ok", "outcome": outcome,
+         "frame_ms_p99": str(p99), "stage_ms.estimate.p99": str(p99 / 2)}
+    r.update({f"param_error.{k}": str(err) for k in PARAM_KEYS})
+    return r
+
+
+def test_ratios_and_verdicts():
+    rows = []
+    for seed in range(3):
+        rows.append(_row("all", 2, 3.0, seed, 0.10))
+        rows.append(_row(100, 3, 3.0, seed, 0.105))        # 1.05 x: within
+        rows.append(_row(100, 4, 3.0, seed, 0.12))         # 1.2 x: over
+    text = T.table(rows)
+    assert "`100:3` against `all:2`: within 10 % on every parameter" in text
+    assert "`100:4` against `all:2`: over on " + ", ".join(T.KEYS) in text
+    assert "**12.0 % (1.20)**" in text and "10.5 % (1.05)" in text
+    assert "open loop" not in text                          # no open-loop rows, no section
+
+
+def test_failed_runs_are_missing_not_zero():
+    rows = [_row("all", 2, 1000.0, 0, 0.2), _row(100, 3, 1000.0, 0, 0.2),
+            dict(_row(100, 3, 1000.0, 1, 5.0), status="failed")]      # would make it 13 x
+    assert "`100:3` against `all:2`: within 10 %" in T.table(rows)
+
+
+def test_jsbsim_table_pairs_points_across_configurations():
+    axes = ["estimator.window", "estimator.iterations", "wind.headwind_mps"]
+    rows = []
+    for wind, gs in ((0.0, 1.0), (5.0, 0.5)):
+        for w, it, outcome in (("all", 2, "touchdown"), (100, 3, "crash")):
+            rows.append({"estimator.window": str(w), "estimator.iterations": str(it),
+                         "wind.headwind_mps": str(wind), "outcome": outcome, "gs_error_max_deg": str(gs),
+                         "frame_ms_p99": "12.0", "hard_landing": "False"})
+    text = T.jsbsim_table(rows, axes)
+    assert "| headwind_mps 0.0 | touchdown, 1.00 deg | crash, 1.00 deg |" in text
+    assert "| touchdowns | 2 | 0 |" in text
+    assert T.sweep_axes(["run_id", *axes, "seed", "outcome"]) == axes
