@@ -750,8 +750,9 @@ def band_pattern(n: int, bw: int):
     if hit is None:
         cols = np.arange(n)
         first = np.maximum(0, cols - bw)
-        indptr = np.concatenate([[0], np.cumsum(cols - first + 1)])
-        indices = np.concatenate([np.arange(f, c + 1) for f, c in zip(first, cols)]) if n else np.zeros(0, int)
+        counts = cols - first + 1
+        indptr = np.concatenate([[0], np.cumsum(counts)])
+        indices = np.arange(int(counts.sum())) - np.repeat(indptr[:-1] - first, counts)
         hit = (indptr.astype(np.int64), indices.astype(np.int64))
         if len(_BAND_CACHE) >= 4:
             _BAND_CACHE.pop(next(iter(_BAND_CACHE)))
