@@ -57,7 +57,8 @@ minimization. The cost ``f`` keeps every frame's residual (:attr:`Estimate.cost`
   a few vector operations on O(N) entries per iteration, no SciPy
   least_squares overhead);
 * up to ``2 W`` measured frames the Y-step is one block of every frame (the
-  full batch's own Y-step, so the two estimators agree exactly there: the
+  full batch's own Y-step, so the two estimators agree there to solver
+  tolerance, tested: the
   first seconds decide which local minimum the alternation settles in, and
   a window from the first frame on sent it to a wrong-signed ``C_de_to_q``
   in a JSBSim run at 7.5 m/s headwind that the full batch flew); its QP is

@@ -300,12 +300,15 @@ def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
                   f"Table: [summary.csv](report/sweeps/{name}/summary.csv).", ""]
         if name == "estimators-linear":
             lines += [estimator_table.table(rows), ""]
-        elif name == "window-linear":
-            lines += [window_table.table(rows), ""]
-        elif name == "window-jsbsim":
-            with open(out / "summary.csv", newline="") as fh:
-                fields = csv.DictReader(fh).fieldnames or []
-            lines += [window_table.jsbsim_table(rows, window_table.sweep_axes(fields)), ""]
+        elif name in ("window-linear", "window-jsbsim"):
+            if name == "window-linear":
+                text = window_table.table(rows)
+            else:
+                with open(out / "summary.csv", newline="") as fh:
+                    fields = csv.DictReader(fh).fieldnames or []
+                text = window_table.jsbsim_table(rows, window_table.sweep_axes(fields))
+            window_table.write_md(out / "window_table.md", text)
+            lines += [text, ""]
         else:
             lines += [criteria_table.table(rows, 0.5, 0.5), ""]
         if name == "wind-resolution":
