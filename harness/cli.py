@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import traceback
 from pathlib import Path
@@ -15,6 +16,8 @@ from pathlib import Path
 from .errors import ScenarioError
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT = 0, 1, 2
+#: the reader of stdout closed the pipe (128 + SIGPIPE)
+EXIT_PIPE = 141
 
 
 def _print_problems(exc: ScenarioError, source: str | None = None) -> None:
@@ -142,7 +145,9 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        code = args.func(args)
+        sys.stdout.flush()          # a closed pipe surfaces here, not at exit
+        return code
     except ScenarioError as exc:
         _print_problems(exc)
         return EXIT_INPUT
@@ -152,6 +157,14 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # the reader of stdout went away (`harness run ... | head`); what was
+        # written to disk stays. 128 + SIGPIPE, as a shell reports it, and no
+        # traceback; stdout goes to devnull so that exiting does not raise again
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        print("output pipe closed", file=sys.stderr)
+        return EXIT_PIPE
     except Exception:
         traceback.print_exc()
         print("internal error (the traceback above is a bug in the harness)", file=sys.stderr)

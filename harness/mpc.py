@@ -253,6 +253,22 @@ def _new_counters() -> dict:
     }
 
 
+def _soft_rows(G: np.ndarray) -> sp.csc_matrix:
+    """``[[G, -I], [-G, -I]]`` (G's zeros dropped), the soft terminal rows ``|G u - h| <= slack``.
+
+    The same CSC matrix as ``scipy.sparse.bmat`` gives (tests/test_mpc.py), from
+    one triplet conversion instead of four sparse constructions per frame.
+    """
+    m, n = G.shape
+    r, c = np.nonzero(G)
+    v = G[r, c]
+    i = np.arange(m)
+    rows = np.concatenate([r, r + m, i, i + m])
+    cols = np.concatenate([c, c, n + i, n + i])
+    vals = np.concatenate([v, -v, -np.ones(m), -np.ones(m)])
+    return sp.csc_matrix((vals, (rows, cols)), shape=(2 * m, n + m))
+
+
 class MPC:
     """Receding-horizon controller of §VI; one Clarabel QP per frame.
 
@@ -310,7 +326,7 @@ class MPC:
         self.violation_tol = float(violation_tol)
         self.settings = settings if settings is not None else qp.default_settings()
         self.counters = _new_counters()
-        self._cost_cache: dict[int, sp.csc_matrix] = {}
+        self._cost_cache: dict = {}
 
     # ------------------------------------------------------------------ helpers
     def reset_counters(self) -> None:
@@ -330,6 +346,15 @@ class MPC:
             off = -np.ones(n - 1)
             P = sp.diags([off, main, off], [-1, 0, 1], format="csc") * (2.0 / self.limit_rad**2)
             self._cost_cache[n] = P
+        return P
+
+    def _soft_hessian(self, n: int) -> sp.csc_matrix:
+        """``block_diag(P, 0)`` over the n inputs and the terminal slacks, cached per n."""
+        key = ("soft", n)
+        P = self._cost_cache.get(key)
+        if P is None:
+            P = sp.block_diag([self._cost_hessian(n), sp.csc_matrix((N_TERMINAL, N_TERMINAL))], format="csc")
+            self._cost_cache[key] = P
         return P
 
     def terminal_rows(self, params: ModelParams, k: int, x0: np.ndarray, u_prev: float, n: int):
@@ -435,11 +460,9 @@ class MPC:
                               scale=lim, settings=self.settings)
         else:
             m = N_TERMINAL
-            P_full = sp.block_diag([P, sp.csc_matrix((m, m))], format="csc")
+            P_full = self._soft_hessian(n)
             q_full = np.concatenate([q, np.full(m, self.cfg.terminal_penalty)])
-            eye = sp.identity(m, format="csc")
-            Gs = sp.csc_matrix(G)
-            A_in = sp.bmat([[Gs, -eye], [-Gs, -eye]], format="csc")
+            A_in = _soft_rows(G)
             b_in = np.concatenate([h, -h])
             lb = np.concatenate([-lim, np.full(m, -np.inf)])
             ub = np.concatenate([lim, np.full(m, np.inf)])

@@ -123,47 +123,10 @@ def solve_qp(
         s = np.asarray(scale, dtype=float).ravel()
         if s.size != n or not np.all(np.isfinite(s)) or np.any(s <= 0):
             return _failure("NonFiniteInput: scale must be finite and positive")
-    D = sp.diags(s)
-
-    Ps = upper_triangular_csc(D @ sp.csc_matrix(P) @ D)
-    qs = q * s
-
-    blocks, rhs, cones = [], [], []
-    if A_eq is not None:
-        Ae = sp.csc_matrix(A_eq) @ D
-        blocks.append(Ae)
-        rhs.append(np.asarray(b_eq, dtype=float).ravel())
-        cones.append(clarabel.ZeroConeT(Ae.shape[0]))
-    ineq_blocks, ineq_rhs = [], []
-    if A_in is not None:
-        ineq_blocks.append(sp.csc_matrix(A_in) @ D)
-        ineq_rhs.append(np.asarray(b_in, dtype=float).ravel())
-    if ub is not None:
-        ub = np.asarray(ub, dtype=float).ravel()
-        idx = np.flatnonzero(np.isfinite(ub))
-        if idx.size:
-            ineq_blocks.append(sp.csc_matrix((np.ones(idx.size), (np.arange(idx.size), idx)), shape=(idx.size, n)))
-            ineq_rhs.append(ub[idx] / s[idx])
-    if lb is not None:
-        lb = np.asarray(lb, dtype=float).ravel()
-        idx = np.flatnonzero(np.isfinite(lb))
-        if idx.size:
-            ineq_blocks.append(sp.csc_matrix((-np.ones(idx.size), (np.arange(idx.size), idx)), shape=(idx.size, n)))
-            ineq_rhs.append(-lb[idx] / s[idx])
-    if ineq_blocks:
-        Ai = sp.vstack(ineq_blocks, format="csc")
-        blocks.append(Ai)
-        rhs.append(np.concatenate(ineq_rhs))
-        cones.append(clarabel.NonnegativeConeT(Ai.shape[0]))
-    if blocks:
-        A = sp.vstack(blocks, format="csc")
-        b = np.concatenate(rhs)
-    else:
-        A = sp.csc_matrix((0, n))
-        b = np.zeros(0)
+    Ps, qs, A, b, cones = _assemble(P, q, s, A_eq, b_eq, A_in, b_in, lb, ub)
 
     t0 = time.perf_counter()
-    solver = clarabel.DefaultSolver(Ps, qs, sp.csc_matrix(A), b, cones, settings or default_settings())
+    solver = clarabel.DefaultSolver(Ps, qs, A, b, cones, settings or default_settings())
     sol = solver.solve()
     elapsed = time.perf_counter() - t0
     status = str(sol.status).split(".")[-1]
@@ -179,6 +142,65 @@ def solve_qp(
         int(sol.iterations),
         elapsed,
     )
+
+
+def _triplets(M):
+    """``(rows, cols, data)`` of a matrix in canonical CSC order (a dense one loses its zeros)."""
+    M = sp.csc_matrix(M)
+    cols = np.repeat(np.arange(M.shape[1]), np.diff(M.indptr))
+    return M.indices, cols, M.data
+
+
+def _assemble(P, q, s, A_eq, b_eq, A_in, b_in, lb, ub):
+    """Clarabel's data for :func:`solve_qp` in the scaled variables ``x = s * xs``.
+
+    ``P_s = triu(D P D)``, ``A_s = A D`` (D = diag(s)) with the rows ``[A_eq;
+    A_in; I_ub; -I_lb]`` (finite bounds only, right-hand sides divided by s),
+    cones ``[Zero, Nonnegative]``. Built from index triplets with numpy in one
+    CSC conversion each; entry by entry the same floating-point products as
+    ``D @ P @ D`` in scipy.sparse (tests/test_qp.py compares them bit for bit).
+    """
+    n = q.size
+    r, c, v = _triplets(P)
+    keep = r <= c
+    Ps = sp.csc_matrix((((s[r] * v) * s[c])[keep], (r[keep], c[keep])), shape=(n, n))
+    qs = q * s
+    rows, cols, vals, rhs, cones = [], [], [], [], []
+    m = 0
+
+    def add(r, c, v, b):
+        nonlocal m
+        rows.append(r + m)
+        cols.append(c)
+        vals.append(v)
+        rhs.append(b)
+        m += b.size
+
+    if A_eq is not None:
+        r, c, v = _triplets(A_eq)
+        b = np.asarray(b_eq, dtype=float).ravel()
+        add(r, c, v * s[c], b)
+        cones.append(clarabel.ZeroConeT(b.size))
+    m_in = m
+    if A_in is not None:
+        r, c, v = _triplets(A_in)
+        add(r, c, v * s[c], np.asarray(b_in, dtype=float).ravel())
+    for bound, sign in ((ub, 1.0), (lb, -1.0)):
+        if bound is None:
+            continue
+        bound = np.asarray(bound, dtype=float).ravel()
+        idx = np.flatnonzero(np.isfinite(bound))
+        if idx.size:
+            add(np.arange(idx.size), idx, np.full(idx.size, sign), sign * bound[idx] / s[idx])
+    if m > m_in:
+        cones.append(clarabel.NonnegativeConeT(m - m_in))
+    if rows:
+        A = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(m, n))
+        b = np.concatenate(rhs)
+    else:
+        A = sp.csc_matrix((0, n))
+        b = np.zeros(0)
+    return Ps, qs, A, b, cones
 
 
 def least_squares_qp(M, r, **kwargs) -> QPResult:

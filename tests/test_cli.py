@@ -68,3 +68,23 @@ def test_run_refuses_to_overwrite(tmp_path, capsys):
     assert main(["run", HEADWIND5, "--out", str(out), "--quiet"]) == 2
     assert "not overwriting" in capsys.readouterr().err
     assert (out / "summary.json").read_text() == "{}"
+
+
+def test_closed_stdout_pipe_is_not_an_internal_error(tmp_path):
+    """`harness run ... | head -1` with head gone: the run folder is complete, the
+    exit is 141 (128 + SIGPIPE) and there is no traceback."""
+    import os
+
+    out = tmp_path / "run"
+    r, w = os.pipe()
+    os.close(r)                                       # nobody will ever read
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-m", "harness.cli", "run", str(ROOT / "scenarios" / "smoke.yaml"),
+             "--out", str(out), "--no-figures", "--set", "stop.max_time_s=1.0"],
+            stdout=w, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    finally:
+        os.close(w)
+    assert "Traceback" not in proc.stderr and "internal error" not in proc.stderr, proc.stderr
+    assert proc.returncode == 141
+    assert (out / "summary.json").exists()

@@ -301,3 +301,22 @@ def test_random_params_never_raise_and_respect_limits():
 def test_impossible_config_raises_scenario_error(cfg):
     with pytest.raises(ScenarioError):
         MPC(cfg, TAU)
+
+
+def test_soft_rows_match_scipy_bmat():
+    import scipy.sparse as sp
+
+    from harness.mpc import _soft_rows
+
+    rng = np.random.default_rng(5)
+    for n in (5, 30, 150):
+        G = rng.normal(size=(5, n)) * (rng.random((5, n)) < 0.7)
+        Gs = sp.csc_matrix(G)
+        eye = sp.identity(5, format="csc")
+        ref = sp.bmat([[Gs, -eye], [-Gs, -eye]], format="csc")
+        got = _soft_rows(G)
+        ref.sort_indices()
+        got.sort_indices()
+        assert got.shape == ref.shape
+        assert np.array_equal(got.indptr, ref.indptr) and np.array_equal(got.indices, ref.indices)
+        assert np.array_equal(got.data, ref.data)
