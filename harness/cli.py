@@ -161,8 +161,11 @@ def main(argv=None) -> int:
         # the reader of stdout went away (`harness run ... | head`); what was
         # written to disk stays. 128 + SIGPIPE, as a shell reports it, and no
         # traceback; stdout goes to devnull so that exiting does not raise again
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass                     # stdout is no file descriptor (captured): nothing to redirect
         print("output pipe closed", file=sys.stderr)
         return EXIT_PIPE
     except Exception:

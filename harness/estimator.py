@@ -285,7 +285,7 @@ class Estimator:
 
     @property
     def Y(self) -> np.ndarray:
-        """Current ``(y1, y2, z)`` estimate of every measured frame (frozen outside the window)."""
+        """Current ``(y1, y2, z)`` estimate of every measured frame."""
         return self._store.Y[:self._store.n].copy()
 
     def step(self, k: int, intervals: OutputIntervals | None, u_prev_rad: float,
@@ -639,9 +639,9 @@ class Estimator:
             else:
                 # one sweep of the history done: the next starts half a block
                 # later, so that the block boundaries, across which the coupled
-                # y are held, move (with fixed boundaries f ended 3 % higher at
-                # 3 iterations per frame and 12 % at 4, scripts/bench_estimator.py
-                # at 250 m)
+                # y are held, move (with fixed boundaries f ended 5-18 % higher at
+                # 3 iterations per frame and 21-28 % at 4, on scripts/bench_estimator.py's
+                # data from 250 and 500 m)
                 self._phase ^= 1
                 self._refresh = (W // 2) * self._phase
         return status

@@ -117,6 +117,15 @@ def solve_qp(
     for name, arr in (("lb", lb), ("ub", ub)):
         if arr is not None and np.any(np.isnan(np.asarray(arr, dtype=float))):
             return _failure(f"NonFiniteInput: {name} has NaN entries")
+    for name, A, b in (("A_eq", A_eq, b_eq), ("A_in", A_in, b_in)):
+        if A is not None:
+            shape, rows = tuple(np.shape(A)), int(np.size(b)) if b is not None else -1
+            if shape != (rows, n):
+                return _failure(f"InvalidInput: {name} has shape {shape}, expected ({rows}, {n}) "
+                                f"from its right-hand side and q")
+    for name, arr in (("lb", lb), ("ub", ub)):
+        if arr is not None and np.size(arr) != n:
+            return _failure(f"InvalidInput: {name} has {np.size(arr)} entries, expected {n}")
     if scale is None:
         s = np.ones(n)
     else:
@@ -145,8 +154,12 @@ def solve_qp(
 
 
 def _triplets(M):
-    """``(rows, cols, data)`` of a matrix in canonical CSC order (a dense one loses its zeros)."""
+    """``(rows, cols, data)`` of a matrix in canonical CSC order, without zeros (stored or not)."""
     M = sp.csc_matrix(M)
+    if not M.has_canonical_format or (M.nnz and not np.all(M.data)):
+        M = M.copy()                     # never the caller's matrix
+        M.sum_duplicates()
+        M.eliminate_zeros()
     cols = np.repeat(np.arange(M.shape[1]), np.diff(M.indptr))
     return M.indices, cols, M.data
 
@@ -157,7 +170,8 @@ def _assemble(P, q, s, A_eq, b_eq, A_in, b_in, lb, ub):
     ``P_s = triu(D P D)``, ``A_s = A D`` (D = diag(s)) with the rows ``[A_eq;
     A_in; I_ub; -I_lb]`` (finite bounds only, right-hand sides divided by s),
     cones ``[Zero, Nonnegative]``. Built from index triplets with numpy in one
-    CSC conversion each; entry by entry the same floating-point products as
+    CSC conversion each; for matrices without duplicate entries (all the
+    harness builds) entry by entry the same floating-point products as
     ``D @ P @ D`` in scipy.sparse (tests/test_qp.py compares them bit for bit).
     """
     n = q.size

@@ -61,7 +61,9 @@ def bench_one(path, overrides, repeats=3):
     for _ in range(repeats):
         loop = ClosedLoop(s)
         rows, summary = loop.run(progress=False)
-        key = ([r["phase"] for r in rows], summary["outcome"])
+        # every logged value of every frame (state, intervals, estimates, commands;
+        # timings are kept apart in loop.timings): repeats must agree exactly
+        key = json.dumps(rows, sort_keys=True, default=repr) + summary["outcome"]
         if first is None:
             first = (rows, summary, key)
         elif key != first[2]:

@@ -46,10 +46,23 @@ def _median(vals):
 
 
 def config_of(row) -> str:
-    return f"{row['estimator.window']}:{int(_f(row['estimator.iterations']))}"
+    it = _f(row.get("estimator.iterations"))
+    return f"{row['estimator.window']}:{int(it) if it == it else '?'}"
+
+
+def _config_order(c: str):
+    w, _, it = c.partition(":")
+    return (w != "all", _f(w) if w != "all" else 0.0, _f(it))
+
+
+def _over(m: float, ref: float) -> bool:
+    """More than TOLERANCE x the reference; a missing value (NaN) counts as over."""
+    return not (m == m and ref == ref) or m > TOLERANCE * ref
 
 
 def table(rows, reference="all:2"):
+    """Median final parameter errors per configuration, paired over the points every
+    configuration completed (a failed run removes its point from every column)."""
     out = []
     modes = {"closed loop (MPC from 3 s)": lambda r: _f(r["controller.engage_s"]) < 100,
              "open loop (excitation only)": lambda r: _f(r["controller.engage_s"]) >= 100}
@@ -57,22 +70,25 @@ def table(rows, reference="all:2"):
         sel = [r for r in rows if pick(r)]
         if not sel:
             continue
-        configs = sorted({config_of(r) for r in sel}, key=lambda c: (c.split(":")[0] != "all", c))
+        configs = sorted({config_of(r) for r in sel}, key=_config_order)
         if reference not in configs:
             raise SystemExit(f"reference configuration {reference!r} is not in the sweep ({configs})")
-        n_pts = len({r["seed"] for r in sel})
+        by = {(r["seed"], config_of(r)): r for r in sel}
+        seeds = sorted({r["seed"] for r in sel}, key=_f)
+        paired = [sd for sd in seeds if all(by.get((sd, c), {}).get("status") == "ok" for c in configs)]
         med = {}
         for c in configs:
-            ok = [r for r in sel if config_of(r) == c and r.get("status") == "ok"]
+            ok = [by[(sd, c)] for sd in paired]
             for key in KEYS:
                 med[(c, key)] = _median([abs(_f(r.get(f"param_error.{key}"))) for r in ok])
             med[(c, "p99")] = _median([_f(r.get("frame_ms_p99")) for r in ok])
             med[(c, "est_p99")] = _median([_f(r.get("stage_ms.estimate.p99")) for r in ok])
             outcomes = [r.get("outcome") or r.get("status") for r in sel if config_of(r) == c]
             med[(c, "outcomes")] = ", ".join(f"{o} {outcomes.count(o)}" for o in sorted(set(outcomes)))
-        out.append(f"\n**{mode}**: median over {n_pts} points of |estimate - truth| / |truth| at the end "
-                   f"of the run; in brackets the ratio to `{reference}` (window:iterations); "
-                   f"bold: more than {TOLERANCE:.2f} x the reference\n")
+        out.append(f"\n**{mode}**: median over the {len(paired)} points (of {len(seeds)}) that every "
+                   f"configuration completed, of |estimate - truth| / |truth| at the end of the run; in "
+                   f"brackets the ratio to `{reference}` (window:iterations); bold: more than "
+                   f"{TOLERANCE:.2f} x the reference\n")
         out.append("| parameter | " + " | ".join(f"`{c}`" for c in configs) + " |")
         out.append("| --- |" + " --- |" * len(configs))
         for key in KEYS:
@@ -80,22 +96,21 @@ def table(rows, reference="all:2"):
             for c in configs:
                 m, ref = med[(c, key)], med[(reference, key)]
                 if c == reference or not (ref > 0):
-                    cells.append(f"{100 * m:.1f} %")
+                    cells.append(f"{100 * m:.1f} %" if m == m else "n/a")
                 else:
-                    ratio = m / ref
-                    cell = f"{100 * m:.1f} % ({ratio:.2f})"
-                    cells.append(f"**{cell}**" if ratio > TOLERANCE else cell)
+                    cell = f"{100 * m:.1f} % ({m / ref:.2f})" if m == m else "n/a"
+                    cells.append(f"**{cell}**" if _over(m, ref) else cell)
             out.append(f"| `{key}` | " + " | ".join(cells) + " |")
         out.append("| compute p99 per frame [ms], median of runs | "
                    + " | ".join(f"{med[(c, 'p99')]:.1f}" for c in configs) + " |")
         out.append("| estimator p99 per frame [ms], median of runs | "
                    + " | ".join(f"{med[(c, 'est_p99')]:.1f}" for c in configs) + " |")
-        out.append("| outcomes | " + " | ".join(med[(c, "outcomes")] for c in configs) + " |")
+        out.append("| outcomes (all runs) | " + " | ".join(med[(c, "outcomes")] for c in configs) + " |")
         for c in configs:
             if c == reference:
                 continue
-            over = [k for k in KEYS if med[(c, k)] > TOLERANCE * med[(reference, k)]]
-            verdict = "within 10 % on every parameter" if not over else "over on " + ", ".join(over)
+            over = [k for k in KEYS if _over(med[(c, k)], med[(reference, k)])]
+            verdict = "within 10 % on every parameter" if not over else "over (or missing) on " + ", ".join(over)
             out.append(f"\n`{c}` against `{reference}`: {verdict}")
     return "\n".join(out) + "\n"
 
@@ -115,7 +130,7 @@ def sweep_axes(fields) -> list:
 def jsbsim_table(rows, axes, reference="all:2"):
     """Per-point closed-loop metrics of every configuration (see the module docstring)."""
     point_axes = [a for a in axes if a not in ("estimator.window", "estimator.iterations")]
-    configs = sorted({config_of(r) for r in rows}, key=lambda c: (c.split(":")[0] != "all", c))
+    configs = sorted({config_of(r) for r in rows}, key=_config_order)
     if reference not in configs:
         raise SystemExit(f"reference configuration {reference!r} is not in the sweep ({configs})")
     points = []
@@ -141,20 +156,24 @@ def jsbsim_table(rows, axes, reference="all:2"):
             cells.append(f"{o}, {_f(r.get('gs_error_max_deg')):.2f} deg")
         label = ", ".join(f"{a.split('.')[-1]} {v}" for a, v in p) or "base"
         out.append(f"| {label} | " + " | ".join(cells) + " |")
-    out.append("\nmedians over the points (touchdowns: count of points)\n")
-    out.append("| metric | " + " | ".join(f"`{c}`" for c in configs) + " |")
-    out.append("| --- |" + " --- |" * len(configs))
+    out.append("\nmedians, each over the n points where every configuration has the metric "
+               "(touchdowns: count of points)\n")
+    out.append("| metric | n | " + " | ".join(f"`{c}`" for c in configs) + " |")
+    out.append("| --- | --- |" + " --- |" * len(configs))
     for key, head, fmt in METRICS:
+        vals = {c: {p: _f(by[(p, c)].get(key)) for p in points if (p, c) in by} for c in configs}
+        common = [p for p in points if all(vals[c].get(p, float("nan")) == vals[c].get(p, float("nan"))
+                                           for c in configs)]
         cells = []
         for c in configs:
-            vals = [_f(by[(p, c)].get(key)) for p in points if (p, c) in by]
-            m = _median([abs(v) if key.startswith("height") else v for v in vals])
+            m = _median([abs(vals[c][p]) if key.startswith("height") else vals[c][p] for p in common])
             cells.append(fmt.format(m) if m == m else "n/a")
-        out.append(f"| {head}{' (abs)' if key.startswith('height') else ''} | " + " | ".join(cells) + " |")
-    out.append("| touchdowns | " + " | ".join(
+        out.append(f"| {head}{' (abs)' if key.startswith('height') else ''} | {len(common)} | "
+                   + " | ".join(cells) + " |")
+    out.append(f"| touchdowns | {len(points)} | " + " | ".join(
         str(sum(1 for p in points if (p, c) in by and by[(p, c)].get("outcome") == "touchdown")) for c in configs)
         + " |")
-    out.append("| compute p99 per frame [ms], median | " + " | ".join(
+    out.append(f"| compute p99 per frame [ms], median | {len(points)} | " + " | ".join(
         f"{_median([_f(by[(p, c)].get('frame_ms_p99')) for p in points if (p, c) in by]):.1f}" for c in configs)
         + " |")
     return "\n".join(out) + "\n"

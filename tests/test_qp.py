@@ -126,3 +126,21 @@ def test_solve_qp_box_least_squares_matches_lsq_linear():
         assert res.ok
         f, f_ref = np.sum((C @ res.x - r) ** 2), np.sum((C @ ref.x - r) ** 2)
         assert abs(f - f_ref) <= 1e-7 * f_ref
+
+
+def test_mismatched_shapes_are_refused_not_merged():
+    P, q = np.eye(3), np.ones(3)
+    bad = [dict(A_eq=np.ones((3, 3)), b_eq=np.ones(2)),        # a row without a right-hand side
+           dict(A_eq=np.ones((1, 2)), b_eq=np.ones(1)),        # too few columns
+           dict(A_in=np.ones((2, 3)), b_in=None),
+           dict(lb=np.zeros(2))]
+    for kw in bad:
+        res = qp.solve_qp(P, q, **kw)
+        assert not res.ok and res.x is None and res.status.startswith("InvalidInput"), kw
+
+
+def test_stored_zeros_are_dropped_like_the_sparse_products():
+    P = sp.csc_matrix(np.diag([2.0, 3.0, 4.0]))
+    P.data[1] = 0.0                                            # a stored zero
+    Ps, *_ = qp._assemble(P, np.ones(3), np.ones(3), None, None, None, None, None, None)
+    assert Ps.nnz == 2 and P.nnz == 3                          # the caller's matrix untouched
