@@ -176,6 +176,10 @@ class GlideSlopeConfig:
         return -math.atan(1.0 / self.ratio)
 
 
+#: smallest estimator window [frames] that leaves modeling errors to fit the 10 parameters
+MIN_ESTIMATOR_WINDOW = 12
+
+
 @dataclass(frozen=True)
 class EstimatorConfig:
     #: ``quantized`` (§II), ``basic`` (interval centres) or ``oracle`` (true y, z)
@@ -187,6 +191,7 @@ class EstimatorConfig:
     #: observability index r of eq. (3)
     observability_index: int = 2
     #: ``"all"`` (full batch, the paper's reference) or a number of frames
+    #: (>= :data:`MIN_ESTIMATOR_WINDOW`)
     window: object = "all"
     #: residual weighting: ``"interval"`` (by typical interval width) or ``"none"`` (the paper's sum)
     weighting: str = "interval"

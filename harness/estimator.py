@@ -118,14 +118,14 @@ from scipy.optimize import least_squares
 
 from . import model as M
 from . import qp
-from .config import EstimatorConfig, ModelParams
+from .config import MIN_ESTIMATOR_WINDOW, EstimatorConfig, ModelParams
 from .errors import HarnessError
 from .measurement import OutputIntervals, OutputTruth
 
 KINDS = ("quantized", "basic", "oracle")
 WEIGHTINGS = ("interval", "none")
 #: smallest window that leaves modeling errors to fit 10 parameters
-MIN_WINDOW = 12
+MIN_WINDOW = MIN_ESTIMATOR_WINDOW
 #: least frames before the first a-step (t_f/C_w line fit, some modeling errors)
 MIN_FRAMES = 8
 

@@ -361,8 +361,8 @@ def validate(s: C.Scenario) -> list[str]:
     if est.weighting not in ("interval", "none"):
         p.append(f"estimator.weighting: expected 'interval' or 'none', got {est.weighting!r}")
     w = est.window
-    if not (w == "all" or (isinstance(w, int) and not isinstance(w, bool) and w >= 10)):
-        p.append(f"estimator.window: expected 'all' or an integer >= 10 frames, got {w!r}")
+    if not (w == "all" or (isinstance(w, int) and not isinstance(w, bool) and w >= C.MIN_ESTIMATOR_WINDOW)):
+        p.append(f"estimator.window: expected 'all' or an integer >= {C.MIN_ESTIMATOR_WINDOW} frames, got {w!r}")
     ctl = s.controller
     _check_range(p, "controller.horizon", ctl.horizon, 2, 2000)
     _check_range(p, "controller.elevator_limit_deg", ctl.elevator_limit_deg, 0, 30, lo_open=True)

@@ -64,7 +64,8 @@ def test_wrong_type_message_names_key_and_value():
         ("wind.headwind_mps=.inf", "wind.headwind_mps: expected a finite number, got inf"),
         ("estimator.kind=magic", "estimator.kind: expected 'quantized', 'basic' or 'oracle', got 'magic'"),
         ("plant.kind=xplane", "plant.kind: expected 'jsbsim' or 'linear', got 'xplane'"),
-        ("estimator.window=3", "estimator.window: expected 'all' or an integer >= 10 frames, got 3"),
+        ("estimator.window=3", "estimator.window: expected 'all' or an integer >= 12 frames, got 3"),
+        ("estimator.window=11", "estimator.window: expected 'all' or an integer >= 12 frames, got 11"),
         ("controller.engage_s=1", "controller.engage_s: 1.0 is before estimator.start_s = 2.0 "
                                   "(the MPC needs an estimate)"),
         ("camera.width_px=true", "camera.width_px: expected an integer, got True"),
