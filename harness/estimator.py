@@ -700,22 +700,19 @@ class Estimator:
         live = inside & free[vi]
         Cs = C * (g * np.where(live, s[vi], 0.0))[:, None, :]     # (m, 2, 6)
         r0 = g * res0
+        indptr, _ = band_pattern(nv, Y_BANDWIDTH)
         ti, tj = _PAIRS
-        bw = Y_BANDWIDTH
-        # P = 2 sum_rows Cs' Cs in upper band storage: P[vi, vj] at [bw + vi - vj, vj]
+        # P = 2 sum_rows Cs' Cs on the band; (v_i, v_j) with v_i <= v_j (pairs
+        # outside the block carry weight 0 wherever their index lands)
         vals = 2.0 * np.einsum("mep,mep->mp", Cs[:, :, ti], Cs[:, :, tj])
-        row, col = vi[:, ti], vi[:, tj]
-        band = bw + row - col
-        idx = np.where((band >= 0) & (band <= bw), band * nv + col, 0)   # others carry 0
-        Pb = np.bincount(idx.ravel(), weights=vals.ravel(), minlength=(bw + 1) * nv).reshape(bw + 1, nv)
+        col, row = vi[:, tj], vi[:, ti]
+        idx = indptr[col] + row - np.maximum(0, col - Y_BANDWIDTH)
+        P_data = np.bincount(idx.ravel(), weights=vals.ravel(), minlength=int(indptr[-1]))
         q = np.bincount(vi.ravel(), weights=2.0 * np.einsum("mej,me->mj", Cs, r0).ravel(), minlength=nv)
-        lb_s = np.where(free, (lo - y_old) / s, 0.0)
-        ub_s = np.where(free, (hi - y_old) / s, 0.0)
-        indptr, indices = band_pattern(nv, bw)
-        cols = np.repeat(np.arange(nv), np.diff(indptr))
         # held variables: a unit box and no objective (Clarabel needs a non-empty interior)
-        b = np.concatenate([np.where(free, ub_s, 1.0), -np.where(free, lb_s, -1.0)])
-        res = self._window_qp(nv).solve(Pb[bw + indices - cols, cols], q, b)
+        lb_s = np.where(free, (lo - y_old) / s, -1.0)
+        ub_s = np.where(free, (hi - y_old) / s, 1.0)
+        res = self._window_qp(nv).solve(P_data, q, np.concatenate([ub_s, -lb_s]))
         self.stats["y_solves"] += 1
         self.stats["y_ipm_iterations"] += res.iterations
         if not res.ok:

@@ -33,11 +33,14 @@ def _f(v):
         return float("nan")
 
 
+#: the sweeps' two modes, told apart by when the MPC engages (1000 s: never)
+MODES = {"closed loop (MPC from 3 s)": lambda r: _f(r["controller.engage_s"]) < 100,
+         "open loop (excitation only)": lambda r: _f(r["controller.engage_s"]) >= 100}
+
+
 def table(rows):
     out = []
-    modes = {"closed loop (MPC from 3 s)": lambda r: _f(r["controller.engage_s"]) < 100,
-             "open loop (excitation only)": lambda r: _f(r["controller.engage_s"]) >= 100}
-    for mode, pick in modes.items():
+    for mode, pick in MODES.items():
         sel = [r for r in rows if pick(r)]
         if not sel:
             continue

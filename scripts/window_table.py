@@ -22,6 +22,7 @@ Usage: python scripts/window_table.py DIR [--jsbsim] [--reference all:2] [--md r
 from __future__ import annotations
 
 import argparse
+import math
 import csv
 import statistics
 import sys
@@ -33,7 +34,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 
 from harness.config import PARAM_KEYS  # noqa: E402
 from harness.storage import write_text_atomic  # noqa: E402
-from estimator_table import _f  # noqa: E402  (scripts/ is on the path when run as a script)
+from estimator_table import MODES, _f  # noqa: E402  (scripts/ is on the path when run as a script)
 
 #: parameters reported (t_f and C_w are fixed by z to ~0.1 % by every configuration)
 KEYS = tuple(k for k in PARAM_KEYS if k not in ("t_f", "C_w"))
@@ -64,9 +65,7 @@ def table(rows, reference="all:2"):
     """Median final parameter errors per configuration, paired over the points every
     configuration completed (a failed run removes its point from every column)."""
     out = []
-    modes = {"closed loop (MPC from 3 s)": lambda r: _f(r["controller.engage_s"]) < 100,
-             "open loop (excitation only)": lambda r: _f(r["controller.engage_s"]) >= 100}
-    for mode, pick in modes.items():
+    for mode, pick in MODES.items():
         sel = [r for r in rows if pick(r)]
         if not sel:
             continue
@@ -133,12 +132,11 @@ def jsbsim_table(rows, axes, reference="all:2"):
     configs = sorted({config_of(r) for r in rows}, key=_config_order)
     if reference not in configs:
         raise SystemExit(f"reference configuration {reference!r} is not in the sweep ({configs})")
-    points = []
-    for r in rows:
-        p = tuple((a, r[a]) for a in point_axes if r.get(a) not in (None, ""))
-        if p not in points:
-            points.append(p)
-    by = {(tuple((a, r[a]) for a in point_axes if r.get(a) not in (None, "")), config_of(r)): r for r in rows}
+    def point_of(r):
+        return tuple((a, r[a]) for a in point_axes if r.get(a) not in (None, ""))
+
+    by = {(point_of(r), config_of(r)): r for r in rows}
+    points = list(dict.fromkeys(point_of(r) for r in rows))          # in sweep order
     out = [f"\nJSBSim closed loop, one run per point and configuration (window:iterations); "
            f"reference `{reference}`\n"]
     out.append("| point | " + " | ".join(f"`{c}`" for c in configs) + " |")
@@ -162,8 +160,7 @@ def jsbsim_table(rows, axes, reference="all:2"):
     out.append("| --- | --- |" + " --- |" * len(configs))
     for key, head, fmt in METRICS:
         vals = {c: {p: _f(by[(p, c)].get(key)) for p in points if (p, c) in by} for c in configs}
-        common = [p for p in points if all(vals[c].get(p, float("nan")) == vals[c].get(p, float("nan"))
-                                           for c in configs)]
+        common = [p for p in points if all(not math.isnan(vals[c].get(p, math.nan)) for c in configs)]
         cells = []
         for c in configs:
             m = _median([abs(vals[c][p]) if key.startswith("height") else vals[c][p] for p in common])
