@@ -13,7 +13,7 @@ import sys
 import traceback
 from pathlib import Path
 
-from .errors import ScenarioError
+from harness.errors import ScenarioError
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT = 0, 1, 2
 #: the reader of stdout closed the pipe (128 + SIGPIPE)
@@ -26,7 +26,7 @@ def _print_problems(exc: ScenarioError, source: str | None = None) -> None:
 
 
 def _load(args):
-    from .scenario import load_scenario
+    from harness.experiment.scenario import load_scenario
 
     overrides = list(args.set or [])
     if getattr(args, "seed", None) is not None:
@@ -41,7 +41,7 @@ def cmd_validate(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from .runner import default_run_dir, execute
+    from harness.experiment.runner import default_run_dir, execute
 
     s = _load(args)
     out = Path(args.out) if args.out else default_run_dir(s)
@@ -89,13 +89,13 @@ def _print_summary(summary: dict, out: Path) -> None:
 
 
 def cmd_sweep(args) -> int:
-    from .sweep import run_sweep
+    from harness.experiment.sweep import run_sweep
 
     return run_sweep(args)
 
 
 def cmd_compare(args) -> int:
-    from .artifacts import compare_runs
+    from harness.experiment.artifacts import compare_runs
 
     out = compare_runs([Path(p) for p in args.runs], Path(args.out) if args.out else None)
     print(f"comparison figures: {out}")

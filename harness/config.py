@@ -1,6 +1,6 @@
 """Frozen configuration dataclasses shared by every component.
 
-These are plain data: no YAML here (``harness.scenario`` parses and validates
+These are plain data: no YAML here (``harness.experiment.scenario`` parses and validates
 files and builds these objects). Units are in the field names; angles are
 radians unless a name ends in ``_deg``.
 

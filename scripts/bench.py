@@ -33,9 +33,9 @@ import numpy as np  # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from harness.runner import ClosedLoop  # noqa: E402
-from harness.scenario import load_scenario  # noqa: E402
-from harness import storage  # noqa: E402
+from harness.experiment.runner import ClosedLoop  # noqa: E402
+from harness.experiment.scenario import load_scenario  # noqa: E402
+from harness.experiment import storage  # noqa: E402
 
 STAGES = ("physics", "render", "detect", "measure", "a_step", "y_step", "estimate", "control")
 

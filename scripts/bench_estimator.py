@@ -1,6 +1,6 @@
 """Estimator-only per-frame cost and accuracy benchmark.
 
-Synthetic data from the linear model (harness.plant_linear, headwind5 geometry
+Synthetic data from the linear model (harness.plants.linear, headwind5 geometry
 at the given start distance): the §VII excitation, then a slow 1-deg, 0.7-Hz
 elevator sine from t = 3 s; outputs quantized ideally (y1, y2 in 1/fx-rad bins,
 fx ~ 1116 px, z in 1-px bins, random bin phase). The run stops ``--margin-s``
@@ -33,12 +33,12 @@ import numpy as np  # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from harness import estimator as E  # noqa: E402
-from harness import model as M  # noqa: E402
+from harness.estimation import estimator as E  # noqa: E402
+from harness.estimation import model as M  # noqa: E402
 from harness.config import (EstimatorConfig, ModelParams, PARAM_KEYS, Scenario,  # noqa: E402
                             StartConfig, WindConfig)
-from harness.measurement import OutputIntervals, OutputTruth  # noqa: E402
-from harness.plant_linear import LinearPlant, focal_length_px  # noqa: E402
+from harness.vision.measurement import OutputIntervals, OutputTruth  # noqa: E402
+from harness.plants.linear import LinearPlant, focal_length_px  # noqa: E402
 
 DYN = ModelParams(t_f=1.0, C_v_to_v=1.5, C_v_to_q=12.0, C_theta_to_v=1.5, theta_0=0.0,
                   C_theta_to_q=-12.0, C_q_to_q=-4.0, C_de_to_q=-13.0, delta_0=-0.03, C_w=1.0)

@@ -17,7 +17,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from harness.storage import write_text_atomic  # noqa: E402
+from harness.experiment.storage import write_text_atomic  # noqa: E402
 
 COLUMNS = ("outcome", "gs_error_rms_deg", "gs_error_max_deg", "height_error_at_disengage_m",
            "touchdown_x_m", "touchdown_sink_mps", "interval_violations")

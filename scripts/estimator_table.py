@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from harness.config import PARAM_KEYS  # noqa: E402
-from harness.storage import write_text_atomic  # noqa: E402
+from harness.experiment.storage import write_text_atomic  # noqa: E402
 
 KINDS = ("quantized", "basic", "oracle")
 

@@ -21,11 +21,11 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from harness.camera import Camera  # noqa: E402
+from harness.vision.camera import Camera  # noqa: E402
 from harness.config import CameraConfig, FaultsConfig, GlideSlopeConfig, Pose, RunwayConfig  # noqa: E402
-from harness.detector import Detector, ImageTolerance  # noqa: E402
-from harness.faults import FaultInjector  # noqa: E402
-from harness.measurement import MeasurementModel, violations  # noqa: E402
+from harness.vision.detector import Detector, ImageTolerance  # noqa: E402
+from harness.vision.faults import FaultInjector  # noqa: E402
+from harness.vision.measurement import MeasurementModel, violations  # noqa: E402
 
 FAULTS = {
     "none": FaultsConfig(),

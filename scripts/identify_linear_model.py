@@ -1,9 +1,9 @@
 #!/usr/bin/env python
 """Identify the reduced-order model's 8 dynamic parameters against JSBSim.
 
-Flies the scenario on :class:`harness.plant_jsbsim.JSBSimPlant` open loop with
+Flies the scenario on :class:`harness.plants.jsbsim.JSBSimPlant` open loop with
 elevator doublets about the trim elevator, records the *true* state once per
-camera frame, and fits the discrete model of :mod:`harness.model` (forward
+camera frame, and fits the discrete model of :mod:`harness.estimation.model` (forward
 Euler at the frame period, the model the estimator fits) by linear least
 squares on the equation error of its two dynamic rows::
 
@@ -33,8 +33,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from harness.plant_linear import true_params  # noqa: E402
-from harness.scenario import load_scenario  # noqa: E402
+from harness.plants.linear import true_params  # noqa: E402
+from harness.experiment.scenario import load_scenario  # noqa: E402
 from harness.config import ModelParams  # noqa: E402
 
 
@@ -50,7 +50,7 @@ def doublets(t_s: float, amplitude_deg: float) -> float:
 
 
 def fly(scenario, seconds: float, amplitude_deg: float):
-    from harness.plant_jsbsim import JSBSimPlant
+    from harness.plants.jsbsim import JSBSimPlant
 
     plant = JSBSimPlant(scenario)
     state = plant.reset()

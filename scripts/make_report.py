@@ -41,7 +41,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from harness import storage as io  # noqa: E402
+from harness.experiment import storage as io  # noqa: E402
 from harness.config import PARAM_KEYS  # noqa: E402
 
 MARKER = ".made_by_make_report"
@@ -137,8 +137,8 @@ class Runs:
         return ov
 
     def run(self, label: str, scenario_path: Path, extra=(), video: bool = False) -> Path | None:
-        from harness.runner import execute
-        from harness.scenario import load_scenario
+        from harness.experiment.runner import execute
+        from harness.experiment.scenario import load_scenario
 
         out = self.root / label
         t0 = time.perf_counter()
@@ -160,7 +160,7 @@ class Runs:
 
 def linear_section(runs: Runs, fig_dir: Path) -> list[str]:
     """Section 1: quantized vs basic estimator on the linear plant."""
-    from harness.artifacts import compare_runs
+    from harness.experiment.artifacts import compare_runs
 
     lines = ["## 1. Reduced-order plant: quantized vs basic estimator", "",
              f"Scenario `{LINEAR_SCENARIO.relative_to(REPO)}` (the paper's first §VII run: the "
@@ -275,7 +275,7 @@ def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
     import criteria_table
     import estimator_table
     import window_table
-    from harness.sweep import sweep
+    from harness.experiment.sweep import sweep
 
     lines: list[str] = []
     for name, title in SWEEPS:

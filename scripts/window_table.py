@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "scripts"))
 
 from harness.config import PARAM_KEYS  # noqa: E402
-from harness.storage import write_text_atomic  # noqa: E402
+from harness.experiment.storage import write_text_atomic  # noqa: E402
 from estimator_table import MODES, _f  # noqa: E402  (scripts/ is on the path when run as a script)
 
 #: parameters reported (t_f and C_w are fixed by z to ~0.1 % by every configuration)

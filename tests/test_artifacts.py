@@ -15,10 +15,10 @@ import cv2
 import numpy as np
 import pytest
 
-from harness import artifacts as A
-from harness import storage as io
+from harness.experiment import artifacts as A
+from harness.experiment import storage as io
 from harness.config import PARAM_KEYS, Scenario
-from harness.scenario import scenario_to_yaml, with_overrides
+from harness.experiment.scenario import scenario_to_yaml, with_overrides
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 FPS = 50.0

@@ -9,7 +9,7 @@ import cv2
 import numpy as np
 import pytest
 
-from harness.camera import Camera, FILL_SHIFT, body_to_runway, cam_from_runway, split_at_rows
+from harness.vision.camera import Camera, FILL_SHIFT, body_to_runway, cam_from_runway, split_at_rows
 from harness.config import CameraConfig, Pose, RunwayConfig
 from harness.errors import ScenarioError
 
@@ -168,7 +168,7 @@ def test_row_split_fill_rule():
     ceil(n/2) - 1 (left edge) or floor(n/2) (right edge) for a Bresenham run of
     n px to the next row -- exactly, up to the 1/256-px vertex quantization.
     The detector's side margins (``side_margins``) follow from this rule."""
-    from harness.detector import side_margins
+    from harness.vision.detector import side_margins
 
     rng = np.random.default_rng(8)
     H, W = 120, 200

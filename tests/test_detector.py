@@ -7,9 +7,9 @@ import math
 
 import numpy as np
 
-from harness.camera import Camera
+from harness.vision.camera import Camera
 from harness.config import CameraConfig, Pose, RunwayConfig
-from harness.detector import Detection, Detector, NotSeen, side_margins, slope_bounds, vanishing_row_bounds
+from harness.vision.detector import Detection, Detector, NotSeen, side_margins, slope_bounds, vanishing_row_bounds
 
 CC, RC = CameraConfig(), RunwayConfig()
 CAM, DET = Camera(CC, RC), Detector(CC, RC)

@@ -16,11 +16,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
 
 from fault_containment import count, random_poses  # noqa: E402
 
-from harness.camera import Camera  # noqa: E402
+from harness.vision.camera import Camera  # noqa: E402
 from harness.config import CameraConfig, FaultsConfig, GlideSlopeConfig, RunwayConfig  # noqa: E402
-from harness.detector import Detector, ImageTolerance, NotSeen  # noqa: E402
-from harness.faults import FaultInjector  # noqa: E402
-from harness.measurement import MeasurementModel  # noqa: E402
+from harness.vision.detector import Detector, ImageTolerance, NotSeen  # noqa: E402
+from harness.vision.faults import FaultInjector  # noqa: E402
+from harness.vision.measurement import MeasurementModel  # noqa: E402
 
 CC, RC = CameraConfig(), RunwayConfig()
 CAM, MM = Camera(CC, RC), MeasurementModel(CC, RC, GlideSlopeConfig())

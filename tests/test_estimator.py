@@ -1,4 +1,4 @@
-"""Tests of harness.estimator on synthetic data from the linear model.
+"""Tests of harness.estimation.estimator on synthetic data from the linear model.
 
 The data: the LinearPlant (headwind5 geometry) driven by the §VII excitation
 and then a slow sine, outputs quantized ideally (y1, y2 in 1/fx-rad bins with
@@ -14,12 +14,12 @@ import pytest
 import scipy.sparse as sp
 from scipy.optimize import lsq_linear
 
-from harness import estimator as E
-from harness import model as M
-from harness import qp
+from harness.estimation import estimator as E
+from harness.estimation import model as M
+from harness.control import qp
 from harness.config import PARAM_KEYS, EstimatorConfig, ModelParams, Scenario, WindConfig
-from harness.measurement import OutputIntervals, OutputTruth
-from harness.plant_linear import LinearPlant, focal_length_px
+from harness.vision.measurement import OutputIntervals, OutputTruth
+from harness.plants.linear import LinearPlant, focal_length_px
 
 #: plausible c172p values at 36 m/s (t_f and C_w are set by the scenario)
 DYN = ModelParams(t_f=1.0, C_v_to_v=1.5, C_v_to_q=12.0, C_theta_to_v=1.5, theta_0=0.0,

@@ -4,12 +4,12 @@
 import numpy as np
 import pytest
 
-from harness.camera import Camera
+from harness.vision.camera import Camera
 from harness.config import CameraConfig, FaultsConfig, Pose, RunwayConfig
-from harness.detector import Detector
-from harness.faults import FaultInjector
-from harness.runner import ClosedLoop
-from harness.scenario import load_scenario
+from harness.vision.detector import Detector
+from harness.vision.faults import FaultInjector
+from harness.experiment.runner import ClosedLoop
+from harness.experiment.scenario import load_scenario
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from harness.camera import Camera
+from harness.vision.camera import Camera
 from harness.config import CameraConfig, GlideSlopeConfig, Pose, RunwayConfig
-from harness.detector import Detector
-from harness.measurement import INTERVAL_COLUMNS, MeasurementModel, OutputTruth, interval_columns, violations
+from harness.vision.detector import Detector
+from harness.vision.measurement import INTERVAL_COLUMNS, MeasurementModel, OutputTruth, interval_columns, violations
 
 CC, RC, GS = CameraConfig(), RunwayConfig(), GlideSlopeConfig()
 MM = MeasurementModel(CC, RC, GS)

@@ -1,4 +1,4 @@
-"""Tests of harness.model: the modeling error, its linear form and Jacobians.
+"""Tests of harness.estimation.model: the modeling error, its linear form and Jacobians.
 
 Independent cross-checks: the modeling error against explicit two-step
 propagation of the recovered state (step_state), the analytic Jacobians
@@ -8,7 +8,7 @@ against central finite differences.
 import numpy as np
 import pytest
 
-from harness import model as M
+from harness.estimation import model as M
 from harness.config import ModelParams
 
 TAU = 0.02

@@ -1,4 +1,4 @@
-"""Tests of harness.mpc against computations that do not use its transform.
+"""Tests of harness.control.mpc against computations that do not use its transform.
 
 The reference is the ORIGINAL discrete LTV model of §VI,
 ``x(k+1) = x(k) + tau (A(k tau) x(k) + B u(k) + D)``, simulated forward in
@@ -13,11 +13,11 @@ import math
 import numpy as np
 import pytest
 
-from harness import mpc as mpc_mod
-from harness import qp
+from harness.control import mpc as mpc_mod
+from harness.control import qp
 from harness.config import ControllerConfig, ModelParams
 from harness.errors import ScenarioError
-from harness.mpc import MPC, MPCInputError, equilibrium_input
+from harness.control.mpc import MPC, MPCInputError, equilibrium_input
 
 DEG = math.pi / 180.0
 TAU = 0.02
@@ -306,7 +306,7 @@ def test_impossible_config_raises_scenario_error(cfg):
 def test_soft_rows_match_scipy_bmat():
     import scipy.sparse as sp
 
-    from harness.mpc import _soft_rows
+    from harness.control.mpc import _soft_rows
 
     rng = np.random.default_rng(5)
     for n in (5, 30, 150):

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from harness.errors import PlantError
-from harness.plant_jsbsim import JSBSimPlant
-from harness.scenario import load_scenario
+from harness.plants.jsbsim import JSBSimPlant
+from harness.experiment.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 HEADWIND5 = ROOT / "scenarios" / "headwind5.yaml"

@@ -1,14 +1,14 @@
-"""Tests of harness.plant_linear.LinearPlant."""
+"""Tests of harness.plants.linear.LinearPlant."""
 
 import math
 
 import numpy as np
 import pytest
 
-from harness import model as M
+from harness.estimation import model as M
 from harness.config import ModelParams, Scenario, StartConfig, WindConfig
 from harness.errors import PlantError
-from harness.plant_linear import LinearPlant, focal_length_px
+from harness.plants.linear import LinearPlant, focal_length_px
 
 PARAMS = ModelParams(t_f=1.0, C_v_to_v=1.5, C_v_to_q=12.0, C_theta_to_v=1.5, theta_0=0.02,
                      C_theta_to_q=-12.0, C_q_to_q=-4.0, C_de_to_q=-13.0, delta_0=-0.03,

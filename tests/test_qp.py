@@ -1,4 +1,4 @@
-"""harness.qp: the problem assembly behind solve_qp, and solve_qp against an independent solver."""
+"""harness.control.qp: the problem assembly behind solve_qp, and solve_qp against an independent solver."""
 
 import clarabel
 import numpy as np
@@ -6,7 +6,7 @@ import pytest
 import scipy.sparse as sp
 from scipy.optimize import lsq_linear
 
-from harness import qp
+from harness.control import qp
 
 
 def _reference_assembly(P, q, s, A_eq, b_eq, A_in, b_in, lb, ub):
@@ -87,7 +87,7 @@ def test_assembly_is_bit_identical_to_scipy_products():
 def test_mpc_problems_assemble_identically():
     """The MPC's own problems (soft and hard terminal rows) through both assemblies."""
     from harness.config import ControllerConfig, ModelParams
-    from harness.mpc import MPC
+    from harness.control.mpc import MPC
 
     p = ModelParams(t_f=8.1, C_v_to_v=1.45, C_v_to_q=13.7, C_theta_to_v=1.74, theta_0=0.037,
                     C_theta_to_q=-16.8, C_q_to_q=-3.94, C_de_to_q=-9.26, delta_0=0.0246, C_w=719.0)

@@ -5,11 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from harness.camera import Camera
+from harness.vision.camera import Camera
 from harness.config import CameraConfig, GlideSlopeConfig, PlantState, Pose, RunwayConfig
-from harness.detector import Detector
-from harness.measurement import MeasurementModel, OutputIntervals
-from harness.reference_point import ReferencePoint
+from harness.vision.detector import Detector
+from harness.vision.measurement import MeasurementModel, OutputIntervals
+from harness.vision.reference_point import ReferencePoint
 
 GAMMA = GlideSlopeConfig().gamma_r_rad
 LEVER = 1.9

@@ -6,9 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.runner import execute
-from harness.scenario import load_scenario
-from harness.storage import read_csv
+from harness.experiment.runner import execute
+from harness.experiment.scenario import load_scenario
+from harness.experiment.storage import read_csv
 
 ROOT = Path(__file__).resolve().parent.parent
 SMOKE = ROOT / "scenarios" / "smoke.yaml"
@@ -95,10 +95,10 @@ def test_refuses_to_overwrite_a_run(tmp_path):
 def test_disengagement_reason_is_the_detectors():
     """Close to the runway its beginning outgrows the image width: the detector's reason
     must be the one the runner disengages on."""
-    from harness.camera import Camera
+    from harness.vision.camera import Camera
     from harness.config import CameraConfig, Pose, RunwayConfig
-    from harness.detector import Detector
-    from harness.runner import DISENGAGE_REASON
+    from harness.vision.detector import Detector
+    from harness.experiment.runner import DISENGAGE_REASON
 
     cam, rw = CameraConfig(), RunwayConfig()
     d = 25.0

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from harness.errors import ScenarioError
-from harness.scenario import load_scenario, scenario_to_yaml
+from harness.experiment.scenario import load_scenario, scenario_to_yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 HEADWIND5 = ROOT / "scenarios" / "headwind5.yaml"

@@ -14,10 +14,10 @@ import math
 import numpy as np
 import pytest
 
-from harness.camera import Camera
+from harness.vision.camera import Camera
 from harness.config import CameraConfig, GlideSlopeConfig, Pose, RunwayConfig
-from harness.detector import Detector, NotSeen
-from harness.measurement import MeasurementModel, violations
+from harness.vision.detector import Detector, NotSeen
+from harness.vision.measurement import MeasurementModel, violations
 
 RESOLUTIONS = ((160, 120), (320, 240), (640, 480), (1024, 768), (1280, 960), (1920, 1440))
 QUANTITIES = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z")

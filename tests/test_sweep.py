@@ -19,10 +19,10 @@ from pathlib import Path
 import pytest
 
 import sweep_fakes
-from harness import sweep as sw
+from harness.experiment import sweep as sw
 from harness.cli import main
 from harness.errors import ScenarioError
-from harness.scenario import load_sweep_file
+from harness.experiment.scenario import load_sweep_file
 
 ROOT = Path(__file__).resolve().parent.parent
 SMOKE = ROOT / "scenarios" / "smoke.yaml"
@@ -263,7 +263,7 @@ def test_ctrl_c_then_resume_finishes_the_sweep(tmp_path):
         """)
     out = tmp_path / "out"
     driver = (f"import sys; sys.path.insert(0, {str(TESTS)!r}); import sweep_fakes; "
-              "from harness.sweep import sweep; "
+              "from harness.experiment.sweep import sweep; "
               f"sweep({str(f)!r}, {str(out)!r}, workers=2, run_fn=sweep_fakes.slow_run, progress=False)")
     proc = subprocess.Popen([sys.executable, "-c", driver], stderr=subprocess.PIPE, start_new_session=True)
     deadline = time.monotonic() + 30

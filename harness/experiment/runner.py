@@ -31,11 +31,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import PARAM_KEYS, ModelParams, PlantState, Scenario
-from .errors import HarnessError
-from . import storage as io
-from .detector import NotSeen
-from .measurement import interval_columns
+from harness.config import PARAM_KEYS, ModelParams, PlantState, Scenario
+from harness.errors import HarnessError
+from harness.experiment import storage as io
+from harness.vision.detector import NotSeen
+from harness.vision.measurement import interval_columns
 
 PHASES = ("open_loop", "estimating", "mpc", "disengaged", "ground")
 OUTCOMES = ("touchdown", "crash", "lost_runway", "timeout")
@@ -48,10 +48,10 @@ TIMING_KEYS = ("wall_s", "frame_ms_p50", "frame_ms_p99", "frame_ms_max", "stage_
 def make_plant(s: Scenario):
     """The plant the scenario names (JSBSim imported only when needed)."""
     if s.plant.kind == "jsbsim":
-        from .plant_jsbsim import JSBSimPlant
+        from harness.plants.jsbsim import JSBSimPlant
 
         return JSBSimPlant(s)
-    from .plant_linear import LinearPlant
+    from harness.plants.linear import LinearPlant
 
     return LinearPlant(s, true_linear_params(s))
 
@@ -117,11 +117,11 @@ class ClosedLoop:
     """The components of one run and the loop that steps them."""
 
     def __init__(self, s: Scenario):
-        from .camera import Camera
-        from .detector import Detector
-        from .estimator import Estimator
-        from .measurement import MeasurementModel
-        from .mpc import MPC
+        from harness.vision.camera import Camera
+        from harness.vision.detector import Detector
+        from harness.estimation.estimator import Estimator
+        from harness.vision.measurement import MeasurementModel
+        from harness.control.mpc import MPC
 
         self.s = s
         self.tau = s.frame_period_s
@@ -131,20 +131,20 @@ class ClosedLoop:
         self.camera = Camera(s.camera, s.runway)
         tolerance = None
         if s.faults.robust_detector:
-            from .detector import ImageTolerance
+            from harness.vision.detector import ImageTolerance
 
             tolerance = ImageTolerance.for_faults(s.faults)
         self.detector = Detector(s.camera, s.runway, tolerance)
         self.measurement = MeasurementModel(s.camera, s.runway, s.glide_slope)
         self.estimator = Estimator(s.estimator, self.tau)
-        from .reference_point import ReferencePoint, lever_arm_m
+        from harness.vision.reference_point import ReferencePoint, lever_arm_m
 
         # the model describes the CG; the camera is ahead of it (see reference_point)
         self.reference = ReferencePoint(s.camera, s.runway, self.gamma_r, lever_arm_m(s))
         self.controller = MPC(s.controller, self.tau)
         self.faults = None
         if _faults_active(s):
-            from .faults import FaultInjector
+            from harness.vision.faults import FaultInjector
 
             self.faults = FaultInjector(s.faults, s.seed, s.runway)
         self.counters = Counters()
@@ -283,7 +283,7 @@ class ClosedLoop:
         paper = (y1a + y2a, y1b + y2b), (y2a, y2b)
         if lag == 0:
             return paper
-        from . import model as M
+        from harness.estimation import model as M
 
         frames = self.estimator.frames
         Y = self.estimator.Y
@@ -533,7 +533,7 @@ def execute(s: Scenario, out_dir: Path, progress: bool = False, video: bool = Fa
             figures: bool = True) -> dict:
     """Run a scenario and write its folder: scenario.yaml, timeseries.csv,
     timing.csv, summary.json (each written atomically), and figures."""
-    from .scenario import scenario_to_yaml
+    from harness.experiment.scenario import scenario_to_yaml
 
     out_dir = Path(out_dir)
     if out_dir.exists() and any(out_dir.iterdir()):
@@ -543,7 +543,7 @@ def execute(s: Scenario, out_dir: Path, progress: bool = False, video: bool = Fa
     loop = ClosedLoop(s)
     recorder = None
     if video or figures:
-        from .artifacts import FrameRecorder
+        from harness.experiment.artifacts import FrameRecorder
 
         recorder = FrameRecorder(out_dir, s, video=video)
     rows, summary = loop.run(progress=progress, on_frame=recorder.on_frame if recorder else None)
@@ -554,7 +554,7 @@ def execute(s: Scenario, out_dir: Path, progress: bool = False, video: bool = Fa
         recorder.close()
         if figures:
             try:
-                from .artifacts import run_figures
+                from harness.experiment.artifacts import run_figures
 
                 run_figures(out_dir, rows, summary, s)
             except Exception as exc:  # figures must never lose a run's data

@@ -18,11 +18,10 @@ from pathlib import Path
 
 import yaml
 
-from . import config as C
-from .errors import ScenarioError
+from harness import config as C
+from harness.errors import ScenarioError
+from harness.resources import data_dir
 
-#: Where ``aircraft: NAME`` files live (the repository's ``aircraft/`` folder).
-AIRCRAFT_DIR = Path(__file__).resolve().parent.parent / "aircraft"
 
 _MISSING = object()
 
@@ -422,11 +421,11 @@ def _aircraft_mapping(value, scenario_dir: Path | None, problems: list[str]):
             candidates.append(scenario_dir / path)
         candidates.append(path)
     else:
-        candidates.append(AIRCRAFT_DIR / f"{value}.yaml")
+        candidates.append(data_dir("aircraft") / f"{value}.yaml")
     for cand in candidates:
         if cand.exists():
             return load_yaml_mapping(cand)
-    known = sorted(p.stem for p in AIRCRAFT_DIR.glob("*.yaml"))
+    known = sorted(p.stem for p in data_dir("aircraft").glob("*.yaml"))
     problems.append(f"aircraft: unknown aircraft {value!r} (known: {', '.join(known) or 'none'})")
     return None
 

@@ -48,8 +48,8 @@ matplotlib.use("Agg")  # headless and deterministic; must precede the pyplot imp
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .config import PARAM_KEYS, Scenario  # noqa: E402
-from . import storage as io_store  # noqa: E402
+from harness.config import PARAM_KEYS, Scenario  # noqa: E402
+from harness.experiment import storage as io_store  # noqa: E402
 
 try:  # cv2 is a hard dependency (the camera renders with it); keep figures usable without
     import cv2
@@ -243,7 +243,7 @@ def intrinsics(s: Scenario) -> Intrinsics:
     """The camera helper's intrinsics if it imports, else the same formulas."""
     cam = s.camera
     try:
-        from .camera import Camera
+        from harness.vision.camera import Camera
 
         c = Camera(s.camera, s.runway)
         return Intrinsics(float(c.fx), float(c.fy), float(c.cx), float(c.cy), int(c.width_px), int(c.height_px))
@@ -834,7 +834,7 @@ def run_figures(out_dir: Path, rows: list[dict], summary: dict, scenario: Scenar
 
 def load_run(run_dir: Path) -> RunData:
     """Read a run folder (timeseries.csv, summary.json, scenario.yaml)."""
-    from .scenario import load_scenario
+    from harness.experiment.scenario import load_scenario
 
     run_dir = Path(run_dir)
     cols = _columns(io_store.read_csv(run_dir / "timeseries.csv"))

@@ -125,9 +125,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from . import qp
-from .config import ControllerConfig, ModelParams
-from .errors import HarnessError, ScenarioError
+from harness.control import qp
+from harness.config import ControllerConfig, ModelParams
+from harness.errors import HarnessError, ScenarioError
 
 DEG = math.pi / 180.0
 #: terminal modes understood by :class:`MPC`

@@ -28,8 +28,8 @@ import math
 import jsbsim
 import numpy as np
 
-from .config import PlantState, Pose, Scenario
-from .errors import PlantError
+from harness.config import PlantState, Pose, Scenario
+from harness.errors import PlantError
 
 FT = 0.3048
 KNOWN_GEAR_UNITS = 3  # c172p: nose, left main, right main; further units are structure

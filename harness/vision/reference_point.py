@@ -44,8 +44,8 @@ from __future__ import annotations
 
 import math
 
-from .config import CameraConfig, PlantState, RunwayConfig
-from .measurement import OutputIntervals, OutputTruth
+from harness.config import CameraConfig, PlantState, RunwayConfig
+from harness.vision.measurement import OutputIntervals, OutputTruth
 
 #: bound on the heading relative to the runway assumed by the correction [rad]
 MAX_YAW_RAD = math.radians(5.0)

@@ -199,7 +199,7 @@ class MeasurementModel:
 
     def theta_from_rows(self, v, w_lo, w_hi, x_v, roll):
         """theta interval from row widths (any subset of rows) and roll."""
-        from harness.detector import vanishing_row_bounds
+        from harness.vision.detector import vanishing_row_bounds
 
         vv = vanishing_row_bounds(np.asarray(v, float), np.asarray(w_lo, float), np.asarray(w_hi, float))
         if not (vv[0] <= vv[1]) or not np.isfinite(vv[0]):
@@ -285,7 +285,7 @@ class MeasurementModel:
         difference of the corner boxes. Returns ``(y1_lo, y1_hi, z_lo, z_hi,
         (phi_b_lo, phi_b_hi))`` or None.
         """
-        from harness.detector import line_value
+        from harness.vision.detector import line_value
 
         fx, fy, cx, cy = self.fx, self.fy, self.cx, self.cy
         cr, sr = _cos(roll), _sin(roll)
@@ -382,7 +382,7 @@ class MeasurementModel:
 
     def _camera(self):
         if self._camera_obj is None:
-            from harness.camera import Camera
+            from harness.vision.camera import Camera
 
             self._camera_obj = Camera(self.camera, self.runway)
         return self._camera_obj

@@ -28,7 +28,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from .config import FaultsConfig, RunwayConfig
+from harness.config import FaultsConfig, RunwayConfig
 
 
 class FaultInjector:

@@ -116,11 +116,11 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import least_squares
 
-from . import model as M
-from . import qp
-from .config import MIN_ESTIMATOR_WINDOW, EstimatorConfig, ModelParams
-from .errors import HarnessError
-from .measurement import OutputIntervals, OutputTruth
+from harness.estimation import model as M
+from harness.control import qp
+from harness.config import MIN_ESTIMATOR_WINDOW, EstimatorConfig, ModelParams
+from harness.errors import HarnessError
+from harness.vision.measurement import OutputIntervals, OutputTruth
 
 KINDS = ("quantized", "basic", "oracle")
 WEIGHTINGS = ("interval", "none")

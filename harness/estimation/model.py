@@ -75,8 +75,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .config import PARAM_KEYS, ModelParams
-from .errors import HarnessError
+from harness.config import PARAM_KEYS, ModelParams
+from harness.errors import HarnessError
 
 #: observability index of the model (see the module docstring)
 OBSERVABILITY_INDEX = 2

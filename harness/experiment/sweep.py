@@ -49,8 +49,9 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import storage as io
-from .errors import HarnessError, ScenarioError
+from harness.experiment import storage as io
+from harness.errors import HarnessError, ScenarioError
+from harness.resources import PACKAGE_PARENT
 
 #: Per-run timeout when none is given [s].
 DEFAULT_TIMEOUT_S = 600.0
@@ -68,7 +69,6 @@ TAIL_COLUMNS = ("wall_s", "status", "error")
 OK, FAILED = "ok", "failed"
 _CANCELLED = "cancelled"  # internal: a run stopped by Ctrl-C (never written)
 
-_HARNESS_ROOT = Path(__file__).resolve().parent.parent
 
 
 # ------------------------------------------------------------------- the plan
@@ -161,7 +161,7 @@ def plan_sweep(path) -> SweepPlan:
         Problems of the sweep file itself, or of any point: one line per
         problem, prefixed with the point's run id and overrides.
     """
-    from .scenario import (apply_override, build_scenario, load_scenario_data, load_sweep_file,
+    from harness.experiment.scenario import (apply_override, build_scenario, load_scenario_data, load_sweep_file,
                            scenario_to_dict)
 
     doc = load_sweep_file(path)
@@ -221,8 +221,8 @@ def execute_run(task: dict) -> None:
     Runs inside the run's own process. ``task`` holds ``scenario`` (the merged
     mapping), ``scenario_dir``, ``run_dir`` and ``figures``.
     """
-    from .runner import execute
-    from .scenario import build_scenario
+    from harness.experiment.runner import execute
+    from harness.experiment.scenario import build_scenario
 
     s = build_scenario(task["scenario"], Path(task["scenario_dir"]))
     execute(s, Path(task["run_dir"]), progress=False, video=False, figures=bool(task["figures"]))
@@ -278,11 +278,11 @@ def run_isolated(task: dict, run_fn_ref: str, timeout_s: float, cancel: threadin
     env.update(BLAS_ENV)
     env.setdefault("MPLBACKEND", "Agg")
     env["PYTHONPATH"] = os.pathsep.join(
-        [str(_HARNESS_ROOT)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+        [str(PACKAGE_PARENT)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
     t0 = time.monotonic()
     with open(log_path, "wb") as log:
         proc = subprocess.Popen(
-            [sys.executable, "-c", "import sys; from harness.sweep import _child_main; sys.exit(_child_main())"],
+            [sys.executable, "-c", "import sys; from harness.experiment.sweep import _child_main; sys.exit(_child_main())"],
             stdin=subprocess.PIPE, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=str(run_dir.parent),
         )
         try:
@@ -389,7 +389,7 @@ def flatten_metrics(summary: dict, prefix: str = "") -> dict:
 def is_timing_column(name: str) -> bool:
     """Columns that depend on the machine's speed, not the run (wall_s,
     frame_ms_*, stage_ms.*): leave them out of reproducibility checks."""
-    from .runner import TIMING_KEYS
+    from harness.experiment.runner import TIMING_KEYS
 
     return any(name == k or name.startswith(k + ".") for k in TIMING_KEYS)
 

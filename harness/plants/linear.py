@@ -31,9 +31,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from . import model as M
-from .config import ModelParams, PlantState, Pose, Scenario
-from .errors import PlantError
+from harness.estimation import model as M
+from harness.config import ModelParams, PlantState, Pose, Scenario
+from harness.errors import PlantError
 
 
 def focal_length_px(scenario: Scenario) -> float:
