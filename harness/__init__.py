@@ -1,3 +1,80 @@
-"""harness: vision-only landing experiments after Sharon, Liberzon & Ma."""
+"""harness: vision-only landing experiments after Sharon, Liberzon & Ma.
 
-__version__ = "0.1.0"
+The Python API::
+
+    import harness
+    s = harness.load_scenario("headwind5", overrides={"wind.headwind_mps": 3})
+    run = harness.run(s)                  # nothing written; out="folder" writes a run folder
+    run.summary["outcome"], run.timeseries.head()
+    again = harness.open_run("results/headwind5/...")
+
+Components plug in by ``kind`` (see :mod:`harness.interfaces` and
+:mod:`harness.registry`).
+"""
+
+from __future__ import annotations
+
+__version__ = "0.2.0"
+
+__all__ = ["__version__", "load_scenario", "run", "open_run", "Scenario", "RunResult", "Observation",
+           "RunContext", "register"]
+
+
+def load_scenario(name_or_path, overrides=None):
+    """A validated :class:`Scenario` from a shipped name (``"headwind5"``) or a file.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+    overrides : mapping of key path -> value, or iterable of ``"key.path=value"``
+        applied and validated like ``--set``.
+
+    Raises
+    ------
+    harness.errors.ScenarioError
+        one line per problem, naming the key and the value.
+    """
+    from harness.experiment.scenario import load_scenario as _load
+
+    if isinstance(overrides, dict):
+        overrides = [(str(k).split("."), v) for k, v in overrides.items()]
+    return _load(name_or_path, list(overrides or ()))
+
+
+def run(scenario, out=None, *, progress: bool = False, figures: bool = True, video: bool = False):
+    """Fly ``scenario``; write the usual run folder when ``out`` is a folder.
+
+    Returns
+    -------
+    RunResult
+        ``summary`` (what summary.json holds) and ``timeseries`` (a pandas DataFrame).
+    """
+    from harness.experiment.runner import execute, fly_scenario
+
+    if out is None:
+        return fly_scenario(scenario, progress=progress)
+    return execute(scenario, out, progress=progress, video=video, figures=figures)
+
+
+def open_run(folder):
+    """Read a run folder back into a :class:`RunResult`."""
+    from harness.experiment.runner import open_run as _open
+
+    return _open(folder)
+
+
+def __getattr__(name):
+    # the types are imported on first use, so `import harness` stays light
+    if name == "Scenario":
+        from harness.experiment.sections import Scenario
+        return Scenario
+    if name == "RunResult":
+        from harness.experiment.runner import RunResult
+        return RunResult
+    if name in ("Observation", "RunContext"):
+        from harness import interfaces
+        return getattr(interfaces, name)
+    if name == "register":
+        from harness.registry import register
+        return register
+    raise AttributeError(f"module 'harness' has no attribute {name!r}")

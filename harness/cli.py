@@ -1,4 +1,4 @@
-"""Command line: ``harness validate|run|sweep|compare``.
+"""Command line: ``harness validate|run|sweep|compare|list|keys``.
 
 Exit codes: 0 done (whatever a run's outcome), 2 bad input (one line per
 problem, no traceback), 1 internal error.
@@ -13,14 +13,14 @@ import sys
 import traceback
 from pathlib import Path
 
-from harness.errors import ScenarioError
+from harness.errors import ConfigError, PluginError
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT = 0, 1, 2
 #: the reader of stdout closed the pipe (128 + SIGPIPE)
 EXIT_PIPE = 141
 
 
-def _print_problems(exc: ScenarioError, source: str | None = None) -> None:
+def _print_problems(exc: ConfigError) -> None:
     for line in exc.problems:
         print(f"error: {line}", file=sys.stderr)
 
@@ -42,14 +42,16 @@ def cmd_validate(args) -> int:
 
 def cmd_run(args) -> int:
     from harness.experiment.runner import default_run_dir, execute
+    from harness.experiment.scenario import scenario_path
 
     s = _load(args)
     out = Path(args.out) if args.out else default_run_dir(s)
     if out.exists() and any(out.iterdir()):
         print(f"error: --out {out}: folder exists and is not empty (not overwriting)", file=sys.stderr)
         return EXIT_INPUT
-    summary = execute(s, out, progress=not args.quiet, video=args.video, figures=not args.no_figures)
-    _print_summary(summary, out)
+    result = execute(s, out, progress=not args.quiet, video=args.video, figures=not args.no_figures,
+                     where=scenario_path(args.file).resolve().parent)
+    _print_summary(result.summary, out)
     return EXIT_OK
 
 
@@ -102,12 +104,39 @@ def cmd_compare(args) -> int:
     return EXIT_OK
 
 
+def cmd_list(args) -> int:
+    from harness.resources import data_dir
+
+    folder = data_dir("scenarios")
+    print("scenarios:")
+    for path in sorted(folder.glob("*.yaml")):
+        print(f"  {path.stem}")
+    print("sweeps:")
+    for path in sorted((folder / "sweeps").glob("*.yaml")):
+        print(f"  {path.stem}")
+    print(f"(in {folder}; give a name or a path to validate, run and sweep)")
+    return EXIT_OK
+
+
+def cmd_keys(args) -> int:
+    from harness.experiment.scenario import key_reference, keys_markdown
+
+    if args.markdown:
+        sys.stdout.write(keys_markdown())
+        return EXIT_OK
+    for key, doc, unit, default, bounds in key_reference():
+        extra = ", ".join(x for x in (f"[{unit}]" if unit else "", f"default {default}" if default else "",
+                                      bounds) if x)
+        print(f"{key}: {doc}" + (f" ({extra})" if extra else ""))
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="harness", description="Vision-only landing experiments.")
     sub = p.add_subparsers(dest="command", required=True)
 
     def scenario_args(sp):
-        sp.add_argument("file", help="scenario YAML file")
+        sp.add_argument("file", help="scenario YAML file, or a shipped scenario's name (harness list)")
         sp.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
                         help="override a scenario key (repeatable)")
         sp.add_argument("--seed", type=int, help="override the scenario's seed")
@@ -138,6 +167,13 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("runs", nargs="+", help="run folders")
     c.add_argument("--out", help="output folder (default: beside the first run)")
     c.set_defaults(func=cmd_compare)
+
+    ls = sub.add_parser("list", help="the shipped scenarios and sweeps")
+    ls.set_defaults(func=cmd_list)
+
+    k = sub.add_parser("keys", help="every scenario key with its unit, default and bounds")
+    k.add_argument("--markdown", action="store_true", help="as the README's table")
+    k.set_defaults(func=cmd_keys)
     return p
 
 
@@ -148,8 +184,11 @@ def main(argv=None) -> int:
         code = args.func(args)
         sys.stdout.flush()          # a closed pipe surfaces here, not at exit
         return code
-    except ScenarioError as exc:
+    except ConfigError as exc:
         _print_problems(exc)
+        return EXIT_INPUT
+    except PluginError as exc:
+        print(f"error: {exc}", file=sys.stderr)
         return EXIT_INPUT
     except FileExistsError as exc:
         print(f"error: {exc}", file=sys.stderr)

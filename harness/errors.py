@@ -1,7 +1,14 @@
 """The harness's exception tree.
 
 Every exception subclasses a built-in so that callers can catch either the
-specific harness error or the familiar built-in category.
+specific harness error or the familiar built-in category::
+
+    HarnessError (Exception)
+    ├── ConfigError (ValueError)        bad input: the CLI exits 2, one line per problem
+    │   ├── ScenarioError               a scenario or sweep file
+    │   └── SettingsError               a component's settings (also when built in Python)
+    ├── PluginError (ImportError)       a ``kind: "module:Class"`` that cannot be imported
+    └── PlantError (RuntimeError)       the flight dynamics failed
 """
 
 
@@ -9,8 +16,8 @@ class HarnessError(Exception):
     """Base of every error the harness raises on purpose."""
 
 
-class ScenarioError(HarnessError, ValueError):
-    """A scenario or sweep file is malformed or holds an impossible value.
+class ConfigError(HarnessError, ValueError):
+    """Input that cannot be run.
 
     ``problems`` lists one human-readable line per problem, each naming the
     key path and the offending value.
@@ -23,17 +30,17 @@ class ScenarioError(HarnessError, ValueError):
         super().__init__("\n".join(self.problems))
 
 
+class ScenarioError(ConfigError):
+    """A scenario or sweep file is malformed or holds an impossible value."""
+
+
+class SettingsError(ConfigError):
+    """A component's settings break their declared bounds (keys relative to the section)."""
+
+
+class PluginError(HarnessError, ImportError):
+    """A component named as ``"package.module:ClassName"`` cannot be imported or used."""
+
+
 class PlantError(HarnessError, RuntimeError):
     """The flight dynamics failed (a False return, a non-finite state)."""
-
-
-class SolverError(HarnessError, ArithmeticError):
-    """A numerical solver did not return a usable solution."""
-
-    def __init__(self, message, status=None):
-        super().__init__(message)
-        self.status = status
-
-
-class NotFiniteError(SolverError):
-    """A solver input or output held NaN or inf."""

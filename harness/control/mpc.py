@@ -121,19 +121,36 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 import scipy.sparse as sp
 
 from harness.control import qp
-from harness.config import ControllerConfig, ModelParams
-from harness.errors import HarnessError, ScenarioError
+from harness.config import ModelParams
+from harness.errors import HarnessError, SettingsError
+from harness.settings import Settings, setting
 
 DEG = math.pi / 180.0
 #: terminal modes understood by :class:`MPC`
 TERMINAL_MODES = ("soft", "hard")
 #: number of terminal rows: x~(k+H) (4) and u(k+H-1) (1)
 N_TERMINAL = 5
+
+
+@dataclass(frozen=True)
+class MPCSettings(Settings):
+    """Settings of the ``mpc`` controller (§VI)."""
+
+    horizon: int = setting(150, unit="frames", lo=N_TERMINAL, hi=2000,
+                           doc="MPC horizon H (shrinks to the frames left, never below 25)")
+    terminal: str = setting("soft", choices=TERMINAL_MODES,
+                            doc="'soft' (exact L1 penalty) or 'hard' terminal constraint")
+    terminal_penalty: float = setting(1.0e4, lo=0, lo_open=True,
+                                      doc="L1 penalty weight of the soft terminal rows (scaled units)")
+    state_lag_frames: int = setting(0, unit="frames", lo=0, hi=500, doc=(
+        "0: the state from the latest two output estimates (the paper); L: recovered at k - L "
+        "and predicted through the model"))
 
 
 class MPCInputError(HarnessError, ValueError):
@@ -274,10 +291,12 @@ class MPC:
 
     Parameters
     ----------
-    cfg : ControllerConfig
-        Horizon [frames], elevator limit [deg], terminal mode and penalty.
+    cfg : MPCSettings
+        Horizon [frames], terminal mode and penalty.
     frame_period_s : float
         tau [s].
+    elevator_limit_deg : float
+        the command's limit about trim [deg].
     min_horizon : int, optional
         Lower bound [frames] of the shrinking horizon (module docstring).
     violation_tol : float, optional
@@ -288,28 +307,23 @@ class MPC:
 
     Raises
     ------
-    ScenarioError
+    SettingsError
         For an impossible configuration (not for numerical trouble).
     """
 
     def __init__(
         self,
-        cfg: ControllerConfig,
+        cfg: MPCSettings,
         frame_period_s: float,
+        elevator_limit_deg: float,
         *,
         min_horizon: int = 25,
         violation_tol: float = 1e-3,
         settings=None,
     ):
         problems = []
-        if not (isinstance(cfg.horizon, (int, np.integer)) and cfg.horizon >= N_TERMINAL):
-            problems.append(f"controller.horizon: {cfg.horizon!r} must be an integer >= {N_TERMINAL}")
-        if not (math.isfinite(cfg.elevator_limit_deg) and 0.0 < cfg.elevator_limit_deg < 90.0):
-            problems.append(f"controller.elevator_limit_deg: {cfg.elevator_limit_deg!r} must be in (0, 90)")
-        if cfg.terminal not in TERMINAL_MODES:
-            problems.append(f"controller.terminal: {cfg.terminal!r} must be one of {TERMINAL_MODES}")
-        if not (math.isfinite(cfg.terminal_penalty) and cfg.terminal_penalty > 0.0):
-            problems.append(f"controller.terminal_penalty: {cfg.terminal_penalty!r} must be positive")
+        if not (math.isfinite(elevator_limit_deg) and 0.0 < elevator_limit_deg < 90.0):
+            problems.append(f"elevator_limit_deg: {elevator_limit_deg!r} must be in (0, 90)")
         if not (math.isfinite(frame_period_s) and frame_period_s > 0.0):
             problems.append(f"frame_period_s: {frame_period_s!r} must be positive")
         if not (int(min_horizon) == min_horizon and min_horizon >= N_TERMINAL):
@@ -317,21 +331,18 @@ class MPC:
         if not (math.isfinite(violation_tol) and violation_tol > 0.0):
             problems.append(f"violation_tol: {violation_tol!r} must be positive")
         if problems:
-            raise ScenarioError(problems)
+            raise SettingsError(problems)
         self.cfg = cfg
         self.tau = float(frame_period_s)
         self.horizon = int(cfg.horizon)
         self.min_horizon = min(int(min_horizon), self.horizon)
-        self.limit_rad = cfg.elevator_limit_deg * DEG
+        self.limit_rad = elevator_limit_deg * DEG
         self.violation_tol = float(violation_tol)
         self.settings = settings if settings is not None else qp.default_settings()
         self.counters = _new_counters()
         self._cost_cache: dict = {}
 
     # ------------------------------------------------------------------ helpers
-    def reset_counters(self) -> None:
-        self.counters = _new_counters()
-
     def horizon_at(self, k: int, t_f: float) -> int:
         """Horizon [frames] used at frame k for the threshold time ``t_f`` [s]."""
         frames_left = math.floor((t_f - k * self.tau) / self.tau + 1e-9)
@@ -495,3 +506,67 @@ class MPC:
             horizon=n,
             step_ms=(time.perf_counter() - t0) * 1e3,
         )
+
+
+class MPCController:
+    """The ``mpc`` controller: :class:`MPC` on the estimator's identified model.
+
+    Each frame it takes ``theta_p`` and ``theta`` at frames ``k - 1`` and ``k``
+    from the estimate (:meth:`~harness.estimation.estimator.Estimate.state_outputs`)
+    and solves one QP; a failed solve holds the last command (``None``).
+    """
+
+    kind = "mpc"
+    Settings = MPCSettings
+    #: timeseries columns this controller adds, with the value on frames it did not run
+    log_columns = MappingProxyType({"mpc_ok": "", "mpc_terminal_violation": float("nan")})
+
+    def __init__(self, **settings):
+        self.settings = MPCSettings(**settings)
+        self._mpc: MPC | None = None
+        self._result: ControlResult | None = None
+        self._counts: dict[str, int] = {}
+
+    def reset(self, context) -> None:
+        self._mpc = MPC(self.settings, context.frame_period_s, context.elevator_limit_deg)
+        self._result = None
+        self._counts = {}
+
+    def _count(self, key: str) -> None:
+        self._counts[key] = self._counts.get(key, 0) + 1
+
+    def step(self, obs) -> float | None:
+        """The elevator [deg from trim] for the next frame, or None to hold the last one."""
+        self._result = None
+        outputs = obs.estimate.state_outputs(self.settings.state_lag_frames) if obs.estimate else None
+        if outputs is None:
+            self._count("mpc_no_estimate")
+            return None
+        theta_p, theta, exact = outputs
+        if not exact:
+            self._count("mpc_state_from_latest_outputs")
+        res = self._mpc.step(obs.k, obs.estimate.params, theta_p, theta, math.radians(obs.elevator_deg))
+        self._result = res
+        if not res.ok:
+            self._count(f"mpc_{res.fallback or res.status}")
+            return None
+        return float(res.elevator_deg)
+
+    def log(self) -> dict:
+        """This frame's :attr:`log_columns` (empty when the MPC did not solve a QP)."""
+        res = self._result
+        if res is None:
+            return {}
+        return {"mpc_ok": int(bool(res.ok)), "mpc_terminal_violation": float(res.terminal_violation)}
+
+    def counters(self) -> dict:
+        """Fallbacks by kind, for ``summary.json``."""
+        out = dict(self._counts)
+        for key in ("solver_failures", "invalid_inputs"):
+            if self._mpc is not None and self._mpc.counters.get(key):
+                out[f"mpc_{key}"] = int(self._mpc.counters[key])
+        return out
+
+    def stats(self) -> dict:
+        """The MPC's own counters (steps, solves, terminal violations, horizon shrinks)."""
+        return {} if self._mpc is None else {k: int(v) for k, v in sorted(self._mpc.counters.items())}

@@ -118,20 +118,40 @@ from scipy.optimize import least_squares
 
 from harness.estimation import model as M
 from harness.control import qp
-from harness.config import MIN_ESTIMATOR_WINDOW, EstimatorConfig, ModelParams
+from harness.config import ModelParams
 from harness.errors import HarnessError
+from harness.settings import Settings, describe, setting
 from harness.vision.measurement import OutputIntervals, OutputTruth
 
-KINDS = ("quantized", "basic", "oracle")
 WEIGHTINGS = ("interval", "none")
-#: smallest window that leaves modeling errors to fit 10 parameters
-MIN_WINDOW = MIN_ESTIMATOR_WINDOW
+#: smallest window [frames] that leaves modeling errors to fit the 10 parameters
+MIN_WINDOW = 12
 #: least frames before the first a-step (t_f/C_w line fit, some modeling errors)
 MIN_FRAMES = 8
 
 
 class EstimatorInputError(HarnessError, ValueError):
     """The estimator was called out of order or with unusable inputs."""
+
+
+@dataclass(frozen=True)
+class EstimatorSettings(Settings):
+    """Settings of the built-in estimators (``basic`` and ``oracle`` do one a-step
+    per frame, whatever ``iterations``)."""
+
+    iterations: int = setting(2, lo=1, hi=100, doc="alternating iterations per new frame")
+    observability_index: int = setting(2, lo=2, hi=2, doc="r of eq. (3) (2 for this model)")
+    window: object = setting("all", unit="frames", doc=(
+        f"'all' (full batch, the paper) or a window length W >= {MIN_WINDOW} (bounded per-frame cost)"))
+    weighting: str = setting("interval", choices=WEIGHTINGS,
+                             doc="'interval' (residuals weighted by interval widths) or 'none' (the paper's sum)")
+    initial: ModelParams | None = setting(None, doc="initial parameter guess (mapping), else data-driven")
+
+    def problems(self) -> list[str]:
+        w = self.window
+        if not (w == "all" or (isinstance(w, int) and not isinstance(w, bool) and w >= MIN_WINDOW)):
+            return [f"window: expected 'all' or an integer >= {MIN_WINDOW} frames, got {describe(w)}"]
+        return []
 
 
 @dataclass(frozen=True)
@@ -184,6 +204,33 @@ class Estimate:
     y_step_ms: float
     fallbacks: Mapping[str, int] = field(default_factory=dict)
     n_frames: int = 0
+    source: object = field(default=None, repr=False, compare=False)
+
+    def state_outputs(self, lag_frames: int = 0):
+        """``theta_p`` and ``theta`` [rad] at frames ``k - 1`` and ``k``, for a controller's state.
+
+        ``lag_frames`` 0: from the estimates at the latest two measured frames
+        (the paper: ``theta_p = y1 + y2``, ``theta = y2``). ``L > 0``: the
+        state recovered at ``k - L`` (pinned by model residuals on both sides)
+        and predicted to ``k`` through the estimated model with the elevator
+        inputs applied.
+
+        Returns
+        -------
+        (theta_p, theta, exact) : ((float, float), (float, float), bool), or None
+            ``exact`` is False when ``L > 0`` was asked and the latest outputs
+            had to stand in; None when there is no usable estimate.
+        """
+        if not self.ok or self.y_hat is None or self.params is None:
+            return None
+        (y1a, y2a, _za), (y1b, y2b, _zb) = self.y_hat
+        latest = (y1a + y2a, y1b + y2b), (y2a, y2b)
+        if lag_frames == 0:
+            return latest[0], latest[1], True
+        predicted = self.source.predicted_state_outputs(self.k, lag_frames, self.params)
+        if predicted is None:
+            return latest[0], latest[1], False
+        return predicted[0], predicted[1], True
 
 
 class _Store:
@@ -224,44 +271,40 @@ def _interval_arrays(iv: OutputIntervals):
 class Estimator:
     """Online estimator of the model parameters and outputs (see the module docstring).
 
-    Parameters
-    ----------
-    cfg : EstimatorConfig
-    frame_period_s : float
-        camera frame period ``tau`` [s]; frame ``k`` is at ``t = k tau``.
+    Constructed from the ``estimator`` section's settings
+    (:class:`EstimatorSettings`) as keyword arguments; :meth:`reset` starts a
+    run. This class is ``quantized``; :class:`BasicEstimator` and
+    :class:`OracleEstimator` are the comparisons.
     """
 
-    def __init__(self, cfg: EstimatorConfig, frame_period_s: float):
-        problems = []
-        if cfg.kind not in KINDS:
-            problems.append(f"estimator.kind {cfg.kind!r} is not one of {KINDS}")
-        if cfg.weighting not in WEIGHTINGS:
-            problems.append(f"estimator.weighting {cfg.weighting!r} is not one of {WEIGHTINGS}")
-        if cfg.observability_index != M.OBSERVABILITY_INDEX:
-            problems.append(f"estimator.observability_index must be {M.OBSERVABILITY_INDEX} for this model")
-        if not (isinstance(cfg.iterations, int) and cfg.iterations >= 1):
-            problems.append(f"estimator.iterations {cfg.iterations!r} must be an integer >= 1")
-        window = cfg.window
-        if window != "all":
-            if isinstance(window, bool) or not isinstance(window, int) or window < MIN_WINDOW:
-                problems.append(f"estimator.window {window!r} must be 'all' or an integer >= {MIN_WINDOW}")
-        if not (math.isfinite(frame_period_s) and frame_period_s > 0):
-            problems.append(f"frame period {frame_period_s!r} must be positive")
-        if problems:
-            raise EstimatorInputError("; ".join(problems))
-        self.cfg = cfg
-        self.tau = float(frame_period_s)
-        self.window = None if window == "all" else int(window)
+    #: the name this class is registered under (harness.registry)
+    kind = "quantized"
+    #: alternate a-steps with Y-steps (False: the a-step alone on fixed outputs)
+    alternating = True
+    #: receives the true outputs (the oracle comparison only)
+    needs_truth = False
+    Settings = EstimatorSettings
+
+    def __init__(self, **settings):
+        self.cfg = EstimatorSettings(**settings)
+        self.window = None if self.cfg.window == "all" else int(self.cfg.window)
+        self.tau = None
+        self.start_s = None
+
+    def reset(self, context) -> None:
+        """Start a run: the frame period and the estimation start time from ``context``."""
+        tau = float(context.frame_period_s)
+        if not (math.isfinite(tau) and tau > 0):
+            raise EstimatorInputError(f"frame period {tau!r} must be positive")
+        self.tau = tau
+        self.start_s = float(context.estimator_start_s)
+        self._steps = FullBatchSteps(self) if self.window is None else WindowedSteps(self, self.window)
         self._store = _Store()
         self._u = np.zeros(1024)
         self._last_k = -1
-        self._b = None                   # estimate in offset form (see harness.model)
+        self._b = None                   # estimate in offset form (see harness.estimation.model)
         self._a_out = None               # the same in ModelParams order
         self._weights = None
-        self._i0 = 0                     # first stored position in the Y-step window
-        self._qps = {}                   # windowed Y-step: reusable QPs by size
-        self._refresh = 0                # next history position the Y-step refreshes
-        self._phase = 0                  # 0 / 1: history blocks start at 0 / W/2 mod W
         self._layout_cache = (-1, None)
         #: per-run counters of the windowed path (solver set-ups, a-step iterations)
         self.stats = {"qp_setups": 0, "a_iterations": 0, "a_steps": 0,
@@ -322,7 +365,7 @@ class Estimator:
                 status.append("bad_intervals")
             else:
                 tr = None
-                if self.cfg.kind == "oracle":
+                if self.needs_truth:
                     if truth is None:
                         raise EstimatorInputError("the oracle estimator needs the truth of every measured frame")
                     tr = np.array([truth.y1, truth.y2, truth.z], dtype=float)
@@ -333,7 +376,7 @@ class Estimator:
                     self._store.Y[self._store.n - 1] = tr
 
         t = k * self.tau
-        if t < self.cfg.start_s - 1e-9:
+        if t < self.start_s - 1e-9:
             return self._report(k, False, status + ["collecting"], 0, 0.0, 0.0)
         if self._b is None:
             if not self._initialize():
@@ -342,20 +385,45 @@ class Estimator:
             # nothing new to fit; the estimate stands
             return self._report(k, True, status + ["no_new_frame"], 0, 0.0, 0.0)
 
-        self._slide_window()
+        steps = self._steps
+        steps.slide()
         a_ms = y_ms = 0.0
-        iters = 1 if self.cfg.kind in ("basic", "oracle") else self.cfg.iterations
-        a_step = self._a_step if self.window is None else self._a_step_fast
-        y_step = self._y_step if self.window is None else self._y_step_window
+        iters = self.cfg.iterations if self.alternating else 1
         for _ in range(iters):
             t0 = time.perf_counter()
-            status.append(a_step())
+            status.append(steps.a_step())
             a_ms += 1e3 * (time.perf_counter() - t0)
-            if self.cfg.kind == "quantized":
+            if self.alternating:
                 t0 = time.perf_counter()
-                status.append(y_step())
+                status.append(steps.y_step())
                 y_ms += 1e3 * (time.perf_counter() - t0)
         return self._report(k, True, status, iters, a_ms, y_ms)
+
+    def predicted_state_outputs(self, k: int, lag: int, params: ModelParams):
+        """``theta_p`` and ``theta`` at ``k - 1`` and ``k`` predicted from the
+        state recovered at ``k - L`` (the largest ``L <= lag`` where frames
+        ``k - L`` and ``k - L + 1`` were both measured); None if there is none
+        or the model cannot be evaluated."""
+        st = self._store
+        frames, Y = st.frames[:st.n], st.Y[:st.n]
+        for L in range(lag, 1, -1):
+            j0 = k - L
+            i = int(np.searchsorted(frames, j0))
+            if i + 1 < frames.size and frames[i] == j0 and frames[i + 1] == j0 + 1:
+                break
+        else:
+            return None
+        try:
+            x = M.recover_state(params, Y[i, :2], Y[i + 1, :2], j0, self.tau)
+            prev = x
+            for j in range(j0, k):
+                prev = x
+                x = M.step_state(x, self._u[j], params, j, self.tau)
+        except M.ModelError:        # t_f passed
+            return None
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(prev))):
+            return None
+        return (float(prev[0]), float(x[0])), (float(prev[2]), float(x[2]))
 
     def cost(self, a=None) -> float:
         """``f`` over every measured frame at ``a`` (default: the estimate)."""
@@ -365,6 +433,10 @@ class Estimator:
     # ------------------------------------------------------------------
     # internals
     # ------------------------------------------------------------------
+
+    def counters(self) -> dict:
+        """Fallbacks by kind so far, for ``summary.json`` (``estimator_<kind>``)."""
+        return {f"estimator_{k}": int(v) for k, v in self._fallbacks.items()}
 
     def _count(self, kind):
         self._fallbacks[kind] = self._fallbacks.get(kind, 0) + 1
@@ -389,7 +461,7 @@ class Estimator:
             iterations=iters, status=tuple(status),
             a_step_ms=a_ms, y_step_ms=y_ms,
             fallbacks=MappingProxyType(dict(self._fallbacks)),
-            n_frames=st.n,
+            n_frames=st.n, source=self,
         )
 
     def _initialize(self) -> bool:
@@ -438,14 +510,6 @@ class Estimator:
         a = np.array([tf, 1.0, 0.0, 1.0, float(np.mean(centre[:, 1])), -10.0, -3.0, -10.0, u_mean, cw])
         return a
 
-    def _win(self):
-        """Positions of the Y-step's frames (every frame for ``window="all"``)."""
-        st = self._store
-        return slice(self._i0, st.n)
-
-    def _win_Y(self):
-        return self._store.Y[self._win()]
-
     def _cost_Y(self):
         return self._store.Y[:self._store.n]
 
@@ -466,22 +530,53 @@ class Estimator:
             return float("inf")
         return float(res @ res)
 
-    def _slide_window(self):
-        if self.window is not None:
-            self._i0 = max(0, self._store.n - self.window)
+class QuantizedEstimator(Estimator):
+    """§II: alternating minimization over the parameters and over the outputs
+    inside their intervals."""
 
-    def _a_step(self) -> str:
-        lay = self._layout()
-        Y = self._win_Y()
-        u, tau, w = self._u, self.tau, self._weights
+
+class BasicEstimator(Estimator):
+    """The paper's basic estimator: the a-step alone with the outputs at the interval centres."""
+
+    kind = "basic"
+    alternating = False
+
+
+class OracleEstimator(Estimator):
+    """The a-step alone on the true, unquantized outputs: the comparison that
+    shows what quantization costs (the one component that sees the truth)."""
+
+    kind = "oracle"
+    alternating = False
+    needs_truth = True
+
+
+#: the built-in estimators by kind
+KINDS = {cls.kind: cls for cls in (QuantizedEstimator, BasicEstimator, OracleEstimator)}
+
+
+class FullBatchSteps:
+    """The paper's full batch: both steps over every measured frame."""
+
+    def __init__(self, est: "Estimator"):
+        self.est = est
+
+    def slide(self) -> None:
+        """Nothing to move: the batch is every frame."""
+
+    def a_step(self) -> str:
+        est = self.est
+        lay = est._layout()
+        Y = est._store.Y[:est._store.n]
+        u, tau, w = est._u, est.tau, est._weights
         lb = np.full(M.N_PARAMS, -np.inf)
-        lb[M.I_TF] = self._t_f_lower()
+        lb[M.I_TF] = est._t_f_lower()
         ub = np.full(M.N_PARAMS, np.inf)
-        a_old = self._b
+        a_old = est._b
         a0 = a_old.copy()
         if a0[M.I_TF] <= lb[M.I_TF]:
-            a0[M.I_TF] = lb[M.I_TF] + self.tau
-        f_old = self._full_cost(a_old, Y)
+            a0[M.I_TF] = lb[M.I_TF] + est.tau
+        f_old = est._full_cost(a_old, Y)
 
         def fun(a):
             return M.residuals(a, Y, lay, u, tau, w, offsets=True)
@@ -493,38 +588,39 @@ class Estimator:
             sol = least_squares(fun, a0, jac=jac, bounds=(lb, ub), method="trf", x_scale="jac",
                                 ftol=1e-10, xtol=1e-10, gtol=1e-10, max_nfev=50)
         except (M.ModelError, ValueError, np.linalg.LinAlgError, FloatingPointError) as exc:
-            self._count("a_step_failed")
+            est._count("a_step_failed")
             return f"a:failed({type(exc).__name__})"
         if sol.status < 0:
-            self._count("a_step_failed")
+            est._count("a_step_failed")
             return f"a:failed(status {sol.status})"
         if not (np.all(np.isfinite(sol.x)) and math.isfinite(sol.cost)):
-            self._count("a_step_nonfinite")
+            est._count("a_step_nonfinite")
             return "a:nonfinite"
         f_new = 2.0 * float(sol.cost)
         if f_new > f_old:
             # least_squares returns its best point, so this only happens when
             # the warm start had to be moved off the t_f bound
             return "a:kept"
-        self._b = np.asarray(sol.x, dtype=float)
+        est._b = np.asarray(sol.x, dtype=float)
         return "a:ok"
 
-    def _y_step(self) -> str:
-        st = self._store
-        win = self._win()
-        lay = self._layout()
+    def y_step(self) -> str:
+        est = self.est
+        st = est._store
+        win = slice(0, est._store.n)
+        lay = est._layout()
         Y_old = st.Y[win]
         lo, hi = st.lo[win], st.hi[win]
-        a = self._b
+        a = est._b
         try:
-            Q, r = M.linear_form(a, lay, self._u, self.tau, self._weights, offsets=True)
+            Q, r = M.linear_form(a, lay, est._u, est.tau, est._weights, offsets=True)
         except M.ModelError:
-            self._count("y_step_model_error")
+            est._count("y_step_model_error")
             return "y:model_error"
         n = lay.n_frames
         me = lay.n_model_rows
         # z: separable, exact closed form
-        z_new = np.clip(a[M.I_CW] / (a[M.I_TF] - lay.frames * self.tau), lo[:, 2], hi[:, 2])
+        z_new = np.clip(a[M.I_CW] / (a[M.I_TF] - lay.frames * est.tau), lo[:, 2], hi[:, 2])
         # y: box-constrained least squares over the variables some modeling error involves
         Qc = Q[:me].tocsc()
         ycols = np.flatnonzero(np.arange(3 * n) % 3 != 2)
@@ -552,52 +648,67 @@ class Estimator:
             res = qp.least_squares_qp(Qf * g, rhs * g, lb=ylo[free] - y0, ub=yhi[free] - y0,
                                       scale=width[free])
             if not res.ok:
-                self._count(f"y_step_{res.status}")
+                est._count(f"y_step_{res.status}")
                 return f"y:{res.status}"
             y_new[free] = np.clip(y0 + res.x, ylo[free], yhi[free])
             status = f"y:{res.status}"
         Y_new = np.column_stack([y_new.reshape(n, 2), z_new])
         if not np.all(np.isfinite(Y_new)):
-            self._count("y_step_nonfinite")
+            est._count("y_step_nonfinite")
             return "y:nonfinite"
-        if self._full_cost(a, Y_new) > self._full_cost(a, Y_old):
+        if est._full_cost(a, Y_new) > est._full_cost(a, Y_old):
             # interior-point tolerance near the optimum: keep the better point
             return "y:kept"
         st.Y[win] = Y_new
         return status
 
-    # ------------------------------------------------------------------
-    # windowed path (cfg.window an integer; see "Window" in the module docstring)
-    # ------------------------------------------------------------------
 
-    def _a_step_fast(self) -> str:
+class WindowedSteps:
+    """The bounded-cost approximation (``window`` an integer W): see "Window" in
+    the module docstring."""
+
+    def __init__(self, est: "Estimator", window: int):
+        self.est = est
+        self.window = int(window)
+        self.i0 = 0                      # first stored position in the Y-step window
+        self._qps = {}                   # reusable QPs by size
+        self._refresh = 0                # next history position the Y-step refreshes
+        self._phase = 0                  # 0 / 1: history blocks start at 0 / W/2 mod W
+
+    def slide(self) -> None:
+        """Move the window's start to keep the last W frames."""
+        self.i0 = max(0, self.est._store.n - self.window)
+
+    def a_step(self) -> str:
         """The a-step over every frame by damped Gauss-Newton on the 10x10 normal equations."""
-        st = self._store
+        est = self.est
+        st = est._store
         n = st.n
         Y = st.Y[:n]
-        lb = self._t_f_lower()
+        lb = est._t_f_lower()
         try:
-            S = M.OffsetSystem(self._layout(), Y, self._u, self.tau, self._weights)
-            f_old = _sq(S, self._b)
-            b0 = self._b.copy()
+            S = M.OffsetSystem(est._layout(), Y, est._u, est.tau, est._weights)
+            f_old = _sq(S, est._b)
+            b0 = est._b.copy()
             if b0[M.I_TF] <= lb:
-                b0[M.I_TF] = lb + self.tau
+                b0[M.I_TF] = lb + est.tau
             b, f_new, nit = gauss_newton(S, b0, lb, max_iter=A_MAX_ITER)
         except (M.ModelError, ValueError, np.linalg.LinAlgError, FloatingPointError) as exc:
-            self._count("a_step_failed")
+            est._count("a_step_failed")
             return f"a:failed({type(exc).__name__})"
-        self.stats["a_iterations"] += nit
-        self.stats["a_steps"] += 1
+        est.stats["a_iterations"] += nit
+        est.stats["a_steps"] += 1
         if not (np.all(np.isfinite(b)) and math.isfinite(f_new)):
-            self._count("a_step_nonfinite")
+            est._count("a_step_nonfinite")
             return "a:nonfinite"
         if not f_new <= f_old:
             return "a:kept"
-        self._b = b
+        est._b = b
         return "a:ok"
 
     def _window_qp(self, nv: int) -> qp.ReusableQP:
         """The Y-step QP for ``nv`` variables: banded upper-triangular P, box rows [I; -I]."""
+        est = self.est
         if nv not in self._qps:
             if len(self._qps) >= 3:
                 self._qps.pop(next(iter(self._qps)))
@@ -610,10 +721,10 @@ class Estimator:
             # move is checked against f below): together ~2x faster per solve
             settings = qp.default_settings(equilibrate_enable=False, iterative_refinement_enable=False)
             self._qps[nv] = qp.ReusableQP(indptr, indices, A, [clarabel.NonnegativeConeT(2 * nv)], settings)
-            self.stats["qp_setups"] += 1
+            est.stats["qp_setups"] += 1
         return self._qps[nv]
 
-    def _y_step_window(self) -> str:
+    def y_step(self) -> str:
         """The windowed Y-step: the last ``W`` frames' ``y``, then a ``W``-frame block of older ones.
 
         Each block is an exact minimization over its ``y`` with every other
@@ -622,8 +733,9 @@ class Estimator:
         the history, so every ``y`` keeps being re-optimized (a frozen ``y``
         fitted under an early, poor ``a`` would otherwise bias the a-step).
         """
-        st = self._store
-        n, i0, W = st.n, self._i0, self.window
+        est = self.est
+        st = est._store
+        n, i0, W = st.n, self.i0, self.window
         if n <= 2 * W:
             # one block of every frame, the full batch's own Y-step, at the
             # cost of the two W-frame blocks that follow
@@ -654,14 +766,15 @@ class Estimator:
         a block frame; the move is kept only if their sum of squares does not
         increase (an exact test of ``f`` not increasing, at O(W) cost).
         """
-        st = self._store
+        est = self.est
+        st = est._store
         n = st.n
-        a = self._b
+        a = est._b
         tf, cw = a[M.I_TF], a[M.I_CW]
         if update_z:
-            t = st.frames[:n] * self.tau
+            t = st.frames[:n] * est.tau
             if not np.all(tf - t > 0):
-                self._count("y_step_model_error")
+                est._count("y_step_model_error")
                 return "y:model_error"
             st.Y[:n, 2] = np.clip(cw / (tf - t), st.lo[:n, 2], st.hi[:n, 2])
         # modeling errors that involve a block frame: positions i0 .. i1 + 1
@@ -670,9 +783,9 @@ class Estimator:
         off = i0 - s0
         lay = M.build_layout(st.frames[s0:e0])
         try:
-            C, c = M.y_row_coefficients(a, lay, self._u, self.tau, self._weights)
+            C, c = M.y_row_coefficients(a, lay, est._u, est.tau, est._weights)
         except M.ModelError:
-            self._count("y_step_model_error")
+            est._count("y_step_model_error")
             return "y:model_error"
         nw = i1 - i0
         nv = 2 * nw
@@ -713,14 +826,14 @@ class Estimator:
         lb_s = np.where(free, (lo - y_old) / s, -1.0)
         ub_s = np.where(free, (hi - y_old) / s, 1.0)
         res = self._window_qp(nv).solve(P_data, q, np.concatenate([ub_s, -lb_s]))
-        self.stats["y_solves"] += 1
-        self.stats["y_ipm_iterations"] += res.iterations
+        est.stats["y_solves"] += 1
+        est.stats["y_ipm_iterations"] += res.iterations
         if not res.ok:
-            self._count(f"y_step_{res.status}")
+            est._count(f"y_step_{res.status}")
             return f"y:{res.status}"
         y_new = np.where(free, np.clip(y_old + res.x * s, lo, hi), y_old)
         if not np.all(np.isfinite(y_new)):
-            self._count("y_step_nonfinite")
+            est._count("y_step_nonfinite")
             return "y:nonfinite"
         y_all_new = y_all.copy()
         y_all_new[2 * off:2 * off + nv] = y_new

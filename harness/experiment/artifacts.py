@@ -42,14 +42,15 @@ import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.image import imread
+from matplotlib.lines import Line2D
 
-matplotlib.use("Agg")  # headless and deterministic; must precede the pyplot import
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from harness.config import PARAM_KEYS, Scenario  # noqa: E402
-from harness.experiment import storage as io_store  # noqa: E402
+from harness.config import PARAM_KEYS
+from harness.experiment import storage as io_store
+from harness.experiment.sections import Scenario
 
 try:  # cv2 is a hard dependency (the camera renders with it); keep figures usable without
     import cv2
@@ -128,8 +129,8 @@ def _num(v) -> float:
 def _png_bytes(fig) -> bytes:
     buf = io.BytesIO()
     # no bbox_inches="tight": it would change the pixel size run to run
+    FigureCanvasAgg(fig)           # no pyplot: no global state, no backend switch at import
     fig.savefig(buf, format="png", dpi=DPI)
-    plt.close(fig)
     return buf.getvalue()
 
 
@@ -404,7 +405,7 @@ def draw_camera_figure(image: np.ndarray, row: dict, intr: Intrinsics, s: Scenar
     img = np.asarray(image)
     bg = int(s.runway.background_level)
     geo = overlay_geometry(img, row, intr, bg, detection)
-    fig = plt.figure(figsize=FIG_CAMERA, dpi=DPI, layout="constrained")
+    fig = Figure(figsize=FIG_CAMERA, dpi=DPI, layout="constrained")
     gs = fig.add_gridspec(2, 2, width_ratios=[1.45, 1.0])
     ax_full = fig.add_subplot(gs[:, 0])
     zooms = [fig.add_subplot(gs[0, 1]), fig.add_subplot(gs[1, 1])]
@@ -513,7 +514,12 @@ class FrameRecorder:
 
     # ------------------------------------------------------------ per frame
 
-    def on_frame(self, k, image, detection, meas, truth, row):
+    def on_frame(self, frame):
+        """Observe one loop frame (:class:`harness.experiment.loop.Frame`, its row set)."""
+        self.record(frame.k, frame.image, frame.detection, frame.row)
+
+    def record(self, k, image, detection, row):
+        """Keep frame ``k``'s image as a candidate for camera.png (and write it to the video)."""
         self.frames += 1
         img = np.asarray(image)
         if self.video:
@@ -656,7 +662,8 @@ def figure_estimates(runs: list[RunData], path: Path, title: str) -> Path:
     n = len(PARAM_KEYS)
     ncol = 5
     nrow = int(math.ceil(n / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=FIG_ESTIMATES, dpi=DPI, layout="constrained", squeeze=False)
+    fig = Figure(figsize=FIG_ESTIMATES, dpi=DPI, layout="constrained")
+    axes = fig.subplots(nrow, ncol, squeeze=False)
     fig.suptitle(title, fontsize=14)
     single = len(runs) == 1
     t_end = max((float(np.nanmax(r.t)) for r in runs if len(r.t)), default=1.0)
@@ -693,7 +700,7 @@ def figure_estimates(runs: list[RunData], path: Path, title: str) -> Path:
     for j in range(n, nrow * ncol):
         axes[j // ncol][j % ncol].set_axis_off()
     if not single:
-        handles = [plt.Line2D([], [], color=r.color, lw=2) for r in runs]
+        handles = [Line2D([], [], color=r.color, lw=2) for r in runs]
         fig.legend(handles, [r.label for r in runs], loc="outside lower center", ncol=min(4, len(runs)),
                    fontsize=11, title="dotted vertical: MPC engaged; dotted black: true value")
     return _save_fig(fig, path)
@@ -701,7 +708,7 @@ def figure_estimates(runs: list[RunData], path: Path, title: str) -> Path:
 
 def figure_trajectory(runs: list[RunData], path: Path, title: str) -> Path:
     """The Fig. 2 analogue: path vs glide slope, and the state against time."""
-    fig = plt.figure(figsize=FIG_TRAJECTORY, dpi=DPI, layout="constrained")
+    fig = Figure(figsize=FIG_TRAJECTORY, dpi=DPI, layout="constrained")
     fig.suptitle(title, fontsize=14)
     gs = fig.add_gridspec(3, 3, height_ratios=[1.15, 1, 1])
     ax_path = fig.add_subplot(gs[0, 0:2])
@@ -791,12 +798,12 @@ def figure_trajectory(runs: list[RunData], path: Path, title: str) -> Path:
         ax.grid(True, alpha=0.3)
     if single:
         handles, labels = axes[0].get_legend_handles_labels()
-        handles += [plt.Line2D([], [], color="k", ls=":"), plt.Line2D([], [], color="k", ls="-.")]
+        handles += [Line2D([], [], color="k", ls=":"), Line2D([], [], color="k", ls="-.")]
         labels += ["MPC engaged", "MPC disengaged"]
         fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=10,
                    title="phases")
     else:
-        handles = [plt.Line2D([], [], color=r.color, lw=2) for r in runs]
+        handles = [Line2D([], [], color=r.color, lw=2) for r in runs]
         fig.legend(handles, [r.label for r in runs], loc="outside lower center", ncol=min(4, len(runs)),
                    fontsize=11, title="dotted vertical: MPC engaged; dash-dot: disengaged")
     return _save_fig(fig, path)
@@ -906,11 +913,11 @@ def _camera_montage(runs: list[RunData], run_dirs: list[Path], path: Path) -> Pa
     for r, d in zip(runs, run_dirs):
         p = d / "camera.png"
         if p.exists():
-            imgs.append((r.label, plt.imread(str(p))))
+            imgs.append((r.label, imread(str(p))))
     if not imgs:
         return None
-    fig, axes = plt.subplots(1, len(imgs), figsize=(8.0 * len(imgs), 4.6), dpi=DPI, layout="constrained",
-                             squeeze=False)
+    fig = Figure(figsize=(8.0 * len(imgs), 4.6), dpi=DPI, layout="constrained")
+    axes = fig.subplots(1, len(imgs), squeeze=False)
     for ax, (label, im) in zip(axes[0], imgs):
         ax.imshow(im)
         ax.set_title(label, fontsize=12)

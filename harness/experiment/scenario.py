@@ -15,11 +15,16 @@ import math
 import types
 import typing
 from pathlib import Path
+from types import MappingProxyType
+from typing import Mapping
 
 import yaml
 
 from harness import config as C
-from harness.errors import ScenarioError
+from harness import registry
+from harness.errors import PluginError, ScenarioError, SettingsError
+from harness.experiment.sections import PluginOptions, Scenario
+from harness.settings import describe, shorten, spec_of
 from harness.resources import data_dir
 
 
@@ -154,10 +159,8 @@ def apply_override(data: dict, path: list[str], value) -> dict:
 
 def _describe(value) -> str:
     if isinstance(value, str):
-        return repr(value)
-    if isinstance(value, (dict, list)):
-        return f"a {type(value).__name__}"
-    return repr(value)
+        return shorten(repr(value))
+    return describe(value)
 
 
 def _unwrap_optional(tp):
@@ -169,7 +172,7 @@ def _unwrap_optional(tp):
     return tp, False
 
 
-def _convert(tp, value, path: str, problems: list[str]):
+def _convert(tp, value, path: str, problems: list[str], where: Path | None):
     """Convert a YAML value to the annotated type, appending problems."""
     tp, optional = _unwrap_optional(tp)
     if value is None:
@@ -178,7 +181,7 @@ def _convert(tp, value, path: str, problems: list[str]):
         problems.append(f"{path}: expected {_type_name(tp)}, got null")
         return _MISSING
     if dataclasses.is_dataclass(tp):
-        return _build_dataclass(tp, value, path, problems)
+        return _build_dataclass(tp, value, path, problems, where)
     if tp is bool:
         if isinstance(value, bool):
             return value
@@ -189,14 +192,17 @@ def _convert(tp, value, path: str, problems: list[str]):
             problems.append(f"{path}: expected an integer, got {_describe(value)}")
             return _MISSING
         if isinstance(value, float) and not (math.isfinite(value) and value.is_integer()):
-            problems.append(f"{path}: expected an integer, got {value!r}")
+            problems.append(f"{path}: expected an integer, got {_describe(value)}")
             return _MISSING
         return int(value)
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             problems.append(f"{path}: expected a number, got {_describe(value)}")
             return _MISSING
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:
+            value = math.inf
         if not math.isfinite(value):
             problems.append(f"{path}: expected a finite number, got {value!r}")
             return _MISSING
@@ -211,7 +217,7 @@ def _convert(tp, value, path: str, problems: list[str]):
         if not isinstance(value, list):
             problems.append(f"{path}: expected a list, got {_describe(value)}")
             return _MISSING
-        items = [_convert(item_tp, v, f"{path}[{i}]", problems) for i, v in enumerate(value)]
+        items = [_convert(item_tp, v, f"{path}[{i}]", problems, where) for i, v in enumerate(value)]
         return tuple(items) if _MISSING not in items else _MISSING
     if tp is object:
         return value
@@ -226,182 +232,119 @@ def _type_name(tp) -> str:
     )
 
 
-def _build_dataclass(cls, value, path: str, problems: list[str]):
+def _construct(cls, kwargs: dict, prefix: str, problems: list[str], clean: bool):
+    """``cls(**kwargs)``; its bound and cross-field problems prefixed. Cross-field
+    checks are reported only when every field converted (``clean``)."""
+    bounds = []
+    for f in dataclasses.fields(cls):
+        spec = spec_of(f)
+        if spec is not None and f.name in kwargs:
+            msg = spec.problem(kwargs[f.name])
+            if msg:
+                bounds.append(f"{prefix}{f.name}: {msg}")
+    problems.extend(bounds)
+    if bounds or not clean:
+        return _MISSING
+    try:
+        return cls(**kwargs)
+    except SettingsError as exc:
+        problems.extend(f"{prefix}{line}" for line in exc.problems)
+        return _MISSING
+
+
+def _build_dataclass(cls, value, path: str, problems: list[str], where: Path | None = None):
     prefix = f"{path}." if path else ""
     if not isinstance(value, dict):
         problems.append(f"{path or 'top level'}: expected a mapping, got {_describe(value)}")
         return _MISSING
+    if getattr(cls, "ROLE", None) is not None:
+        return _build_section(cls, value, path, problems, where)
+    n0 = len(problems)
     hints = typing.get_type_hints(cls)
     known = {f.name: f for f in dataclasses.fields(cls)}
     for key in value:
         if key not in known:
             hint = ", ".join(sorted(known))
-            problems.append(f"{prefix}{key}: unknown key (known keys here: {hint})")
+            problems.append(f"{prefix}{_key_text(key)}: unknown key (known keys here: {hint})")
     kwargs = {}
-    for name, f in known.items():
+    for name in known:
         if name in value:
-            converted = _convert(hints[name], value[name], f"{prefix}{name}", problems)
+            converted = _convert(hints[name], value[name], f"{prefix}{name}", problems, where)
             if converted is not _MISSING:
                 kwargs[name] = converted
-    try:
-        return cls(**kwargs)
-    except TypeError:
+    return _construct(cls, kwargs, prefix, problems, clean=len(problems) == n0)
+
+
+def _key_text(key) -> str:
+    return key if isinstance(key, str) else _describe(key)
+
+
+def _build_section(cls, value: dict, path: str, problems: list[str], where: Path | None):
+    """A component section: ``kind``, the loop's keys, and the kind's own settings."""
+    n0 = len(problems)
+    role = cls.ROLE
+    own = [f.name for f in dataclasses.fields(cls) if f.name not in ("settings",)]
+    kind = value.get("kind", cls.kind)
+    loop_part = {k: v for k, v in value.items() if k in own}
+    rest = {k: v for k, v in value.items() if k not in own}
+    section = _build_dataclass_fields(cls, loop_part, path, problems, where)
+    if not isinstance(kind, str):
         return _MISSING
+    try:
+        component = registry.resolve(role, kind, [where] if where is not None else [])
+    except PluginError as exc:
+        problems.append(f"{path}.kind: {exc}")
+        return _MISSING
+    settings = component_settings_from(component, rest, path, problems, where)
+    if section is _MISSING or settings is _MISSING or len(problems) != n0:
+        return _MISSING
+    return dataclasses.replace(section, settings=settings)
 
 
-# -------------------------------------------------------------- value validation
+def _build_dataclass_fields(cls, value: dict, path: str, problems: list[str], where):
+    prefix = f"{path}." if path else ""
+    n0 = len(problems)
+    hints = typing.get_type_hints(cls)
+    kwargs = {}
+    for name, v in value.items():
+        converted = _convert(hints[name], v, f"{prefix}{name}", problems, where)
+        if converted is not _MISSING:
+            kwargs[name] = converted
+    return _construct(cls, kwargs, prefix, problems, clean=len(problems) == n0)
 
 
-def _check_range(problems, path, value, lo=None, hi=None, lo_open=False, hi_open=False, what=""):
-    if value is None:
-        return
-    bad = False
-    if lo is not None and (value < lo or (lo_open and value == lo)):
-        bad = True
-    if hi is not None and (value > hi or (hi_open and value == hi)):
-        bad = True
-    if bad:
-        lo_s = "(" if lo_open else "["
-        hi_s = ")" if hi_open else "]"
-        rng = f"{lo_s}{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}{hi_s}"
-        problems.append(f"{path}: {value!r} is outside {rng}{what}")
+def component_settings_from(component, options: dict, path: str, problems: list[str], where=None):
+    """The settings object of ``component`` (a class) from a section's remaining keys."""
+    prefix = f"{path}." if path else ""
+    settings_cls = getattr(component, "Settings", None)
+    if settings_cls is not None and dataclasses.is_dataclass(settings_cls):
+        return _build_dataclass(settings_cls, options, path, problems, where)
+    names, var_kw = registry.accepted_keys(component)
+    bad = [k for k in options if not var_kw and k not in names]
+    for key in bad:
+        hint = ", ".join(sorted(["kind"] + list(names)))
+        problems.append(f"{prefix}{_key_text(key)}: unknown key (known keys here: {hint})")
+    return _MISSING if bad else PluginOptions(MappingProxyType(dict(options)))
 
 
-def validate(s: C.Scenario) -> list[str]:
-    """Check values that are well-typed but impossible. Returns problem lines."""
-    p: list[str] = []
-    if not s.name.strip():
-        p.append("name: must not be empty")
-    _check_range(p, "seed", s.seed, 0, 2**31 - 1)
-    if s.plant.kind not in ("jsbsim", "linear"):
-        p.append(f"plant.kind: expected 'jsbsim' or 'linear', got {s.plant.kind!r}")
-    cam = s.camera
-    _check_range(p, "camera.width_px", cam.width_px, 0, 10000, lo_open=True)
-    _check_range(p, "camera.height_px", cam.height_px, 0, 10000, lo_open=True)
-    _check_range(p, "camera.hfov_deg", cam.hfov_deg, 0, 180, True, True)
-    _check_range(p, "camera.vfov_deg", cam.vfov_deg, 0, 180, True, True)
-    _check_range(p, "camera.fps", cam.fps, 0, 1000, lo_open=True)
-    _check_range(p, "sim.dt_s", s.sim.dt_s, 0, 0.1, lo_open=True)
-    if cam.fps > 0 and s.sim.dt_s > 0:
-        ratio = (1.0 / cam.fps) / s.sim.dt_s
-        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
-            p.append(
-                f"camera.fps: {cam.fps!r} gives a frame period of {1.0 / cam.fps:.6g} s, "
-                f"not a whole number of physics steps of sim.dt_s = {s.sim.dt_s!r} s"
-            )
-    rw = s.runway
-    _check_range(p, "runway.width_m", rw.width_m, 0, 500, lo_open=True)
-    _check_range(p, "runway.length_m", rw.length_m, 0, 10000, lo_open=True)
-    _check_range(p, "runway.marker_depth_m", rw.marker_depth_m, 0, 100, lo_open=True)
-    if not (0 < rw.marker_distance_m < rw.length_m - rw.marker_depth_m):
-        p.append(
-            f"runway.marker_distance_m: {rw.marker_distance_m!r} must lie inside the runway "
-            f"(0, {rw.length_m - rw.marker_depth_m:g}) m"
-        )
-    levels = {}
-    for key in ("background_level", "runway_level", "marker_level"):
-        v = getattr(rw, key)
-        _check_range(p, f"runway.{key}", v, 0, 255)
-        levels[key] = v
-    if len(set(levels.values())) != 3:
-        p.append(f"runway: background, runway and marker grey levels must differ, got {levels}")
-    st = s.start
-    if st.distance_m <= 0:
-        p.append(
-            f"start.distance_m: {st.distance_m!r} puts the aircraft at or past the runway "
-            "beginning (must be > 0)"
-        )
-    _check_range(p, "start.distance_m", st.distance_m, None, 20000)
-    _check_range(p, "start.airspeed_mps", st.airspeed_mps, 15, 80)
-    _check_range(p, "start.pitch_deg", st.pitch_deg, -30, 30)
-    _check_range(p, "start.pitch_rate_degps", st.pitch_rate_degps, -30, 30)
-    _check_range(p, "glide_slope.ratio", s.glide_slope.ratio, 2, 100)
-    if s.glide_slope.ratio > 0 and st.distance_m > 0:
-        h0 = st.distance_m / s.glide_slope.ratio + st.height_offset_m
-        if h0 <= 2.0:
-            p.append(
-                f"start.height_offset_m: {st.height_offset_m!r} puts the aircraft {h0:.3g} m "
-                "above the ground (must be > 2 m)"
-            )
-    ws = s.wind
-    _check_range(p, "wind.headwind_mps", ws.headwind_mps, -30, 30)
-    if st.airspeed_mps - ws.headwind_mps <= 5:
-        p.append(
-            f"wind.headwind_mps: {ws.headwind_mps!r} leaves a ground speed of "
-            f"{st.airspeed_mps - ws.headwind_mps:g} m/s (must be > 5 m/s)"
-        )
-    _check_range(p, "wind.turbulence.severity", ws.turbulence.severity, 0, 7)
-    for i, g in enumerate(ws.gusts):
-        _check_range(p, f"wind.gusts[{i}].t_s", g.t_s, 0, None)
-        _check_range(p, f"wind.gusts[{i}].magnitude_mps", g.magnitude_mps, 0, 30)
-        _check_range(p, f"wind.gusts[{i}].ramp_s", g.ramp_s, 0, 60, lo_open=True)
-        _check_range(p, f"wind.gusts[{i}].steady_s", g.steady_s, 0, 60)
-        if g.direction not in ("head", "tail", "up", "down"):
-            p.append(f"wind.gusts[{i}].direction: expected 'head', 'tail', 'up' or 'down', got {g.direction!r}")
-    _check_range(p, "wind.turbulence.wind_at_20ft_mps", ws.turbulence.wind_at_20ft_mps, 0, 40)
-    ac = s.aircraft
-    if ac.elevator_min_deg >= 0 or ac.elevator_max_deg <= 0:
-        p.append(
-            f"aircraft: elevator range [{ac.elevator_min_deg}, {ac.elevator_max_deg}] deg must "
-            "contain 0"
-        )
-    if not (ac.min_weight_lb <= s.weight_lb <= ac.max_weight_lb):
-        p.append(
-            f"weight_lb: {s.weight_lb!r} is outside the {ac.name} limits "
-            f"[{ac.min_weight_lb:g}, {ac.max_weight_lb:g}] lb"
-        )
-    est = s.estimator
-    if est.kind not in ("quantized", "basic", "oracle"):
-        p.append(f"estimator.kind: expected 'quantized', 'basic' or 'oracle', got {est.kind!r}")
-    _check_range(p, "estimator.start_s", est.start_s, 0, None)
-    _check_range(p, "estimator.iterations", est.iterations, 1, 100)
-    _check_range(p, "estimator.observability_index", est.observability_index, 2, 2,
-                 what=" (the model's observability index is 2)")
-    if est.weighting not in ("interval", "none"):
-        p.append(f"estimator.weighting: expected 'interval' or 'none', got {est.weighting!r}")
-    w = est.window
-    if not (w == "all" or (isinstance(w, int) and not isinstance(w, bool) and w >= C.MIN_ESTIMATOR_WINDOW)):
-        p.append(f"estimator.window: expected 'all' or an integer >= {C.MIN_ESTIMATOR_WINDOW} frames, got {w!r}")
-    ctl = s.controller
-    _check_range(p, "controller.horizon", ctl.horizon, 2, 2000)
-    _check_range(p, "controller.elevator_limit_deg", ctl.elevator_limit_deg, 0, 30, lo_open=True)
-    if ctl.elevator_limit_deg > min(-ac.elevator_min_deg, ac.elevator_max_deg):
-        p.append(
-            f"controller.elevator_limit_deg: {ctl.elevator_limit_deg!r} exceeds the airframe's "
-            f"elevator range [{ac.elevator_min_deg:g}, {ac.elevator_max_deg:g}] deg"
-        )
-    _check_range(p, "controller.engage_s", ctl.engage_s, 0, None)
-    _check_range(p, "controller.state_lag_frames", ctl.state_lag_frames, 0, 500)
-    if ctl.engage_s < est.start_s:
-        p.append(
-            f"controller.engage_s: {ctl.engage_s!r} is before estimator.start_s = {est.start_s!r}"
-            " (the MPC needs an estimate)"
-        )
-    if ctl.terminal not in ("soft", "hard"):
-        p.append(f"controller.terminal: expected 'soft' or 'hard', got {ctl.terminal!r}")
-    _check_range(p, "controller.terminal_penalty", ctl.terminal_penalty, 0, None, lo_open=True)
-    ex = s.excitation
-    times = [step.t_s for step in ex.steps]
-    if any(b < a for a, b in zip(times, times[1:])):
-        p.append(f"excitation.steps: times must be non-decreasing, got {times}")
-    for i, step in enumerate(ex.steps):
-        _check_range(p, f"excitation.steps[{i}].t_s", step.t_s, 0, None)
-        _check_range(p, f"excitation.steps[{i}].elevator_deg", step.elevator_deg * ex.amplitude_scale,
-                     -ctl.elevator_limit_deg, ctl.elevator_limit_deg, what=" (scaled, deg)")
-    _check_range(p, "excitation.amplitude_scale", ex.amplitude_scale, 0, 10)
-    so = s.stop
-    _check_range(p, "stop.max_time_s", so.max_time_s, 0, 3600, lo_open=True)
-    _check_range(p, "stop.ground_time_s", so.ground_time_s, 0, 60)
-    _check_range(p, "stop.crash_sink_mps", so.crash_sink_mps, 0, None, lo_open=True)
-    _check_range(p, "stop.hard_landing_sink_mps", so.hard_landing_sink_mps, 0, None, lo_open=True)
-    _check_range(p, "stop.lost_frames", so.lost_frames, 1, None)
-    f = s.faults
-    for key in ("dropout_prob", "salt_prob", "duplicate_prob", "occlusion_fraction"):
-        _check_range(p, f"faults.{key}", getattr(f, key), 0, 1)
-    _check_range(p, "faults.dropout_burst_frames", f.dropout_burst_frames, 1, 10000)
-    _check_range(p, "faults.noise_sigma", f.noise_sigma, 0, 255)
-    _check_range(p, "faults.blur_px", f.blur_px, 0, 50)
-    return p
+def settings_kwargs(settings) -> dict:
+    """The constructor keyword arguments a section's ``settings`` stand for."""
+    if settings is None:
+        return {}
+    if isinstance(settings, PluginOptions):
+        return settings.as_kwargs()
+    return {f.name: getattr(settings, f.name) for f in dataclasses.fields(settings)}
+
+
+def resolved_settings(section, where=None):
+    """``section.settings``, or the kind's defaults when None (a Scenario built in Python)."""
+    if section.settings is not None:
+        return section.settings
+    component = registry.resolve(section.ROLE, section.kind, [where] if where else [])
+    settings_cls = getattr(component, "Settings", None)
+    if settings_cls is not None and dataclasses.is_dataclass(settings_cls):
+        return settings_cls()
+    return PluginOptions()
 
 
 # -------------------------------------------------------------------- public API
@@ -426,12 +369,16 @@ def _aircraft_mapping(value, scenario_dir: Path | None, problems: list[str]):
         if cand.exists():
             return load_yaml_mapping(cand)
     known = sorted(p.stem for p in data_dir("aircraft").glob("*.yaml"))
-    problems.append(f"aircraft: unknown aircraft {value!r} (known: {', '.join(known) or 'none'})")
+    problems.append(f"aircraft: unknown aircraft {_describe(value)} (known: {', '.join(known) or 'none'})")
     return None
 
 
-def build_scenario(data: dict, scenario_dir: Path | None = None) -> C.Scenario:
-    """Validate a merged scenario mapping and build the frozen Scenario."""
+def build_scenario(data: dict, scenario_dir: Path | None = None) -> Scenario:
+    """Validate a merged scenario mapping and build the frozen Scenario.
+
+    ``scenario_dir`` is searched for ``"module:Class"`` plug-ins (before ``sys.path``)
+    and relative aircraft files.
+    """
     problems: list[str] = []
     data = copy.deepcopy(data)
     data.pop("extends", None)
@@ -441,9 +388,7 @@ def build_scenario(data: dict, scenario_dir: Path | None = None) -> C.Scenario:
             data.pop("aircraft")
         else:
             data["aircraft"] = mapping
-    scenario = _build_dataclass(C.Scenario, data, "", problems)
-    if scenario is not _MISSING and not problems:
-        problems.extend(validate(scenario))
+    scenario = _build_dataclass(Scenario, data, "", problems, scenario_dir)
     if problems:
         raise ScenarioError(problems)
     return scenario
@@ -468,39 +413,133 @@ def load_scenario_data(path, overrides=()) -> dict:
     return data
 
 
-def load_scenario(path, overrides=()) -> C.Scenario:
+def scenario_path(name_or_path) -> Path:
+    """A scenario file: a path as given, else a shipped scenario's name (``headwind5``)."""
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml") or path.exists() or len(path.parts) > 1:
+        return path
+    return data_dir("scenarios") / f"{name_or_path}.yaml"
+
+
+def sweep_path(name_or_path) -> Path:
+    """A sweep file: a path as given, else a shipped sweep's name (``smoke``)."""
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml") or path.exists() or len(path.parts) > 1:
+        return path
+    return data_dir("scenarios") / "sweeps" / f"{name_or_path}.yaml"
+
+
+def load_scenario(path, overrides=()) -> Scenario:
     """Load, merge, override and validate a scenario file.
 
     Parameters
     ----------
     path : str or Path
+        a scenario file, or the name of a shipped scenario (``"headwind5"``).
     overrides : iterable of ``"key.path=value"`` strings or ``(path_list, value)``
     """
-    path = Path(path)
+    path = scenario_path(path)
     data = load_scenario_data(path, overrides)
     return build_scenario(data, path.resolve().parent)
 
 
 def scenario_to_dict(s) -> dict:
-    """A plain mapping of a Scenario (or any config dataclass), fully resolved."""
+    """A plain mapping of a Scenario (or any config dataclass), fully resolved;
+    a component section's settings are flattened into the section."""
+    if dataclasses.is_dataclass(s) and getattr(s, "ROLE", None) is not None:
+        out = {f.name: scenario_to_dict(getattr(s, f.name)) for f in dataclasses.fields(s)
+               if f.name != "settings"}
+        out.update({k: scenario_to_dict(v) for k, v in settings_kwargs(resolved_settings(s)).items()})
+        return out
     if dataclasses.is_dataclass(s):
         return {f.name: scenario_to_dict(getattr(s, f.name)) for f in dataclasses.fields(s)}
     if isinstance(s, tuple):
         return [scenario_to_dict(v) for v in s]
+    if isinstance(s, Mapping):
+        return {k: scenario_to_dict(v) for k, v in s.items()}
     return s
 
 
-def scenario_to_yaml(s: C.Scenario) -> str:
+def scenario_to_yaml(s: Scenario) -> str:
     """YAML of the fully resolved scenario; loading it gives the same Scenario."""
     return dump_yaml(scenario_to_dict(s))
 
 
-def with_overrides(s: C.Scenario, overrides) -> C.Scenario:
+def with_overrides(s: Scenario, overrides) -> Scenario:
     """Re-validate a Scenario with extra ``(path_list, value)`` overrides."""
     data = scenario_to_dict(s)
     for key, value in overrides:
         data = apply_override(data, list(key), value)
     return build_scenario(data)
+
+
+# ----------------------------------------------------------------- key reference
+
+
+def _default_text(f: dataclasses.Field) -> str:
+    if f.default is not dataclasses.MISSING:
+        v = f.default
+    elif f.default_factory is not dataclasses.MISSING:
+        v = f.default_factory()
+        if isinstance(v, tuple) and v and dataclasses.is_dataclass(v[0]):
+            return f"{len(v)} entries"
+        if isinstance(v, C.ModelParams):
+            return "the airframe's"
+    else:
+        return "required"
+    if v is None:
+        return "none"
+    if isinstance(v, tuple):
+        return "[" + ", ".join(map(str, v)) + "]" if v else "none"
+    if isinstance(v, bool):
+        return str(v).lower()
+    if isinstance(v, float) and v.is_integer() and abs(v) < 1e6:
+        return f"{v:g}"
+    return str(v)
+
+
+def _reference_rows(cls, prefix: str, rows: list, kind: str | None = None) -> None:
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        spec = spec_of(f)
+        if spec is None:
+            continue
+        tp, _ = _unwrap_optional(hints[f.name])
+        key = f"{prefix}{f.name}"
+        if dataclasses.is_dataclass(tp) and tp is not C.ModelParams:
+            _reference_rows(tp, key + ".", rows, kind)
+            if getattr(tp, "ROLE", None) is not None:
+                kinds: dict = {}
+                for name in registry.builtin_kinds(tp.ROLE):
+                    settings_cls = getattr(registry.resolve(tp.ROLE, name), "Settings", None)
+                    if settings_cls is not None:
+                        kinds.setdefault(settings_cls, []).append(name)
+                for settings_cls, names in kinds.items():
+                    _reference_rows(settings_cls, key + ".", rows, ", ".join(names))
+            continue
+        doc = f"({kind}) {spec.doc}" if kind else spec.doc
+        rows.append((key, doc, spec.unit, _default_text(f), spec.bounds_text()))
+
+
+def key_reference() -> list[tuple[str, str, str, str, str]]:
+    """``(key, meaning, unit, default, allowed)`` of every scenario key, from the declarations.
+
+    A component section lists its ``kind``, the loop's keys, then each
+    built-in kind's own settings (``(mpc)`` in the meaning names the kinds
+    that take the key).
+    """
+    rows: list = []
+    _reference_rows(Scenario, "", rows)
+    return rows
+
+
+def keys_markdown() -> str:
+    """The README's scenario key table."""
+    lines = ["| key | meaning | unit | default | allowed |", "| --- | --- | --- | --- | --- |"]
+    for key, doc, unit, default, bounds in key_reference():
+        cells = [f"`{key}`", doc, unit, f"`{default}`" if default else "", bounds]
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(lines) + "\n"
 
 
 # ------------------------------------------------------------------- sweep files
@@ -548,7 +587,7 @@ def load_sweep_file(path) -> dict:
     ScenarioError
         One line per problem, naming the key and the offending value.
     """
-    path = Path(path)
+    path = sweep_path(path)
     data = load_yaml_mapping(path)
     problems: list[str] = []
     for key in data:

@@ -224,8 +224,9 @@ def execute_run(task: dict) -> None:
     from harness.experiment.runner import execute
     from harness.experiment.scenario import build_scenario
 
-    s = build_scenario(task["scenario"], Path(task["scenario_dir"]))
-    execute(s, Path(task["run_dir"]), progress=False, video=False, figures=bool(task["figures"]))
+    where = Path(task["scenario_dir"])
+    s = build_scenario(task["scenario"], where)
+    execute(s, Path(task["run_dir"]), progress=False, video=False, figures=bool(task["figures"]), where=where)
 
 
 def function_ref(fn) -> str:
@@ -374,11 +375,17 @@ def _child_main() -> int:
 # ------------------------------------------------------------ summary.csv rows
 
 
+#: summary.json keys that are records, not metrics (kept out of summary.csv)
+NOT_METRICS = ("events", "provenance")
+
+
 def flatten_metrics(summary: dict, prefix: str = "") -> dict:
     """Scalar metrics of a summary, nested dicts flattened with '.' (lists skipped)."""
     out = {}
     for key, value in summary.items():
         path = f"{prefix}{key}"
+        if not prefix and key in NOT_METRICS:
+            continue
         if isinstance(value, dict):
             out.update(flatten_metrics(value, path + "."))
         elif not isinstance(value, list):

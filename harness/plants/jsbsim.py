@@ -24,12 +24,14 @@ aileron and a heading hold on the rudder keep the aircraft aligned.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import jsbsim
 import numpy as np
 
-from harness.config import PlantState, Pose, Scenario
+from harness.config import PlantState, Pose
 from harness.errors import PlantError
+from harness.settings import Settings
 
 FT = 0.3048
 KNOWN_GEAR_UNITS = 3  # c172p: nose, left main, right main; further units are structure
@@ -48,18 +50,26 @@ def _quiet():
         pass
 
 
+@dataclass(frozen=True)
+class JSBSimSettings(Settings):
+    """The ``jsbsim`` plant's own settings (none yet: the airframe, wind and
+    start are the scenario's shared sections)."""
+
+
 class JSBSimPlant:
     """JSBSim c172p with the harness's initial conditions and lateral hold.
 
-    Parameters
-    ----------
-    scenario : Scenario
-        Frozen, validated scenario.
+    Constructed without settings; :meth:`reset` takes the airframe, weight,
+    wind, start, glide slope, physics step and seed from the run context.
     """
 
-    def __init__(self, scenario: Scenario):
-        self.scenario = scenario
-        self.aircraft = scenario.aircraft
+    kind = "jsbsim"
+    Settings = JSBSimSettings
+
+    def __init__(self):
+        self.scenario = None
+        self.aircraft = None
+        self._n_sub = 1
         self._fdm = None
         self._lat0 = math.radians(_LAT0_DEG)
         phi = self._lat0
@@ -74,15 +84,16 @@ class JSBSimPlant:
         if not ok:
             raise PlantError(f"JSBSim {what} returned False at t = {self._t:.3f} s")
 
-    def reset(self) -> PlantState:
-        """Create the FDM and put the aircraft at the scenario's initial state."""
-        s = self.scenario
-        ac = self.aircraft
+    def reset(self, context) -> PlantState:
+        """Create the FDM and put the aircraft at the context's initial state."""
+        self.scenario = s = context
+        self.aircraft = ac = context.aircraft
+        self._n_sub = int(context.steps_per_frame)
         _quiet()
         fdm = jsbsim.FGFDMExec(None)
         fdm.set_debug_level(0)
         self._check(fdm.load_model(ac.jsbsim_model), f"load_model({ac.jsbsim_model!r})")
-        fdm.set_dt(s.sim.dt_s)
+        fdm.set_dt(s.sim_dt_s)
         fdm["simulation/randomseed"] = int(s.seed)
 
         load = s.weight_lb - ac.empty_weight_lb - ac.fuel_lb
@@ -227,8 +238,8 @@ class JSBSimPlant:
         fdm["fcs/aileron-cmd-norm"] = float(np.clip(-(g.roll_p * (roll - roll_ref) + g.roll_d * p), -1, 1))
         fdm["fcs/rudder-cmd-norm"] = float(np.clip(g.heading_p * psi_err + g.yaw_rate_d * r, -1, 1))
 
-    def step(self, elevator_deg: float, n_steps: int) -> PlantState:
-        """Hold ``elevator_deg`` (from trim) for ``n_steps`` physics steps; return the new state."""
+    def step(self, elevator_deg: float) -> PlantState:
+        """Hold ``elevator_deg`` (from trim) for one frame; return the new state."""
         if self._fdm is None:
             raise PlantError("step() before reset()")
         if not math.isfinite(elevator_deg):
@@ -237,11 +248,11 @@ class JSBSimPlant:
         absolute = float(np.clip(self.trim_elevator_deg + elevator_deg, ac.elevator_min_deg, ac.elevator_max_deg))
         fdm = self._fdm
         fdm["fcs/elevator-cmd-norm"] = self._elevator_norm(absolute)
-        for _ in range(int(n_steps)):
+        for _ in range(self._n_sub):
             self._start_gusts()
             self._lateral_hold()
             self._check(fdm.run(), "run()")
-            self._t += self.scenario.sim.dt_s
+            self._t += self.scenario.sim_dt_s
         return self.state()
 
     # ------------------------------------------------------------------ state
@@ -304,6 +315,15 @@ class JSBSimPlant:
             except KeyError:
                 return False
             i += 1
+
+    @property
+    def camera_lever_arm_m(self) -> float:
+        """The camera's distance ahead of the CG, whose signals the model describes."""
+        return float(self.aircraft.camera_offset_x_m)
+
+    def info(self) -> dict:
+        """Facts for summary.json: the trim found at reset."""
+        return {"trim_elevator_deg": self.trim_elevator_deg}
 
     def weight_lb(self) -> float:
         return float(self._fdm["inertia/weight-lbs"])

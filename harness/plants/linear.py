@@ -2,8 +2,8 @@
 
 The truth is exactly the discrete model the estimator fits (:mod:`harness.model`,
 forward Euler at the frame period), so the estimates can be checked against
-known parameters. The interface is the JSBSim plant's: ``reset()`` and
-``step(elevator_deg, n_steps)``, both returning a :class:`PlantState`.
+known parameters. The interface is the JSBSim plant's: ``reset(context)`` and
+``step(elevator_deg)``, both returning a :class:`PlantState`.
 
 Geometry (§IV-B): ``d = V_E (t_f - t)`` is the slant distance from the CG to
 the runway's beginning, ``V_E`` the ground speed (held constant by the model),
@@ -27,27 +27,28 @@ The other eight (dynamic) parameters are taken from ``params`` as given.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from harness.estimation import model as M
-from harness.config import ModelParams, PlantState, Pose, Scenario
+from harness.config import ModelParams, PlantState, Pose
 from harness.errors import PlantError
+from harness.settings import Settings, setting
 
 
-def focal_length_px(scenario: Scenario) -> float:
+def focal_length_px(scenario) -> float:
     """Horizontal focal length ``fx`` [px] of the scenario's pinhole camera."""
     cam = scenario.camera
     return (cam.width_px / 2.0) / math.tan(math.radians(cam.hfov_deg) / 2.0)
 
 
-def ground_speed_mps(scenario: Scenario) -> float:
+def ground_speed_mps(scenario) -> float:
     """``V_E``: the start airspeed minus the headwind (level flight at t = 0)."""
     return scenario.start.airspeed_mps - scenario.wind.headwind_mps
 
 
-def start_position_m(scenario: Scenario) -> tuple[float, float]:
+def start_position_m(scenario) -> tuple[float, float]:
     """CG position ``(px, pz)`` at t = 0 in the runway frame."""
     gamma_r = scenario.glide_slope.gamma_r_rad
     px = -scenario.start.distance_m
@@ -55,7 +56,7 @@ def start_position_m(scenario: Scenario) -> tuple[float, float]:
     return px, pz
 
 
-def true_params(scenario: Scenario, params: ModelParams) -> ModelParams:
+def true_params(scenario, params: ModelParams) -> ModelParams:
     """``params`` with ``t_f`` and ``C_w`` replaced by the scenario's values."""
     v_e = ground_speed_mps(scenario)
     if not v_e > 0:
@@ -66,27 +67,42 @@ def true_params(scenario: Scenario, params: ModelParams) -> ModelParams:
                    C_w=focal_length_px(scenario) * scenario.runway.width_m / v_e)
 
 
+@dataclass(frozen=True)
+class LinearPlantSettings(Settings):
+    """The ``linear`` plant's settings."""
+
+    params: ModelParams | None = setting(
+        None, doc="true parameters (mapping of the 10 keys; t_f and C_w follow from the geometry), "
+                  "else the airframe's linear_model")
+
+
 class LinearPlant:
     """The reduced-order model stepped exactly once per frame period.
 
     Parameters
     ----------
-    scenario : Scenario
-    params : ModelParams
+    params : ModelParams, optional
         dynamic parameters; ``t_f`` and ``C_w`` are overridden (see the module
         docstring); the parameters actually simulated are :attr:`params`.
+        None: the airframe's ``linear_model``.
     """
 
-    def __init__(self, scenario: Scenario, params: ModelParams):
-        self.scenario = scenario
-        self.params = true_params(scenario, params)
-        self._a = self.params.as_array()
-        self.tau_s = scenario.frame_period_s
-        self.v_e = ground_speed_mps(scenario)
-        self.gamma_r = scenario.glide_slope.gamma_r_rad
+    kind = "linear"
+    Settings = LinearPlantSettings
+    #: the camera sits at the model's reference point
+    camera_lever_arm_m = 0.0
+
+    def __init__(self, params: ModelParams | None = None):
+        self.settings = LinearPlantSettings(params=params)
+        self.scenario = None
+        self.params = None
         self._x = None
         self._k = 0
         self._elevator_deg = 0.0
+
+    def info(self) -> dict:
+        """Facts for summary.json: the simulated parameters."""
+        return {"true_params": self.params.as_dict()}
 
     @property
     def x(self) -> np.ndarray:
@@ -99,7 +115,18 @@ class LinearPlant:
     def frame(self) -> int:
         return self._k
 
-    def reset(self) -> PlantState:
+    def reset(self, context) -> PlantState:
+        """Put the model at the context's initial state."""
+        params = self.settings.params or context.aircraft.linear_model
+        if params is None:
+            raise PlantError(f"the linear plant needs plant.params or aircraft {context.aircraft.name!r} "
+                             "linear_model (see scripts/identify_linear_model.py)")
+        self.scenario = context
+        self.params = true_params(context, params)
+        self._a = self.params.as_array()
+        self.tau_s = context.frame_period_s
+        self.v_e = ground_speed_mps(context)
+        self.gamma_r = context.glide_slope.gamma_r_rad
         px, pz = start_position_m(self.scenario)
         theta_p = math.atan2(-pz, -px) - self.gamma_r
         start = self.scenario.start
@@ -110,18 +137,11 @@ class LinearPlant:
         self._arrived = False
         return self.state()
 
-    def step(self, elevator_deg: float, n_steps: int) -> PlantState:
-        """Hold ``elevator_deg`` (clipped to the aircraft's range) for one frame.
-
-        ``n_steps`` must be ``scenario.steps_per_frame``: the model is exact
-        only at its own period, so any other step count is refused.
-        """
+    def step(self, elevator_deg: float) -> PlantState:
+        """Hold ``elevator_deg`` (clipped to the aircraft's range) for one frame period
+        (the model is exact only at its own period)."""
         if self._x is None:
             raise PlantError("reset() has not been called")
-        if n_steps != self.scenario.steps_per_frame:
-            raise PlantError(
-                f"the linear plant steps one frame period at a time: n_steps must be "
-                f"{self.scenario.steps_per_frame}, got {n_steps}")
         if not math.isfinite(elevator_deg):
             raise PlantError(f"elevator command {elevator_deg} is not finite")
         ac = self.scenario.aircraft

@@ -31,12 +31,13 @@ of view over the full image extent: ``fx = (W / 2) / tan(hfov / 2)``,
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import cv2
 import numpy as np
 
-from harness.config import CameraConfig, Pose, RunwayConfig
-from harness.errors import ScenarioError
+from harness.config import Pose, RunwayConfig
+from harness.settings import Settings, setting
 
 #: fractional bits of the vertex coordinates handed to cv2.fillPoly
 FILL_SHIFT = 8
@@ -133,6 +134,42 @@ def _split_rows(pts: list) -> np.ndarray:
     return out
 
 
+@dataclass(frozen=True)
+class CameraConfig(Settings):
+    """Pinhole camera geometry; principal point at the image centre.
+
+    The detector, the measurement model and the camera-to-CG bound read the
+    same geometry, so it is the ``camera`` section's, whatever its ``kind``.
+    """
+
+    width_px: int = setting(640, unit="px", lo=2, hi=10000, doc="image width")
+    height_px: int = setting(480, unit="px", lo=2, hi=10000, doc="image height")
+    hfov_deg: float = setting(32.0, unit="deg", lo=0, hi=180, lo_open=True, hi_open=True,
+                              doc="horizontal field of view")
+    vfov_deg: float = setting(24.0, unit="deg", lo=0, hi=180, lo_open=True, hi_open=True,
+                              doc="vertical field of view")
+    fps: float = setting(50.0, unit="1/s", lo=0, lo_open=True, hi=1000,
+                         doc="frame rate; its period must be a whole number of sim.dt_s")
+
+    # Intrinsics, pixel centres at integer coordinates (OpenCV's convention):
+    # the principal point is the image centre, (W - 1) / 2, (H - 1) / 2.
+    @property
+    def fx_px(self) -> float:
+        return (self.width_px / 2.0) / math.tan(math.radians(self.hfov_deg) / 2.0)
+
+    @property
+    def fy_px(self) -> float:
+        return (self.height_px / 2.0) / math.tan(math.radians(self.vfov_deg) / 2.0)
+
+    @property
+    def cx_px(self) -> float:
+        return (self.width_px - 1) / 2.0
+
+    @property
+    def cy_px(self) -> float:
+        return (self.height_px - 1) / 2.0
+
+
 class Camera:
     """Pinhole camera that projects and renders the runway.
 
@@ -145,22 +182,6 @@ class Camera:
     """
 
     def __init__(self, camera: CameraConfig, runway: RunwayConfig):
-        problems = []
-        if camera.width_px < 2 or camera.height_px < 2:
-            problems.append(f"camera: resolution {camera.width_px}x{camera.height_px} too small")
-        for name in ("hfov_deg", "vfov_deg"):
-            val = getattr(camera, name)
-            if not (0.0 < val < 179.0):
-                problems.append(f"camera.{name}: {val} not in (0, 179)")
-        if runway.width_m <= 0 or runway.length_m <= 0 or runway.marker_depth_m <= 0:
-            problems.append("runway: width, length and marker depth must be positive")
-        if not (0 <= runway.marker_distance_m and runway.marker_distance_m + runway.marker_depth_m <= runway.length_m):
-            problems.append("runway: marker must lie on the runway")
-        levels = {runway.background_level, runway.runway_level, runway.marker_level}
-        if len(levels) != 3:
-            problems.append("runway: background, runway and marker grey levels must differ")
-        if problems:
-            raise ScenarioError(problems)
         self.config = camera
         self.runway = runway
         self.width_px = int(camera.width_px)
@@ -301,3 +322,18 @@ class Camera:
         sub = img[r0:r1]
         np.copyto(sub, self._marker_u8, where=(band != 0) & (sub != self._background_level))
         return img
+
+
+class PinholeCamera:
+    """The ``pinhole`` camera component: renders with :class:`Camera` the
+    ``camera`` section's geometry and the scenario's runway."""
+
+    def __init__(self):
+        self._camera: Camera | None = None
+
+    def reset(self, context) -> None:
+        self._camera = Camera(context.camera, context.runway)
+
+    def render(self, pose: Pose) -> np.ndarray:
+        """The greyscale image seen from ``pose`` (see :meth:`Camera.render`)."""
+        return self._camera.render(pose)

@@ -43,13 +43,15 @@ bounded from the image as well (see :func:`_roll_interval`).
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
 
-from harness.config import CameraConfig, RunwayConfig
+from harness.config import RunwayConfig
+from harness.vision.camera import CameraConfig
 
 #: near-edge slope |dv/du| beyond which the row selection is not valid (~14 deg roll)
 MAX_NEAR_SLOPE = 0.25
@@ -89,10 +91,34 @@ def side_margins(k):
 _ROUND = 0.51
 
 
+class Why(enum.Enum):
+    """Why a frame gave no detection (the supervisor acts on these, never on text)."""
+
+    #: no runway pixel in the image
+    OUT_OF_VIEW = "out_of_view"
+    #: the runway's beginning is below the image's bottom row
+    BEGINNING_BELOW_IMAGE = "beginning_below_image"
+    #: the runway's beginning no longer fits in the image width (§VII: the MPC disengages)
+    BEGINNING_BEYOND_WIDTH = "beginning_beyond_width"
+    #: grey levels or a shape the rasterizer cannot produce (noise, salt, blur)
+    IMAGE_CORRUPT = "image_corrupt"
+    #: an occluder's edge, or a width the known runway size rules out
+    OCCLUDED = "occluded"
+    #: the marker bar is missing or cut by the image border
+    MARKER_NOT_VISIBLE = "marker_not_visible"
+    #: the lit pixels do not bound the geometry soundly (too few rows, crooked edges, ...)
+    GEOMETRY_UNBOUNDED = "geometry_unbounded"
+    #: a frame delivered again with an old capture stamp
+    STALE_FRAME = "stale_frame"
+    #: detected, but the measurement model or the camera-to-CG bound could not bound it
+    UNBOUNDED_MEASUREMENT = "unbounded_measurement"
+
+
 @dataclass(frozen=True)
 class NotSeen:
-    """No detection; ``reason`` says why."""
+    """No detection: ``why`` for the code that acts on it, ``reason`` for people."""
 
+    why: Why
     reason: str
 
 
@@ -523,11 +549,11 @@ class Detector:
         """Return a :class:`Detection` or a :class:`NotSeen`."""
         H, W = self.height_px, self.width_px
         if image.shape != (H, W):
-            return NotSeen(f"image shape {image.shape} is not {(H, W)}")
+            return NotSeen(Why.IMAGE_CORRUPT, f"image shape {image.shape} is not {(H, W)}")
         if self.tolerance is not None:
             image = self._clean(image)
             if image is None:
-                return NotSeen("unexpected grey levels (noise or blur)")
+                return NotSeen(Why.IMAGE_CORRUPT, "unexpected grey levels (noise or blur)")
         return self._detect(image)
 
     def _detect(self, image: np.ndarray):
@@ -536,15 +562,15 @@ class Detector:
         # column sums of the image are cheap; the lit rows bound all later work
         row_any_full = _rows_differ(image, self.background)
         if not row_any_full.any():
-            return NotSeen("runway out of view")
+            return NotSeen(Why.OUT_OF_VIEW, "runway out of view")
         lit_rows = np.flatnonzero(row_any_full)
         v_top, v_bot = int(lit_rows[0]), int(lit_rows[-1])
         # a foreign grey level is never the background, so it lies in the lit
         # band: checking the band checks the image (cleaned images pass)
         if self._foreign_levels(image[v_top : v_bot + 1]):
-            return NotSeen("unexpected grey levels (noise or blur)")
+            return NotSeen(Why.IMAGE_CORRUPT, "unexpected grey levels (noise or blur)")
         if v_bot >= H - 1:
-            return NotSeen("runway beginning below the image")
+            return NotSeen(Why.BEGINNING_BELOW_IMAGE, "runway beginning below the image")
         # reuse one buffer: only the previous lit band needs clearing
         mask = self._mask
         mask[self._band[0] : self._band[1]] = False
@@ -587,7 +613,7 @@ class Detector:
         near_rows = int(math.ceil(s_abs * (w_ext + 2) + e)) + 4
         full_bot = v_bot - near_rows
         if mask[full_bot:, 0].any() or mask[full_bot:, W - 1].any():
-            return NotSeen("runway beginning not fully within image width")
+            return NotSeen(Why.BEGINNING_BEYOND_WIDTH, "runway beginning not fully within image width")
         # the far end (also world-horizontal) occupies the top rows
         far = 3
         for _ in range(3):
@@ -595,7 +621,7 @@ class Detector:
             far = int(math.ceil(MAX_NEAR_SLOPE * (width_obs[probe] + 2) + e)) + 3
         full_top = max(v_top + far, 2)
         if full_bot - full_top + 1 < MIN_ROWS:
-            return NotSeen("too few rows")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "too few rows")
         rows = np.arange(full_top, full_bot + 1)
         Lr, Rr = L[rows].astype(float), R[rows].astype(float)
         # rows touching the image border (or near it, where OpenCV's integer
@@ -608,7 +634,7 @@ class Detector:
         ok &= counts == (Rr - Lr + 1)
         rows, Lr, Rr = rows[ok], Lr[ok], Rr[ok]
         if len(rows) < MIN_ROWS or rows[-1] - rows[0] < MIN_ROWS - 1:
-            return NotSeen("too few rows")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "too few rows")
         t = rows.astype(float)
         dv = t[-1] - t[0]
         # slope bounds k of each side (see module docstring), then margins
@@ -620,9 +646,9 @@ class Detector:
         ok = (Lr > pad_l) & (Rr < W - 1 - pad_r)
         rows, Lr, Rr, t = rows[ok], Lr[ok], Rr[ok], t[ok]
         if len(rows) < MIN_ROWS or t[-1] - t[0] < MIN_ROWS - 1:
-            return NotSeen("too few rows")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "too few rows")
         if self.reject_vertical_edges and (Lr.min() == Lr.max() or Rr.min() == Rr.max()):
-            return NotSeen("side edge is a vertical image line (occluder?)")
+            return NotSeen(Why.OCCLUDED, "side edge is a vertical image line (occluder?)")
         lo_l, hi_l, _, _ = side_margins(kl)
         _, _, lo_r, hi_r = side_margins(kr)
         xl_lo, xl_hi = Lr - (lo_l + e), Lr + (hi_l + e)
@@ -631,20 +657,20 @@ class Detector:
         q_lo, q_hi = _slope_bounds_sorted(t, np.stack((xl_lo, xr_lo, w_lo)), np.stack((xl_hi, xr_hi, w_hi)))
         ql, qr, qw = (q_lo[0], q_hi[0]), (q_lo[1], q_hi[1]), (q_lo[2], q_hi[2])
         if ql[0] > ql[1] or qr[0] > qr[1] or qw[0] > qw[1]:
-            return NotSeen("side edges are not straight lines")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "side edges are not straight lines")
         if qw[0] <= 0.0 and qw[1] <= 0.0:
-            return NotSeen("runway does not widen toward the beginning")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "runway does not widen toward the beginning")
         # vanishing point of the runway direction
         vv = vanishing_row_bounds(t, w_lo, w_hi)
         if not (vv[0] <= vv[1]) or not np.isfinite(vv[0]):
-            return NotSeen("vanishing point cannot be bounded")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "vanishing point cannot be bounded")
         # both side lines at once: rows (left, right)
         x_lo, x_hi = np.stack((xl_lo, xr_lo)), np.stack((xl_hi, xr_hi))
         qx_lo, qx_hi = np.array((ql[0], qr[0])), np.array((ql[1], qr[1]))
         a, c = _line_values(t, x_lo, x_hi, qx_lo, qx_hi, np.array((vv[0], vv[0])), np.array((vv[1], vv[1])))
         uv_u = _intersect((a[0], c[0]), (a[1], c[1]))
         if uv_u[0] > uv_u[1]:
-            return NotSeen("side edges inconsistent")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "side edges inconsistent")
 
         # near edge from the lowest lit pixel of each column between the corners
         b = len(t) - 1
@@ -653,11 +679,11 @@ class Detector:
         c0 = int(math.ceil(xl_near[1] + 2.0 + kl + e))
         c1 = int(math.floor(xr_near[0] - 2.0 - kr - e))
         if c1 - c0 + 1 < MIN_COLS:
-            return NotSeen("too few columns on the runway beginning")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "too few columns on the runway beginning")
         cols = np.arange(c0, c1 + 1)
         sub = mask[full_bot : v_bot + 1, c0 : c1 + 1]
         if not sub.any(axis=0).all():
-            return NotSeen("runway beginning not contiguous")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "runway beginning not contiguous")
         bottoms = full_bot + (sub.shape[0] - 1 - np.argmax(sub[::-1], axis=0))
         tc = cols.astype(float)
         # columns of the first and last run of equal bottoms may belong to a
@@ -673,7 +699,7 @@ class Detector:
         qs = _slope_bounds_sorted(tc, (bottoms - m0)[None], (bottoms + m0)[None])
         sn = (qs[0][0], qs[1][0])
         if sn[0] > sn[1]:
-            return NotSeen("runway beginning is not a straight line")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "runway beginning is not a straight line")
         s_abs_n = min(max(abs(sn[0]), abs(sn[1])), MAX_NEAR_SLOPE)
         m_edge = _NE_CORNER + 0.5 * s_abs_n + _NE_EPS + e
         # interior runs: v - B in [-1/2 - max(0, -s)/2, 1/2 + max(0, s)/2]
@@ -683,9 +709,9 @@ class Detector:
         qs = _slope_bounds_sorted(tc, y_lo[None], y_hi[None])
         sn = _intersect(sn, (qs[0][0], qs[1][0]))
         if sn[0] > sn[1]:
-            return NotSeen("runway beginning is not a straight line")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "runway beginning is not a straight line")
         if max(abs(sn[0]), abs(sn[1])) > MAX_NEAR_SLOPE:
-            return NotSeen("roll too large to bound")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "roll too large to bound")
         # corners: intersect side line and near line, iterating on boxes. The
         # two sides are independent fixed-point iterations; they run in
         # lockstep so each step is one set of numpy calls for both. A side
@@ -706,7 +732,7 @@ class Detector:
                     continue
                 ub_new = _intersect(ub[k], (a[k], c[k]))
                 if vb_new[k][0] > vb_new[k][1] or ub_new[0] > ub_new[1]:
-                    return NotSeen("runway corners inconsistent")
+                    return NotSeen(Why.GEOMETRY_UNBOUNDED, "runway corners inconsistent")
                 u0, v0 = ub[k], vb[k]
                 done = abs(ub_new[0] - u0[0]) + abs(ub_new[1] - u0[1]) + abs(vb_new[k][0] - v0[0]) + abs(vb_new[k][1] - v0[1]) < 1e-3
                 ub[k], vb[k] = ub_new, vb_new[k]
@@ -719,15 +745,15 @@ class Detector:
         # corners (rounding and outline reach 1.5 rows), the pre-stage columns
         # lie between the corners
         if t[-1] > min(vl[0], vr[0]) - 1.5 - e:
-            return NotSeen("runway beginning rows ambiguous")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "runway beginning rows ambiguous")
         if pc1 - pc0 + 1 >= MIN_COLS and s_abs < MAX_NEAR_SLOPE:
             if pc0 < ul[1] + 2.0 + kl + e or pc1 > ur[0] - 2.0 - kr - e:
-                return NotSeen("runway beginning columns ambiguous")
+                return NotSeen(Why.GEOMETRY_UNBOUNDED, "runway beginning columns ambiguous")
             if max(abs(sn[0]), abs(sn[1])) > s_abs + 1e-12 and sn[0] <= sn[1]:
                 # the measured slope range must not exceed the one the rows assumed
                 s_tight = max(abs(sn[0]), abs(sn[1]))
                 if t[-1] > v_bot - (s_tight * (w_ext + 2) + 3 + e):
-                    return NotSeen("runway beginning rows ambiguous")
+                    return NotSeen(Why.GEOMETRY_UNBOUNDED, "runway beginning rows ambiguous")
         # the beginning's centre lies on the segment between the corners
         vb_lo, vb_hi = min(vl[0], vr[0]), max(vl[1], vr[1])
         wbp = (float(w_lo[b]), float(w_hi[b]))
@@ -736,20 +762,20 @@ class Detector:
         mband = image[v_top : v_bot + 1] == self.marker
         mrows = np.flatnonzero(mband.any(axis=1)) + v_top
         if len(mrows) == 0:
-            return NotSeen("marker not found")
+            return NotSeen(Why.MARKER_NOT_VISIBLE, "marker not found")
         m_top, m_bot = int(mrows[0]), int(mrows[-1])
         mcols = np.flatnonzero(mband.any(axis=0))
         if m_top < 1 or m_bot > H - 2 or mcols[0] < 1 or mcols[-1] > W - 2:
-            return NotSeen("marker not fully within image")
+            return NotSeen(Why.MARKER_NOT_VISIBLE, "marker not fully within image")
         ve_lo, ve_hi = m_top - (_ROUND + e), m_bot + (_ROUND + e)
         # widths at the beginning and at the marker: one call for both lines
         a, c = _line_values(t, w_lo, w_hi, np.array((qw[0], qw[0])), np.array((qw[1], qw[1])),
                             np.array((vb_lo, ve_lo)), np.array((vb_hi, ve_hi)))
         wb, we = (a[0], c[0]), (a[1], c[1])
         if we[0] > we[1] or wb[0] > wb[1]:
-            return NotSeen("widths inconsistent")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "widths inconsistent")
         if not self._size_consistent(wb, (vb_lo, vb_hi), (ve_lo, ve_hi), vv):
-            return NotSeen("runway narrower or wider than its known size allows (occluded?)")
+            return NotSeen(Why.OCCLUDED, "runway narrower or wider than its known size allows (occluded?)")
 
         roll = _roll_interval(
             sn,
@@ -761,10 +787,10 @@ class Detector:
             ((vb_lo - self.cy) / self.fy, (vb_hi - self.cy) / self.fy),
         )
         if roll is None:
-            return NotSeen("roll cannot be bounded")
+            return NotSeen(Why.GEOMETRY_UNBOUNDED, "roll cannot be bounded")
         if self.reject_vertical_edges and self._occluder_kink(mask, L, R, row_any, v_top, v_bot, int(rows[0]), int(rows[-1]),
                                                               counts=band_counts):
-            return NotSeen("side edge bends into a vertical image line (occluder?)")
+            return NotSeen(Why.OCCLUDED, "side edge bends into a vertical image line (occluder?)")
         return Detection(
             phi_b_lo=float(self.row_angle(vb_hi)),
             phi_b_hi=float(self.row_angle(vb_lo)),
@@ -836,3 +862,20 @@ def _roll_interval(s_px, fx, fy, xv, yv, xb, yb):
         phi_max = min(phi_max, bn_abs + bp)
     lo, hi = -bn[1] - bp, -bn[0] + bp
     return float(lo), float(hi)
+
+
+class IntervalDetector:
+    """The ``interval`` detector component: :class:`Detector` on the scenario's
+    camera geometry and runway, strict unless ``faults.robust_detector``."""
+
+    def __init__(self):
+        self._detector: Detector | None = None
+
+    def reset(self, context) -> None:
+        faults = context.faults
+        tolerance = ImageTolerance.for_faults(faults) if faults.robust_detector else None
+        self._detector = Detector(context.camera, context.runway, tolerance)
+
+    def detect(self, image: np.ndarray):
+        """A :class:`Detection` of ``image``, or :class:`NotSeen` with its :class:`Why`."""
+        return self._detector.detect(image)

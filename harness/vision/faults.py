@@ -28,7 +28,32 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from harness.config import FaultsConfig, RunwayConfig
+from dataclasses import dataclass
+
+from harness.config import RunwayConfig
+from harness.settings import Settings, setting
+
+
+@dataclass(frozen=True)
+class FaultsConfig(Settings):
+    """Image faults; everything off by default."""
+
+    dropout_prob: float = setting(0.0, lo=0, hi=1, doc="probability that a dropout starts at a frame")
+    dropout_burst_frames: int = setting(1, unit="frames", lo=1, hi=10000, doc="frames each dropout lasts")
+    salt_prob: float = setting(0.0, lo=0, hi=1, doc="probability that a pixel is lit to the runway level")
+    noise_sigma: float = setting(0.0, unit="grey levels", lo=0, hi=255, doc="additive Gaussian noise")
+    blur_px: float = setting(0.0, unit="px", lo=0, hi=50, doc="Gaussian blur sigma")
+    occlusion_fraction: float = setting(0.0, lo=0, hi=1, doc="share of the image width covered from the left")
+    duplicate_prob: float = setting(0.0, lo=0, hi=1, doc="probability that the previous frame is delivered again")
+    robust_detector: bool = setting(
+        False, doc="detector robust mode (nearest-level classification, salt filter, margins widened by "
+                   "max(1, ceil(2 blur_px)) px): containment measured, not proven; off = strict mode")
+
+    @property
+    def any_active(self) -> bool:
+        """True when any fault corrupts frames."""
+        return any(getattr(self, k) for k in ("dropout_prob", "salt_prob", "noise_sigma", "blur_px",
+                                              "occlusion_fraction", "duplicate_prob"))
 
 
 class FaultInjector:

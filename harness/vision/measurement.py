@@ -40,7 +40,8 @@ import math  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from harness.config import CameraConfig, GlideSlopeConfig, Pose, RunwayConfig  # noqa: E402
+from harness.config import GlideSlopeConfig, Pose, RunwayConfig  # noqa: E402
+from harness.vision.camera import CameraConfig  # noqa: E402
 from harness.errors import ScenarioError  # noqa: E402
 
 #: outward padding of every final bound (floating-point rounding, ~100 ops)

@@ -44,7 +44,8 @@ from __future__ import annotations
 
 import math
 
-from harness.config import CameraConfig, PlantState, RunwayConfig
+from harness.config import PlantState, RunwayConfig
+from harness.vision.camera import CameraConfig
 from harness.vision.measurement import OutputIntervals, OutputTruth
 
 #: bound on the heading relative to the runway assumed by the correction [rad]

@@ -1,0 +1,146 @@
+"""The closed loop: plant -> camera -> detector -> measurement model ->
+estimator -> controller -> plant, once per camera frame.
+
+:func:`fly` is the whole loop. It only moves data between the components
+(:class:`Components`), asks the :class:`~harness.experiment.supervisor.Supervisor`
+for the phase and whether to stop, and hands every frame to the observers
+(timeseries, figures, video, progress: :mod:`harness.experiment.recorders`).
+A solver that fails never feeds its result downstream: the controller returns
+None and the last command is held; the estimator keeps its last estimate.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+from harness.config import PlantState
+from harness.experiment.supervisor import Phase, Supervisor
+from harness.interfaces import Interval, Observation, RunContext
+from harness.vision.detector import NotSeen, Why
+
+
+@dataclass
+class Components:
+    """The parts of one run (built by :func:`harness.experiment.runner.build_components`)."""
+
+    plant: object
+    camera: object
+    detector: object
+    measurement: object
+    reference: object
+    estimator: object
+    controller: object
+    excitation: object
+    faults: object = None
+
+
+@dataclass
+class Frame:
+    """Everything known about frame ``k`` once its command is decided (for observers)."""
+
+    k: int
+    t: float
+    phase: Phase
+    state: PlantState
+    image: object
+    detection: object
+    measurement: object
+    outputs: object
+    truth: object
+    truth_cg: object
+    estimate: object
+    elevator_deg: float
+    controller_log: dict
+    timing_s: dict = field(default_factory=dict)
+    #: the timeseries row (set by the timeseries recorder, which observes first)
+    row: dict | None = None
+
+
+@dataclass
+class Counters:
+    """Events the loop itself counts (stale frames, unbounded measurements)."""
+
+    fallbacks: dict = field(default_factory=dict)
+
+    def count(self, key: str) -> None:
+        self.fallbacks[key] = self.fallbacks.get(key, 0) + 1
+
+
+def _observation_intervals(outputs) -> dict | None:
+    if outputs is None:
+        return None
+    return {"y1": Interval(outputs.y1_lo, outputs.y1_hi), "y2": Interval(outputs.y2_lo, outputs.y2_hi),
+            "z": Interval(outputs.z_lo, outputs.z_hi)}
+
+
+def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, observers=()) -> Counters:
+    """Fly from the plant's reset ``state`` until the supervisor stops the run.
+
+    Returns the loop's own counters; the supervisor holds the events and the
+    observers what they recorded.
+    """
+    counters = Counters()
+    tau, limit = ctx.frame_period_s, ctx.elevator_limit_deg
+    u_deg = c.excitation.elevator_deg_at(0.0)
+    u_prev_rad = 0.0
+    for k in range(sup.max_frames(tau)):
+        t = k * tau
+        c0 = time.perf_counter()
+        image = c.camera.render(state.camera)
+        c1 = time.perf_counter()
+        taken_k = k
+        if c.faults is not None:
+            image, taken_k = c.faults.deliver(k, image)
+        if taken_k != k:
+            # a frame delivered twice bounds the pose of the frame it was taken at, not this one
+            detection = NotSeen(Why.STALE_FRAME, f"stale frame (taken at frame {taken_k}, delivered again)")
+            counters.count("stale_frame")
+        else:
+            detection = c.detector.detect(image)
+        c2 = time.perf_counter()
+        meas = None if isinstance(detection, NotSeen) else c.measurement.measure(detection)
+        outputs = c.reference.to_cg(meas.outputs) if meas is not None else None
+        if meas is not None and outputs is None:
+            counters.count("reference_point_unbounded")
+            meas = None
+        truth = c.measurement.truth(state.camera, wbp_row=getattr(detection, "wbp_row", None))
+        truth_cg = c.reference.truth(state)   # logged beside the estimates, never used by them
+        c3 = time.perf_counter()
+        if getattr(c.estimator, "needs_truth", False):
+            est = c.estimator.step(k, outputs, u_prev_rad, truth_cg)
+        else:
+            est = c.estimator.step(k, outputs, u_prev_rad)
+        c4 = time.perf_counter()
+
+        phase = sup.phase_at(t, k, state, detection)
+        log = {}
+        if phase in (Phase.OPEN_LOOP, Phase.ESTIMATING):
+            u_deg = c.excitation.elevator_deg_at(t)
+        elif phase is Phase.MPC:
+            obs = Observation(t=t, k=k, phase=phase.value, elevator_deg=u_deg,
+                              estimate=est if est.ok else None,
+                              measurement=_observation_intervals(outputs), frame_period_s=tau)
+            command = c.controller.step(obs)
+            log = c.controller.log() if hasattr(c.controller, "log") else {}
+            if command is not None:
+                u_deg = float(command)
+        c5 = time.perf_counter()
+        u_deg = min(max(u_deg, -limit), limit)
+
+        frame = Frame(k, t, phase, state, image, detection, meas, outputs, truth, truth_cg, est, u_deg, log,
+                      {"render": c1 - c0, "detect": c2 - c1, "measure": c3 - c2, "estimate": c4 - c3,
+                       "a_step": est.a_step_ms / 1e3, "y_step": est.y_step_ms / 1e3, "control": c5 - c4})
+        for obs_ in observers:
+            obs_.on_frame(frame)
+        if sup.should_stop(t, meas is not None, state):
+            break
+        p0 = time.perf_counter()
+        state = c.plant.step(u_deg)
+        frame.timing_s["physics"] = time.perf_counter() - p0
+        u_prev_rad = math.radians(u_deg)
+        sup.after_step(t + tau, state, getattr(c.plant, "structure_contact", None))
+    else:
+        sup.time_limit()
+    return counters

@@ -1,0 +1,107 @@
+"""A run's metrics: pure functions of its timeseries and its events.
+
+Everything here can be recomputed from a run folder (``timeseries.csv`` and
+the ``events`` of ``summary.json``): :func:`run_metrics` takes the columns as
+a mapping of sequences (the recorder's rows or the CSV read back).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from harness.config import PARAM_KEYS
+
+#: interval columns ``<q>_lo, <q>_hi, <q>_true`` of timeseries.csv
+INTERVAL_QUANTITIES = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z", "y1cg", "zcg")
+#: the glide-slope error is scored from this long after the controller engages [s]
+GS_SETTLE_S = 2.0
+#: tolerance of time comparisons [s]
+T_EPS = 1e-9
+
+
+def _array(columns: Mapping[str, Sequence], key: str) -> np.ndarray:
+    return np.array([np.nan if v is None or v == "" else v for v in columns[key]], dtype=float)
+
+
+def glide_slope_error(t: np.ndarray, theta_p: np.ndarray, engage_t_s: float,
+                      disengage_t_s: float | None) -> tuple[float | None, float | None]:
+    """rms and max |theta_p| [deg] from ``engage_t_s + 2 s`` to disengagement (else the end)."""
+    t0 = engage_t_s + GS_SETTLE_S
+    t1 = disengage_t_s if disengage_t_s is not None else (float(t[-1]) if len(t) else 0.0)
+    mask = (t >= t0 - T_EPS) & (t <= t1 + T_EPS) & np.isfinite(theta_p)
+    if not mask.any():
+        return None, None
+    err = np.degrees(theta_p[mask])
+    return float(np.sqrt(np.mean(err**2))), float(np.max(np.abs(err)))
+
+
+def soundness(columns: Mapping[str, Sequence]) -> tuple[int, int, dict]:
+    """``(violations, detected frames, mean width per quantity)`` over detected frames.
+
+    A frame violates soundness when any finite interval misses its finite truth.
+    """
+    detected = _array(columns, "detected") == 1
+    bad = np.zeros(detected.shape, dtype=bool)
+    widths = {}
+    for q in INTERVAL_QUANTITIES:
+        lo, hi, tr = (_array(columns, f"{q}_{s}")[detected] for s in ("lo", "hi", "true"))
+        miss = np.isfinite(lo) & np.isfinite(tr) & ~((lo <= tr) & (tr <= hi))
+        bad[np.flatnonzero(detected)[miss]] = True
+        w = hi - lo
+        w = w[np.isfinite(w)]
+        widths[q] = float(np.mean(w)) if w.size else None
+    return int(bad.sum()), int(detected.sum()), widths
+
+
+def run_metrics(columns: Mapping[str, Sequence], events: Mapping, *, engage_s: float,
+                gamma_r_rad: float, hard_landing_sink_mps: float,
+                true_params: Mapping[str, float] | None = None) -> dict:
+    """The summary metrics of one run.
+
+    Parameters
+    ----------
+    columns : mapping of column name -> sequence
+        the timeseries.
+    events : mapping
+        the supervisor's events (engagement, disengagement, contact, outcome).
+    engage_s : float
+        the scenario's engagement time, used when the controller never engaged.
+    gamma_r_rad : float
+        the glide slope (negative).
+    hard_landing_sink_mps : float
+    true_params : mapping, optional
+        the plant's true model parameters (linear plant): adds ``param_error``.
+    """
+    t = _array(columns, "t")
+    out: dict = {"outcome": str(events["outcome"] or "timeout"),
+                 "outcome_reason": events["outcome_reason"],
+                 "frames": int(t.size), "t_end_s": float(t[-1]) if t.size else 0.0,
+                 "engage_t_s": events["engage_t_s"], "disengage_t_s": events["disengage_t_s"]}
+    engage = events["engage_t_s"] if events["engage_t_s"] is not None else engage_s
+    out["gs_error_rms_deg"], out["gs_error_max_deg"] = glide_slope_error(
+        t, _array(columns, "theta_p_rad"), engage, events["disengage_t_s"])
+    ds = events.get("disengage")
+    out["height_error_at_disengage_m"] = (float(ds["pz_m"] - (-ds["px_m"]) * math.tan(-gamma_r_rad))
+                                          if ds is not None else None)
+    out["x_at_disengage_m"] = float(ds["px_m"]) if ds is not None else None
+    cs = events.get("contact")
+    out["touchdown_x_m"] = cs["px_m"] if cs else None
+    out["touchdown_sink_mps"] = -cs["vz_mps"] if cs else None
+    out["touchdown_airspeed_mps"] = cs["airspeed_mps"] if cs else None
+    out["touchdown_pitch_deg"] = math.degrees(cs["theta_rad"]) if cs else None
+    out["touchdown_on_runway"] = bool(cs["px_m"] >= 0.0) if cs else None
+    out["hard_landing"] = bool(-cs["vz_mps"] > hard_landing_sink_mps) if cs else None
+    out["interval_violations"], out["detected_frames"], out["mean_interval_width"] = soundness(columns)
+    final = {k: _array(columns, f"est_{k}")[-1] for k in PARAM_KEYS} if t.size else None
+    has_params = final is not None and all(math.isfinite(v) for v in final.values())
+    out["final_params"] = {k: float(v) for k, v in final.items()} if has_params else None
+    out["final_cost"] = float(_array(columns, "est_cost")[-1]) if has_params else None
+    if true_params is not None:
+        out["true_params"] = dict(true_params)
+        out["param_error"] = {
+            k: (abs(out["final_params"][k] - v) / abs(v) if v != 0 else None)
+            for k, v in true_params.items()} if has_params else None
+    return out

@@ -1,0 +1,110 @@
+"""Observers of the closed loop: the timeseries, the stage timings, progress.
+
+An observer has ``on_frame(frame)`` (a :class:`~harness.experiment.loop.Frame`)
+and optionally ``close()``. The figures and the video are observers too
+(:class:`harness.experiment.artifacts.FrameRecorder`).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+from harness.config import PARAM_KEYS
+from harness.vision.detector import NotSeen
+from harness.vision.measurement import interval_columns
+
+_NAN = float("nan")
+
+
+def theta_p_of(px_m: float, pz_m: float, gamma_r: float) -> float:
+    """theta_p = atan(p_z / p_x) - gamma_R (§IV-B); 0 on the slope, < 0 above it."""
+    return math.atan(pz_m / px_m) - gamma_r if px_m < 0 else _NAN
+
+
+def theta_v_of(vx: float, vz: float, gamma_r: float) -> float:
+    """theta_v = atan2(v_z, v_x) - gamma_R: the flight path's angle to the slope."""
+    return math.atan2(vz, vx) - gamma_r
+
+
+def timeseries_row(frame, gamma_r: float, log_columns) -> dict:
+    """One ``timeseries.csv`` row of ``frame`` (column order is the file's)."""
+    row = {"t": frame.t, "phase": frame.phase.value, "k": frame.k}
+    meas, outputs, truth_cg, st = frame.measurement, frame.outputs, frame.truth_cg, frame.state
+    row.update(interval_columns(meas, frame.truth))
+    # the estimator's (CG-referenced) signals beside their truth
+    row.update(
+        y1cg_lo=outputs.y1_lo if outputs else _NAN, y1cg_hi=outputs.y1_hi if outputs else _NAN,
+        y1cg_true=truth_cg.y1,
+        zcg_lo=outputs.z_lo if outputs else _NAN, zcg_hi=outputs.z_hi if outputs else _NAN,
+        zcg_true=truth_cg.z,
+    )
+    if meas is not None:
+        row["detect_reason"] = ""
+    elif not isinstance(frame.detection, NotSeen):
+        row["detect_reason"] = "measurement could not be bounded"
+    else:
+        row["detect_reason"] = frame.detection.reason
+    row.update(
+        px_m=st.px_m, pz_m=st.pz_m, vx_mps=st.vx_mps, vz_mps=st.vz_mps,
+        theta_rad=st.theta_rad, q_radps=st.q_radps,
+        theta_p_rad=theta_p_of(st.px_m, st.pz_m, gamma_r),
+        theta_v_rad=theta_v_of(st.vx_mps, st.vz_mps, gamma_r),
+        airspeed_mps=st.airspeed_mps, alpha_rad=st.alpha_rad,
+        py_m=st.py_m, roll_rad=st.roll_rad, yaw_rad=st.yaw_rad,
+        elevator_deg=frame.elevator_deg,
+    )
+    est = frame.estimate
+    params = est.params
+    for key in PARAM_KEYS:
+        row[f"est_{key}"] = getattr(params, key) if params is not None else _NAN
+    if est.y_hat is not None:
+        row["y1_est"], row["y2_est"], row["z_est"] = est.y_hat[-1]
+    else:
+        row["y1_est"] = row["y2_est"] = row["z_est"] = _NAN
+    row["est_cost"] = float(est.cost)
+    for key, missing in log_columns.items():
+        row[key] = frame.controller_log.get(key, missing)
+    return row
+
+
+class TimeseriesRecorder:
+    """Keeps every frame's row (and its stage timings) in memory."""
+
+    def __init__(self, gamma_r: float, log_columns=None):
+        self.gamma_r = gamma_r
+        self.log_columns = dict(log_columns or {})
+        self.rows: list[dict] = []
+        self.frames: list = []
+
+    def on_frame(self, frame) -> None:
+        row = timeseries_row(frame, self.gamma_r, self.log_columns)
+        frame.row = row
+        self.rows.append(row)
+        self.frames.append(frame.timing_s)
+
+    @property
+    def timings(self) -> list[dict]:
+        """Per-frame stage times [s] (``physics`` is added after the frame is observed)."""
+        return self.frames
+
+
+class Progress:
+    """A progress bar on stderr (tqdm), by simulated time."""
+
+    def __init__(self, total_s: float, label: str):
+        from tqdm import tqdm
+
+        self._bar = tqdm(total=round(total_s, 2), desc=label, unit="s", file=sys.stderr,
+                         bar_format="{desc} {percentage:3.0f}%|{bar:30}| t={n:.1f}/{total:.1f} s {postfix}",
+                         mininterval=0.2, leave=True)
+
+    def on_frame(self, frame) -> None:
+        self._bar.n = min(round(frame.t, 2), self._bar.total)
+        self._bar.set_postfix_str(f"x={frame.state.px_m:7.1f} m {frame.phase.value}", refresh=False)
+        if frame.k % 10 == 0:
+            self._bar.refresh()
+
+    def close(self) -> None:
+        self._bar.refresh()
+        self._bar.close()

@@ -1,0 +1,158 @@
+"""The scenario: the world's settings and one section per component.
+
+Each component section has ``kind`` (a built-in name or
+``"package.module:ClassName"``, :mod:`harness.registry`), the keys the loop
+itself reads (the controller's engagement time and elevator limit, the
+estimator's start, the camera's geometry), and ``settings``: the component's
+own keys, built into its ``Settings`` class (or kept as a mapping for a class
+without one) and passed to its constructor as keyword arguments.
+
+Every bound lives next to its setting (:func:`harness.settings.setting`);
+:meth:`Scenario.problems` holds the checks that span sections.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any, Mapping
+
+from harness.config import (AircraftConfig, GlideSlopeConfig, RunwayConfig, SimConfig, StartConfig,
+                            WindConfig)
+from harness.experiment.supervisor import ExcitationConfig, StopConfig
+from harness.settings import Settings, setting
+from harness.vision.camera import CameraConfig
+from harness.vision.faults import FaultsConfig
+
+#: bounds of the run's total work (checked before anything runs)
+MAX_STEPS_PER_FRAME = 100
+
+
+@dataclass(frozen=True)
+class PluginOptions:
+    """The settings of a plug-in class that declares no ``Settings``: its
+    constructor's keyword arguments, as the scenario gives them."""
+
+    options: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+
+    def as_kwargs(self) -> dict:
+        return dict(self.options)
+
+
+@dataclass(frozen=True)
+class PlantSection(Settings):
+    ROLE = "plant"
+    kind: str = setting("jsbsim", doc="`jsbsim` (c172p), `linear` (reduced-order model) or 'module:Class'")
+    settings: Any = None
+
+
+@dataclass(frozen=True)
+class CameraSection(CameraConfig):
+    ROLE = "camera"
+    kind: str = setting("pinhole", doc="`pinhole` (OpenCV rasterizer) or 'module:Class'")
+    settings: Any = None
+
+
+@dataclass(frozen=True)
+class DetectorSection(Settings):
+    ROLE = "detector"
+    kind: str = setting("interval", doc="`interval` (sound pixel intervals) or 'module:Class'")
+    settings: Any = None
+
+
+@dataclass(frozen=True)
+class EstimatorSection(Settings):
+    ROLE = "estimator"
+    kind: str = setting("quantized", doc="`quantized`, `basic`, `oracle` or 'module:Class'")
+    start_s: float = setting(2.0, unit="s", lo=0, doc="estimation starts (data collected from t = 0)")
+    settings: Any = None
+
+
+@dataclass(frozen=True)
+class ControllerSection(Settings):
+    ROLE = "controller"
+    kind: str = setting("mpc", doc="`mpc` (§VI) or 'module:Class'")
+    engage_s: float = setting(3.0, unit="s", lo=0, doc="the controller takes over from the excitation")
+    elevator_limit_deg: float = setting(12.0, unit="deg", lo=0, lo_open=True, hi=30,
+                                        doc="limit about trim the loop applies to every command")
+    settings: Any = None
+
+
+#: the component sections, by role
+SECTION_CLASSES = MappingProxyType({cls.ROLE: cls for cls in (
+    PlantSection, CameraSection, DetectorSection, EstimatorSection, ControllerSection)})
+
+
+@dataclass(frozen=True)
+class Scenario(Settings):
+    """A complete, validated experiment (what ``scenario.yaml`` of a run folder holds)."""
+
+    name: str = setting("base", doc="scenario name (run folder `results/<name>/`)")
+    seed: int = setting(0, lo=0, hi=2**31 - 1, doc="seed of every random draw (faults, JSBSim)")
+    plant: PlantSection = setting(factory=PlantSection, doc="the flight dynamics")
+    aircraft: AircraftConfig = setting(factory=AircraftConfig,
+                                       doc="a file in `aircraft/` (name) or an inline mapping")
+    wind: WindConfig = setting(factory=WindConfig, doc="steady wind, turbulence, gusts")
+    start: StartConfig = setting(factory=StartConfig, doc="initial state")
+    glide_slope: GlideSlopeConfig = setting(factory=GlideSlopeConfig, doc="the reference path")
+    weight_lb: float = setting(2405.0, unit="lb", doc="total weight (within the airframe's limits)")
+    camera: CameraSection = setting(factory=CameraSection, doc="camera geometry and renderer")
+    detector: DetectorSection = setting(factory=DetectorSection, doc="image to intervals")
+    runway: RunwayConfig = setting(factory=RunwayConfig, doc="runway and marker geometry")
+    estimator: EstimatorSection = setting(factory=EstimatorSection, doc="parameter and output estimator")
+    controller: ControllerSection = setting(factory=ControllerSection, doc="elevator controller")
+    excitation: ExcitationConfig = setting(factory=ExcitationConfig, doc="open-loop elevator steps")
+    sim: SimConfig = setting(factory=SimConfig, doc="physics")
+    stop: StopConfig = setting(factory=StopConfig, doc="end of a run and its outcome")
+    faults: FaultsConfig = setting(factory=FaultsConfig, doc="image fault injection")
+
+    @property
+    def frame_period_s(self) -> float:
+        return 1.0 / self.camera.fps
+
+    @property
+    def steps_per_frame(self) -> int:
+        return int(round(self.frame_period_s / self.sim.dt_s))
+
+    def problems(self) -> list[str]:
+        """Checks that span sections (each bound of one key is declared with it)."""
+        p: list[str] = []
+        if not self.name.strip():
+            p.append("name: must not be empty")
+        cam, dt = self.camera, self.sim.dt_s
+        ratio = (1.0 / cam.fps) / dt
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+            p.append(f"camera.fps: {cam.fps!r} gives a frame period of {1.0 / cam.fps:.6g} s, "
+                     f"not a whole number of physics steps of sim.dt_s = {dt!r} s")
+        elif round(ratio) > MAX_STEPS_PER_FRAME:
+            p.append(f"sim.dt_s: {dt!r} gives {round(ratio)} physics steps per frame "
+                     f"(at most {MAX_STEPS_PER_FRAME})")
+        st = self.start
+        if st.distance_m > 0:
+            h0 = st.distance_m / self.glide_slope.ratio + st.height_offset_m
+            if h0 <= 2.0:
+                p.append(f"start.height_offset_m: {st.height_offset_m!r} puts the aircraft {h0:.3g} m "
+                         "above the ground (must be > 2 m)")
+        ground_speed = st.airspeed_mps - self.wind.headwind_mps
+        if ground_speed <= 5:
+            p.append(f"wind.headwind_mps: {self.wind.headwind_mps!r} leaves a ground speed of "
+                     f"{ground_speed:g} m/s (must be > 5 m/s)")
+        ac = self.aircraft
+        if not (ac.min_weight_lb <= self.weight_lb <= ac.max_weight_lb):
+            p.append(f"weight_lb: {self.weight_lb!r} is outside the {ac.name} limits "
+                     f"[{ac.min_weight_lb:g}, {ac.max_weight_lb:g}] lb")
+        ctl = self.controller
+        if ctl.elevator_limit_deg > min(-ac.elevator_min_deg, ac.elevator_max_deg):
+            p.append(f"controller.elevator_limit_deg: {ctl.elevator_limit_deg!r} exceeds the airframe's "
+                     f"elevator range [{ac.elevator_min_deg:g}, {ac.elevator_max_deg:g}] deg")
+        if ctl.engage_s < self.estimator.start_s:
+            p.append(f"controller.engage_s: {ctl.engage_s!r} is before estimator.start_s = "
+                     f"{self.estimator.start_s!r} (the MPC needs an estimate)")
+        ex = self.excitation
+        for i, step in enumerate(ex.steps):
+            scaled = step.elevator_deg * ex.amplitude_scale
+            if abs(scaled) > ctl.elevator_limit_deg:
+                p.append(f"excitation.steps[{i}].elevator_deg: {scaled!r} is outside "
+                         f"[{-ctl.elevator_limit_deg:g}, {ctl.elevator_limit_deg:g}] (scaled, deg)")
+        return p

@@ -1,0 +1,216 @@
+"""Phases and outcomes of a run: the supervisor of the closed loop.
+
+Phases (``phase`` column of ``timeseries.csv``):
+
+``open_loop``
+    the scenario's elevator step sequence, from t = 0;
+``estimating``
+    the estimator runs (from ``estimator.start_s``), excitation continues;
+``mpc``
+    the controller flies (from ``controller.engage_s``);
+``disengaged``
+    from the frame where the runway's beginning no longer fits in the image
+    width (the detector's :attr:`~harness.vision.detector.Why.BEGINNING_BEYOND_WIDTH`):
+    the elevator stays where it was (§VII);
+``ground``
+    after the first gear contact.
+
+The supervisor decides the outcome from contact events, heights and
+detection streaks; it never sees an estimate.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+from harness.config import PlantState
+from harness.settings import Settings, setting
+from harness.vision.detector import NotSeen, Why
+
+#: tolerance of time comparisons [s] (frame times are multiples of tau)
+T_EPS = 1e-9
+
+
+class Phase(enum.StrEnum):
+    OPEN_LOOP = "open_loop"
+    ESTIMATING = "estimating"
+    MPC = "mpc"
+    DISENGAGED = "disengaged"
+    GROUND = "ground"
+
+
+class Outcome(enum.StrEnum):
+    TOUCHDOWN = "touchdown"
+    CRASH = "crash"
+    LOST_RUNWAY = "lost_runway"
+    TIMEOUT = "timeout"
+
+
+@dataclass(frozen=True)
+class ExcitationStep(Settings):
+    t_s: float = setting(doc="time the step starts", unit="s", lo=0)
+    elevator_deg: float = setting(doc="elevator from trim from then on", unit="deg")
+
+
+def _default_steps() -> tuple[ExcitationStep, ...]:
+    # Starting level at alpha = 0, below the glide's trim alpha, the c172p
+    # pitches up by itself (about 5 deg in 0.5 s at zero deflection), which would
+    # push the runway's beginning out of the bottom of a 24-deg-tall image. The
+    # sequence therefore opens nose down, then alternates about trim.
+    return (ExcitationStep(0.0, 4.0), ExcitationStep(0.6, 0.0), ExcitationStep(1.2, 3.0),
+            ExcitationStep(1.8, -1.0), ExcitationStep(2.4, 1.0))
+
+
+@dataclass(frozen=True)
+class ExcitationConfig(Settings):
+    """Open-loop elevator step sequence (§VII): the elevator takes each
+    step's value from its time on, until the controller engages."""
+
+    steps: tuple[ExcitationStep, ...] = setting(
+        factory=_default_steps, unit="s, deg",
+        doc="open-loop elevator steps from trim: list of {t_s, elevator_deg}")
+    amplitude_scale: float = setting(1.0, lo=0, hi=10, doc="multiplies every step")
+
+    def problems(self) -> list[str]:
+        times = [step.t_s for step in self.steps]
+        if any(b < a for a, b in zip(times, times[1:])):
+            return [f"steps: times must be non-decreasing, got {times}"]
+        return []
+
+    def elevator_deg_at(self, t_s: float) -> float:
+        value = 0.0
+        for step in self.steps:
+            if t_s + T_EPS >= step.t_s:
+                value = step.elevator_deg
+        return value * self.amplitude_scale
+
+
+@dataclass(frozen=True)
+class StopConfig(Settings):
+    """When a run ends and what its end is called."""
+
+    max_time_s: float = setting(60.0, unit="s", lo=0, lo_open=True, hi=3600, doc="time limit (outcome timeout)")
+    ground_time_s: float = setting(0.2, unit="s", lo=0, hi=60, doc="keep simulating after the first gear contact")
+    # The paper's controller has no flare, so it meets the ground at the
+    # slope's own sink rate (ground speed / 9: 3.4 m/s in a 5 m/s headwind, 4
+    # m/s in calm air), above the 2.6 m/s FAR-23 limit for the c172's wing
+    # loading; such contacts are reported as hard_landing, and crash is kept for
+    # contacts well beyond it or a structure touching the ground.
+    crash_sink_mps: float = setting(5.0, unit="m/s", lo=0, lo_open=True,
+                                    doc="contact with a larger sink rate is a crash")
+    hard_landing_sink_mps: float = setting(2.6, unit="m/s", lo=0, lo_open=True,
+                                           doc="contacts above this sink rate are flagged hard_landing")
+    lost_frames: int = setting(50, unit="frames", lo=1,
+                               doc="end (lost_runway) after this many frames without detection under the controller")
+    min_height_m: float = setting(-1.0, unit="m", doc="the CG below this height without gear contact is a crash")
+
+
+def _state_facts(state: PlantState, *keys: str) -> dict:
+    return {key: float(getattr(state, key)) for key in keys}
+
+
+class Supervisor:
+    """The phase machine and the stop rules of one run.
+
+    Its :attr:`events` (plain numbers, written to ``summary.json``) are what
+    the metrics need beside the timeseries.
+    """
+
+    def __init__(self, stop: StopConfig, estimator_start_s: float, engage_s: float,
+                 runway_length_m: float):
+        self.stop = stop
+        self.estimator_start_s = float(estimator_start_s)
+        self.engage_s = float(engage_s)
+        self.runway_length_m = float(runway_length_m)
+        self.phase = Phase.OPEN_LOOP
+        self.lost_streak = 0
+        self.events = {"engage_t_s": None, "disengage_t_s": None, "disengage_k": None,
+                       "disengage": None, "contact_t_s": None, "contact": None,
+                       "outcome": None, "outcome_reason": ""}
+
+    @property
+    def outcome(self) -> Outcome | None:
+        return self.events["outcome"]
+
+    def _end(self, outcome: Outcome, reason: str) -> None:
+        self.events["outcome"], self.events["outcome_reason"] = outcome, reason
+
+    def phase_at(self, t: float, k: int, state: PlantState, detection) -> Phase:
+        """The phase of frame ``k`` (and the events it starts)."""
+        ev = self.events
+        if state.on_ground or ev["contact_t_s"] is not None:
+            phase = Phase.GROUND
+        elif self.phase is Phase.DISENGAGED:
+            phase = Phase.DISENGAGED
+        elif t + T_EPS >= self.engage_s and isinstance(detection, NotSeen) \
+                and detection.why is Why.BEGINNING_BEYOND_WIDTH:
+            phase = Phase.DISENGAGED
+            ev["disengage_t_s"], ev["disengage_k"] = t, k
+            ev["disengage"] = _state_facts(state, "px_m", "pz_m")
+        elif t + T_EPS >= self.engage_s:
+            phase = Phase.MPC
+            if ev["engage_t_s"] is None:
+                ev["engage_t_s"] = t
+        elif t + T_EPS >= self.estimator_start_s:
+            phase = Phase.ESTIMATING
+        else:
+            phase = Phase.OPEN_LOOP
+        self.phase = phase
+        return phase
+
+    def should_stop(self, t: float, seen: bool, state: PlantState) -> bool:
+        """After frame ``t`` is logged: does the run end before the next physics step?"""
+        ev, so = self.events, self.stop
+        if seen or self.phase in (Phase.DISENGAGED, Phase.GROUND) or t < self.engage_s:
+            self.lost_streak = 0
+        else:
+            self.lost_streak += 1
+        if ev["outcome"] is Outcome.CRASH:
+            return True
+        if ev["contact_t_s"] is not None:
+            if ev["outcome"] is None:
+                contact = ev["contact"]
+                sink = -contact["vz_mps"]
+                if sink > so.crash_sink_mps:
+                    self._end(Outcome.CRASH, f"sink rate {sink:.2f} m/s at contact")
+                elif ev["disengage_t_s"] is None and contact["px_m"] < 0.0:
+                    # flown into the ground short of the runway while still on the camera
+                    self._end(Outcome.CRASH, f"ground contact {-contact['px_m']:.1f} m short of the runway "
+                                             "before disengagement")
+                else:
+                    self._end(Outcome.TOUCHDOWN, "gear contact")
+            return t - ev["contact_t_s"] >= so.ground_time_s - T_EPS
+        if state.pz_m < so.min_height_m:
+            self._end(Outcome.CRASH, f"height {state.pz_m:.2f} m without gear contact")
+            return True
+        if self.lost_streak >= so.lost_frames:
+            self._end(Outcome.LOST_RUNWAY, f"no detection for {self.lost_streak} frames while the MPC flew")
+            return True
+        if state.px_m > self.runway_length_m:
+            self._end(Outcome.TIMEOUT, "flew past the runway's end")
+            return True
+        return False
+
+    def max_frames(self, frame_period_s: float) -> int:
+        """Frames up to ``stop.max_time_s`` (the frame at the limit included)."""
+        return int(math.floor(self.stop.max_time_s / frame_period_s + T_EPS)) + 1
+
+    def after_step(self, t_next: float, state: PlantState, structure_contact=None) -> None:
+        """Record the first ground contact of the physics step that ended at ``t_next``.
+
+        ``structure_contact``: the plant's check that a part other than the gear
+        touches the ground (called at the first contact only), or None.
+        """
+        ev = self.events
+        if state.on_ground and ev["contact_t_s"] is None:
+            ev["contact_t_s"] = t_next
+            ev["contact"] = _state_facts(state, "px_m", "vz_mps", "airspeed_mps", "theta_rad")
+            if structure_contact is not None and structure_contact():
+                self._end(Outcome.CRASH, "structure touched the ground")
+
+    def time_limit(self) -> None:
+        """The loop ran out of frames."""
+        if self.events["outcome"] is None:
+            self._end(Outcome.TIMEOUT, "max_time_s reached")

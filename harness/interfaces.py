@@ -1,0 +1,191 @@
+"""What a component must provide to fly in the closed loop.
+
+Five roles, one stepping verb each; a scenario names the class of each role
+with its section's ``kind`` (a built-in name or ``"package.module:ClassName"``,
+see :mod:`harness.registry`). A class is constructed from the other keys of
+its section as keyword arguments, then :meth:`reset` receives the
+:class:`RunContext` when a run starts.
+
+========== ============================== =====================================
+role       verb                           built-ins
+========== ============================== =====================================
+Plant      ``step(elevator_deg)``         ``jsbsim``, ``linear``
+Camera     ``render(pose)``               ``pinhole``
+Detector   ``detect(image)``              ``interval``
+Estimator  ``step(k, measurement, u)``    ``quantized``, ``basic``, ``oracle``
+Controller ``step(obs)``                  ``mpc``
+========== ============================== =====================================
+
+Optional members the loop uses when a component has them:
+
+``counters() -> Mapping[str, int]``
+    events worth counting (fallbacks, solver failures); they appear in
+    ``summary.json``'s ``fallbacks``.
+``log_columns: Mapping[str, object]`` and ``log() -> Mapping[str, object]``
+    (controller) extra ``timeseries.csv`` columns with the value written on
+    frames where the controller did not run.
+``info() -> Mapping[str, object]``
+    (plant) facts for ``summary.json`` (the trim, a linear plant's parameters).
+``structure_contact() -> bool``
+    (plant) a part other than the gear touches the ground.
+``needs_truth = True``
+    (estimator) the comparison ``oracle``: the loop passes it the true outputs.
+    No other component ever receives a true state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping, NamedTuple, Protocol, runtime_checkable
+
+import numpy as np
+
+from harness.config import (AircraftConfig, GlideSlopeConfig, PlantState, Pose, RunwayConfig,
+                            StartConfig, WindConfig)
+
+
+class Interval(NamedTuple):
+    """A closed interval ``(lo, hi)`` that contains the true value."""
+
+    lo: float
+    hi: float
+
+    @property
+    def width(self) -> float:
+        return self.hi - self.lo
+
+    @property
+    def mid(self) -> float:
+        return 0.5 * (self.lo + self.hi)
+
+
+@dataclass(frozen=True)
+class RunContext:
+    """What every component may know about the run it is part of.
+
+    Attributes
+    ----------
+    frame_period_s : float
+        camera frame period tau [s]; frame ``k`` is at ``t = k tau``.
+    steps_per_frame : int
+        physics steps of ``sim_dt_s`` per frame.
+    seed : int
+        the run's seed (every random draw derives from it).
+    camera, runway, glide_slope, wind, start, aircraft, weight_lb, sim_dt_s, faults
+        the scenario's shared sections (``camera`` holds the pinhole
+        geometry the detector and measurement model use).
+    estimator_start_s, engage_s, elevator_limit_deg : float
+        when estimation starts, when the controller takes over, and the
+        elevator limit [deg] about trim the loop applies to every command.
+    trim_elevator_deg : float or None
+        the plant's trim (set after the plant's reset; None before).
+    scenario : object
+        the resolved scenario, for plug-ins that want more (built-ins use the
+        fields above only).
+    """
+
+    frame_period_s: float
+    steps_per_frame: int
+    seed: int
+    camera: Any
+    runway: RunwayConfig
+    glide_slope: GlideSlopeConfig
+    wind: WindConfig
+    start: StartConfig
+    aircraft: AircraftConfig
+    weight_lb: float
+    sim_dt_s: float
+    faults: Any
+    estimator_start_s: float
+    engage_s: float
+    elevator_limit_deg: float
+    trim_elevator_deg: float | None = None
+    scenario: Any = None
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What a controller sees at frame ``k`` (never a true state).
+
+    Attributes
+    ----------
+    t : float
+        time [s] of the frame.
+    k : int
+        frame index.
+    phase : str
+        the supervisor's phase (``mpc`` whenever the controller is stepped).
+    elevator_deg : float
+        the last command [deg from trim], applied over frame ``k-1 -> k``.
+    estimate : Estimate or None
+        the estimator's parameters and output estimates after frame ``k``
+        (None before the estimator reports a usable estimate).
+    measurement : Mapping[str, Interval] or None
+        the CG-referenced ``y1``, ``y2``, ``z`` intervals of frame ``k`` as
+        ``(lo, hi)`` pairs (:class:`Interval`); None when the runway was not seen.
+    frame_period_s : float
+        tau [s].
+    """
+
+    t: float
+    k: int
+    phase: str
+    elevator_deg: float
+    estimate: Any
+    measurement: Mapping[str, Interval] | None
+    frame_period_s: float
+
+
+@runtime_checkable
+class Plant(Protocol):
+    """Flight dynamics. ``step`` holds the elevator [deg from trim] for one frame."""
+
+    def reset(self, context: RunContext) -> PlantState: ...
+
+    def step(self, elevator_deg: float) -> PlantState: ...
+
+
+@runtime_checkable
+class Camera(Protocol):
+    """Renders the scene seen from a camera pose as a greyscale uint8 image."""
+
+    def reset(self, context: RunContext) -> None: ...
+
+    def render(self, pose: Pose) -> np.ndarray: ...
+
+
+@runtime_checkable
+class Detector(Protocol):
+    """Turns an image into sound pixel intervals, or ``NotSeen`` with an enum reason."""
+
+    def reset(self, context: RunContext) -> None: ...
+
+    def detect(self, image: np.ndarray): ...
+
+
+@runtime_checkable
+class Estimator(Protocol):
+    """Estimates the model parameters and outputs from interval measurements.
+
+    ``step(k, measurement, elevator_prev_rad)`` is called for every frame
+    ``k = 0, 1, 2, ...`` (``measurement`` None when not seen) and returns an
+    :class:`harness.estimation.estimator.Estimate`.
+    """
+
+    def reset(self, context: RunContext) -> None: ...
+
+    def step(self, k: int, measurement, elevator_prev_rad: float): ...
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """Returns the elevator command [deg from trim] for the next frame, or None to hold.
+
+    The loop clips the command to ``controller.elevator_limit_deg``.
+    """
+
+    def step(self, obs: Observation) -> float | None: ...
+
+
+__all__ = ["Camera", "Controller", "Detector", "Estimator", "Interval", "Observation", "Plant",
+           "RunContext"]

@@ -1,0 +1,105 @@
+"""Component kinds: built-in names and ``"package.module:ClassName"`` plug-ins.
+
+Every component section of a scenario (``plant``, ``camera``, ``detector``,
+``estimator``, ``controller``) has ``kind``. The built-ins are registered here
+by entry point, exactly as a user's class is named in a scenario, and
+imported only when used (so JSBSim is imported only by a JSBSim run)::
+
+    register("controller", "hold", "my_package.controllers:HoldTrim")
+
+A plug-in is imported from ``sys.path`` plus the scenario file's folder.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import re
+import sys
+from pathlib import Path
+
+from harness.errors import PluginError
+
+#: the roles a scenario names by ``kind``
+SECTIONS = ("plant", "camera", "detector", "estimator", "controller")
+
+_REGISTRY: dict[str, dict[str, str]] = {
+    "plant": {"jsbsim": "harness.plants.jsbsim:JSBSimPlant",
+              "linear": "harness.plants.linear:LinearPlant"},
+    "camera": {"pinhole": "harness.vision.camera:PinholeCamera"},
+    "detector": {"interval": "harness.vision.detector:IntervalDetector"},
+    "estimator": {"quantized": "harness.estimation.estimator:QuantizedEstimator",
+                  "basic": "harness.estimation.estimator:BasicEstimator",
+                  "oracle": "harness.estimation.estimator:OracleEstimator"},
+    "controller": {"mpc": "harness.control.mpc:MPCController"},
+}
+
+_ENTRY_POINT = re.compile(r"^[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)*:[A-Za-z_][\w]*$")
+
+
+def register(section: str, name: str, entry_point: str) -> None:
+    """Make ``name`` a built-in ``kind`` of ``section`` (``entry_point`` as ``"module:Class"``)."""
+    if section not in SECTIONS:
+        raise ValueError(f"unknown section {section!r} (known: {', '.join(SECTIONS)})")
+    if not _ENTRY_POINT.match(entry_point):
+        raise ValueError(f"entry point {entry_point!r} is not 'package.module:ClassName'")
+    _REGISTRY[section][name] = entry_point
+
+
+def builtin_kinds(section: str) -> tuple[str, ...]:
+    """The registered names of ``section``, in registration order."""
+    return tuple(_REGISTRY[section])
+
+
+def is_entry_point(kind: str) -> bool:
+    return isinstance(kind, str) and bool(_ENTRY_POINT.match(kind))
+
+
+def resolve(section: str, kind: str, search_dirs=()) -> type:
+    """The class ``kind`` names in ``section``.
+
+    Parameters
+    ----------
+    section : str
+    kind : str
+        a registered name or ``"package.module:ClassName"``.
+    search_dirs : iterable of Path
+        folders searched before ``sys.path`` (the scenario file's folder).
+
+    Raises
+    ------
+    PluginError
+        unknown name, a module that does not import, or no such class.
+    """
+    entry = _REGISTRY[section].get(kind)
+    if entry is None:
+        if not is_entry_point(kind):
+            known = ", ".join(repr(k) for k in _REGISTRY[section])
+            raise PluginError(f"expected one of {known} or 'package.module:ClassName', got {kind!r}")
+        entry = kind
+    module_name, _, class_name = entry.partition(":")
+    added = [str(Path(d)) for d in search_dirs if str(Path(d)) not in sys.path]
+    sys.path[:0] = added
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise PluginError(f"{kind!r}: cannot import module {module_name!r} ({exc})") from None
+    except Exception as exc:  # a plug-in that raises at import is the user's bug, reported as such
+        raise PluginError(f"{kind!r}: importing {module_name!r} raised {type(exc).__name__}: {exc}") from None
+    finally:
+        for d in added:
+            sys.path.remove(d)
+    cls = getattr(module, class_name, None)
+    if not inspect.isclass(cls):
+        raise PluginError(f"{kind!r}: module {module_name!r} has no class {class_name!r}")
+    return cls
+
+
+def accepted_keys(cls) -> tuple[set[str], bool]:
+    """The keyword arguments ``cls(...)`` accepts, and whether it takes ``**kwargs``."""
+    try:
+        params = inspect.signature(cls).parameters.values()
+    except (TypeError, ValueError):
+        return set(), True
+    names = {p.name for p in params if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
+    return names, any(p.kind is p.VAR_KEYWORD for p in params)
