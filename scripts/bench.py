@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from harness.experiment.runner import ClosedLoop  # noqa: E402
+from harness.experiment.runner import fly_scenario  # noqa: E402
 from harness.experiment.scenario import load_scenario  # noqa: E402
 from harness.experiment import storage  # noqa: E402
 
@@ -59,10 +59,10 @@ def bench_one(path, overrides, repeats=3):
     s = load_scenario(path, overrides)
     per_repeat, per_repeat_total, first = [], [], None
     for _ in range(repeats):
-        loop = ClosedLoop(s)
-        rows, summary = loop.run(progress=False)
+        run = fly_scenario(s)
+        rows, summary = run.rows, run.summary
         # every logged value of every frame (state, intervals, estimates, commands;
-        # timings are kept apart in loop.timings): repeats must agree exactly
+        # timings are kept apart in run.timings): repeats must agree exactly
         key = json.dumps(rows, sort_keys=True, default=repr) + summary["outcome"]
         if first is None:
             first = (rows, summary, key)
@@ -70,8 +70,8 @@ def bench_one(path, overrides, repeats=3):
             raise RuntimeError(f"{s.name} {overrides}: repeats differ; the run is not deterministic")
         # statistics over the frames where the whole pipeline runs (estimator and MPC);
         # open-loop and disengaged frames are cheaper and would dilute the percentiles
-        active = [tm for tm, row in zip(loop.timings, rows) if row["phase"] in ("estimating", "mpc")]
-        timings = active or loop.timings
+        active = [tm for tm, row in zip(run.timings, rows) if row["phase"] in ("estimating", "mpc")]
+        timings = active or run.timings
         t = np.array([[tm.get(k, 0.0) for k in STAGES + COMPUTE] for tm in timings]) * 1e3
         per_repeat.append(t)
         per_repeat_total.append(float(np.percentile(t[:, len(STAGES):].sum(axis=1), 99)))

@@ -35,9 +35,11 @@ sys.path.insert(0, str(ROOT))
 
 from harness.estimation import estimator as E  # noqa: E402
 from harness.estimation import model as M  # noqa: E402
-from harness.config import (EstimatorConfig, ModelParams, PARAM_KEYS, Scenario,  # noqa: E402
-                            StartConfig, WindConfig)
+from harness.estimation.estimator import EstimatorSettings
+from harness.config import # noqa: E402                             StartConfig, ModelParams, PARAM_KEYS, WindConfig
+from harness.experiment.sections import Scenario
 from harness.vision.measurement import OutputIntervals, OutputTruth  # noqa: E402
+from harness.experiment.runner import context_for  # noqa: E402
 from harness.plants.linear import LinearPlant, focal_length_px  # noqa: E402
 
 DYN = ModelParams(t_f=1.0, C_v_to_v=1.5, C_v_to_q=12.0, C_theta_to_v=1.5, theta_0=0.0,
@@ -48,8 +50,8 @@ SHORT = ("t_f", "Cvv", "Cvq", "Ctv", "th0", "Ctq", "Cqq", "Cde", "d0", "C_w")
 def make_data(distance_m=250.0, seed=0, margin_s=0.3, T_s=None):
     """Synthetic run; see the module docstring."""
     sc = Scenario(wind=WindConfig(headwind_mps=5.0), start=StartConfig(distance_m=distance_m))
-    plant = LinearPlant(sc, DYN)
-    plant.reset()
+    plant = LinearPlant(DYN)
+    plant.reset(context_for(sc))
     tau = sc.frame_period_s
     if T_s is None:
         T_s = plant.params.t_f - margin_s
@@ -60,7 +62,7 @@ def make_data(distance_m=250.0, seed=0, margin_s=0.3, T_s=None):
         de = sc.excitation.elevator_deg_at(t)
         if t >= 3.0:
             de = sc.excitation.elevator_deg_at(2.3) + math.sin(2 * math.pi * 0.7 * (t - 3.0))
-        plant.step(de, sc.steps_per_frame)
+        plant.step(de)
         xs.append(plant.x)
         us.append(math.radians(de))
     xs = np.array(xs)
@@ -73,7 +75,7 @@ def make_data(distance_m=250.0, seed=0, margin_s=0.3, T_s=None):
 
 
 def run(data, **cfg):
-    est = E.Estimator(EstimatorConfig(**cfg), data["tau"])
+    est = E.Estimator(EstimatorSettings(**cfg), data["tau"])
     lo, hi, Y, u = data["lo"], data["hi"], data["Y"], data["u"]
     wall, a_ms, y_ms, out = [], [], [], None
     for k in range(len(Y)):

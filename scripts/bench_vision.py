@@ -25,7 +25,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from harness.vision.camera import Camera  # noqa: E402
-from harness.config import CameraConfig, GlideSlopeConfig, Pose, RunwayConfig  # noqa: E402
+from harness.vision.camera import CameraConfig
+from harness.config import GlideSlopeConfig, Pose, RunwayConfig  # noqa: E402
 from harness.vision.detector import Detector, NotSeen  # noqa: E402
 from harness.vision.measurement import MeasurementModel, violations  # noqa: E402
 

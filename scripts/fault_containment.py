@@ -22,7 +22,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from harness.vision.camera import Camera  # noqa: E402
-from harness.config import CameraConfig, FaultsConfig, GlideSlopeConfig, Pose, RunwayConfig  # noqa: E402
+from harness.vision.camera import CameraConfig
+from harness.vision.faults import FaultsConfig
+from harness.config import GlideSlopeConfig, Pose, RunwayConfig  # noqa: E402
 from harness.vision.detector import Detector, ImageTolerance  # noqa: E402
 from harness.vision.faults import FaultInjector  # noqa: E402
 from harness.vision.measurement import MeasurementModel, violations  # noqa: E402

@@ -33,6 +33,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from harness.experiment.runner import context_for  # noqa: E402
 from harness.plants.linear import true_params  # noqa: E402
 from harness.experiment.scenario import load_scenario  # noqa: E402
 from harness.config import ModelParams  # noqa: E402
@@ -52,8 +53,8 @@ def doublets(t_s: float, amplitude_deg: float) -> float:
 def fly(scenario, seconds: float, amplitude_deg: float):
     from harness.plants.jsbsim import JSBSimPlant
 
-    plant = JSBSimPlant(scenario)
-    state = plant.reset()
+    plant = JSBSimPlant()
+    state = plant.reset(context_for(scenario))
     trim_deg = state.elevator_deg
     gamma_r = scenario.glide_slope.gamma_r_rad
     n = int(round(seconds / scenario.frame_period_s))
@@ -63,7 +64,7 @@ def fly(scenario, seconds: float, amplitude_deg: float):
                      math.atan2(state.vz_mps, state.vx_mps) - gamma_r,
                      state.theta_rad, state.q_radps))
         de = trim_deg + doublets(k * scenario.frame_period_s, amplitude_deg)
-        state = plant.step(de, scenario.steps_per_frame)
+        state = plant.step(de)
         us.append(math.radians(state.elevator_deg))
         if state.on_ground:
             break

@@ -145,7 +145,7 @@ class Runs:
         print(f"[make_report] {label}: {scenario_path.name} {' '.join(self.overrides(extra))}", flush=True)
         try:
             s = load_scenario(scenario_path, self.overrides(extra))
-            summary = execute(s, out, progress=self.progress, video=video, figures=True)
+            summary = execute(s, out, progress=self.progress, video=video, figures=True).summary
         except Exception as exc:  # one failed run must not lose the others' report
             self.errors[label] = f"{type(exc).__name__}: {exc}"
             print(f"[make_report] {label} FAILED: {self.errors[label]}", file=sys.stderr)

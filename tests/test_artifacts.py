@@ -17,7 +17,8 @@ import pytest
 
 from harness.experiment import artifacts as A
 from harness.experiment import storage as io
-from harness.config import PARAM_KEYS, Scenario
+from harness.config import PARAM_KEYS
+from harness.experiment.sections import Scenario
 from harness.experiment.scenario import scenario_to_yaml, with_overrides
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -126,7 +127,7 @@ def _write_run(run_dir: Path, s: Scenario, rows, images, video=False, bias=0.0):
     io.write_text_atomic(run_dir / "scenario.yaml", scenario_to_yaml(s))
     rec = A.FrameRecorder(run_dir, s, video=video)
     for k, (img, row) in enumerate(zip(images, rows)):
-        rec.on_frame(k, img, None, None, None, row)
+        rec.record(k, img, None, row)
     io.write_csv_atomic(run_dir / "timeseries.csv", rows)
     rec.close()
     summary = _summary(s, rows, bias)
@@ -182,7 +183,7 @@ def test_no_video_without_flag_and_camera_fallback(tmp_path):
     rows, images = _approach(s, n=20)  # never reaches the MPC: the middle detected frame
     rec = A.FrameRecorder(tmp_path, s, video=False)
     for k, (img, row) in enumerate(zip(images, rows)):
-        rec.on_frame(k, img, None, None, None, row)
+        rec.record(k, img, None, row)
     rec.close()
     assert not list(tmp_path.glob("camera.*4")) and not list(tmp_path.glob("camera.avi"))
     k, _, row, _ = rec.representative()

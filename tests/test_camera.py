@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from harness.vision.camera import Camera, FILL_SHIFT, body_to_runway, cam_from_runway, split_at_rows
-from harness.config import CameraConfig, Pose, RunwayConfig
-from harness.errors import ScenarioError
+from harness.vision.camera import CameraConfig
+from harness.config import Pose, RunwayConfig
+from harness.errors import SettingsError
 
 
 def _random_pose(rng):
@@ -199,7 +200,8 @@ def test_row_split_fill_rule():
 
 
 def test_invalid_config_raises():
-    with pytest.raises(ScenarioError):
-        Camera(CameraConfig(hfov_deg=0.0), RunwayConfig())
-    with pytest.raises(ScenarioError):
-        Camera(CameraConfig(), RunwayConfig(marker_level=255))
+    """The declared bounds hold for settings built in Python too (not only from YAML)."""
+    with pytest.raises(SettingsError, match="hfov_deg"):
+        CameraConfig(hfov_deg=0.0)
+    with pytest.raises(SettingsError, match="levels"):
+        RunwayConfig(marker_level=255)

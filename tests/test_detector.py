@@ -8,8 +8,9 @@ import math
 import numpy as np
 
 from harness.vision.camera import Camera
-from harness.config import CameraConfig, Pose, RunwayConfig
-from harness.vision.detector import Detection, Detector, NotSeen, side_margins, slope_bounds, vanishing_row_bounds
+from harness.vision.camera import CameraConfig
+from harness.config import Pose, RunwayConfig
+from harness.vision.detector import Why, Detection, Detector, NotSeen, side_margins, slope_bounds, vanishing_row_bounds
 
 CC, RC = CameraConfig(), RunwayConfig()
 CAM, DET = Camera(CC, RC), Detector(CC, RC)
@@ -23,17 +24,17 @@ def test_nominal_detection():
 
 
 def test_not_seen_reasons():
-    assert DET.detect(np.zeros((480, 640), np.uint8)) == NotSeen("runway out of view")
+    assert DET.detect(np.zeros((480, 640), np.uint8)) == NotSeen(Why.OUT_OF_VIEW, "runway out of view")
     # pitched up so that the beginning drops below the image
     d = DET.detect(CAM.render(Pose(-60, 0, 60 / 9, 0, 0.12, 0)))
-    assert isinstance(d, NotSeen) and "below the image" in d.reason
+    assert isinstance(d, NotSeen) and d.why is Why.BEGINNING_BELOW_IMAGE and "below the image" in d.reason
     # close in: the beginning is wider than the image
     d = DET.detect(CAM.render(Pose(-25, 0, 25 / 9, 0, -0.1, 0)))
-    assert isinstance(d, NotSeen) and "width" in d.reason
+    assert isinstance(d, NotSeen) and d.why is Why.BEGINNING_BEYOND_WIDTH and "width" in d.reason
     # marker removed (drawn in the runway level)
     img = CAM.render(Pose(-250, 0, 250 / 9, 0, 0, 0))
     img[img == RC.marker_level] = RC.runway_level
-    assert DET.detect(img) == NotSeen("marker not found")
+    assert DET.detect(img) == NotSeen(Why.MARKER_NOT_VISIBLE, "marker not found")
     assert isinstance(DET.detect(np.zeros((10, 10), np.uint8)), NotSeen)
 
 

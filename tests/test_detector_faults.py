@@ -17,8 +17,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
 from fault_containment import count, random_poses  # noqa: E402
 
 from harness.vision.camera import Camera  # noqa: E402
-from harness.config import CameraConfig, FaultsConfig, GlideSlopeConfig, RunwayConfig  # noqa: E402
-from harness.vision.detector import Detector, ImageTolerance, NotSeen  # noqa: E402
+from harness.vision.camera import CameraConfig
+from harness.vision.faults import FaultsConfig
+from harness.config import GlideSlopeConfig, RunwayConfig  # noqa: E402
+from harness.vision.detector import Why, Detector, ImageTolerance, NotSeen  # noqa: E402
 from harness.vision.faults import FaultInjector  # noqa: E402
 from harness.vision.measurement import MeasurementModel  # noqa: E402
 
@@ -83,7 +85,7 @@ def test_strict_mode_sound_under_occlusion_600(name):
 
 def test_grey_level_reason():
     img = _images(FaultsConfig(blur_px=0.7))[0]
-    assert Detector(CC, RC).detect(img) == NotSeen("unexpected grey levels (noise or blur)")
+    assert Detector(CC, RC).detect(img) == NotSeen(Why.IMAGE_CORRUPT, "unexpected grey levels (noise or blur)")
 
 
 def test_robust_mode_equals_strict_on_clean_frames():

@@ -7,6 +7,7 @@ against scipy.optimize.lsq_linear, the oracle against the true parameters.
 """
 
 import math
+from types import SimpleNamespace
 
 import clarabel
 import numpy as np
@@ -17,8 +18,11 @@ from scipy.optimize import lsq_linear
 from harness.estimation import estimator as E
 from harness.estimation import model as M
 from harness.control import qp
-from harness.config import PARAM_KEYS, EstimatorConfig, ModelParams, Scenario, WindConfig
+from harness.config import ModelParams, PARAM_KEYS, WindConfig
+from harness.errors import SettingsError
+from harness.experiment.sections import Scenario
 from harness.vision.measurement import OutputIntervals, OutputTruth
+from harness.experiment.runner import context_for
 from harness.plants.linear import LinearPlant, focal_length_px
 
 #: plausible c172p values at 36 m/s (t_f and C_w are set by the scenario)
@@ -28,8 +32,8 @@ DYN = ModelParams(t_f=1.0, C_v_to_v=1.5, C_v_to_q=12.0, C_theta_to_v=1.5, theta_
 
 def make_data(T_s=7.0, seed=0, drop=0.0):
     sc = Scenario(wind=WindConfig(headwind_mps=5.0))
-    plant = LinearPlant(sc, DYN)
-    plant.reset()
+    plant = LinearPlant(DYN)
+    plant.reset(context_for(sc))
     tau = sc.frame_period_s
     n = int(round(T_s / tau))
     xs, us = [plant.x], []
@@ -38,7 +42,7 @@ def make_data(T_s=7.0, seed=0, drop=0.0):
         de = sc.excitation.elevator_deg_at(t)
         if t >= 3.0:
             de = sc.excitation.elevator_deg_at(2.3) + math.sin(2 * math.pi * 0.7 * (t - 3.0))
-        plant.step(de, sc.steps_per_frame)
+        plant.step(de)
         xs.append(plant.x)
         us.append(math.radians(de))
     xs = np.array(xs)
@@ -52,8 +56,15 @@ def make_data(T_s=7.0, seed=0, drop=0.0):
     return dict(tau=tau, truth=plant.params, Y=Ytrue, lo=lo, hi=hi, u=np.array(us), missing=missing)
 
 
+
+def make(tau, kind="quantized", start_s=2.0, **settings):
+    """A built-in estimator of ``kind``, reset for a run at frame period ``tau``."""
+    est = E.KINDS[kind](**settings)
+    est.reset(SimpleNamespace(frame_period_s=tau, estimator_start_s=start_s))
+    return est
+
 def run(data, n_frames=None, **cfg):
-    est = E.Estimator(EstimatorConfig(**cfg), data["tau"])
+    est = make(data["tau"], **cfg)
     lo, hi, Y = data["lo"], data["hi"], data["Y"]
     n = len(Y) if n_frames is None else n_frames
     out = []
@@ -116,9 +127,9 @@ def test_cost_never_increases_within_an_iteration(runs):
     est = runs["quantized"][0]
     f = est.cost()
     for _ in range(4):
-        est._a_step()
+        est._steps.a_step()
         fa = est.cost()
-        est._y_step()
+        est._steps.y_step()
         fy = est.cost()
         assert fa <= f and fy <= fa
         f = fy
@@ -126,29 +137,29 @@ def test_cost_never_increases_within_an_iteration(runs):
 
 def test_cost_never_increases_during_a_run(data):
     """Every call's sub-steps: f after the call <= f of the same data before it."""
-    est = E.Estimator(EstimatorConfig(kind="quantized"), data["tau"])
+    est = make(data["tau"], kind="quantized")
     lo, hi = data["lo"], data["hi"]
     for k in range(160):
         iv = OutputIntervals(lo[k, 0], hi[k, 0], lo[k, 1], hi[k, 1], lo[k, 2], hi[k, 2])
         e = est.step(k, iv, data["u"][k - 1] if k else 0.0)
         if e.ok:
             f_after = e.cost
-            est._a_step()
-            est._y_step()
+            est._steps.a_step()
+            est._steps.y_step()
             assert est.cost() <= f_after
 
 
 def test_y_step_matches_lsq_linear(data):
     est, _ = run(data, n_frames=130, kind="quantized")
     lay = est._layout()
-    lo, hi = est._store.lo[est._win()], est._store.hi[est._win()]
+    lo, hi = est._store.lo[:est._store.n], est._store.hi[:est._store.n]
     Q, r = M.linear_form(est._b, lay, est._u, est.tau, est._weights, offsets=True)
     # reference: the whole 3n-variable box-constrained problem, dense BVLS
     ref = lsq_linear(Q.toarray(), r, bounds=(lo.ravel(), hi.ravel()), method="bvls", tol=1e-14)
     f_ref = float(np.sum((Q @ ref.x - r) ** 2))
-    status = est._y_step()
+    status = est._steps.y_step()
     assert status in ("y:Solved", "y:AlmostSolved", "y:kept")
-    Y1 = est._win_Y()
+    Y1 = est._store.Y[:est._store.n]
     f_qp = float(np.sum((Q @ Y1.ravel() - r) ** 2))
     assert np.all(Y1 >= lo) and np.all(Y1 <= hi)
     # same minimum to 1e-6 (relative), and the same minimizer to 1e-6 of an interval width
@@ -254,7 +265,7 @@ def test_window_agrees_with_full_batch(runs, data):
 
 def test_window_cost_never_increases(data):
     """Window mode: f after every sub-step <= f before it, per call and per iteration."""
-    est = E.Estimator(EstimatorConfig(kind="quantized", window=40), data["tau"])
+    est = make(data["tau"], kind="quantized", window=40)
     lo, hi = data["lo"], data["hi"]
     for k in range(190):
         iv = OutputIntervals(lo[k, 0], hi[k, 0], lo[k, 1], hi[k, 1], lo[k, 2], hi[k, 2])
@@ -262,28 +273,28 @@ def test_window_cost_never_increases(data):
         if e.ok:
             f = e.cost
             for _ in range(2):
-                est._a_step_fast()
+                est._steps.a_step()
                 fa = est.cost()
-                est._y_step_window()
+                est._steps.y_step()
                 fy = est.cost()
                 assert fa <= f and fy <= fa
                 f = fy
-    assert est._i0 == 190 - 40 and not e.fallbacks
+    assert est._steps.i0 == 190 - 40 and not e.fallbacks
 
 
 def test_window_history_blocks_cover_every_frame_and_move(data, monkeypatch):
     """The cycling history block reaches every older frame, and its boundaries
     alternate between two phases half a block apart (so none stays put)."""
     W = 20
-    est = E.Estimator(EstimatorConfig(kind="quantized", window=W), data["tau"])
+    est = make(data["tau"], kind="quantized", window=W)
     calls = []
-    real = est._y_block
+    real = est._steps._y_block
 
     def spy(i0, i1, update_z):
         calls.append((est._store.n, i0, i1, update_z))
         return real(i0, i1, update_z)
 
-    monkeypatch.setattr(est, "_y_block", spy)
+    monkeypatch.setattr(est._steps, "_y_block", spy)
     lo, hi = data["lo"], data["hi"]
     for k in range(220):
         iv = OutputIntervals(lo[k, 0], hi[k, 0], lo[k, 1], hi[k, 1], lo[k, 2], hi[k, 2])
@@ -305,7 +316,7 @@ def test_window_history_blocks_cover_every_frame_and_move(data, monkeypatch):
 def test_window_y_block_matches_lsq_linear(data):
     """One windowed Y block against dense BVLS over the same variables, the rest held."""
     est, _ = run(data, n_frames=170, kind="quantized", window=50)
-    n, i0 = est._store.n, est._i0
+    n, i0 = est._store.n, est._steps.i0
     lay = est._layout()
     Y0 = est._cost_Y().copy()
     Q, r = M.linear_form(est._b, lay, est._u, est.tau, est._weights, offsets=True)
@@ -323,7 +334,7 @@ def test_window_y_block_matches_lsq_linear(data):
     hi = est._store.hi[i0:n, :2].ravel()
     ref = lsq_linear(Qd[:, cols], rhs, bounds=(lo, hi), method="bvls", tol=1e-14)
     f_ref = float(np.sum((Qd[:, cols] @ ref.x - rhs) ** 2))
-    status = est._y_block(i0, n, update_z=True)
+    status = est._steps._y_block(i0, n, update_z=True)
     assert status in ("y:Solved", "y:AlmostSolved", "y:kept")
     Y1 = est._cost_Y()
     np.testing.assert_array_equal(Y1[:i0, :2], Y0[:i0, :2])       # older y held
@@ -370,18 +381,18 @@ def test_reusable_qp_matches_solve_qp():
 
 
 def test_config_validation():
-    for bad in (dict(kind="magic"), dict(weighting="sqrt"), dict(window=5), dict(window="last"),
+    for bad in (dict(weighting="sqrt"), dict(window=5), dict(window="last"),
                 dict(iterations=0), dict(observability_index=3)):
-        with pytest.raises(E.EstimatorInputError):
-            E.Estimator(EstimatorConfig(**bad), 0.02)
-    est = E.Estimator(EstimatorConfig(), 0.02)
+        with pytest.raises(SettingsError, match=next(iter(bad))):
+            make(0.02, **bad)
+    est = make(0.02)
     est.step(0, None, 0.0)
     with pytest.raises(E.EstimatorInputError):
         est.step(2, None, 0.0)
 
 
 def test_oracle_needs_truth():
-    est = E.Estimator(EstimatorConfig(kind="oracle"), 0.02)
+    est = make(0.02, kind="oracle")
     with pytest.raises(E.EstimatorInputError):
         est.step(0, OutputIntervals(0, 1e-3, 0, 1e-3, 100, 101), 0.0)
 
@@ -389,7 +400,7 @@ def test_oracle_needs_truth():
 def test_initial_guess_is_data_driven(data):
     est, out = run(data, n_frames=101, kind="basic", iterations=1)
     # t_f and C_w from the 1/z line fit are within a few percent before any a-step
-    est2 = E.Estimator(EstimatorConfig(kind="basic"), data["tau"])
+    est2 = make(data["tau"], kind="basic")
     for k in range(100):
         lo, hi = data["lo"][k], data["hi"][k]
         est2.step(k, OutputIntervals(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2]), data["u"][k - 1] if k else 0.0)

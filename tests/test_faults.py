@@ -5,10 +5,12 @@ import numpy as np
 import pytest
 
 from harness.vision.camera import Camera
-from harness.config import CameraConfig, FaultsConfig, Pose, RunwayConfig
+from harness.vision.camera import CameraConfig
+from harness.vision.faults import FaultsConfig
+from harness.config import Pose, RunwayConfig
 from harness.vision.detector import Detector
 from harness.vision.faults import FaultInjector
-from harness.experiment.runner import ClosedLoop
+from harness.experiment.runner import fly_scenario
 from harness.experiment.scenario import load_scenario
 from pathlib import Path
 
@@ -63,8 +65,8 @@ def test_duplicate_frames_are_stale_in_the_loop():
     s = load_scenario(ROOT / "scenarios" / "smoke.yaml",
                       ["faults.duplicate_prob=0.2", "stop.max_time_s=1.0", "estimator.start_s=5",
                        "controller.engage_s=5"])
-    loop = ClosedLoop(s)
-    rows, summary = loop.run()
+    run = fly_scenario(s)
+    rows, summary = run.rows, run.summary
     stale = [r for r in rows if r["detect_reason"].startswith("stale frame")]
     assert summary["faults"]["duplicate"] == len(stale) > 0
     assert summary["fallbacks"]["stale_frame"] == len(stale)

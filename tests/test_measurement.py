@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from harness.vision.camera import Camera
-from harness.config import CameraConfig, GlideSlopeConfig, Pose, RunwayConfig
+from harness.vision.camera import CameraConfig
+from harness.config import GlideSlopeConfig, Pose, RunwayConfig
 from harness.vision.detector import Detector
 from harness.vision.measurement import INTERVAL_COLUMNS, MeasurementModel, OutputTruth, interval_columns, violations
 

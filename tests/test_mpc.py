@@ -15,11 +15,13 @@ import pytest
 
 from harness.control import mpc as mpc_mod
 from harness.control import qp
-from harness.config import ControllerConfig, ModelParams
-from harness.errors import ScenarioError
+from harness.control.mpc import MPCSettings
+from harness.config import ModelParams
+from harness.errors import SettingsError
 from harness.control.mpc import MPC, MPCInputError, equilibrium_input
 
 DEG = math.pi / 180.0
+LIMIT_DEG = 12.0
 TAU = 0.02
 PARAMS = ModelParams(
     t_f=8.1,
@@ -87,7 +89,7 @@ def test_equilibrium_input_matches_paper_formula():
 
 @pytest.mark.parametrize("mode", ["hard", "soft"])
 def test_plan_meets_terminal_constraint_on_ltv_model(mode):
-    ctrl = MPC(ControllerConfig(terminal=mode), TAU)
+    ctrl = MPC(MPCSettings(terminal=mode), TAU, LIMIT_DEG)
     x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
     res = ctrl.step(K, PARAMS, tp, th, U_PREV)
     assert res.ok and res.fallback is None and res.horizon == 150
@@ -114,7 +116,7 @@ def affine_map(p, x_k, k, n, rows):
 
 def test_matches_equality_constrained_least_squares_kkt():
     n = 150
-    ctrl = MPC(ControllerConfig(terminal="hard"), TAU)
+    ctrl = MPC(MPCSettings(terminal="hard"), TAU, LIMIT_DEG)
     x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
     res = ctrl.step(K, PARAMS, tp, th, U_PREV)
     assert res.ok
@@ -137,11 +139,11 @@ def test_matches_equality_constrained_least_squares_kkt():
 
 
 def test_limits_respected_when_active():
-    free = MPC(ControllerConfig(terminal="hard"), TAU)
+    free = MPC(MPCSettings(terminal="hard"), TAU, LIMIT_DEG)
     x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
     peak = np.max(np.abs(free.step(K, PARAMS, tp, th, U_PREV).planned_u_rad))
     limit_deg = 0.8 * peak / DEG
-    ctrl = MPC(ControllerConfig(terminal="hard", elevator_limit_deg=limit_deg), TAU)
+    ctrl = MPC(MPCSettings(terminal="hard"), TAU, limit_deg)
     res = ctrl.step(K, PARAMS, tp, th, U_PREV)
     assert res.ok
     u = res.planned_u_rad
@@ -153,25 +155,25 @@ def test_limits_respected_when_active():
 
 def test_soft_terminal_matches_hard_when_feasible():
     x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
-    hard = MPC(ControllerConfig(terminal="hard"), TAU).step(K, PARAMS, tp, th, U_PREV)
-    soft_ctrl = MPC(ControllerConfig(terminal="soft"), TAU)
+    hard = MPC(MPCSettings(terminal="hard"), TAU, LIMIT_DEG).step(K, PARAMS, tp, th, U_PREV)
+    soft_ctrl = MPC(MPCSettings(terminal="soft"), TAU, LIMIT_DEG)
     soft = soft_ctrl.step(K, PARAMS, tp, th, U_PREV)
     assert np.max(np.abs(soft.planned_u_rad - hard.planned_u_rad)) < 1e-6
     assert soft_ctrl.counters["terminal_violations"] == 0
 
 
 def test_infeasible_terminal_soft_acts_and_counts_hard_falls_back():
-    cfg = ControllerConfig(terminal="soft", elevator_limit_deg=1.0)
+    cfg = MPCSettings(terminal="soft")
     x_big = np.array([3.0 * DEG, 1.0 * DEG, 6.0 * DEG, 0.0])
     x_k, tp, th = history(PARAMS, x_big, U_PREV, K)
-    soft_ctrl = MPC(cfg, TAU)
+    soft_ctrl = MPC(cfg, TAU, 1.0)
     res = soft_ctrl.step(K, PARAMS, tp, th, U_PREV)
     assert res.ok and res.fallback is None
     assert res.terminal_violation > soft_ctrl.violation_tol
     assert soft_ctrl.counters["terminal_violations"] == 1
     assert np.max(np.abs(res.planned_u_rad)) <= 1.0 * DEG + 1e-12
 
-    hard_ctrl = MPC(dataclasses.replace(cfg, terminal="hard"), TAU)
+    hard_ctrl = MPC(dataclasses.replace(cfg, terminal="hard"), TAU, 1.0)
     res = hard_ctrl.step(K, PARAMS, tp, th, U_PREV)
     assert not res.ok and res.fallback is not None
     # u_prev (-1.7 deg) is outside this 1 deg limit: the held command is clipped
@@ -191,7 +193,7 @@ def test_infeasible_terminal_soft_acts_and_counts_hard_falls_back():
     ],
 )
 def test_fallback_on_invalid_params_holds_u_prev(change):
-    ctrl = MPC(ControllerConfig(), TAU)
+    ctrl = MPC(MPCSettings(), TAU, LIMIT_DEG)
     x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
     res = ctrl.step(K, dataclasses.replace(PARAMS, **change), tp, th, U_PREV)
     assert not res.ok and res.fallback
@@ -201,7 +203,7 @@ def test_fallback_on_invalid_params_holds_u_prev(change):
 
 
 def test_fallback_on_nan_measurement():
-    ctrl = MPC(ControllerConfig(), TAU)
+    ctrl = MPC(MPCSettings(), TAU, LIMIT_DEG)
     res = ctrl.step(K, PARAMS, (0.0, float("nan")), (0.0, 0.0), U_PREV)
     assert not res.ok and res.u_rad == U_PREV
     res = ctrl.step(K, PARAMS, (0.0, 0.0), (0.0, 0.0), float("nan"))
@@ -210,7 +212,7 @@ def test_fallback_on_nan_measurement():
 
 def test_wrong_shapes_raise():
     with pytest.raises(MPCInputError):
-        MPC(ControllerConfig(), TAU).step(K, PARAMS, (0.0,), (0.0, 0.0), U_PREV)
+        MPC(MPCSettings(), TAU, LIMIT_DEG).step(K, PARAMS, (0.0,), (0.0, 0.0), U_PREV)
 
 
 @pytest.mark.parametrize("status", ["MaxIterations", "NumericalError", "InsufficientProgress"])
@@ -219,7 +221,7 @@ def test_fallback_on_bad_solver_status(monkeypatch, status):
         return qp.QPResult(None, status, False, float("nan"), 50, 1e-3)
 
     monkeypatch.setattr(mpc_mod.qp, "solve_qp", failing)
-    ctrl = MPC(ControllerConfig(), TAU)
+    ctrl = MPC(MPCSettings(), TAU, LIMIT_DEG)
     x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
     res = ctrl.step(K, PARAMS, tp, th, U_PREV)
     assert not res.ok and res.status == status and status in res.fallback
@@ -228,7 +230,7 @@ def test_fallback_on_bad_solver_status(monkeypatch, status):
 
 
 def test_horizon_shrinks_to_frames_left_with_a_minimum():
-    ctrl = MPC(ControllerConfig(terminal="hard"), TAU, min_horizon=25)
+    ctrl = MPC(MPCSettings(terminal="hard"), TAU, LIMIT_DEG, min_horizon=25)
     k = 360  # 0.9 s = 45 frames before t_f = 8.1 s
     x_k, tp, th = history(PARAMS, 0.3 * X_PERTURBED, U_PREV, k)
     res = ctrl.step(k, PARAMS, tp, th, U_PREV)
@@ -246,7 +248,7 @@ def test_closed_loop_on_the_model_drives_theta_p_to_zero():
     # The du-only cost spreads the correction over the whole receding 3 s
     # horizon, so theta_p takes a little longer than H: measured 0.12 deg at
     # 3.0 s after engaging, < 0.04 deg from 3.3 s on; asserted from 3.5 s.
-    ctrl = MPC(ControllerConfig(), TAU)  # soft terminal, 12 deg limit, H = 150
+    ctrl = MPC(MPCSettings(), TAU, LIMIT_DEG)  # soft terminal, 12 deg limit, H = 150
     k0 = 150
     x_prev = np.array([1.5 * DEG, 0.5 * DEG, -1.0 * DEG, 2.0 * DEG])
     u_prev = PARAMS.delta_0
@@ -273,7 +275,7 @@ def test_random_params_never_raise_and_respect_limits():
     # Wild estimates (sign flips, unstable A~, C_de_to_q ~ 0): every frame must
     # return a finite command within the limits, planned or held.
     rng = np.random.default_rng(1)
-    ctrl = MPC(ControllerConfig(), TAU)
+    ctrl = MPC(MPCSettings(), TAU, LIMIT_DEG)
     for i in range(200):
         a = PARAMS.as_array() * np.exp(rng.normal(0.0, 1.5, 10)) * rng.choice([1, -1], 10, p=[0.8, 0.2])
         if i % 40 == 0:
@@ -289,18 +291,15 @@ def test_random_params_never_raise_and_respect_limits():
     assert c["fallbacks"] == c["solver_failures"] + c["invalid_inputs"]
 
 
-@pytest.mark.parametrize(
-    "cfg",
-    [
-        ControllerConfig(horizon=3),
-        ControllerConfig(terminal="squishy"),
-        ControllerConfig(elevator_limit_deg=0.0),
-        ControllerConfig(terminal_penalty=-1.0),
-    ],
-)
-def test_impossible_config_raises_scenario_error(cfg):
-    with pytest.raises(ScenarioError):
-        MPC(cfg, TAU)
+@pytest.mark.parametrize("bad", [{"horizon": 3}, {"terminal": "squishy"}, {"terminal_penalty": -1.0}])
+def test_impossible_settings_raise_settings_error(bad):
+    with pytest.raises(SettingsError, match=next(iter(bad))):
+        MPCSettings(**bad)
+
+
+def test_impossible_limit_raises_settings_error():
+    with pytest.raises(SettingsError, match="elevator_limit_deg"):
+        MPC(MPCSettings(), TAU, 0.0)
 
 
 def test_soft_rows_match_scipy_bmat():

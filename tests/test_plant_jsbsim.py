@@ -8,22 +8,25 @@ import pytest
 
 from harness.errors import PlantError
 from harness.plants.jsbsim import JSBSimPlant
+from harness.experiment.runner import context_for
 from harness.experiment.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 HEADWIND5 = ROOT / "scenarios" / "headwind5.yaml"
 
 
-def plant(*overrides):
-    p = JSBSimPlant(load_scenario(HEADWIND5, list(overrides)))
-    p.reset()
+def plant(*overrides, frame_steps=2):
+    """A reset plant whose step() is ``frame_steps`` physics steps of 0.01 s."""
+    fps = {1: "100", 2: "50"}[frame_steps]
+    p = JSBSimPlant()
+    p.reset(context_for(load_scenario(HEADWIND5, [f"camera.fps={fps}", *overrides])))
     return p
 
 
 @pytest.mark.parametrize("headwind", [-3.0, 0.0, 5.0, 10.0])
 def test_initial_conditions_match_scenario(headwind):
-    p = plant(f"wind.headwind_mps={headwind}")
-    st = p.step(0.0, 1)  # the wind enters at the first step (field-notes recipe)
+    p = plant(f"wind.headwind_mps={headwind}", frame_steps=1)
+    st = p.step(0.0)  # the wind enters at the first step (field-notes recipe)
     tas = p.property("velocities/vt-fps") * 0.3048
     assert tas == pytest.approx(36.0, abs=0.02)
     assert st.vx_mps == pytest.approx(36.0 - headwind, abs=0.02)
@@ -36,8 +39,8 @@ def test_initial_conditions_match_scenario(headwind):
 
 
 def test_initial_state_exact_before_first_step():
-    p = JSBSimPlant(load_scenario(HEADWIND5))
-    st = p.reset()
+    p = JSBSimPlant()
+    st = p.reset(context_for(load_scenario(HEADWIND5)))
     assert st.px_m == pytest.approx(-250.0, abs=1e-6)
     assert st.pz_m == pytest.approx(250.0 / 9, abs=1e-6)
     assert st.theta_rad == pytest.approx(0.0, abs=1e-9) and st.q_radps == pytest.approx(0.0, abs=1e-9)
@@ -60,21 +63,21 @@ def test_elevator_mapping_and_limits():
     trim = p.trim_elevator_deg
     assert -12 < trim < 0
     for cmd in (-12.0, -3.0, 0.0, 4.0, 12.0):
-        st = p.step(cmd, 2)
+        st = p.step(cmd)
         # c172p.xml scales by 0.01745 rad/deg, not pi/180: 2e-4 relative
         assert p.property("fcs/elevator-pos-deg") == pytest.approx(trim + cmd, rel=3e-4)
         assert st.elevator_deg == pytest.approx(cmd, abs=0.01)
-    p.step(100.0, 1)  # clipped to the airframe's +23 deg
+    p.step(100.0)  # clipped to the airframe's +23 deg
     assert p.property("fcs/elevator-pos-deg") == pytest.approx(23.0, rel=3e-4)
-    p.step(-100.0, 1)
+    p.step(-100.0)
     assert p.property("fcs/elevator-pos-deg") == pytest.approx(-28.0, rel=3e-4)
 
 
 def test_positive_elevator_pitches_nose_down():
     a, b = plant(), plant()
     for _ in range(50):
-        sa = a.step(+4.0, 2)
-        sb = b.step(-4.0, 2)
+        sa = a.step(+4.0)
+        sb = b.step(-4.0)
     assert sa.theta_rad < sb.theta_rad - math.radians(3)
 
 
@@ -82,7 +85,7 @@ def test_open_loop_glide_is_finite_and_descends():
     p = plant()
     heights = []
     for _ in range(150):
-        st = p.step(0.0, 2)
+        st = p.step(0.0)
         heights.append(st.pz_m)
         assert all(math.isfinite(v) for v in (st.px_m, st.pz_m, st.theta_rad, st.airspeed_mps))
     assert heights[-1] < heights[0] - 3.0
@@ -95,7 +98,7 @@ def test_determinism_to_the_bit():
                   "wind.turbulence.wind_at_20ft_mps=5")
         out = []
         for k in range(100):
-            st = p.step(2.0 * math.sin(k / 10), 2)
+            st = p.step(2.0 * math.sin(k / 10))
             out.append((st.px_m, st.pz_m, st.theta_rad, st.q_radps, st.camera.z_m))
         return np.array(out)
 
@@ -106,9 +109,9 @@ def test_determinism_to_the_bit():
 def test_bad_command_raises():
     p = plant()
     with pytest.raises(PlantError, match="not finite"):
-        p.step(float("nan"), 1)
+        p.step(float("nan"))
     with pytest.raises(PlantError, match="before reset"):
-        JSBSimPlant(load_scenario(HEADWIND5)).step(0.0, 1)
+        JSBSimPlant().step(0.0)
 
 
 def test_cosine_gust_changes_airspeed_and_height():
@@ -116,7 +119,7 @@ def test_cosine_gust_changes_airspeed_and_height():
         "[]", "[{t_s: 0.5, magnitude_mps: 5, direction: head}]",
         "[{t_s: 0.5, magnitude_mps: 3, direction: up}]"))
     for _ in range(60):
-        sc, sh, su = calm.step(0.0, 2), head.step(0.0, 2), up.step(0.0, 2)
+        sc, sh, su = calm.step(0.0), head.step(0.0), up.step(0.0)
     # a 5 m/s headwind gust adds about 5 m/s of airspeed once it is steady
     assert sh.airspeed_mps - sc.airspeed_mps == pytest.approx(5.0, abs=0.5)
     assert su.pz_m > sc.pz_m + 0.1  # an updraft lifts the aircraft

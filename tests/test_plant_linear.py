@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 
 from harness.estimation import model as M
-from harness.config import ModelParams, Scenario, StartConfig, WindConfig
+from harness.config import ModelParams, StartConfig, WindConfig
+from harness.experiment.sections import Scenario
 from harness.errors import PlantError
+from harness.experiment.runner import context_for
 from harness.plants.linear import LinearPlant, focal_length_px
 
 PARAMS = ModelParams(t_f=1.0, C_v_to_v=1.5, C_v_to_q=12.0, C_theta_to_v=1.5, theta_0=0.02,
@@ -21,8 +23,8 @@ def scenario(**start):
 
 def test_initial_state_and_overridden_params():
     sc = scenario()
-    p = LinearPlant(sc, PARAMS)
-    s = p.reset()
+    p = LinearPlant(PARAMS)
+    s = p.reset(context_for(sc))
     v_e = 31.0
     d0 = math.hypot(250.0, 250.0 / 9.0)
     assert p.params.t_f == pytest.approx(d0 / v_e, rel=1e-12)
@@ -43,8 +45,8 @@ def test_initial_state_and_overridden_params():
 
 
 def test_height_offset_and_pitch_start():
-    p = LinearPlant(scenario(height_offset_m=10.0, pitch_deg=2.0, pitch_rate_degps=1.0), PARAMS)
-    s = p.reset()
+    p = LinearPlant(PARAMS)
+    s = p.reset(context_for(scenario(height_offset_m=10.0, pitch_deg=2.0, pitch_rate_degps=1.0)))
     assert s.pz_m == pytest.approx(250.0 / 9.0 + 10.0)
     # above the slope the runway appears lower: theta_p = atan(pz/px) - gamma_R < 0
     assert p.x[0] == pytest.approx(math.atan((250.0 / 9.0 + 10.0) / -250.0) + math.atan(1 / 9))
@@ -56,11 +58,11 @@ def test_height_offset_and_pitch_start():
 
 def test_step_is_the_exact_discrete_model_and_clips():
     sc = scenario()
-    p = LinearPlant(sc, PARAMS)
-    p.reset()
+    p = LinearPlant(PARAMS)
+    p.reset(context_for(sc))
     x = p.x
     for k, de in enumerate([0.0, -3.0, 2.0, 50.0, -50.0]):
-        s = p.step(de, sc.steps_per_frame)
+        s = p.step(de)
         applied = min(max(de, -28.0), 23.0)
         assert s.elevator_deg == applied
         x = M.step_state(x, math.radians(applied), p.params, k, sc.frame_period_s)
@@ -70,25 +72,23 @@ def test_step_is_the_exact_discrete_model_and_clips():
         assert math.hypot(s.px_m, s.pz_m) == pytest.approx(31.0 * (p.params.t_f - s.t_s))
 
 
-def test_wrong_step_count_refused():
+def test_bad_steps_refused():
     sc = scenario()
-    p = LinearPlant(sc, PARAMS)
-    p.reset()
+    p = LinearPlant(PARAMS)
+    p.reset(context_for(sc))
     with pytest.raises(PlantError):
-        p.step(0.0, 1)
+        p.step(float("nan"))
     with pytest.raises(PlantError):
-        p.step(float("nan"), sc.steps_per_frame)
-    with pytest.raises(PlantError):
-        LinearPlant(sc, PARAMS).step(0.0, sc.steps_per_frame)
+        LinearPlant(PARAMS).step(0.0)
 
 
 def test_outputs_match_width_signal():
     """z = C_w/(t_f - t) equals fx * width / d along the trajectory."""
     sc = scenario()
-    p = LinearPlant(sc, PARAMS)
-    s = p.reset()
+    p = LinearPlant(PARAMS)
+    s = p.reset(context_for(sc))
     fx = focal_length_px(sc)
     for _ in range(50):
-        s = p.step(-1.0, sc.steps_per_frame)
+        s = p.step(-1.0)
     d = math.hypot(s.px_m, s.pz_m)
     assert M.width_signal(p.params, s.t_s) == pytest.approx(fx * 20.0 / d, rel=1e-12)

@@ -86,7 +86,8 @@ def test_assembly_is_bit_identical_to_scipy_products():
 
 def test_mpc_problems_assemble_identically():
     """The MPC's own problems (soft and hard terminal rows) through both assemblies."""
-    from harness.config import ControllerConfig, ModelParams
+    from harness.control.mpc import MPCSettings
+    from harness.config import ModelParams
     from harness.control.mpc import MPC
 
     p = ModelParams(t_f=8.1, C_v_to_v=1.45, C_v_to_q=13.7, C_theta_to_v=1.74, theta_0=0.037,
@@ -102,7 +103,7 @@ def test_mpc_problems_assemble_identically():
     qp_assemble.setattr(qp, "_assemble", spy)
     try:
         for terminal in ("soft", "hard"):
-            m = MPC(ControllerConfig(terminal=terminal), 0.02)
+            m = MPC(MPCSettings(terminal=terminal), 0.02, 12.0)
             for k in (150, 260, 380):
                 m.step(k, p, (0.001, 0.0012), (0.02, 0.021), 0.01)
     finally:

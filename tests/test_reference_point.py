@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from harness.vision.camera import Camera
-from harness.config import CameraConfig, GlideSlopeConfig, PlantState, Pose, RunwayConfig
+from harness.vision.camera import CameraConfig
+from harness.config import GlideSlopeConfig, PlantState, Pose, RunwayConfig
 from harness.vision.detector import Detector
 from harness.vision.measurement import MeasurementModel, OutputIntervals
 from harness.vision.reference_point import ReferencePoint

@@ -23,7 +23,7 @@ SUMMARY_KEYS = {
 @pytest.fixture(scope="module")
 def smoke_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("smoke") / "run"
-    summary = execute(load_scenario(SMOKE), out, figures=False)
+    summary = execute(load_scenario(SMOKE), out, figures=False).summary
     return out, summary
 
 
@@ -96,11 +96,12 @@ def test_disengagement_reason_is_the_detectors():
     """Close to the runway its beginning outgrows the image width: the detector's reason
     must be the one the runner disengages on."""
     from harness.vision.camera import Camera
-    from harness.config import CameraConfig, Pose, RunwayConfig
+    from harness.vision.camera import CameraConfig
+    from harness.config import Pose, RunwayConfig
     from harness.vision.detector import Detector
-    from harness.experiment.runner import DISENGAGE_REASON
+    from harness.vision.detector import Why
 
     cam, rw = CameraConfig(), RunwayConfig()
     d = 25.0
     det = Detector(cam, rw).detect(Camera(cam, rw).render(Pose(-d, 0.0, d / 9, 0.0, 0.0, 0.0)))
-    assert getattr(det, "reason", None) == DISENGAGE_REASON
+    assert det.why is Why.BEGINNING_BEYOND_WIDTH

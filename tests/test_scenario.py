@@ -35,7 +35,7 @@ def test_headwind5_is_the_papers_run():
         640, 480, 32.0, 24.0, 50.0)
     assert s.runway.width_m == 20.0 and s.runway.marker_distance_m == 200.0
     assert s.sim.dt_s == 0.01 and s.steps_per_frame == 2
-    assert s.controller.horizon == 150 and s.controller.elevator_limit_deg == 12.0
+    assert s.controller.settings.horizon == 150 and s.controller.elevator_limit_deg == 12.0
 
 
 @pytest.mark.parametrize("name", ["base", "headwind5", "calm", "smoke", "linear-headwind5"])
@@ -51,7 +51,7 @@ def test_wrong_type_message_names_key_and_value():
 @pytest.mark.parametrize(
     "override, expected",
     [
-        ("camera.width_px=0", "camera.width_px: 0 is outside (0, 10000]"),
+        ("camera.width_px=0", "camera.width_px: 0 is outside [2, 10000]"),
         ("camera.hfov_deg=180", "camera.hfov_deg: 180.0 is outside (0, 180)"),
         ("camera.vfov_deg=-1", "camera.vfov_deg: -1.0 is outside (0, 180)"),
         ("camera.width_px=64.5", "camera.width_px: expected an integer, got 64.5"),
@@ -62,8 +62,10 @@ def test_wrong_type_message_names_key_and_value():
         ("weight_lb=3000", "weight_lb: 3000.0 is outside the c172p limits [1880, 2600] lb"),
         ("wind.headwind_mps=.nan", "wind.headwind_mps: expected a finite number, got nan"),
         ("wind.headwind_mps=.inf", "wind.headwind_mps: expected a finite number, got inf"),
-        ("estimator.kind=magic", "estimator.kind: expected 'quantized', 'basic' or 'oracle', got 'magic'"),
-        ("plant.kind=xplane", "plant.kind: expected 'jsbsim' or 'linear', got 'xplane'"),
+        ("estimator.kind=magic", "estimator.kind: expected one of 'quantized', 'basic', 'oracle' or "
+                                 "'package.module:ClassName', got 'magic'"),
+        ("plant.kind=xplane", "plant.kind: expected one of 'jsbsim', 'linear' or 'package.module:ClassName', "
+                              "got 'xplane'"),
         ("estimator.window=3", "estimator.window: expected 'all' or an integer >= 12 frames, got 3"),
         ("estimator.window=11", "estimator.window: expected 'all' or an integer >= 12 frames, got 11"),
         ("controller.engage_s=1", "controller.engage_s: 1.0 is before estimator.start_s = 2.0 "

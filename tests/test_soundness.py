@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from harness.vision.camera import Camera
-from harness.config import CameraConfig, GlideSlopeConfig, Pose, RunwayConfig
+from harness.vision.camera import CameraConfig
+from harness.config import GlideSlopeConfig, Pose, RunwayConfig
 from harness.vision.detector import Detector, NotSeen
 from harness.vision.measurement import MeasurementModel, violations
 

@@ -145,7 +145,7 @@ def test_bad_points_are_reported_by_id_before_anything_runs(tmp_path, capsys):
     plan_ids = [f"p{i:04d}-" for i in range(4)]
     assert len(err) == 4, err  # one line per problem: -35 m/s in two points, -1 px in two
     assert all(line.startswith("error: p000") for line in err)
-    assert any(line.startswith(f"error: {plan_ids[1]}") and "camera.width_px: -1 is outside (0, 10000]" in line
+    assert any(line.startswith(f"error: {plan_ids[1]}") and "camera.width_px: -1 is outside [2, 10000]" in line
                for line in err)
     assert any(line.startswith(f"error: {plan_ids[2]}") and "wind.headwind_mps: -35.0 is outside [-30, 30]" in line
                for line in err)

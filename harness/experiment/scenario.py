@@ -23,7 +23,7 @@ import yaml
 from harness import config as C
 from harness import registry
 from harness.errors import PluginError, ScenarioError, SettingsError
-from harness.experiment.sections import PluginOptions, Scenario
+from harness.experiment.sections import PluginOptions, Scenario, resolved_settings, settings_kwargs
 from harness.settings import describe, shorten, spec_of
 from harness.resources import data_dir
 
@@ -325,26 +325,6 @@ def component_settings_from(component, options: dict, path: str, problems: list[
         hint = ", ".join(sorted(["kind"] + list(names)))
         problems.append(f"{prefix}{_key_text(key)}: unknown key (known keys here: {hint})")
     return _MISSING if bad else PluginOptions(MappingProxyType(dict(options)))
-
-
-def settings_kwargs(settings) -> dict:
-    """The constructor keyword arguments a section's ``settings`` stand for."""
-    if settings is None:
-        return {}
-    if isinstance(settings, PluginOptions):
-        return settings.as_kwargs()
-    return {f.name: getattr(settings, f.name) for f in dataclasses.fields(settings)}
-
-
-def resolved_settings(section, where=None):
-    """``section.settings``, or the kind's defaults when None (a Scenario built in Python)."""
-    if section.settings is not None:
-        return section.settings
-    component = registry.resolve(section.ROLE, section.kind, [where] if where else [])
-    settings_cls = getattr(component, "Settings", None)
-    if settings_cls is not None and dataclasses.is_dataclass(settings_cls):
-        return settings_cls()
-    return PluginOptions()
 
 
 # -------------------------------------------------------------------- public API

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any, Mapping
 
+from harness import registry
 from harness.config import (AircraftConfig, GlideSlopeConfig, RunwayConfig, SimConfig, StartConfig,
                             WindConfig)
 from harness.experiment.supervisor import ExcitationConfig, StopConfig
@@ -38,6 +39,26 @@ class PluginOptions:
 
     def as_kwargs(self) -> dict:
         return dict(self.options)
+
+
+def settings_kwargs(settings) -> dict:
+    """The constructor keyword arguments a section's ``settings`` stand for."""
+    if settings is None:
+        return {}
+    if isinstance(settings, PluginOptions):
+        return settings.as_kwargs()
+    return {f.name: getattr(settings, f.name) for f in dataclasses.fields(settings)}
+
+
+def resolved_settings(section, where=None):
+    """``section.settings``, or the kind's defaults when None (a Scenario built in Python)."""
+    if section.settings is not None:
+        return section.settings
+    component = registry.resolve(section.ROLE, section.kind, [where] if where else [])
+    settings_cls = getattr(component, "Settings", None)
+    if settings_cls is not None and dataclasses.is_dataclass(settings_cls):
+        return settings_cls()
+    return PluginOptions()
 
 
 @dataclass(frozen=True)
@@ -106,6 +127,15 @@ class Scenario(Settings):
     sim: SimConfig = setting(factory=SimConfig, doc="physics")
     stop: StopConfig = setting(factory=StopConfig, doc="end of a run and its outcome")
     faults: FaultsConfig = setting(factory=FaultsConfig, doc="image fault injection")
+
+    def __post_init__(self):
+        # a section built in Python without settings takes its kind's defaults, so
+        # that a Scenario equals its own scenario.yaml read back
+        for role in SECTION_CLASSES:
+            section = getattr(self, role)
+            if section.settings is None:
+                object.__setattr__(self, role, dataclasses.replace(section, settings=resolved_settings(section)))
+        super().__post_init__()
 
     @property
     def frame_period_s(self) -> float:

@@ -324,9 +324,16 @@ class Camera:
         return img
 
 
+@dataclass(frozen=True)
+class PinholeSettings(Settings):
+    """The ``pinhole`` camera's own settings (none: its geometry is the section's)."""
+
+
 class PinholeCamera:
     """The ``pinhole`` camera component: renders with :class:`Camera` the
     ``camera`` section's geometry and the scenario's runway."""
+
+    Settings = PinholeSettings
 
     def __init__(self):
         self._camera: Camera | None = None

@@ -51,6 +51,7 @@ import cv2
 import numpy as np
 
 from harness.config import RunwayConfig
+from harness.settings import Settings
 from harness.vision.camera import CameraConfig
 
 #: near-edge slope |dv/du| beyond which the row selection is not valid (~14 deg roll)
@@ -864,9 +865,16 @@ def _roll_interval(s_px, fx, fy, xv, yv, xb, yb):
     return float(lo), float(hi)
 
 
+@dataclass(frozen=True)
+class IntervalDetectorSettings(Settings):
+    """The ``interval`` detector's own settings (none yet: robust mode is ``faults.robust_detector``)."""
+
+
 class IntervalDetector:
     """The ``interval`` detector component: :class:`Detector` on the scenario's
     camera geometry and runway, strict unless ``faults.robust_detector``."""
+
+    Settings = IntervalDetectorSettings
 
     def __init__(self):
         self._detector: Detector | None = None
