@@ -13,16 +13,30 @@ import sys
 import traceback
 from pathlib import Path
 
-from harness.errors import ScenarioError
+from harness.errors import HarnessError, ScenarioError, StorageError
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT = 0, 1, 2
 #: the reader of stdout closed the pipe (128 + SIGPIPE)
 EXIT_PIPE = 141
 
 
+#: longest problem line printed (a last resort: values are shortened where they are named)
+MAX_LINE_CHARS = 400
+#: at most this many problem lines, then one line counting the rest
+MAX_PROBLEM_LINES = 50
+
+
+def _one_line(text: str, limit: int = MAX_LINE_CHARS) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def _print_problems(exc: ScenarioError, source: str | None = None) -> None:
-    for line in exc.problems:
-        print(f"error: {line}", file=sys.stderr)
+    problems = exc.problems or ["bad input"]
+    for line in problems[:MAX_PROBLEM_LINES]:
+        print(f"error: {_one_line(line)}", file=sys.stderr)
+    if len(problems) > MAX_PROBLEM_LINES:
+        print(f"error: ... and {len(problems) - MAX_PROBLEM_LINES} more problems", file=sys.stderr)
 
 
 def _load(args):
@@ -42,12 +56,11 @@ def cmd_validate(args) -> int:
 
 def cmd_run(args) -> int:
     from harness.experiment.runner import default_run_dir, execute
+    from harness.experiment.storage import check_output_dir
 
     s = _load(args)
-    out = Path(args.out) if args.out else default_run_dir(s)
-    if out.exists() and any(out.iterdir()):
-        print(f"error: --out {out}: folder exists and is not empty (not overwriting)", file=sys.stderr)
-        return EXIT_INPUT
+    out = Path(args.out) if args.out is not None else default_run_dir(s)
+    check_output_dir(out)  # one line, before any simulation
     summary = execute(s, out, progress=not args.quiet, video=args.video, figures=not args.no_figures)
     _print_summary(summary, out)
     return EXIT_OK
@@ -152,8 +165,12 @@ def main(argv=None) -> int:
         _print_problems(exc)
         return EXIT_INPUT
     except FileExistsError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {_one_line(str(exc))}", file=sys.stderr)
         return EXIT_INPUT
+    except StorageError as exc:
+        # an environment failure (disk full, I/O error): one line naming the path
+        print(f"error: {_one_line(str(exc))}", file=sys.stderr)
+        return EXIT_INTERNAL
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
@@ -168,6 +185,10 @@ def main(argv=None) -> int:
             pass                     # stdout is no file descriptor (captured): nothing to redirect
         print("output pipe closed", file=sys.stderr)
         return EXIT_PIPE
+    except HarnessError as exc:
+        # raised on purpose (a plant or environment failure): one line, no traceback
+        print(f"error: {_one_line(str(exc))}", file=sys.stderr)
+        return EXIT_INTERNAL
     except Exception:
         traceback.print_exc()
         print("internal error (the traceback above is a bug in the harness)", file=sys.stderr)

@@ -37,3 +37,25 @@ class SolverError(HarnessError, ArithmeticError):
 
 class NotFiniteError(SolverError):
     """A solver input or output held NaN or inf."""
+
+
+class OutputPathError(ScenarioError):
+    """An output path (``--out``) that cannot be used: not a folder, under a
+    file, not writable. Bad input (exit 2), reported before anything runs."""
+
+
+class FolderInUseError(HarnessError, FileExistsError):
+    """A run or sweep folder claimed or locked by another process (exit 2)."""
+
+
+class StorageError(HarnessError, OSError):
+    """Writing a result file failed (disk full, I/O error): an environment
+    failure (exit 1), one line naming the path; nothing partial is left under
+    the file's real name."""
+
+    def __init__(self, message, path=None, errno=None):
+        super().__init__(errno, message, None if path is None else str(path))
+        self.message = message
+
+    def __str__(self):
+        return self.message

@@ -532,13 +532,22 @@ def default_run_dir(s: Scenario, root: Path = Path("results")) -> Path:
 def execute(s: Scenario, out_dir: Path, progress: bool = False, video: bool = False,
             figures: bool = True) -> dict:
     """Run a scenario and write its folder: scenario.yaml, timeseries.csv,
-    timing.csv, summary.json (each written atomically), and figures."""
+    timing.csv, summary.json (each written atomically), and figures.
+
+    The folder is claimed first (:func:`storage.claim_run_dir`): a folder that
+    holds anything, or that another run claimed a moment ago, is refused with
+    ``FileExistsError`` before anything is written or simulated."""
+    out_dir = Path(out_dir)
+    claim = io.claim_run_dir(out_dir)  # atomic: of two runs into one folder, one loses here
+    try:
+        return _execute_claimed(s, out_dir, progress, video, figures)
+    finally:
+        claim.release()
+
+
+def _execute_claimed(s: Scenario, out_dir: Path, progress: bool, video: bool, figures: bool) -> dict:
     from harness.experiment.scenario import scenario_to_yaml
 
-    out_dir = Path(out_dir)
-    if out_dir.exists() and any(out_dir.iterdir()):
-        raise FileExistsError(f"run folder {out_dir} exists and is not empty; not overwriting it")
-    out_dir.mkdir(parents=True, exist_ok=True)
     io.write_text_atomic(out_dir / "scenario.yaml", scenario_to_yaml(s))
     loop = ClosedLoop(s)
     recorder = None
