@@ -12,6 +12,8 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+import os
+import re
 import types
 import typing
 from pathlib import Path
@@ -20,6 +22,9 @@ import yaml
 
 from harness import config as C
 from harness.errors import ScenarioError
+from harness.experiment import limits as L
+from harness.experiment.safe_read import check_input_path, read_text_bounded, safe_resolve
+from harness.experiment.storage import short_path
 from harness.resources import data_dir
 
 
@@ -29,7 +34,11 @@ _MISSING = object()
 # --------------------------------------------------------------------------- YAML
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
+#: libyaml's parser when PyYAML was built with it (about 10x faster on a 1 MiB file)
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _UniqueKeyLoader(_SAFE_LOADER):
     """SafeLoader that rejects duplicate mapping keys (PyYAML keeps the last)."""
 
 
@@ -38,9 +47,13 @@ def _construct_mapping(loader, node, deep=False):
     seen = {}
     for key_node, _ in node.value:
         key = loader.construct_object(key_node, deep=deep)
+        if not isinstance(key, str):
+            raise ScenarioError(
+                f"line {key_node.start_mark.line + 1}: a mapping key must be a string, got {_describe(key)}"
+            )
         if key in seen:
             raise ScenarioError(
-                f"{key}: duplicate key (line {seen[key] + 1} and line {key_node.start_mark.line + 1})"
+                f"{key if _looks_like_key(key) else 'a key'}: duplicate key (line {seen[key] + 1} and line {key_node.start_mark.line + 1})"
             )
         seen[key] = key_node.start_mark.line
     return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
@@ -51,9 +64,88 @@ _UniqueKeyLoader.add_constructor(
 )
 
 
+def _construct_bounded_int(loader, node):
+    """YAML integers of at most :data:`limits.MAX_INT_CHARS` characters (Python
+    refuses to convert more than 4300 digits, and nothing here needs 20)."""
+    text = loader.construct_scalar(node)
+    if len(text) > L.MAX_INT_CHARS:
+        raise ScenarioError(
+            f"line {node.start_mark.line + 1}: an integer of {len(text)} characters "
+            f"(at most {L.MAX_INT_CHARS})"
+        )
+    return yaml.SafeLoader.construct_yaml_int(loader, node)
+
+
+_UniqueKeyLoader.add_constructor("tag:yaml.org,2002:int", _construct_bounded_int)
+
+
+def check_yaml_bounds(text: str) -> None:
+    """Refuse, from the event stream and before any object is built, YAML that
+    nests deeper than :data:`limits.MAX_YAML_DEPTH`, expands (aliases counted
+    at every use) to more than :data:`limits.MAX_YAML_NODES` values, or holds
+    an alias inside the node it names (a recursive structure).
+
+    The event parser is iterative, so this needs neither recursion nor memory
+    beyond the anchors' sizes; syntax errors surface here as ``yaml.YAMLError``.
+    """
+    ev = yaml.events
+    stack: list[list] = []  # [anchor, expanded size] per open collection
+    aliases = False
+    sizes: dict[str, int] = {}
+    open_anchors: set[str] = set()
+    total = 0
+
+    def line(event) -> str:
+        mark = getattr(event, "start_mark", None)
+        return f" (line {mark.line + 1})" if mark is not None else ""
+
+    def add(n: int, event) -> None:
+        nonlocal total
+        if stack:
+            stack[-1][1] += n
+            grown = stack[-1][1]
+        else:
+            total += n
+            grown = total
+        if grown > L.MAX_YAML_NODES:
+            raise ScenarioError(
+                f"the document expands to more than {L.MAX_YAML_NODES} values{line(event)}"
+                + (" (aliases count at every use)" if aliases else "")
+            )
+
+    for event in yaml.parse(text, Loader=_SAFE_LOADER):
+        if isinstance(event, (ev.MappingStartEvent, ev.SequenceStartEvent)):
+            if len(stack) >= L.MAX_YAML_DEPTH:
+                raise ScenarioError(
+                    f"nesting deeper than {L.MAX_YAML_DEPTH} levels{line(event)}"
+                )
+            stack.append([event.anchor, 1])
+            if event.anchor:
+                open_anchors.add(event.anchor)
+        elif isinstance(event, (ev.MappingEndEvent, ev.SequenceEndEvent)):
+            anchor, size = stack.pop()
+            if anchor:
+                sizes[anchor] = size
+                open_anchors.discard(anchor)
+            add(size, event)
+        elif isinstance(event, ev.ScalarEvent):
+            if event.anchor:
+                sizes[event.anchor] = 1
+            add(1, event)
+        elif isinstance(event, ev.AliasEvent):
+            if event.anchor in open_anchors:
+                raise ScenarioError(
+                    f"alias *{_short_text(event.anchor)} is inside the node it refers to "
+                    f"(a recursive structure){line(event)}"
+                )
+            aliases = True
+            add(sizes.get(event.anchor, 1), event)  # an undefined alias fails in the composer
+
+
 def parse_yaml_text(text: str, source: str = "<string>"):
     """Parse YAML text, turning syntax errors and duplicate keys into ScenarioError."""
     try:
+        check_yaml_bounds(text)
         return yaml.load(text, Loader=_UniqueKeyLoader)
     except ScenarioError as exc:
         raise ScenarioError([f"{source}: {p}" for p in exc.problems]) from None
@@ -61,26 +153,30 @@ def parse_yaml_text(text: str, source: str = "<string>"):
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ScenarioError(f"{source}: YAML syntax error{where}: {problem}") from None
+        raise ScenarioError(f"{source}: YAML syntax error{where}: {_short_text(problem)}") from None
+    except (ValueError, OverflowError, TypeError, RecursionError) as exc:
+        # a value PyYAML's constructors cannot build (never echoes the text)
+        raise ScenarioError(f"{source}: unreadable YAML value ({type(exc).__name__})") from None
 
 
 def load_yaml_mapping(path: Path) -> dict:
     """Read a YAML file whose top level must be a mapping."""
+    return _load_yaml_mapping_text(path)[0]
+
+
+def _load_yaml_mapping_text(path: Path) -> tuple[dict, str]:
+    """The mapping and the text it was parsed from (read once, bounded: a
+    regular file of at most :data:`limits.MAX_INPUT_BYTES`)."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: file not found") from None
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
-    data = parse_yaml_text(text, str(path))
+    text = read_text_bounded(path)
+    data = parse_yaml_text(text, short_path(path))
     if data is None:
         raise ScenarioError(f"{path}: file is empty (expected a mapping of scenario keys)")
     if not isinstance(data, dict):
         raise ScenarioError(
             f"{path}: top level must be a mapping of keys, got {type(data).__name__}"
         )
-    return data
+    return data, text
 
 
 def dump_yaml(data) -> str:
@@ -102,7 +198,7 @@ def deep_merge(base: dict, override: dict) -> dict:
 
 
 def _resolve_extends(path: Path, chain: tuple[Path, ...] = ()) -> dict:
-    path = path.resolve()
+    path = safe_resolve(path)
     if path in chain:
         cycle = " -> ".join(str(p.name) for p in chain + (path,))
         raise ScenarioError(f"extends: circular chain {cycle}")
@@ -111,12 +207,20 @@ def _resolve_extends(path: Path, chain: tuple[Path, ...] = ()) -> dict:
     if parent is None:
         return data
     if not isinstance(parent, str) or not parent.strip():
-        raise ScenarioError(f"extends: expected a file path, got {parent!r}")
+        raise ScenarioError(f"extends: expected a file path, got {_describe(parent)}")
+    if "\0" in parent or len(parent) > L.MAX_STRING_CHARS:
+        raise ScenarioError(f"extends: not a usable file path: {_describe(parent)} (from {path.name})")
     parent_path = Path(parent)
     if not parent_path.is_absolute():
         parent_path = path.parent / parent_path
-    if not parent_path.exists():
-        raise ScenarioError(f"extends: file not found: {parent!r} (from {path.name})")
+    if not _path_exists(parent_path):
+        raise ScenarioError(f"extends: file not found: {_describe(parent)} (from {path.name})")
+    try:
+        check_input_path(parent_path)
+    except ScenarioError as exc:
+        # what is wrong with the file, never what it holds
+        raise ScenarioError(f"extends: {_describe(parent)} (from {path.name}): "
+                            f"{exc.problems[0].rpartition(': ')[2]}") from None
     base = _resolve_extends(parent_path, chain + (path,))
     return deep_merge(base, data)
 
@@ -124,11 +228,13 @@ def _resolve_extends(path: Path, chain: tuple[Path, ...] = ()) -> dict:
 def parse_override(text: str) -> tuple[list[str], object]:
     """Parse ``key.path=value`` (the value is read as a YAML scalar)."""
     if "=" not in text:
-        raise ScenarioError(f"--set {text!r}: expected key.path=value")
+        raise ScenarioError(f"--set {_short(text)}: expected key.path=value")
     key, _, raw = text.partition("=")
     key = key.strip()
     if not key or any(not part for part in key.split(".")):
-        raise ScenarioError(f"--set {text!r}: empty key path")
+        raise ScenarioError(f"--set {_short(text)}: empty key path")
+    if len(key) > L.MAX_KEY_CHARS * 4:
+        raise ScenarioError(f"--set {_short(key)}: key path longer than {L.MAX_KEY_CHARS * 4} characters")
     value = parse_yaml_text(raw, f"--set {key}") if raw.strip() else ""
     return key.split("."), value
 
@@ -152,12 +258,31 @@ def apply_override(data: dict, path: list[str], value) -> dict:
 # ---------------------------------------------------------------- typed building
 
 
+def _short_text(text, limit: int = L.MAX_VALUE_CHARS) -> str:
+    text = str(text)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _short(value, limit: int = L.MAX_VALUE_CHARS) -> str:
+    """``repr`` of a value for a message, at most about ``limit`` characters."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**limit:
+        digits = int(abs(value).bit_length() * 0.30103) + 1
+        return f"an integer of about {digits} digits"
+    if isinstance(value, str) and len(value) > limit:
+        return repr(value[:limit]) + "..."
+    try:
+        text = repr(value)
+    except (ValueError, RecursionError):
+        return f"a {type(value).__name__}"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def _describe(value) -> str:
     if isinstance(value, str):
-        return repr(value)
+        return _short(value)
     if isinstance(value, (dict, list)):
         return f"a {type(value).__name__}"
-    return repr(value)
+    return _short(value)
 
 
 def _unwrap_optional(tp):
@@ -189,14 +314,18 @@ def _convert(tp, value, path: str, problems: list[str]):
             problems.append(f"{path}: expected an integer, got {_describe(value)}")
             return _MISSING
         if isinstance(value, float) and not (math.isfinite(value) and value.is_integer()):
-            problems.append(f"{path}: expected an integer, got {value!r}")
+            problems.append(f"{path}: expected an integer, got {_short(value)}")
             return _MISSING
         return int(value)
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             problems.append(f"{path}: expected a number, got {_describe(value)}")
             return _MISSING
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:
+            problems.append(f"{path}: expected a finite number, got {_short(value)}")
+            return _MISSING
         if not math.isfinite(value):
             problems.append(f"{path}: expected a finite number, got {value!r}")
             return _MISSING
@@ -226,6 +355,14 @@ def _type_name(tp) -> str:
     )
 
 
+_KEY_NAME = re.compile(r"[A-Za-z0-9_.-]{1,64}")
+
+
+def _looks_like_key(key) -> bool:
+    """A key worth quoting in a message (others may be another file's contents)."""
+    return isinstance(key, str) and _KEY_NAME.fullmatch(key) is not None
+
+
 def _build_dataclass(cls, value, path: str, problems: list[str]):
     prefix = f"{path}." if path else ""
     if not isinstance(value, dict):
@@ -233,10 +370,17 @@ def _build_dataclass(cls, value, path: str, problems: list[str]):
         return _MISSING
     hints = typing.get_type_hints(cls)
     known = {f.name: f for f in dataclasses.fields(cls)}
+    odd = 0
     for key in value:
         if key not in known:
+            if not _looks_like_key(key):
+                odd += 1  # never echoed: it may be a line of some other file
+                continue
             hint = ", ".join(sorted(known))
             problems.append(f"{prefix}{key}: unknown key (known keys here: {hint})")
+    if odd:
+        problems.append(f"{path or 'top level'}: {odd} key(s) that are no key names (letters, digits, "
+                        "'_', '.' and '-'); is this a scenario file?")
     kwargs = {}
     for name, f in known.items():
         if name in value:
@@ -264,7 +408,7 @@ def _check_range(problems, path, value, lo=None, hi=None, lo_open=False, hi_open
         lo_s = "(" if lo_open else "["
         hi_s = ")" if hi_open else "]"
         rng = f"{lo_s}{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}{hi_s}"
-        problems.append(f"{path}: {value!r} is outside {rng}{what}")
+        problems.append(f"{path}: {_short(value)} is outside {rng}{what}")
 
 
 def validate(s: C.Scenario) -> list[str]:
@@ -401,10 +545,91 @@ def validate(s: C.Scenario) -> list[str]:
     _check_range(p, "faults.dropout_burst_frames", f.dropout_burst_frames, 1, 10000)
     _check_range(p, "faults.noise_sigma", f.noise_sigma, 0, 255)
     _check_range(p, "faults.blur_px", f.blur_px, 0, 50)
+    p.extend(validate_limits(s))
     return p
 
 
+def validate_limits(s: C.Scenario) -> list[str]:
+    """The bounds of :mod:`harness.experiment.limits` a scenario must keep:
+    a safe folder name, physics steps per frame, physics steps and frames per run."""
+    p: list[str] = []
+    name = s.name
+    if name.strip():
+        if len(name) > L.MAX_NAME_CHARS:
+            p.append(f"name: {_short(name)} is longer than {L.MAX_NAME_CHARS} characters")
+        elif not re.fullmatch(L.NAME_PATTERN, name):
+            p.append(f"name: {_short(name)} is not a safe folder name (letters, digits, '.', '_' "
+                     "and '-' only, not starting with '.')")
+    fps, dt, t_max = s.camera.fps, s.sim.dt_s, s.stop.max_time_s
+    if fps > 0 and dt > 0:
+        per_frame = (1.0 / fps) / dt
+        if per_frame > L.MAX_STEPS_PER_FRAME * (1 + 1e-9):
+            p.append(f"sim.dt_s: {dt!r} gives {per_frame:.6g} physics steps per camera frame at "
+                     f"camera.fps = {fps!r} (at most {L.MAX_STEPS_PER_FRAME})")
+        elif t_max > 0 and t_max / dt > L.MAX_PHYSICS_STEPS * (1 + 1e-9):
+            p.append(f"sim.dt_s: {dt!r} with stop.max_time_s = {t_max!r} asks for {t_max / dt:.6g} "
+                     f"physics steps (at most {L.MAX_PHYSICS_STEPS:,})")
+        if t_max > 0 and t_max * fps > L.MAX_FRAMES * (1 + 1e-9):
+            p.append(f"stop.max_time_s: {t_max!r} at camera.fps = {fps!r} asks for {t_max * fps:.6g} "
+                     f"camera frames (at most {L.MAX_FRAMES:,})")
+    return p
+
+
+def bounds_problems(data, path: str = "") -> list[str]:
+    """Keys, strings, integers and lists beyond :mod:`harness.experiment.limits`
+    in a merged scenario mapping, before anything is built from it (so no
+    message ever quotes an unbounded value)."""
+    problems: list[str] = []
+
+    def walk(node, where, depth):
+        if len(problems) >= 20:
+            return
+        if depth > L.MAX_YAML_DEPTH:
+            problems.append(f"{where or 'top level'}: nested deeper than {L.MAX_YAML_DEPTH} levels")
+            return
+        if isinstance(node, dict):
+            prefix = f"{where}." if where else ""
+            for key, value in node.items():
+                if not isinstance(key, str):
+                    problems.append(f"{prefix}{_short(key)}: a key must be a string")
+                elif len(key) > L.MAX_KEY_CHARS:
+                    problems.append(f"{prefix}{_short_text(key, 40)}: key longer than {L.MAX_KEY_CHARS} characters")
+                elif "\0" in key:
+                    problems.append(f"{prefix}{_short(key)}: the key holds a NUL character")
+                else:
+                    walk(value, f"{prefix}{key}", depth + 1)
+        elif isinstance(node, (list, tuple)):
+            if len(node) > L.MAX_LIST_ITEMS:
+                problems.append(f"{where}: a list of {len(node)} items (at most {L.MAX_LIST_ITEMS})")
+                return
+            for i, item in enumerate(node):
+                walk(item, f"{where}[{i}]", depth + 1)
+        elif isinstance(node, str):
+            if len(node) > L.MAX_STRING_CHARS:
+                problems.append(f"{where}: a string of {len(node)} characters (at most {L.MAX_STRING_CHARS})")
+            elif "\0" in node:
+                problems.append(f"{where}: {_short(node)} holds a NUL character")
+        elif isinstance(node, int) and not isinstance(node, bool):
+            if abs(node) > L.MAX_INT_MAGNITUDE:
+                problems.append(f"{where}: {_short(node, 30)} is too large (at most {L.MAX_INT_MAGNITUDE:.0e} in magnitude)")
+
+    walk(data, path, 0)
+    return problems
+
+
 # -------------------------------------------------------------------- public API
+
+
+def _path_exists(path) -> bool:
+    """``Path.exists`` that says True for a path it cannot stat for another
+    reason (too long, a loop, no permission), so that the reader reports it."""
+    try:
+        os.stat(path)
+    except (FileNotFoundError, NotADirectoryError):
+        return False
+    except (OSError, ValueError):
+        return True
+    return True
 
 
 def _aircraft_mapping(value, scenario_dir: Path | None, problems: list[str]):
@@ -413,6 +638,9 @@ def _aircraft_mapping(value, scenario_dir: Path | None, problems: list[str]):
         return value
     if not isinstance(value, str) or not value.strip():
         problems.append(f"aircraft: expected an aircraft name or mapping, got {_describe(value)}")
+        return None
+    if "\0" in value or len(value) > L.MAX_STRING_CHARS:
+        problems.append(f"aircraft: not a usable aircraft name or path: {_describe(value)}")
         return None
     candidates = []
     if value.endswith((".yaml", ".yml")) or "/" in value:
@@ -423,16 +651,18 @@ def _aircraft_mapping(value, scenario_dir: Path | None, problems: list[str]):
     else:
         candidates.append(data_dir("aircraft") / f"{value}.yaml")
     for cand in candidates:
-        if cand.exists():
+        if _path_exists(cand):
             return load_yaml_mapping(cand)
     known = sorted(p.stem for p in data_dir("aircraft").glob("*.yaml"))
-    problems.append(f"aircraft: unknown aircraft {value!r} (known: {', '.join(known) or 'none'})")
+    problems.append(f"aircraft: unknown aircraft {_describe(value)} (known: {', '.join(known) or 'none'})")
     return None
 
 
 def build_scenario(data: dict, scenario_dir: Path | None = None) -> C.Scenario:
     """Validate a merged scenario mapping and build the frozen Scenario."""
-    problems: list[str] = []
+    problems: list[str] = bounds_problems(data)
+    if problems:
+        raise ScenarioError(problems)
     data = copy.deepcopy(data)
     data.pop("extends", None)
     if "aircraft" in data:
@@ -452,13 +682,12 @@ def build_scenario(data: dict, scenario_dir: Path | None = None) -> C.Scenario:
 def load_scenario_data(path, overrides=()) -> dict:
     """The merged mapping of a scenario file, its ``extends`` chain and overrides."""
     path = Path(path)
-    if not path.exists():
-        raise ScenarioError(f"{path}: file not found")
+    check_input_path(path)
     data = _resolve_extends(path)
     if isinstance(data.get("aircraft"), str):
         # so that ``--set aircraft.camera_offset_x_m=...`` merges onto the named file
         problems: list[str] = []
-        mapping = _aircraft_mapping(data["aircraft"], path.resolve().parent, problems)
+        mapping = _aircraft_mapping(data["aircraft"], safe_resolve(path).parent, problems)
         if problems:
             raise ScenarioError(problems)
         data["aircraft"] = mapping
@@ -478,7 +707,7 @@ def load_scenario(path, overrides=()) -> C.Scenario:
     """
     path = Path(path)
     data = load_scenario_data(path, overrides)
-    return build_scenario(data, path.resolve().parent)
+    return build_scenario(data, safe_resolve(path).parent)
 
 
 def scenario_to_dict(s) -> dict:
@@ -549,12 +778,13 @@ def load_sweep_file(path) -> dict:
         One line per problem, naming the key and the offending value.
     """
     path = Path(path)
-    data = load_yaml_mapping(path)
+    data, text = _load_yaml_mapping_text(path)
+    sweep_dir = safe_resolve(path).parent
     problems: list[str] = []
     for key in data:
         if key not in SWEEP_KEYS:
             problems.append(
-                f"{key}: unknown key in a sweep file (known keys: {', '.join(sorted(SWEEP_KEYS))})"
+                f"{_short_text(key)}: unknown key in a sweep file (known keys: {', '.join(sorted(SWEEP_KEYS))})"
             )
 
     base = data.get("base", _MISSING)
@@ -566,17 +796,32 @@ def load_sweep_file(path) -> dict:
     else:
         base_path = Path(base)
         if not base_path.is_absolute():
-            base_path = path.resolve().parent / base_path
-        if not base_path.is_file():
-            problems.append(f"base: file not found: {base!r} (from {path.name})")
-        base_path = base_path.resolve()
+            base_path = sweep_dir / base_path
+        if "\0" in base or len(base) > L.MAX_STRING_CHARS:
+            problems.append(f"base: not a usable file path: {_describe(base)} (from {path.name})")
+            base_path = None
+        elif not _path_exists(base_path):
+            problems.append(f"base: file not found: {_describe(base)} (from {path.name})")
+        else:
+            try:
+                check_input_path(base_path)
+                base_path = safe_resolve(base_path)
+            except ScenarioError as exc:
+                problems.append(f"base: {_describe(base)} (from {path.name}): "
+                                f"{exc.problems[0].rpartition(': ')[2]}")
+                base_path = None
 
     name = data.get("name", path.stem)
     if not isinstance(name, str) or not name.strip():
         problems.append(f"name: expected a non-empty string, got {_describe(name)}")
     elif "/" in name or "\\" in name or name in (".", ".."):
         # the name becomes a folder (results/sweeps/<name>/)
-        problems.append(f"name: {name!r} must not contain path separators")
+        problems.append(f"name: {_describe(name)} must not contain path separators")
+    elif len(name) > L.MAX_SWEEP_NAME_CHARS:
+        problems.append(f"name: {_describe(name)} is longer than {L.MAX_SWEEP_NAME_CHARS} characters")
+    elif not re.fullmatch(L.NAME_PATTERN, name):
+        problems.append(f"name: {_describe(name)} is not a safe folder name (letters, digits, '.', '_' "
+                        "and '-' only, not starting with '.')")
 
     grid = data.get("grid", {})
     if grid is None:
@@ -584,6 +829,9 @@ def load_sweep_file(path) -> dict:
     if not isinstance(grid, dict):
         problems.append(f"grid: expected a mapping of key paths to lists of values, got {_describe(grid)}")
         grid = {}
+    problems.extend(bounds_problems(grid, "grid"))
+    if problems:
+        raise ScenarioError([f"{path}: {p}" for p in problems])
     for key, values in grid.items():
         bad = _sweep_key_problem(f"grid.{key}", key)
         if bad:
@@ -612,6 +860,9 @@ def load_sweep_file(path) -> dict:
     if not isinstance(points, list):
         problems.append(f"points: expected a list of override mappings, got {_describe(points)}")
         points = []
+    problems.extend(bounds_problems(points, "points"))
+    if problems:
+        raise ScenarioError([f"{path}: {p}" for p in problems])
     seen_points = {}
     for i, point in enumerate(points):
         if not isinstance(point, dict) or not point:
@@ -635,8 +886,8 @@ def load_sweep_file(path) -> dict:
     if problems:
         raise ScenarioError([f"{path}: {p}" for p in problems])
     return {
-        "path": path.resolve(),
-        "text": path.read_text(),
+        "path": safe_resolve(path),
+        "text": text,
         "name": name,
         "base": base_path,
         "grid": dict(grid),
