@@ -59,8 +59,7 @@ def cmd_run(args) -> int:
     from harness.experiment.storage import check_output_dir
 
     s = _load(args)
-    out = Path(args.out) if args.out is not None else default_run_dir(s)
-    check_output_dir(out)  # one line, before any simulation
+    out = check_output_dir(args.out if args.out is not None else default_run_dir(s))  # before any simulation
     summary = execute(s, out, progress=not args.quiet, video=args.video, figures=not args.no_figures)
     _print_summary(summary, out)
     return EXIT_OK
@@ -110,6 +109,19 @@ def cmd_sweep(args) -> int:
 def cmd_compare(args) -> int:
     from harness.experiment.artifacts import compare_runs
 
+    from harness.experiment.artifacts import load_run
+    from harness.experiment.safe_read import check_run_folder
+
+    if args.out is not None and not args.out.strip():
+        raise ScenarioError("--out: empty path (give a folder)")
+    for p in args.runs:
+        check_run_folder(p)  # one line for a folder that is no finished run
+        try:
+            load_run(Path(p))
+        except ScenarioError as exc:
+            raise ScenarioError(f"{p}: scenario.yaml: {exc.problems[0]}") from None
+        except (ValueError, KeyError, StopIteration, OSError, IndexError) as exc:
+            raise ScenarioError(f"{p}: cannot read the run ({type(exc).__name__})") from None
     out = compare_runs([Path(p) for p in args.runs], Path(args.out) if args.out else None)
     print(f"comparison figures: {out}")
     return EXIT_OK
@@ -139,7 +151,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     sw = sub.add_parser("sweep", help="run a batch of scenarios")
     sw.add_argument("file", help="sweep YAML file")
-    sw.add_argument("--workers", type=int, default=1)
+    sw.add_argument("--workers", type=int, default=1,
+                    help="runs at a time (default 1; capped, with a warning, at the CPUs this machine offers)")
+    sw.add_argument("--max-points", type=int, default=None, metavar="N",
+                    help="refuse a sweep of more than N points, counted before any is built (default 10000)")
     sw.add_argument("--out", help="sweep folder (default results/sweeps/<name>/)")
     sw.add_argument("--resume", action="store_true", help="skip completed runs, redo incomplete ones")
     sw.add_argument("--dask", metavar="ADDRESS", help="submit runs to a Dask distributed scheduler")

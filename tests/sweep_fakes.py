@@ -99,3 +99,21 @@ def env_run(task: dict) -> None:
     summary = {"outcome": "touchdown", "numpy_loaded_at_start": numpy_loaded,
                "env": {k: os.environ.get(k) for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}}
     storage.write_text_atomic(run_dir / "summary.json", json.dumps(summary))
+
+
+# what a finished fake_run folder holds (sweep --resume's completeness rule)
+fake_run.run_files = ("scenario.yaml", "timeseries.csv", "summary.json")
+fake_run.summary_keys = ("scenario", "seed", "outcome")
+
+
+def sleepy_run(task: dict) -> None:
+    """Records its pid in <sweep>/pids.txt, starts its folder, then sleeps for a minute."""
+    pids = Path(task["run_dir"]).parent.parent / "pids.txt"
+    Path(task["run_dir"]).mkdir(parents=True)
+    (Path(task["run_dir"]) / "timeseries.csv").write_text("t\n")
+    fd = os.open(pids, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    try:
+        os.write(fd, f"{os.getpid()}\n".encode())
+    finally:
+        os.close(fd)
+    time.sleep(60)

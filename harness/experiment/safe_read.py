@@ -128,3 +128,50 @@ def safe_resolve(path, label: str | None = None) -> Path:
         raise ScenarioError(f"{label or short_path(path)}: {what}") from None
     except ValueError:
         raise ScenarioError(f"{label or short_path(path)}: not a usable path") from None
+
+
+#: what ``harness compare`` needs in a run folder
+RUN_FOLDER_FILES = ("summary.json", "timeseries.csv", "scenario.yaml")
+
+
+def check_run_folder(path) -> Path:
+    """A finished run folder, or one line saying why ``path`` is none: missing,
+    not a folder, a file missing, summary.json not a JSON object."""
+    import json
+
+    from harness.experiment.limits import MAX_SUMMARY_BYTES
+
+    text = str(path)
+    if not text.strip():
+        raise ScenarioError("run folder: empty path")
+    shown = short_path(path)
+    if "\0" in text:
+        raise ScenarioError(f"{shown}: the path holds a NUL byte")
+    try:
+        st = os.stat(path)
+    except OSError as exc:
+        what = "folder not found" if exc.errno == errno.ENOENT else os_problem(exc)
+        raise ScenarioError(f"{shown}: {what}") from None
+    if not stat.S_ISDIR(st.st_mode):
+        raise ScenarioError(f"{shown}: not a run folder ({_kind(st.st_mode)})")
+    path = Path(path)
+    for name in RUN_FOLDER_FILES:
+        try:
+            check_input_path(path / name)
+        except ScenarioError as exc:
+            raise ScenarioError(f"{shown}: not a finished run folder ({name}: "
+                                f"{exc.problems[0].rpartition(': ')[2]})") from None
+    label = short_path(path / "summary.json")
+    body = read_text_bounded(path / "summary.json", MAX_SUMMARY_BYTES)
+    try:
+        data = json.loads(body)
+    except ValueError as exc:
+        line = getattr(exc, "lineno", None)
+        raise ScenarioError(f"{label}: not valid JSON" + (f" (line {line})" if line else "")) from None
+    except RecursionError:
+        raise ScenarioError(f"{label}: nested too deeply") from None
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{label}: not a JSON object")
+    if "outcome" not in data:
+        raise ScenarioError(f"{label}: no 'outcome' key (not a finished run's summary)")
+    return path

@@ -50,6 +50,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from harness.experiment import storage as io
+from harness.experiment.limits import MAX_SUMMARY_BYTES, MAX_SWEEP_POINTS
 from harness.errors import HarnessError, ScenarioError
 from harness.resources import PACKAGE_PARENT
 
@@ -111,6 +112,8 @@ class SweepPlan:
     base: Path
     grid: dict
     points: list[SweepPoint]
+    #: points dropped because an earlier point resolves to the same values, and the like
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def scenario_dir(self) -> Path:
@@ -152,8 +155,21 @@ def _lookup(mapping: dict, dotted: str, default=None):
     return node
 
 
-def plan_sweep(path) -> SweepPlan:
+def count_points(doc: dict) -> int:
+    """How many points a sweep file's grid and points make, without expanding them."""
+    n = max(1, len(doc["points"]))
+    for values in doc["grid"].values():
+        n *= len(values)
+    return n
+
+
+def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS) -> SweepPlan:
     """Read a sweep file and expand and validate all its points.
+
+    The points are counted first and a sweep of more than ``max_points`` is
+    refused before any is built; points are then made one at a time, and a
+    point whose overridden keys resolve to the same values as an earlier
+    point's (``320`` and ``320.0`` for an integer key) is dropped with a warning.
 
     Raises
     ------
@@ -166,11 +182,18 @@ def plan_sweep(path) -> SweepPlan:
 
     doc = load_sweep_file(path)
     name, base = doc["name"], doc["base"]
+    n_points = count_points(doc)
+    if n_points > max_points:
+        raise ScenarioError(
+            f"{io.short_path(doc['path'])}: grid: {n_points:,} points, more than the limit of {max_points:,} "
+            "(raise it with --max-points)")
     base_data = load_scenario_data(base)
     grid_axes = [[(key, v) for v in values] for key, values in doc["grid"].items()]
     explicit = doc["points"] or [{}]
     problems: list[str] = []
     points: list[SweepPoint] = []
+    warnings: list[str] = []
+    seen: dict[str, str] = {}
     index = 0
     for pi, extra in enumerate(explicit):
         for combo in itertools.product(*grid_axes):
@@ -184,7 +207,7 @@ def plan_sweep(path) -> SweepPlan:
                     overrides[k] = v
             digest = point_hash(name, overrides)
             run_id = f"p{index:04d}-{digest[:8]}"
-            label = f"{run_id} ({_describe_overrides(overrides)})"
+            label = f"{run_id} ({_short_label(overrides)})"
             for k in clashes:
                 problems.append(f"{label}: {k}: set twice (by the grid and by points[{pi}])")
             seed = overrides.get("seed", derived_seed(digest))
@@ -201,11 +224,31 @@ def plan_sweep(path) -> SweepPlan:
             else:
                 resolved = scenario_to_dict(scenario)
                 seed = scenario.seed
+                same = _resolved_key(overrides, resolved)
+                if same in seen:
+                    warnings.append(f"{_short_label(overrides)}: resolves to the same point as "
+                                    f"{seen[same]} (dropped)")
+                    continue
+                seen[same] = _short_label(overrides)
             points.append(SweepPoint(index, run_id, overrides, seed, data, resolved))
             index += 1
+            if len(problems) > 200:  # enough to fix the file by; stop building points
+                problems.append("... (stopped after 200 problems)")
+                raise ScenarioError(problems)
     if problems:
         raise ScenarioError(problems)
-    return SweepPlan(name, doc["path"], doc["text"], base, doc["grid"], points)
+    return SweepPlan(name, doc["path"], doc["text"], base, doc["grid"], points, warnings)
+
+
+def _resolved_key(overrides: dict, resolved: dict) -> str:
+    """The resolved values of a point's overridden keys (its identity for deduplication)."""
+    return canonical_text({k: _lookup(resolved, k) for k in overrides if k != "seed"}
+                          | ({"seed": resolved.get("seed")} if "seed" in overrides else {}))
+
+
+def _short_label(overrides: dict, limit: int = 160) -> str:
+    text = _describe_overrides(overrides)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _describe_overrides(overrides: dict) -> str:
@@ -226,6 +269,11 @@ def execute_run(task: dict) -> None:
 
     s = build_scenario(task["scenario"], Path(task["scenario_dir"]))
     execute(s, Path(task["run_dir"]), progress=False, video=False, figures=bool(task["figures"]))
+
+
+#: a finished run of the runner holds these, and its summary these keys (see run_is_complete)
+execute_run.run_files = ("scenario.yaml", "timeseries.csv", "timing.csv", "summary.json")
+execute_run.summary_keys = ("scenario", "seed", "outcome", "frames")
 
 
 def function_ref(fn) -> str:
@@ -253,11 +301,46 @@ def _resolve_ref(ref: str):
 
 def read_summary(run_dir: Path):
     """A completed run's summary.json as a dict, or None if absent or unreadable."""
+    from harness.experiment.safe_read import read_text_bounded
+
     try:
-        data = json.loads((Path(run_dir) / "summary.json").read_text())
-    except (OSError, ValueError):
+        data = json.loads(read_text_bounded(Path(run_dir) / "summary.json", MAX_SUMMARY_BYTES))
+    except (OSError, ValueError, RecursionError):  # ScenarioError is a ValueError
         return None
     return data if isinstance(data, dict) else None
+
+
+#: what a run function's run folder holds when it finished (``run_files``,
+#: ``summary_keys`` attributes of the run function; these for one without them)
+DEFAULT_RUN_FILES = ("summary.json",)
+DEFAULT_SUMMARY_KEYS = ("outcome",)
+
+
+def run_is_complete(run_dir: Path, files=DEFAULT_RUN_FILES, keys=DEFAULT_SUMMARY_KEYS):
+    """The run's summary if the run finished: no claim left by a killed run,
+    every file it should hold is a regular file, and summary.json parses to
+    a mapping with every required key. Otherwise None."""
+    run_dir = Path(run_dir)
+    if os.path.lexists(run_dir / io.CLAIM_NAME):
+        return None
+    if not all((run_dir / name).is_file() for name in files):
+        return None
+    summary = read_summary(run_dir)
+    if summary is None or not all(k in summary for k in keys):
+        return None
+    return summary
+
+
+def _completion_rule(run_fn) -> tuple[tuple, tuple]:
+    fn = run_fn
+    if isinstance(run_fn, str):
+        try:
+            fn = _resolve_ref(run_fn)
+        except Exception:
+            fn = None
+    files = tuple(getattr(fn, "run_files", DEFAULT_RUN_FILES))
+    keys = tuple(getattr(fn, "summary_keys", DEFAULT_SUMMARY_KEYS))
+    return (files if "summary.json" in files else files + ("summary.json",)), keys
 
 
 def run_isolated(task: dict, run_fn_ref: str, timeout_s: float, cancel: threading.Event | None = None) -> dict:
@@ -276,6 +359,7 @@ def run_isolated(task: dict, run_fn_ref: str, timeout_s: float, cancel: threadin
     payload = dict(task, run_fn=run_fn_ref, result=str(result_path))
     env = dict(os.environ)
     env.update(BLAS_ENV)
+    env[PARENT_ENV] = str(os.getpid())  # the run's process dies with this one
     env.setdefault("MPLBACKEND", "Agg")
     env["PYTHONPATH"] = os.pathsep.join(
         [str(PACKAGE_PARENT)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
@@ -284,6 +368,7 @@ def run_isolated(task: dict, run_fn_ref: str, timeout_s: float, cancel: threadin
         proc = subprocess.Popen(
             [sys.executable, "-c", "import sys; from harness.experiment.sweep import _child_main; sys.exit(_child_main())"],
             stdin=subprocess.PIPE, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=str(run_dir.parent),
+            process_group=0,  # its own group: a terminal's Ctrl-C reaches the sweep, which stops it
         )
         try:
             proc.stdin.write(json.dumps(payload).encode())
@@ -347,8 +432,47 @@ def _log_tail(path: Path, limit: int = 300) -> str:
     return lines[-1][:limit] if lines else ""
 
 
+#: environment variable naming the sweep process a run's process must die with
+PARENT_ENV = "HARNESS_SWEEP_PARENT_PID"
+
+
+def die_with_parent(parent_pid: int | None = None) -> None:
+    """Make this process die when the process that started it does.
+
+    On Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)``; everywhere a daemon thread
+    that polls ``os.getppid()`` every 0.5 s (a re-parented process has another
+    parent). A parent already gone when this runs ends the process at once.
+    """
+    if parent_pid is None:
+        try:
+            parent_pid = int(os.environ.get(PARENT_ENV, "0"))
+        except ValueError:
+            parent_pid = 0
+    if not parent_pid:
+        return
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            PR_SET_PDEATHSIG = 1
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:
+        os._exit(137)
+
+    def watch():
+        while True:
+            time.sleep(0.5)
+            if os.getppid() != parent_pid:
+                os._exit(137)
+
+    threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
+
+
 def _child_main() -> int:
     """Entry point of a run's process: the task arrives as JSON on stdin."""
+    die_with_parent()
     # Ctrl-C reaches the whole process group; the sweep decides what stops.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     task = json.loads(sys.stdin.buffer.read())
@@ -523,17 +647,8 @@ def _run_local(tasks, ref, timeout_s, workers, on_result, on_start, bar):
 
 
 def _run_dask(tasks, ref, timeout_s, address, on_result, bar):
-    try:
-        from distributed import Client, as_completed
-    except ImportError as exc:
-        raise HarnessError(
-            "--dask needs the optional cluster extra: pip install -e '.[cluster]' "
-            f"(dask[distributed]); import failed: {exc}"
-        ) from None
-    try:
-        client = Client(address, timeout=30)
-    except (OSError, TimeoutError) as exc:
-        raise HarnessError(f"--dask {address}: cannot connect to the scheduler ({exc})") from None
+    client = _connect_dask(address) if isinstance(address, str) else address
+    from distributed import as_completed
     futures, run_ids = [], {}
     try:
         token = hashlib.sha256(f"{time.time_ns()}-{os.getpid()}".encode()).hexdigest()[:8]
@@ -558,7 +673,8 @@ def _run_dask(tasks, ref, timeout_s, address, on_result, bar):
             client.cancel(futures)
         raise
     finally:
-        client.close()
+        if isinstance(address, str):  # a client passed in is closed by whoever made it
+            client.close()
 
 
 # ---------------------------------------------------------------------- sweep
@@ -617,14 +733,90 @@ def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: f
     if not (isinstance(timeout_s, (int, float)) and math.isfinite(timeout_s) and timeout_s > 0):
         raise ScenarioError(f"--timeout: expected a number of seconds > 0, got {timeout_s!r}")
     ref = function_ref(run_fn)
-    out_dir = Path(out_dir).resolve()
-    if out_dir.exists() and any(out_dir.iterdir()) and not resume:
-        raise FileExistsError(
-            f"sweep folder {out_dir} exists and is not empty; use --resume to continue it or another --out"
-        )
+    out_dir = _check_sweep_dir(out_dir, resume)
+    # connect first: an unreachable scheduler leaves no half-made sweep folder
+    client = _connect_dask(dask_address) if dask_address is not None else None
+    try:
+        out_dir = io.make_output_dir(out_dir, "sweep folder")
+        folder_lock = io.SweepLock(out_dir).acquire()
+    except BaseException:
+        if client is not None:
+            client.close()
+        raise
+    try:
+        if not resume and [n for n in os.listdir(out_dir) if n != io.SWEEP_LOCK_NAME]:
+            raise FileExistsError(_not_empty_message(out_dir))
+        return _sweep_locked(plan, out_dir, workers, resume, timeout_s, client, progress, run_fn, ref,
+                             run_figures, heatmap_axes)
+    finally:
+        folder_lock.release()
+        if client is not None:
+            client.close()
+
+
+def _not_empty_message(out_dir: Path) -> str:
+    return f"sweep folder {io.short_path(out_dir)} exists and is not empty; use --resume to continue it or another --out"
+
+
+def _check_sweep_dir(out_dir, resume: bool) -> Path:
+    """The sweep folder, resolved and checked before anything is created."""
+    from harness.errors import OutputPathError
+
+    text = str(out_dir)
+    if not text.strip():
+        raise OutputPathError("--out: empty path (give a folder)")
+    try:
+        out_dir = Path(out_dir).resolve()
+    except (RuntimeError, OSError, ValueError):
+        raise OutputPathError(f"--out {io.short_path(text)}: not a usable folder path (a symbolic link loop?)") from None
+    try:
+        io.check_output_dir(out_dir)
+    except FileExistsError:
+        if not resume:
+            raise FileExistsError(_not_empty_message(out_dir)) from None
+    return out_dir
+
+
+def _connect_dask(address):
+    """A Dask client for ``address``, or one line saying why there is none
+    (:class:`ScenarioError`, exit 2, for a malformed or unreachable address)."""
+    try:
+        from distributed import Client
+    except ImportError as exc:
+        raise HarnessError(
+            "--dask needs the optional cluster extra: pip install -e '.[cluster]' "
+            f"(dask[distributed]); import failed: {exc}"
+        ) from None
+    import re
+    import socket
+
+    shown = io.short_path(address, 80) if isinstance(address, str) else type(address).__name__
+    m = re.fullmatch(r"(?:(tcp|tls)://)?\[?([A-Za-z0-9_.:-]+?)\]?:(\d{1,5})/?", address) if isinstance(address, str) else None
+    if m is None or not 0 < int(m.group(3)) < 65536:
+        raise ScenarioError(f"--dask {shown}: not a scheduler address (expected tcp://HOST:PORT)")
+    host, port = m.group(2), int(m.group(3))
+    try:
+        socket.create_connection((host, port), timeout=5).close()
+    except (OSError, UnicodeError) as exc:
+        what = getattr(exc, "strerror", None) or type(exc).__name__
+        raise ScenarioError(f"--dask {shown}: cannot connect to the scheduler ({what})") from None
+    try:
+        return Client(address, timeout=10)
+    except Exception as exc:
+        text = " ".join(str(exc).split())[:120]
+        raise ScenarioError(f"--dask {shown}: cannot connect to the scheduler ({type(exc).__name__}: {text})") from None
+
+
+def _sweep_locked(plan, out_dir, workers, resume, timeout_s, dask_address, progress, run_fn, ref,
+                  run_figures, heatmap_axes) -> SweepResult:
+    """The sweep, in its folder, holding the folder's lock (``dask_address`` is a client or None)."""
+    complete_files, complete_keys = _completion_rule(run_fn)
     runs_dir, logs_dir = out_dir / "runs", out_dir / "logs"
     runs_dir.mkdir(parents=True, exist_ok=True)
     logs_dir.mkdir(parents=True, exist_ok=True)
+    if resume:  # a killed write's leftovers
+        io.remove_stale_temporaries(out_dir)
+        io.remove_stale_temporaries(logs_dir)
     io.write_text_atomic(out_dir / "sweep.yaml", plan.text)
 
     rows: dict[str, dict] = {}
@@ -632,11 +824,14 @@ def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: f
     tasks = []
     for p in plan.points:
         run_dir = runs_dir / p.run_id
-        summary = read_summary(run_dir) if resume else None
+        summary = run_is_complete(run_dir, complete_files, complete_keys) if resume else None
         if summary is not None:
+            io.remove_stale_temporaries(run_dir)
             rows[p.run_id] = _row(p, {"status": OK, "error": "", "wall_s": None}, summary)
             continue
-        if run_dir.exists():  # half-written by an interrupted or failed run
+        if run_dir.is_symlink() or run_dir.is_file():
+            run_dir.unlink()
+        elif run_dir.exists():  # half-written by an interrupted or failed run
             shutil.rmtree(run_dir)
         tasks.append({
             "run_id": p.run_id, "run_dir": str(run_dir), "log": str(logs_dir / f"{p.run_id}.log"),
@@ -661,7 +856,7 @@ def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: f
         summary = read_summary(runs_dir / p.run_id) if res["status"] == OK else None
         rows[p.run_id] = _row(p, res, summary)
         write_summary_csv(summary_csv, plan, rows)
-        if dask_address is None:  # with Dask, "running" is the cluster's thread count
+        if dask_address is None:  # with Dask, "running" is the cluster's thread count (a client here)
             with lock:
                 bar.running = max(0, bar.running - 1)
         bar.finished(res["status"])
@@ -670,7 +865,7 @@ def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: f
     bar.show(force=True)
     try:
         if tasks:
-            if dask_address:
+            if dask_address is not None:
                 _run_dask(tasks, ref, timeout_s, dask_address, on_result, bar)
             else:
                 _run_local(tasks, ref, timeout_s, min(workers, len(tasks)), on_result, on_start, bar)
@@ -689,14 +884,43 @@ def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: f
     return result
 
 
+def usable_cpus() -> int:
+    """CPUs this process may run on (its affinity mask where there is one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def cap_workers(workers) -> int:
+    """``--workers`` above the usable CPUs is capped to them, with a warning on
+    stderr (each run is a CPU-bound process of a few hundred MB)."""
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ScenarioError(f"--workers: expected an integer >= 1, got {workers!r}")
+    cpus = usable_cpus()
+    if workers > cpus:
+        print(f"warning: --workers {workers} is more than the {cpus} CPU(s) this machine offers; "
+              f"using {cpus}", file=sys.stderr)
+        return cpus
+    return workers
+
+
 def run_sweep(args) -> int:
     """``harness sweep``: 0 when every run finished, 1 when some failed (their
     reasons are in summary.csv), 2 for bad input."""
-    plan = plan_sweep(args.file)
+    max_points = getattr(args, "max_points", None) or MAX_SWEEP_POINTS
+    if isinstance(max_points, bool) or not isinstance(max_points, int) or max_points < 1:
+        raise ScenarioError(f"--max-points: expected an integer >= 1, got {max_points!r}")
+    if getattr(args, "out", None) is not None and not str(args.out).strip():
+        raise ScenarioError("--out: empty path (give a folder)")
+    plan = plan_sweep(args.file, max_points=max_points)
     out = Path(args.out) if getattr(args, "out", None) else Path("results") / "sweeps" / plan.name
     timeout = args.timeout if getattr(args, "timeout", None) is not None else DEFAULT_TIMEOUT_S
+    workers = cap_workers(args.workers)
+    for w in plan.warnings:
+        print(f"warning: {w}", file=sys.stderr)
     try:
-        res = sweep(plan, out, workers=args.workers, resume=args.resume, timeout_s=timeout,
+        res = sweep(plan, out, workers=workers, resume=args.resume, timeout_s=timeout,
                     dask_address=getattr(args, "dask", None), progress=not args.quiet)
     except KeyboardInterrupt:
         print(f"sweep interrupted; finished runs are in {out / 'summary.csv'}; "
