@@ -1,0 +1,2 @@
+extends: ../../scenarios/smoke.yaml
+aircraft: "c172\0p"

@@ -1,0 +1,1 @@
+extends: binary_garbage.yaml

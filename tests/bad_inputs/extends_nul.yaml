@@ -1,0 +1,1 @@
+extends: "a\0b.yaml"

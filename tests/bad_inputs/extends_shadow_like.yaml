@@ -1,0 +1,1 @@
+extends: shadow_like.txt

@@ -1,0 +1,2 @@
+extends: ../../scenarios/smoke.yaml
+camera: {fps: 1e99999}

@@ -1,0 +1,2 @@
+extends: ../../scenarios/smoke.yaml
+wind: {gusts: {t_s: 1}}

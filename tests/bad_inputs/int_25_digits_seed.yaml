@@ -1,0 +1,2 @@
+extends: ../../scenarios/smoke.yaml
+seed: 1111111111111111111111111

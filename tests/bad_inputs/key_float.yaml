@@ -1,0 +1,2 @@
+extends: ../../scenarios/smoke.yaml
+camera: {1.5: 3}

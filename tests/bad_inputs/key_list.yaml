@@ -1,0 +1,3 @@
+extends: ../../scenarios/smoke.yaml
+? [1, 2]
+: 3

@@ -1,0 +1,3 @@
+extends: ../../scenarios/smoke.yaml
+? {a: 1}
+: 3

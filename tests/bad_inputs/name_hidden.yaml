@@ -1,0 +1,2 @@
+extends: ../../scenarios/smoke.yaml
+name: .hidden

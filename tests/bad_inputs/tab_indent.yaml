@@ -1,0 +1,3 @@
+extends: ../../scenarios/smoke.yaml
+wind:
+	headwind_mps: 1

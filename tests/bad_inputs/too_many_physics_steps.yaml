@@ -1,0 +1,3 @@
+extends: ../../scenarios/smoke.yaml
+sim: {dt_s: 0.001}
+stop: {max_time_s: 3600}

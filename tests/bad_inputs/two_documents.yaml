@@ -1,0 +1,3 @@
+extends: ../../scenarios/smoke.yaml
+---
+seed: 2
