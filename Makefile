@@ -13,7 +13,7 @@ export MKL_NUM_THREADS ?= 1
 
 .PHONY: install run test smoke sweep bench report clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'

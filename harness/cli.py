@@ -13,16 +13,30 @@ import sys
 import traceback
 from pathlib import Path
 
-from harness.errors import ConfigError, PluginError
+from harness.errors import ConfigError, HarnessError, PluginError, StorageError
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT = 0, 1, 2
 #: the reader of stdout closed the pipe (128 + SIGPIPE)
 EXIT_PIPE = 141
 
 
+#: longest problem line printed (a last resort: values are shortened where they are named)
+MAX_LINE_CHARS = 400
+#: at most this many problem lines, then one line counting the rest
+MAX_PROBLEM_LINES = 50
+
+
+def _one_line(text: str, limit: int = MAX_LINE_CHARS) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def _print_problems(exc: ConfigError) -> None:
-    for line in exc.problems:
-        print(f"error: {line}", file=sys.stderr)
+    problems = exc.problems or ["bad input"]
+    for line in problems[:MAX_PROBLEM_LINES]:
+        print(f"error: {_one_line(line)}", file=sys.stderr)
+    if len(problems) > MAX_PROBLEM_LINES:
+        print(f"error: ... and {len(problems) - MAX_PROBLEM_LINES} more problems", file=sys.stderr)
 
 
 def _load(args):
@@ -43,12 +57,10 @@ def cmd_validate(args) -> int:
 def cmd_run(args) -> int:
     from harness.experiment.runner import default_run_dir, execute
     from harness.experiment.scenario import scenario_path
+    from harness.experiment.storage import check_output_dir
 
     s = _load(args)
-    out = Path(args.out) if args.out else default_run_dir(s)
-    if out.exists() and any(out.iterdir()):
-        print(f"error: --out {out}: folder exists and is not empty (not overwriting)", file=sys.stderr)
-        return EXIT_INPUT
+    out = check_output_dir(args.out if args.out is not None else default_run_dir(s))  # before any simulation
     result = execute(s, out, progress=not args.quiet, video=args.video, figures=not args.no_figures,
                      where=scenario_path(args.file).resolve().parent)
     _print_summary(result.summary, out)
@@ -99,6 +111,19 @@ def cmd_sweep(args) -> int:
 def cmd_compare(args) -> int:
     from harness.experiment.artifacts import compare_runs
 
+    from harness.experiment.artifacts import load_run
+    from harness.experiment.safe_read import check_run_folder
+
+    if args.out is not None and not args.out.strip():
+        raise ScenarioError("--out: empty path (give a folder)")
+    for p in args.runs:
+        check_run_folder(p)  # one line for a folder that is no finished run
+        try:
+            load_run(Path(p))
+        except ScenarioError as exc:
+            raise ScenarioError(f"{p}: scenario.yaml: {exc.problems[0]}") from None
+        except (ValueError, KeyError, StopIteration, OSError, IndexError) as exc:
+            raise ScenarioError(f"{p}: cannot read the run ({type(exc).__name__})") from None
     out = compare_runs([Path(p) for p in args.runs], Path(args.out) if args.out else None)
     print(f"comparison figures: {out}")
     return EXIT_OK
@@ -155,7 +180,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     sw = sub.add_parser("sweep", help="run a batch of scenarios")
     sw.add_argument("file", help="sweep YAML file")
-    sw.add_argument("--workers", type=int, default=1)
+    sw.add_argument("--workers", type=int, default=1,
+                    help="runs at a time (default 1; capped, with a warning, at the CPUs this machine offers)")
+    sw.add_argument("--max-points", type=int, default=None, metavar="N",
+                    help="refuse a sweep of more than N points, counted before any is built (default 10000)")
     sw.add_argument("--out", help="sweep folder (default results/sweeps/<name>/)")
     sw.add_argument("--resume", action="store_true", help="skip completed runs, redo incomplete ones")
     sw.add_argument("--dask", metavar="ADDRESS", help="submit runs to a Dask distributed scheduler")
@@ -191,8 +219,12 @@ def main(argv=None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_INPUT
     except FileExistsError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {_one_line(str(exc))}", file=sys.stderr)
         return EXIT_INPUT
+    except StorageError as exc:
+        # an environment failure (disk full, I/O error): one line naming the path
+        print(f"error: {_one_line(str(exc))}", file=sys.stderr)
+        return EXIT_INTERNAL
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
@@ -207,6 +239,10 @@ def main(argv=None) -> int:
             pass                     # stdout is no file descriptor (captured): nothing to redirect
         print("output pipe closed", file=sys.stderr)
         return EXIT_PIPE
+    except HarnessError as exc:
+        # raised on purpose (a plant or environment failure): one line, no traceback
+        print(f"error: {_one_line(str(exc))}", file=sys.stderr)
+        return EXIT_INTERNAL
     except Exception:
         traceback.print_exc()
         print("internal error (the traceback above is a bug in the harness)", file=sys.stderr)

@@ -7,7 +7,10 @@ specific harness error or the familiar built-in category::
     ├── ConfigError (ValueError)        bad input: the CLI exits 2, one line per problem
     │   ├── ScenarioError               a scenario or sweep file
     │   └── SettingsError               a component's settings (also when built in Python)
+    │   └── OutputPathError             an unusable --out
     ├── PluginError (ImportError)       a ``kind: "module:Class"`` that cannot be imported
+    ├── FolderInUseError (FileExistsError)  a run or sweep folder another process holds
+    ├── StorageError (OSError)          a write failed (disk full): exit 1, one line
     └── PlantError (RuntimeError)       the flight dynamics failed
 """
 
@@ -44,3 +47,25 @@ class PluginError(HarnessError, ImportError):
 
 class PlantError(HarnessError, RuntimeError):
     """The flight dynamics failed (a False return, a non-finite state)."""
+
+
+class OutputPathError(ScenarioError):
+    """An output path (``--out``) that cannot be used: not a folder, under a
+    file, not writable. Bad input (exit 2), reported before anything runs."""
+
+
+class FolderInUseError(HarnessError, FileExistsError):
+    """A run or sweep folder claimed or locked by another process (exit 2)."""
+
+
+class StorageError(HarnessError, OSError):
+    """Writing a result file failed (disk full, I/O error): an environment
+    failure (exit 1), one line naming the path; nothing partial is left under
+    the file's real name."""
+
+    def __init__(self, message, path=None, errno=None):
+        super().__init__(errno, message, None if path is None else str(path))
+        self.message = message
+
+    def __str__(self):
+        return self.message

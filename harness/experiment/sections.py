@@ -21,13 +21,13 @@ from typing import Any, Mapping
 from harness import registry
 from harness.config import (AircraftConfig, GlideSlopeConfig, RunwayConfig, SimConfig, StartConfig,
                             WindConfig)
+import re
+
+from harness.experiment import limits as L
 from harness.experiment.supervisor import ExcitationConfig, StopConfig
-from harness.settings import Settings, setting
+from harness.settings import Settings, describe, setting
 from harness.vision.camera import CameraConfig
 from harness.vision.faults import FaultsConfig
-
-#: bounds of the run's total work (checked before anything runs)
-MAX_STEPS_PER_FRAME = 100
 
 
 @dataclass(frozen=True)
@@ -148,16 +148,28 @@ class Scenario(Settings):
     def problems(self) -> list[str]:
         """Checks that span sections (each bound of one key is declared with it)."""
         p: list[str] = []
-        if not self.name.strip():
+        name = self.name
+        if not name.strip():
             p.append("name: must not be empty")
-        cam, dt = self.camera, self.sim.dt_s
+        elif len(name) > L.MAX_NAME_CHARS:
+            p.append(f"name: {describe(name)} is longer than {L.MAX_NAME_CHARS} characters")
+        elif not re.fullmatch(L.NAME_PATTERN, name):
+            p.append(f"name: {describe(name)} is not a safe folder name (letters, digits, '.', '_' "
+                     "and '-' only, not starting with '.')")
+        cam, dt, t_max = self.camera, self.sim.dt_s, self.stop.max_time_s
         ratio = (1.0 / cam.fps) / dt
-        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+        if ratio > L.MAX_STEPS_PER_FRAME * (1 + 1e-9):
+            p.append(f"sim.dt_s: {dt!r} gives {ratio:.6g} physics steps per camera frame at "
+                     f"camera.fps = {cam.fps!r} (at most {L.MAX_STEPS_PER_FRAME})")
+        elif ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
             p.append(f"camera.fps: {cam.fps!r} gives a frame period of {1.0 / cam.fps:.6g} s, "
                      f"not a whole number of physics steps of sim.dt_s = {dt!r} s")
-        elif round(ratio) > MAX_STEPS_PER_FRAME:
-            p.append(f"sim.dt_s: {dt!r} gives {round(ratio)} physics steps per frame "
-                     f"(at most {MAX_STEPS_PER_FRAME})")
+        elif t_max / dt > L.MAX_PHYSICS_STEPS * (1 + 1e-9):
+            p.append(f"sim.dt_s: {dt!r} with stop.max_time_s = {t_max!r} asks for {t_max / dt:.6g} "
+                     f"physics steps (at most {L.MAX_PHYSICS_STEPS:,})")
+        if t_max * cam.fps > L.MAX_FRAMES * (1 + 1e-9):
+            p.append(f"stop.max_time_s: {t_max!r} at camera.fps = {cam.fps!r} asks for {t_max * cam.fps:.6g} "
+                     f"camera frames (at most {L.MAX_FRAMES:,})")
         st = self.start
         if st.distance_m > 0:
             h0 = st.distance_m / self.glide_slope.ratio + st.height_offset_m
