@@ -157,7 +157,8 @@ class GlideSlopeConfig(Settings):
 
 @dataclass(frozen=True)
 class SimConfig(Settings):
-    dt_s: float = setting(0.01, unit="s", lo=0, lo_open=True, hi=0.1, doc="physics step")
+    dt_s: float = setting(0.01, unit="s", lo=0, lo_open=True, hi=0.1, doc=(
+        "physics step; at most 100 steps per camera frame and 1,000,000 per run (`stop.max_time_s` / `sim.dt_s`)"))
 
 
 @dataclass(frozen=True)

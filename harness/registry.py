@@ -95,6 +95,20 @@ def resolve(section: str, kind: str, search_dirs=()) -> type:
     return cls
 
 
+_PLAIN = (bool, int, float, str, type(None))
+
+
+def plain_defaults(cls) -> dict:
+    """The constructor's defaults that a scenario file can hold (numbers, strings, ...),
+    so that a run's scenario.yaml records every value a plug-in ran with."""
+    try:
+        params = inspect.signature(cls).parameters.values()
+    except (TypeError, ValueError):
+        return {}
+    return {p.name: p.default for p in params
+            if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY) and isinstance(p.default, _PLAIN)}
+
+
 def accepted_keys(cls) -> tuple[set[str], bool]:
     """The keyword arguments ``cls(...)`` accepts, and whether it takes ``**kwargs``."""
     try:

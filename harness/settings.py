@@ -47,6 +47,11 @@ def describe(value) -> str:
     return shorten(text)
 
 
+def _number(x: float) -> str:
+    """A bound as people write it: 0, 2147483647, 0.1 (not 2.14748e+09)."""
+    return str(int(x)) if float(x).is_integer() else f"{x:g}"
+
+
 @dataclass(frozen=True)
 class Spec:
     """What :func:`setting` records about one field."""
@@ -67,8 +72,8 @@ class Spec:
             return ""
         lo_s = "(" if self.lo_open or self.lo is None else "["
         hi_s = ")" if self.hi_open or self.hi is None else "]"
-        lo = "-inf" if self.lo is None else f"{self.lo:g}"
-        hi = "inf" if self.hi is None else f"{self.hi:g}"
+        lo = "-inf" if self.lo is None else _number(self.lo)
+        hi = "inf" if self.hi is None else _number(self.hi)
         return f"{lo_s}{lo}, {hi}{hi_s}"
 
     def problem(self, value) -> str | None:

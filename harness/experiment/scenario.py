@@ -27,7 +27,8 @@ from harness import registry
 from harness.errors import PluginError, ScenarioError, SettingsError
 from harness.experiment import limits as L
 from harness.experiment.safe_read import check_input_path, read_text_bounded, safe_resolve
-from harness.experiment.sections import PluginOptions, Scenario, resolved_settings, settings_kwargs
+from harness.experiment.sections import (SECTION_CLASSES, PluginOptions, Scenario, resolved_settings,
+                                         settings_kwargs)
 from harness.experiment.storage import short_path
 from harness.settings import spec_of
 from harness.resources import data_dir
@@ -191,15 +192,31 @@ def dump_yaml(data) -> str:
 # ------------------------------------------------------------------ extends, merge
 
 
-def deep_merge(base: dict, override: dict) -> dict:
-    """Merge ``override`` into a copy of ``base``; mappings merge key by key."""
+def deep_merge(base: dict, override: dict, top: bool = True) -> dict:
+    """Merge ``override`` into a copy of ``base``; mappings merge key by key.
+
+    A component section whose ``kind`` the override changes keeps only the
+    loop's keys of the base (``engage_s``, ...): the old kind's own settings
+    mean nothing to the new one.
+    """
     out = copy.deepcopy(base)
     for key, value in override.items():
         if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = deep_merge(out[key], value)
+            if top and key in SECTION_CLASSES and "kind" in value:
+                out[key] = _for_kind(key, out[key], value["kind"])
+            out[key] = deep_merge(out[key], value, top=False)
         else:
             out[key] = copy.deepcopy(value)
     return out
+
+
+def _for_kind(role: str, section: dict, kind) -> dict:
+    """``section`` (a mapping) as the base of a section of ``kind``."""
+    cls = SECTION_CLASSES[role]
+    if section.get("kind", cls.kind) == kind:
+        return section
+    loop_keys = {f.name for f in dataclasses.fields(cls)} - {"settings"}
+    return {k: v for k, v in section.items() if k in loop_keys}
 
 
 def _resolve_extends(path: Path, chain: tuple[Path, ...] = ()) -> dict:
@@ -218,6 +235,8 @@ def _resolve_extends(path: Path, chain: tuple[Path, ...] = ()) -> dict:
     parent_path = Path(parent)
     if not parent_path.is_absolute():
         parent_path = path.parent / parent_path
+    if not _path_exists(parent_path) and "/" not in parent and not parent.endswith((".yaml", ".yml")):
+        parent_path = scenario_path(parent)      # a shipped scenario's name
     if not _path_exists(parent_path):
         raise ScenarioError(f"extends: file not found: {_describe(parent)} (from {path.name})")
     try:
@@ -253,8 +272,10 @@ def apply_override(data: dict, path: list[str], value) -> dict:
             child = {}
             node[part] = child
         node = child
+    if len(path) == 2 and path[0] in SECTION_CLASSES and path[1] == "kind":
+        out[path[0]] = node = _for_kind(path[0], node, value)
     if isinstance(value, dict) and isinstance(node.get(path[-1]), dict):
-        node[path[-1]] = deep_merge(node[path[-1]], value)
+        node[path[-1]] = deep_merge(node[path[-1]], value, top=len(path) == 1)
     else:
         node[path[-1]] = value
     return out
@@ -468,7 +489,7 @@ def component_settings_from(component, options: dict, path: str, problems: list[
     for key in bad:
         hint = ", ".join(sorted(["kind"] + list(names)))
         problems.append(f"{prefix}{_key_text(key)}: unknown key (known keys here: {hint})")
-    return _MISSING if bad else PluginOptions(MappingProxyType(dict(options)))
+    return _MISSING if bad else PluginOptions(MappingProxyType({**registry.plain_defaults(component), **options}))
 
 
 def bounds_problems(data, path: str = "") -> list[str]:

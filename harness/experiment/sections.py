@@ -109,8 +109,10 @@ SECTION_CLASSES = MappingProxyType({cls.ROLE: cls for cls in (
 class Scenario(Settings):
     """A complete, validated experiment (what ``scenario.yaml`` of a run folder holds)."""
 
-    name: str = setting("base", doc="scenario name (run folder `results/<name>/`)")
-    seed: int = setting(0, lo=0, hi=2**31 - 1, doc="seed of every random draw (faults, JSBSim)")
+    name: str = setting("base", doc="scenario name (run folder `results/<name>/`): letters, digits, `.`, `_`, `-`, "
+                                     "at most 100 characters, not starting with `.`")
+    seed: int = setting(0, lo=0, hi=2**31 - 1, doc=(
+        "seed of every random draw (faults; also JSBSim's random seeds, though 1.3.3's turbulence ignores them)"))
     plant: PlantSection = setting(factory=PlantSection, doc="the flight dynamics")
     aircraft: AircraftConfig = setting(factory=AircraftConfig,
                                        doc="a file in `aircraft/` (name) or an inline mapping")

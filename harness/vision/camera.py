@@ -149,7 +149,8 @@ class CameraConfig(Settings):
     vfov_deg: float = setting(24.0, unit="deg", lo=0, hi=180, lo_open=True, hi_open=True,
                               doc="vertical field of view")
     fps: float = setting(50.0, unit="1/s", lo=0, lo_open=True, hi=1000,
-                         doc="frame rate; its period must be a whole number of sim.dt_s")
+                         doc=(
+        "frame rate; its period must be a whole number of `sim.dt_s`; `stop.max_time_s` x fps at most 200,000 frames"))
 
     # Intrinsics, pixel centres at integer coordinates (OpenCV's convention):
     # the principal point is the image centre, (W - 1) / 2, (H - 1) / 2.

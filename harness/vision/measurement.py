@@ -456,7 +456,7 @@ _QUANTITIES = (
 def interval_columns(measurement: Measurement | None, truth: Truth) -> dict[str, float]:
     """One timeseries row: intervals (NaN when not detected) and true values."""
     nan = float("nan")
-    row: dict[str, float] = {"detected": 0.0 if measurement is None else 1.0}
+    row: dict[str, float] = {"detected": 0 if measurement is None else 1}
     for name, lo, hi, tr in _QUANTITIES:
         row[f"{name}_lo"] = nan if measurement is None else float(getattr(measurement, lo))
         row[f"{name}_hi"] = nan if measurement is None else float(getattr(measurement, hi))
