@@ -13,7 +13,7 @@ import sys
 import traceback
 from pathlib import Path
 
-from harness.errors import ConfigError, HarnessError, PluginError, StorageError
+from harness.errors import ConfigError, HarnessError, PluginError, ScenarioError, StorageError
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT = 0, 1, 2
 #: the reader of stdout closed the pipe (128 + SIGPIPE)

@@ -17,7 +17,7 @@ left looking down the runway, ``z`` up. The aircraft approaches from ``x < 0``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from harness.settings import Settings, setting
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from harness.experiment import artifacts as A
-from harness.experiment import storage as io
+from harness.experiment import storage
 from harness.config import PARAM_KEYS
 from harness.experiment.sections import Scenario
 from harness.experiment.scenario import scenario_to_yaml, with_overrides
@@ -124,15 +124,15 @@ def _check_png(path: Path, size_in: tuple[float, float]):
 def _write_run(run_dir: Path, s: Scenario, rows, images, video=False, bias=0.0):
     """A run folder as runner.execute writes it."""
     run_dir.mkdir(parents=True)
-    io.write_text_atomic(run_dir / "scenario.yaml", scenario_to_yaml(s))
+    storage.write_text_atomic(run_dir / "scenario.yaml", scenario_to_yaml(s))
     rec = A.FrameRecorder(run_dir, s, video=video)
     for k, (img, row) in enumerate(zip(images, rows)):
         rec.record(k, img, None, row)
-    io.write_csv_atomic(run_dir / "timeseries.csv", rows)
+    storage.write_csv_atomic(run_dir / "timeseries.csv", rows)
     rec.close()
     summary = _summary(s, rows, bias)
     A.run_figures(run_dir, rows, summary, s)
-    io.write_text_atomic(run_dir / "summary.json", json.dumps(summary, indent=2))
+    storage.write_text_atomic(run_dir / "summary.json", json.dumps(summary, indent=2))
     return rec, summary
 
 

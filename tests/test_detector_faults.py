@@ -6,23 +6,18 @@ Poses: distance 35-400 m on the 1:9 slope, pitch -8..5 deg, roll/yaw within
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
+from harness.reports.fault_containment import count, random_poses
 
-from fault_containment import count, random_poses  # noqa: E402
-
-from harness.vision.camera import Camera  # noqa: E402
+from harness.vision.camera import Camera
 from harness.vision.camera import CameraConfig
 from harness.vision.faults import FaultsConfig
-from harness.config import GlideSlopeConfig, RunwayConfig  # noqa: E402
-from harness.vision.detector import Why, Detector, ImageTolerance, NotSeen  # noqa: E402
-from harness.vision.faults import FaultInjector  # noqa: E402
-from harness.vision.measurement import MeasurementModel  # noqa: E402
+from harness.config import GlideSlopeConfig, RunwayConfig
+from harness.vision.detector import Why, Detector, ImageTolerance, NotSeen
+from harness.vision.faults import FaultInjector
+from harness.vision.measurement import MeasurementModel
 
 CC, RC = CameraConfig(), RunwayConfig()
 CAM, MM = Camera(CC, RC), MeasurementModel(CC, RC, GlideSlopeConfig())

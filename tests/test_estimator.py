@@ -7,7 +7,6 @@ against scipy.optimize.lsq_linear, the oracle against the true parameters.
 """
 
 import math
-from types import SimpleNamespace
 
 import clarabel
 import numpy as np
@@ -59,9 +58,7 @@ def make_data(T_s=7.0, seed=0, drop=0.0):
 
 def make(tau, kind="quantized", start_s=2.0, **settings):
     """A built-in estimator of ``kind``, reset for a run at frame period ``tau``."""
-    est = E.KINDS[kind](**settings)
-    est.reset(SimpleNamespace(frame_period_s=tau, estimator_start_s=start_s))
-    return est
+    return E.standalone(kind, tau, start_s, **settings)
 
 def run(data, n_frames=None, **cfg):
     est = make(data["tau"], **cfg)

@@ -4,7 +4,6 @@ one line for bad input, nothing mixed or lost, every case ends quickly."""
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 import threading

@@ -1,12 +1,7 @@
-"""scripts/window_table.py: the windowed-vs-full-batch tables from sweep rows."""
+"""harness.reports.window_table: the windowed-vs-full-batch tables from sweep rows."""
 
-import sys
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
-
-import window_table as T  # noqa: E402
-from harness.config import PARAM_KEYS  # noqa: E402
+from harness.config import PARAM_KEYS
+from harness.reports import window_table as T
 
 
 def _row(window, iterations, engage, seed, err, outcome="touchdown", p99=10.0):

@@ -108,7 +108,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from types import MappingProxyType
+from types import MappingProxyType, SimpleNamespace
 from typing import Mapping
 
 import clarabel
@@ -553,6 +553,14 @@ class OracleEstimator(Estimator):
 
 #: the built-in estimators by kind
 KINDS = {cls.kind: cls for cls in (QuantizedEstimator, BasicEstimator, OracleEstimator)}
+
+
+def standalone(kind: str, frame_period_s: float, start_s: float = 2.0, **settings) -> Estimator:
+    """A built-in estimator of ``kind`` ready for frame 0, outside the closed loop
+    (benchmarks and tests feed it recorded data)."""
+    est = KINDS[kind](**settings)
+    est.reset(SimpleNamespace(frame_period_s=frame_period_s, estimator_start_s=start_s))
+    return est
 
 
 class FullBatchSteps:

@@ -49,7 +49,7 @@ from matplotlib.image import imread
 from matplotlib.lines import Line2D
 
 from harness.config import PARAM_KEYS
-from harness.experiment import storage as io_store
+from harness.experiment import storage
 from harness.experiment.sections import Scenario
 
 try:  # cv2 is a hard dependency (the camera renders with it); keep figures usable without
@@ -135,7 +135,7 @@ def _png_bytes(fig) -> bytes:
 
 
 def _save_fig(fig, path: Path) -> Path:
-    io_store.write_bytes_atomic(path, _png_bytes(fig))
+    storage.write_bytes_atomic(path, _png_bytes(fig))
     return path
 
 
@@ -146,7 +146,7 @@ def _columns(rows_or_cols) -> dict:
     if isinstance(rows_or_cols, dict):
         raw = rows_or_cols
     else:
-        raw = {key: [r.get(key) for r in rows_or_cols] for key in io_store.columns_of(rows_or_cols)}
+        raw = {key: [r.get(key) for r in rows_or_cols] for key in storage.columns_of(rows_or_cols)}
     out = {}
     for key, vals in raw.items():
         if key in ("phase", "detect_reason"):
@@ -506,7 +506,6 @@ class FrameRecorder:
         self._writer = None
         self._tmp: Path | None = None
         self._final: Path | None = None
-        self._video_frames = 0
         self._chosen = None          # (k, png bytes, row, detection) of the first detected MPC frame
         self._detected: list = []    # (k, png bytes, row, detection) of detected frames before that
         self._last_any = None        # the fallback when nothing was ever detected
@@ -583,7 +582,6 @@ class FrameRecorder:
             if self._writer is None:
                 return
         self._writer.write(frame)
-        self._video_frames += 1
 
     # ------------------------------------------------------------ the end
 
@@ -844,7 +842,7 @@ def load_run(run_dir: Path) -> RunData:
     from harness.experiment.scenario import load_scenario
 
     run_dir = Path(run_dir)
-    cols = _columns(io_store.read_csv(run_dir / "timeseries.csv"))
+    cols = _columns(storage.read_csv(run_dir / "timeseries.csv"))
     summary = json.loads((run_dir / "summary.json").read_text())
     s = load_scenario(run_dir / "scenario.yaml")
     return RunData(f"{s.name} / {s.estimator.kind}", cols, summary, s)
@@ -903,7 +901,7 @@ def compare_runs(run_dirs: list[Path], out: Path | None = None) -> Path:
                   "gs_error_rms_deg": r.summary.get("gs_error_rms_deg"),
                   "param_error": r.summary.get("param_error")} for p, r in zip(run_dirs, runs)],
     }
-    io_store.write_text_atomic(out / "compare.json", json.dumps(meta, indent=2, sort_keys=True) + "\n")
+    storage.write_text_atomic(out / "compare.json", json.dumps(meta, indent=2, sort_keys=True) + "\n")
     return out
 
 

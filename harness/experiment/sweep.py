@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import hashlib
-import io as _io
+import io
 import itertools
 import json
 import math
@@ -49,7 +49,7 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from harness.experiment import storage as io
+from harness.experiment import storage
 from harness.experiment.limits import MAX_SUMMARY_BYTES, MAX_SWEEP_POINTS
 from harness.errors import HarnessError, ScenarioError
 from harness.resources import PACKAGE_PARENT
@@ -185,7 +185,7 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS) -> SweepPlan:
     n_points = count_points(doc)
     if n_points > max_points:
         raise ScenarioError(
-            f"{io.short_path(doc['path'])}: grid: {n_points:,} points, more than the limit of {max_points:,} "
+            f"{storage.short_path(doc['path'])}: grid: {n_points:,} points, more than the limit of {max_points:,} "
             "(raise it with --max-points)")
     base_data = load_scenario_data(base)
     grid_axes = [[(key, v) for v in values] for key, values in doc["grid"].items()]
@@ -322,7 +322,7 @@ def run_is_complete(run_dir: Path, files=DEFAULT_RUN_FILES, keys=DEFAULT_SUMMARY
     every file it should hold is a regular file, and summary.json parses to
     a mapping with every required key. Otherwise None."""
     run_dir = Path(run_dir)
-    if os.path.lexists(run_dir / io.CLAIM_NAME):
+    if os.path.lexists(run_dir / storage.CLAIM_NAME):
         return None
     if not all((run_dir / name).is_file() for name in files):
         return None
@@ -492,7 +492,7 @@ def _child_main() -> int:
     result["wall_s"] = time.perf_counter() - t0
     sys.stdout.flush()
     sys.stderr.flush()
-    io.write_text_atomic(Path(task["result"]), json.dumps(result))
+    storage.write_text_atomic(Path(task["result"]), json.dumps(result))
     return 0
 
 
@@ -558,7 +558,7 @@ def write_summary_csv(path: Path, plan: SweepPlan, rows: dict) -> list[dict]:
         for k, v in r["_metrics"].items():
             f.setdefault(k, v)
         flat.append(f)
-    io.write_csv_atomic(path, flat, columns)
+    storage.write_csv_atomic(path, flat, columns)
     return flat
 
 
@@ -744,14 +744,14 @@ def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: f
     # connect first: an unreachable scheduler leaves no half-made sweep folder
     client = _connect_dask(dask_address) if dask_address is not None else None
     try:
-        out_dir = io.make_output_dir(out_dir, "sweep folder")
-        folder_lock = io.SweepLock(out_dir).acquire()
+        out_dir = storage.make_output_dir(out_dir, "sweep folder")
+        folder_lock = storage.SweepLock(out_dir).acquire()
     except BaseException:
         if client is not None:
             client.close()
         raise
     try:
-        if not resume and [n for n in os.listdir(out_dir) if n != io.SWEEP_LOCK_NAME]:
+        if not resume and [n for n in os.listdir(out_dir) if n != storage.SWEEP_LOCK_NAME]:
             raise FileExistsError(_not_empty_message(out_dir))
         return _sweep_locked(plan, out_dir, workers, resume, timeout_s, client, progress, run_fn, ref,
                              run_figures, heatmap_axes)
@@ -762,7 +762,7 @@ def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: f
 
 
 def _not_empty_message(out_dir: Path) -> str:
-    return f"sweep folder {io.short_path(out_dir)} exists and is not empty; use --resume to continue it or another --out"
+    return f"sweep folder {storage.short_path(out_dir)} exists and is not empty; use --resume to continue it or another --out"
 
 
 def _check_sweep_dir(out_dir, resume: bool) -> Path:
@@ -775,9 +775,9 @@ def _check_sweep_dir(out_dir, resume: bool) -> Path:
     try:
         out_dir = Path(out_dir).resolve()
     except (RuntimeError, OSError, ValueError):
-        raise OutputPathError(f"--out {io.short_path(text)}: not a usable folder path (a symbolic link loop?)") from None
+        raise OutputPathError(f"--out {storage.short_path(text)}: not a usable folder path (a symbolic link loop?)") from None
     try:
-        io.check_output_dir(out_dir)
+        storage.check_output_dir(out_dir)
     except FileExistsError:
         if not resume:
             raise FileExistsError(_not_empty_message(out_dir)) from None
@@ -797,7 +797,7 @@ def _connect_dask(address):
     import re
     import socket
 
-    shown = io.short_path(address, 80) if isinstance(address, str) else type(address).__name__
+    shown = storage.short_path(address, 80) if isinstance(address, str) else type(address).__name__
     m = re.fullmatch(r"(?:(tcp|tls)://)?\[?([A-Za-z0-9_.:-]+?)\]?:(\d{1,5})/?", address) if isinstance(address, str) else None
     if m is None or not 0 < int(m.group(3)) < 65536:
         raise ScenarioError(f"--dask {shown}: not a scheduler address (expected tcp://HOST:PORT)")
@@ -822,9 +822,9 @@ def _sweep_locked(plan, out_dir, workers, resume, timeout_s, dask_address, progr
     runs_dir.mkdir(parents=True, exist_ok=True)
     logs_dir.mkdir(parents=True, exist_ok=True)
     if resume:  # a killed write's leftovers
-        io.remove_stale_temporaries(out_dir)
-        io.remove_stale_temporaries(logs_dir)
-    io.write_text_atomic(out_dir / "sweep.yaml", plan.text)
+        storage.remove_stale_temporaries(out_dir)
+        storage.remove_stale_temporaries(logs_dir)
+    storage.write_text_atomic(out_dir / "sweep.yaml", plan.text)
 
     rows: dict[str, dict] = {}
     by_id = {p.run_id: p for p in plan.points}
@@ -833,7 +833,7 @@ def _sweep_locked(plan, out_dir, workers, resume, timeout_s, dask_address, progr
         run_dir = runs_dir / p.run_id
         summary = run_is_complete(run_dir, complete_files, complete_keys) if resume else None
         if summary is not None:
-            io.remove_stale_temporaries(run_dir)
+            storage.remove_stale_temporaries(run_dir)
             rows[p.run_id] = _row(p, {"status": OK, "error": "", "wall_s": None}, summary)
             continue
         if run_dir.is_symlink() or run_dir.is_file():
@@ -1062,10 +1062,10 @@ def write_heatmaps(plan: SweepPlan, rows: list[dict], out_dir: Path, x_key: str 
                     ax.text(j, i, text, ha="center", va="center", fontsize=8, color=color)
         fig.colorbar(im, ax=list(axs), shrink=0.9)
         fig.suptitle(f"{plan.name}: {title}")
-        buf = _io.BytesIO()
+        buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=110)
         path = Path(out_dir) / f"heatmap_{metric}.png"
-        io.write_bytes_atomic(path, buf.getvalue())
+        storage.write_bytes_atomic(path, buf.getvalue())
         written.append(path)
     return written
 
@@ -1111,5 +1111,5 @@ def write_report(plan: SweepPlan, rows: list[dict], out_dir: Path, x_key: str, y
             err = str(r.get("error", "")).replace("|", "\\|")
             lines.append(f"| `{r['run_id']}` | {err} |")
     path = Path(out_dir) / "report.md"
-    io.write_text_atomic(path, "\n".join(lines) + "\n")
+    storage.write_text_atomic(path, "\n".join(lines) + "\n")
     return path

@@ -111,8 +111,6 @@ class Why(enum.Enum):
     GEOMETRY_UNBOUNDED = "geometry_unbounded"
     #: a frame delivered again with an old capture stamp
     STALE_FRAME = "stale_frame"
-    #: detected, but the measurement model or the camera-to-CG bound could not bound it
-    UNBOUNDED_MEASUREMENT = "unbounded_measurement"
 
 
 @dataclass(frozen=True)
@@ -240,11 +238,6 @@ def slope_bounds(t, lo, hi):
     return float(qlo.max()), float(qhi.min())
 
 
-def _mul_range(a_lo, a_hi, b_lo, b_hi):
-    c = (a_lo * b_lo, a_lo * b_hi, a_hi * b_lo, a_hi * b_hi)
-    return min(c), max(c)
-
-
 def line_value(t, lo, hi, q_lo, q_hi, s_lo, s_hi, anchors=None):
     """Enclosure of a bounded line's value over ``s in [s_lo, s_hi]``.
 
@@ -303,11 +296,6 @@ def _rows_differ(image, level):
 
 
 _HAS_BITWISE_COUNT = hasattr(np, "bitwise_count")  # numpy >= 2.0
-
-
-def _anchors_near(t, s_mid, count=3):
-    order = np.argsort(np.abs(t - s_mid))
-    return list(order[:count]) + [0, len(t) - 1]
 
 
 def vanishing_row_bounds(v, w_lo, w_hi):

@@ -125,11 +125,6 @@ def _sq(a):
     return lo, max(a[0] * a[0], a[1] * a[1])
 
 
-def _abs(a):
-    lo = 0.0 if a[0] <= 0 <= a[1] else min(abs(a[0]), abs(a[1]))
-    return lo, max(abs(a[0]), abs(a[1]))
-
-
 def _sin(a):
     # monotone on [-pi/2, pi/2], where every angle here lies
     return math.sin(a[0]), math.sin(a[1])
@@ -143,10 +138,6 @@ def _cos(a):
 
 def _scale(a, k):
     return (a[0] * k, a[1] * k) if k >= 0 else (a[1] * k, a[0] * k)
-
-
-def _hull(a, b):
-    return min(a[0], b[0]), max(a[1], b[1])
 
 
 class MeasurementModel:

@@ -1,0 +1,394 @@
+#!/usr/bin/env python
+"""Regenerate ``results/REPORT.md`` and its figures under ``results/report/``
+from fresh runs.
+
+Sections
+--------
+1. The reduced-order (linear) plant, ``scenarios/linear-headwind5.yaml``, flown
+   with the quantized and the basic estimator: final relative parameter errors
+   per estimator and the estimates overlaid (the paper's Fig. 1).
+2. JSBSim's c172p, ``scenarios/headwind5.yaml``, with the quantized estimator:
+   landing metrics and the state, path and camera figures (the paper's Fig. 2).
+3. (hook) a sweep heatmap section, see :func:`sweep_section`.
+
+Every number in the report is read back from the runs' ``summary.json`` files
+by this script; nothing is typed in.
+
+The new report is built in a staging folder next to the old one and swapped in
+only when complete; the previous ``results/report/`` (recognised by the marker
+file this script writes into it) is then removed.
+
+Usage::
+
+    python scripts/make_report.py [--out results/] [--quick] [--video]
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import math
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import time
+import traceback
+from pathlib import Path
+
+from harness.resources import PACKAGE_PARENT  # noqa: E402
+
+REPO = PACKAGE_PARENT
+
+from harness.experiment import storage  # noqa: E402
+from harness.config import PARAM_KEYS  # noqa: E402
+
+MARKER = ".made_by_make_report"
+LINEAR_SCENARIO = REPO / "scenarios" / "linear-headwind5.yaml"
+JSBSIM_SCENARIO = REPO / "scenarios" / "headwind5.yaml"
+ESTIMATORS = ("quantized", "basic")
+#: --quick: long enough for estimation to start (2 s) and the MPC to fly (from 3 s)
+QUICK_MAX_TIME_S = 4.5
+
+#: JSBSim metrics table: (summary key, label, unit, format)
+JSBSIM_METRICS = (
+    ("outcome", "outcome", "", "s"),
+    ("outcome_reason", "reason", "", "s"),
+    ("gs_error_rms_deg", "glide-slope error RMS (engage + 2 s to disengage)", "deg", ".3f"),
+    ("gs_error_max_deg", "glide-slope error max", "deg", ".3f"),
+    ("height_error_at_disengage_m", "height above the slope at disengagement", "m", ".2f"),
+    ("touchdown_x_m", "touchdown point past the runway's beginning", "m", ".1f"),
+    ("touchdown_sink_mps", "sink rate at touchdown", "m/s", ".2f"),
+    ("interval_violations", "frames with a measurement interval missing the truth", "", "d"),
+    ("frame_ms_p99", "per-frame compute, 99th percentile", "ms", ".1f"),
+    ("engage_t_s", "MPC engaged at", "s", ".2f"),
+    ("disengage_t_s", "MPC disengaged at", "s", ".2f"),
+    ("frames", "frames", "", "d"),
+)
+
+
+# ------------------------------------------------------------------ helpers
+
+
+def fmt(v, spec: str = ".3g", unit: str = "") -> str:
+    """A summary value as table text; missing values as an en dash."""
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "–"
+    if spec == "s":
+        text = str(v)
+    elif spec == "d":
+        text = str(int(v))
+    elif spec == "%":
+        text = f"{100.0 * float(v):.1f} %"
+    else:
+        text = format(float(v), spec)
+    return f"{text} {unit}".strip() if unit and spec not in ("s", "%") else text
+
+
+def table(header: list[str], rows: list[list[str]]) -> list[str]:
+    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    out += ["| " + " | ".join(r) + " |" for r in rows]
+    return out
+
+
+def git_state() -> str:
+    """Commit and dirty flag of the working tree (read-only git calls)."""
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True,
+                              text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain"], cwd=REPO, capture_output=True,
+                               text=True, check=True).stdout.strip()
+        return f"{head}{' (uncommitted changes)' if dirty else ''}"
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown (not a git checkout)"
+
+
+def copy_file(src: Path, dst: Path) -> Path | None:
+    if not src.exists():
+        return None
+    storage.write_bytes_atomic(dst, src.read_bytes())
+    return dst
+
+
+def read_summary(run_dir: Path) -> dict | None:
+    p = run_dir / "summary.json"
+    return json.loads(p.read_text()) if p.exists() else None
+
+
+class Runs:
+    """Runs the report's scenarios into the staging folder, keeping failures."""
+
+    def __init__(self, staging: Path, quick: bool, video: bool, progress: bool, sets=(),
+                 skip_sweeps: bool = False, workers: int = 2):
+        self.skip_sweeps = skip_sweeps
+        self.workers = workers
+        self.root = staging / "runs"
+        self.sets = list(sets)
+        self.quick = quick
+        self.video = video
+        self.progress = progress
+        self.errors: dict[str, str] = {}
+
+    def overrides(self, extra=()) -> list[str]:
+        ov = list(self.sets) + list(extra)
+        if self.quick:
+            ov.append(f"stop.max_time_s={QUICK_MAX_TIME_S}")
+        return ov
+
+    def run(self, label: str, scenario_path: Path, extra=(), video: bool = False) -> Path | None:
+        from harness.experiment.runner import execute
+        from harness.experiment.scenario import load_scenario
+
+        out = self.root / label
+        t0 = time.perf_counter()
+        print(f"[make_report] {label}: {scenario_path.name} {' '.join(self.overrides(extra))}", flush=True)
+        try:
+            s = load_scenario(scenario_path, self.overrides(extra))
+            summary = execute(s, out, progress=self.progress, video=video, figures=True).summary
+        except Exception as exc:  # one failed run must not lose the others' report
+            self.errors[label] = f"{type(exc).__name__}: {exc}"
+            print(f"[make_report] {label} FAILED: {self.errors[label]}", file=sys.stderr)
+            traceback.print_exc()
+            return None
+        print(f"[make_report] {label}: {summary.get('outcome')} in {time.perf_counter() - t0:.1f} s", flush=True)
+        return out
+
+
+# ------------------------------------------------------------------ sections
+
+
+def linear_section(runs: Runs, fig_dir: Path) -> list[str]:
+    """Section 1: quantized vs basic estimator on the linear plant."""
+    from harness.experiment.artifacts import compare_runs
+
+    lines = ["## 1. Reduced-order plant: quantized vs basic estimator", "",
+             f"Scenario `{LINEAR_SCENARIO.relative_to(REPO)}` (the paper's first §VII run: the "
+             "headwind5 geometry flown on the reduced-order model with known parameters), once per "
+             "estimator (`estimator.kind` override). Relative error of the final estimate: "
+             "|â − a| / |a| (`summary.json` `param_error`).", ""]
+    dirs = {}
+    for kind in ESTIMATORS:
+        d = runs.run(f"linear-{kind}", LINEAR_SCENARIO, [f"estimator.kind={kind}"])
+        if d is not None:
+            dirs[kind] = d
+    for kind in ESTIMATORS:
+        if kind not in dirs:
+            lines += [f"**The {kind} run failed:** `{runs.errors.get(f'linear-{kind}', 'unknown error')}`", ""]
+    if not dirs:
+        return lines
+    sums = {k: read_summary(d) for k, d in dirs.items()}
+    true = next((s.get("true_params") for s in sums.values() if s and s.get("true_params")), None) or {}
+    header = ["parameter", "true"]
+    for k in dirs:
+        header += [f"{k}: final", f"{k}: rel. error"]
+    rows = []
+    for key in PARAM_KEYS:
+        r = [f"`{key}`", fmt(true.get(key), ".4g")]
+        for k in dirs:
+            s = sums[k] or {}
+            r += [fmt((s.get("final_params") or {}).get(key), ".4g"), fmt((s.get("param_error") or {}).get(key), "%")]
+        rows.append(r)
+    # summary rows computed from the same per-parameter errors
+    for name, agg in (("mean rel. error", lambda v: sum(v) / len(v)), ("max rel. error", max)):
+        r = [f"**{name}**", ""]
+        for k in dirs:
+            errs = [e for e in ((sums[k] or {}).get("param_error") or {}).values() if e is not None]
+            r += ["", fmt(agg(errs), "%") if errs else "–"]
+        rows.append(r)
+    lines += table(header, rows) + [""]
+
+    health = []
+    for k, d in dirs.items():
+        s = sums[k] or {}
+        health.append([k, fmt(s.get("outcome"), "s"), fmt(s.get("gs_error_rms_deg"), ".3f", "deg"),
+                       fmt(s.get("engage_t_s"), ".2f", "s"), fmt(s.get("frames"), "d"),
+                       fmt(s.get("interval_violations"), "d"), fmt(s.get("solver_failures"), "d"),
+                       ", ".join(f"{n} × {c}" for n, c in (s.get("fallbacks") or {}).items()) or "none",
+                       f"`runs/{d.name}`"])
+    lines += ["Run health:", ""]
+    lines += table(["estimator", "outcome", "glide-slope RMS", "MPC engaged", "frames", "interval violations",
+                    "solver failures", "`fallbacks` counters", "run folder"], health) + [""]
+
+    try:
+        cmp_dir = compare_runs([dirs[k] for k in dirs], runs.root.parent / "compare-linear")
+        for name in ("estimates", "trajectory"):
+            copy_file(cmp_dir / f"{name}.png", fig_dir / f"linear_{name}.png")
+        lines += ["![parameter estimates, quantized vs basic](report/linear_estimates.png)", "",
+                  "*Fig. 1 analogue: parameter estimates against time for each estimator; true values "
+                  "dotted black, MPC engagement as vertical dotted lines.*", "",
+                  "![longitudinal state, quantized vs basic](report/linear_trajectory.png)", ""]
+    except Exception as exc:  # the tables above still stand
+        lines += [f"**Comparison figures failed:** `{type(exc).__name__}: {exc}`", ""]
+    return lines
+
+
+def jsbsim_section(runs: Runs, fig_dir: Path) -> list[str]:
+    """Section 2: the c172p on JSBSim with the quantized estimator."""
+    lines = ["## 2. JSBSim c172p, 5 m/s headwind (quantized estimator)", "",
+             f"Scenario `{JSBSIM_SCENARIO.relative_to(REPO)}`: 250 m out on the 1:9 slope, 36 m/s TAS, "
+             "2405 lb, 640×480 camera at 32°×24°, 50 fps.", ""]
+    d = runs.run("headwind5", JSBSIM_SCENARIO, video=runs.video)
+    if d is None:
+        return lines + [f"**The run failed:** `{runs.errors.get('headwind5', 'unknown error')}`", ""]
+    s = read_summary(d) or {}
+    rows = [[label, fmt(s.get(key), spec, unit)] for key, label, unit, spec in JSBSIM_METRICS]
+    lines += table(["metric", "value"], rows) + [""]
+    if s.get("warnings"):
+        lines += ["Warnings: " + "; ".join(f"`{w}`" for w in s["warnings"]), ""]
+    fb = s.get("fallbacks") or {}
+    if fb:
+        lines += ["`fallbacks` counters: " + ", ".join(f"`{k}` × {v}" for k, v in fb.items()), ""]
+    for name, caption in (("trajectory", "*Fig. 2 analogue: path against the glide slope (dotted), height "
+                                         "error, and the longitudinal state, elevator and airspeed against "
+                                         "time; phases shaded.*"),
+                          ("estimates", "*Parameter estimates against time (no true values: the plant is "
+                                        "JSBSim, not the reduced-order model).*"),
+                          ("camera", "*A camera frame after MPC engagement with the measured rows and "
+                                     "widths; zooms show the pixel quantization.*")):
+        if copy_file(d / f"{name}.png", fig_dir / f"headwind5_{name}.png"):
+            lines += [f"![headwind5 {name}](report/headwind5_{name}.png)", "", caption, ""]
+    for vid in ("camera.mp4", "camera.avi"):
+        if copy_file(d / vid, fig_dir / f"headwind5_{vid}"):
+            lines += [f"Video of the approach with the overlay: [report/headwind5_{vid}](report/headwind5_{vid})", ""]
+    return lines
+
+
+SWEEPS = (
+    ("estimators-linear", "The paper's first experiment, five times: linear plant, quantized vs basic"),
+    ("beyond-paper", "headwind5 and the cases beyond the paper on JSBSim"),
+    ("wind-resolution", "Where vision-only landing works: wind x camera resolution"),
+    ("window-linear", "Bounded per-frame cost: the windowed estimator against the full batch, linear plant"),
+    ("window-jsbsim", "Bounded per-frame cost: the windowed estimator against the full batch, JSBSim"),
+)
+
+
+def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
+    """Sections 3-7: the shipped sweeps, run fresh, with their tables and heatmaps.
+
+    Each sweep's summary.csv, report.md and heatmaps are kept under
+    ``report/sweeps/<name>/`` (its run folders are not committed).
+    """
+    if runs.skip_sweeps:
+        return ["## Sweeps", "", "Skipped (`--skip-sweeps`).", ""]
+        from harness.reports import criteria_table
+    from harness.reports import estimator_table
+    from harness.reports import window_table
+    from harness.experiment.sweep import sweep
+
+    lines: list[str] = []
+    for name, title in SWEEPS:
+        out = fig_dir / "sweeps" / name
+        print(f"[make_report] sweep {name}", flush=True)
+        t0 = time.perf_counter()
+        try:
+            res = sweep(REPO / "scenarios" / "sweeps" / f"{name}.yaml", out, workers=runs.workers,
+                        resume=False, progress=runs.progress)
+        except Exception as exc:
+            runs.errors[f"sweep {name}"] = f"{type(exc).__name__}: {exc}"
+            lines += [f"## {title}", "", f"Sweep failed: `{type(exc).__name__}: {exc}`", ""]
+            continue
+        with open(out / "summary.csv", newline="") as fh:
+            import csv
+
+            rows = list(csv.DictReader(fh))
+        lines += [f"## {title}", "",
+                  f"`harness sweep scenarios/sweeps/{name}.yaml`: {len(rows)} runs, "
+                  f"{sum(r.get('status') == 'ok' for r in rows)} completed, "
+                  f"{time.perf_counter() - t0:.0f} s on {runs.workers} workers. "
+                  f"Table: [summary.csv](report/sweeps/{name}/summary.csv).", ""]
+        if name == "estimators-linear":
+            lines += [estimator_table.table(rows), ""]
+        elif name in ("window-linear", "window-jsbsim"):
+            if name == "window-linear":
+                text = window_table.table(rows)
+            else:
+                with open(out / "summary.csv", newline="") as fh:
+                    fields = csv.DictReader(fh).fieldnames or []
+                text = window_table.jsbsim_table(rows, window_table.sweep_axes(fields))
+            window_table.write_md(out / "window_table.md", text)
+            lines += [text, ""]
+        else:
+            lines += [criteria_table.table(rows, 0.5, 0.5), ""]
+        if name == "wind-resolution":
+            for png in sorted(out.glob("heatmap_*.png")):
+                lines += [f"![{png.stem}](report/sweeps/{name}/{png.name})", ""]
+        _ = res
+    return lines
+
+
+# ------------------------------------------------------------------ main
+
+
+def swap_in(staging: Path, report_dir: Path) -> None:
+    """Replace report_dir by staging; the old folder must be this script's."""
+    old = None
+    if report_dir.exists():
+        if not (report_dir / MARKER).exists():
+            raise SystemExit(f"{report_dir} exists but was not made by this script (no {MARKER}); "
+                             "move it away and rerun")
+        old = report_dir.with_name(f".{report_dir.name}-old-{os.getpid()}")
+        os.replace(report_dir, old)
+    os.replace(staging, report_dir)
+    if old is not None:
+        shutil.rmtree(old)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", default=str(REPO / "results"), help="results folder (default results/)")
+    ap.add_argument("--quick", action="store_true",
+                    help=f"short runs (stop.max_time_s={QUICK_MAX_TIME_S}) to test the pipeline")
+    ap.add_argument("--video", action="store_true", help="also record the JSBSim run's camera video")
+    ap.add_argument("--progress", action="store_true", help="progress bars of the runs")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                    help="scenario override applied to every run (repeatable; listed in the report)")
+    ap.add_argument("--skip-sweeps", action="store_true", help="leave out the sweep sections")
+    ap.add_argument("--workers", type=int, default=2, help="sweep worker processes")
+    args = ap.parse_args(argv)
+
+    out = Path(args.out).resolve()
+    report_dir = out / "report"
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    staging = out / f".report-staging-{stamp}-{os.getpid()}"
+    staging.mkdir(parents=True)
+    storage.write_text_atomic(staging / MARKER, "results/report/ is regenerated by scripts/make_report.py\n")
+    fig_dir = staging  # figures sit at the report folder's top level
+    runs = Runs(staging, args.quick, args.video, args.progress, args.set, args.skip_sweeps, args.workers)
+    t0 = time.perf_counter()
+
+    body: list[str] = []
+    for section in (linear_section, jsbsim_section, sweep_section):
+        try:
+            body += section(runs, fig_dir)
+        except Exception as exc:  # a broken section is reported, the rest still written
+            runs.errors[section.__name__] = f"{type(exc).__name__}: {exc}"
+            traceback.print_exc()
+            body += [f"## {section.__name__}: failed", "", f"`{type(exc).__name__}: {exc}`", ""]
+
+    head = ["# Vision-only landing with quantized measurements: reproduction report", "",
+            "Reproduces Sharon, Liberzon & Ma, *Adaptive Control using Quantized Measurements with "
+            "Application to Vision-only Landing Control*: Fig. 1 (estimates, quantized vs basic "
+            "estimator, linearized dynamics) and Fig. 2 (the c172p's state under the quantized estimator).",
+            "",
+            f"- generated {_dt.datetime.now().astimezone().isoformat(timespec='seconds')} by "
+            f"`python scripts/make_report.py {' '.join(argv if argv is not None else sys.argv[1:])}`".rstrip() + "",
+            f"- code: commit {git_state()}; Python {platform.python_version()} on {platform.platform()}",
+            f"- mode: {'QUICK (runs cut at ' + str(QUICK_MAX_TIME_S) + ' s; not the paper setting)' if args.quick else 'full runs'}",
+            f"- overrides on every run: {', '.join(f'`{x}`' for x in args.set) or 'none'}",
+            "- run folders: `report/runs/` (each with scenario.yaml, timeseries.csv, summary.json)",
+            f"- total wall time: {time.perf_counter() - t0:.0f} s",
+            ""]
+    if runs.errors:
+        head += ["**Failures:**", ""] + [f"- `{k}`: `{v}`" for k, v in runs.errors.items()] + [""]
+    text = "\n".join(head + body).rstrip() + "\n"
+    # REPORT.md's links are relative to results/, so a copy inside report/ would break them
+    swap_in(staging, report_dir)
+    storage.write_text_atomic(out / "REPORT.md", text)
+    print(f"[make_report] wrote {out / 'REPORT.md'} and {report_dir}/")
+    return 1 if runs.errors else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
