@@ -46,6 +46,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import cv2
 import numpy as np
@@ -546,8 +547,19 @@ class Detector:
         return self._detect(image)
 
     def _detect(self, image: np.ndarray):
+        # each stage bounds one part of the geometry from the ones before it (kept in
+        # ``f``) or says why the frame gives no sound bound
+        f = SimpleNamespace()
+        for stage in (self._lit_band, self._full_rows, self._side_lines, self._near_edge, self._corners,
+                      self._marker_and_roll):
+            miss = stage(image, f)
+            if miss is not None:
+                return miss
+        return self._detection(f)
+
+    def _lit_band(self, image: np.ndarray, f: SimpleNamespace):
+        """The lit rows and each row's first and last lit column."""
         H, W = self.height_px, self.width_px
-        e = self._e
         # column sums of the image are cheap; the lit rows bound all later work
         row_any_full = _rows_differ(image, self.background)
         if not row_any_full.any():
@@ -575,6 +587,13 @@ class Detector:
         R[v_top : v_bot + 1] = W - 1 - np.argmax(cv2.flip(band.view(np.uint8), 1).view(bool), axis=1)
         width_obs = np.where(row_any, R - L + 1, 0)
         w_max = int(width_obs.max())
+        f.__dict__.update(v_top=v_top, v_bot=v_bot, mask=mask, row_any=row_any, L=L, R=R, width_obs=width_obs, w_max=w_max)
+        return None
+
+    def _full_rows(self, image: np.ndarray, f: SimpleNamespace):
+        """The rows that both side edges cross, clear of the near and far edges and the borders."""
+        H, W, e = self.height_px, self.width_px, self._e
+        v_top, v_bot, mask, row_any, L, R, width_obs, w_max = f.v_top, f.v_bot, f.mask, f.row_any, f.L, f.R, f.width_obs, f.w_max
         # pre-stage: the near edge's slope from the central half of the widest
         # row's columns; the rows it may cross are excluded from the full rows.
         # Checked after the corners are known (see below).
@@ -638,6 +657,13 @@ class Detector:
             return NotSeen(Why.GEOMETRY_UNBOUNDED, "too few rows")
         if self.reject_vertical_edges and (Lr.min() == Lr.max() or Rr.min() == Rr.max()):
             return NotSeen(Why.OCCLUDED, "side edge is a vertical image line (occluder?)")
+        f.__dict__.update(pc0=pc0, pc1=pc1, s_abs=s_abs, w_ext=w_ext, full_bot=full_bot, rows=rows, Lr=Lr, Rr=Rr, band_counts=band_counts, t=t, kl=kl, kr=kr)
+        return None
+
+    def _side_lines(self, image: np.ndarray, f: SimpleNamespace):
+        """Bounds on the two side lines, the width line and the vanishing point."""
+        e = self._e
+        Lr, Rr, t, kl, kr = f.Lr, f.Rr, f.t, f.kl, f.kr
         lo_l, hi_l, _, _ = side_margins(kl)
         _, _, lo_r, hi_r = side_margins(kr)
         xl_lo, xl_hi = Lr - (lo_l + e), Lr + (hi_l + e)
@@ -660,7 +686,13 @@ class Detector:
         uv_u = _intersect((a[0], c[0]), (a[1], c[1]))
         if uv_u[0] > uv_u[1]:
             return NotSeen(Why.GEOMETRY_UNBOUNDED, "side edges inconsistent")
+        f.__dict__.update(w_lo=w_lo, w_hi=w_hi, qw=qw, vv=vv, x_lo=x_lo, x_hi=x_hi, qx_lo=qx_lo, qx_hi=qx_hi, uv_u=uv_u)
+        return None
 
+    def _near_edge(self, image: np.ndarray, f: SimpleNamespace):
+        """Bounds on the near edge (the runway's beginning) from the lowest lit pixel of each column."""
+        e = self._e
+        v_bot, mask, full_bot, t, kl, kr, x_lo, x_hi, qx_lo, qx_hi = f.v_bot, f.mask, f.full_bot, f.t, f.kl, f.kr, f.x_lo, f.x_hi, f.qx_lo, f.qx_hi
         # near edge from the lowest lit pixel of each column between the corners
         b = len(t) - 1
         a, c = _line_values(t, x_lo, x_hi, qx_lo, qx_hi, np.array((t[b], t[b])), np.array((v_bot + 1.0, v_bot + 1.0)))
@@ -701,6 +733,13 @@ class Detector:
             return NotSeen(Why.GEOMETRY_UNBOUNDED, "runway beginning is not a straight line")
         if max(abs(sn[0]), abs(sn[1])) > MAX_NEAR_SLOPE:
             return NotSeen(Why.GEOMETRY_UNBOUNDED, "roll too large to bound")
+        f.__dict__.update(b=b, tc=tc, y_lo=y_lo, y_hi=y_hi, sn=sn)
+        return None
+
+    def _corners(self, image: np.ndarray, f: SimpleNamespace):
+        """The near corners (side line x near line), and the a-posteriori checks of the pre-stage."""
+        H, W, e = self.height_px, self.width_px, self._e
+        v_bot, pc0, pc1, s_abs, w_ext, t, kl, kr, x_lo, x_hi, qx_lo, qx_hi, w_lo, w_hi, b, tc, y_lo, y_hi, sn = f.v_bot, f.pc0, f.pc1, f.s_abs, f.w_ext, f.t, f.kl, f.kr, f.x_lo, f.x_hi, f.qx_lo, f.qx_hi, f.w_lo, f.w_hi, f.b, f.tc, f.y_lo, f.y_hi, f.sn
         # corners: intersect side line and near line, iterating on boxes. The
         # two sides are independent fixed-point iterations; they run in
         # lockstep so each step is one set of numpy calls for both. A side
@@ -746,7 +785,13 @@ class Detector:
         # the beginning's centre lies on the segment between the corners
         vb_lo, vb_hi = min(vl[0], vr[0]), max(vl[1], vr[1])
         wbp = (float(w_lo[b]), float(w_hi[b]))
+        f.__dict__.update(ul=ul, vl=vl, ur=ur, vr=vr, vb_lo=vb_lo, vb_hi=vb_hi, wbp=wbp)
+        return None
 
+    def _marker_and_roll(self, image: np.ndarray, f: SimpleNamespace):
+        """The marker bar's rows, the widths at the beginning and the marker, the roll, the kink test."""
+        H, W, e = self.height_px, self.width_px, self._e
+        v_top, v_bot, mask, row_any, L, R, band_counts, rows, t, w_lo, w_hi, qw, vv, uv_u, sn, ul, ur, vb_lo, vb_hi = f.v_top, f.v_bot, f.mask, f.row_any, f.L, f.R, f.band_counts, f.rows, f.t, f.w_lo, f.w_hi, f.qw, f.vv, f.uv_u, f.sn, f.ul, f.ur, f.vb_lo, f.vb_hi
         # marker bar
         mband = image[v_top : v_bot + 1] == self.marker
         mrows = np.flatnonzero(mband.any(axis=1)) + v_top
@@ -780,6 +825,12 @@ class Detector:
         if self.reject_vertical_edges and self._occluder_kink(mask, L, R, row_any, v_top, v_bot, int(rows[0]), int(rows[-1]),
                                                               counts=band_counts):
             return NotSeen(Why.OCCLUDED, "side edge bends into a vertical image line (occluder?)")
+        f.__dict__.update(m_top=m_top, m_bot=m_bot, ve_lo=ve_lo, ve_hi=ve_hi, wb=wb, we=we, roll=roll)
+        return None
+
+    def _detection(self, f: SimpleNamespace) -> Detection:
+        """The Detection the stages bounded."""
+        rows, w_lo, w_hi, vv, uv_u, b, tc, y_lo, y_hi, sn, ul, vl, ur, vr, vb_lo, vb_hi, wbp, m_top, m_bot, ve_lo, ve_hi, wb, we, roll = f.rows, f.w_lo, f.w_hi, f.vv, f.uv_u, f.b, f.tc, f.y_lo, f.y_hi, f.sn, f.ul, f.vl, f.ur, f.vr, f.vb_lo, f.vb_hi, f.wbp, f.m_top, f.m_bot, f.ve_lo, f.ve_hi, f.wb, f.we, f.roll
         return Detection(
             phi_b_lo=float(self.row_angle(vb_hi)),
             phi_b_hi=float(self.row_angle(vb_lo)),
