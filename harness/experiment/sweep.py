@@ -566,62 +566,37 @@ def write_summary_csv(path: Path, plan: SweepPlan, rows: dict) -> list[dict]:
 
 
 class SweepProgress:
-    """``sweep NAME [####----] 12/60 done, 1 failed, 2 running, ETA 3m20s`` on stderr."""
+    """A tqdm bar on stderr: runs finished of the plan, failed and running as its postfix."""
 
     def __init__(self, name: str, total: int, skipped: int, enabled: bool, slots: int = 1):
-        self.name, self.total, self.enabled, self.slots = name, total, enabled, slots
-        self.done = skipped
-        self.failed = 0
-        self.session_done = 0
-        self.running = 0
-        self.t0 = time.monotonic()
-        self.tty = sys.stderr.isatty()
-        self._last = 0.0
+        from tqdm import tqdm
+
+        self.total, self.slots = total, slots
+        self.done, self.failed, self.running = skipped, 0, 0
+        self._bar = tqdm(total=total, initial=skipped, desc=f"sweep {name}", unit="run", file=sys.stderr,
+                         disable=not enabled, mininterval=1.0, dynamic_ncols=True)
+        self._postfix()
+
+    def _postfix(self) -> None:
+        n = self.done + self.failed
+        self._bar.set_postfix_str(f"{self.failed} failed, {min(self.running, self.slots, self.total - n)} running",
+                                  refresh=False)
 
     def finished(self, status: str):
         if status == FAILED:
             self.failed += 1
         else:
             self.done += 1
-        self.session_done += 1
-        self.show(force=True)
-
-    def eta_s(self):
-        remaining = self.total - self.done - self.failed
-        if self.session_done == 0:
-            return None
-        return (time.monotonic() - self.t0) / self.session_done * remaining
+        self._postfix()
+        self._bar.update(1)
 
     def show(self, force: bool = False):
-        if not self.enabled:
-            return
-        now = time.monotonic()
-        if not force and (not self.tty or now - self._last < 1.0):
-            return
-        self._last = now
-        n = self.done + self.failed
-        frac = n / max(self.total, 1)
-        bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
-        eta = self.eta_s()
-        eta_s = "--" if eta is None else _fmt_duration(eta)
-        line = (f"sweep {self.name} [{bar}] {n}/{self.total} finished, {self.failed} failed, "
-                f"{min(self.running, self.slots, self.total - n)} running, ETA {eta_s}")
-        sys.stderr.write(("\r" + line + "  ") if self.tty else (line + "\n"))
-        sys.stderr.flush()
+        self._postfix()
+        if force:
+            self._bar.refresh()
 
     def close(self):
-        if self.enabled and self.tty:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
-
-
-def _fmt_duration(s: float) -> str:
-    s = int(round(s))
-    if s >= 3600:
-        return f"{s // 3600}h{s % 3600 // 60:02d}m"
-    if s >= 60:
-        return f"{s // 60}m{s % 60:02d}s"
-    return f"{s}s"
+        self._bar.close()
 
 
 # ------------------------------------------------------------------ executors
