@@ -241,4 +241,7 @@ class PlantState:
     yaw_rad: float = 0.0
     #: elevator deflection actually applied [deg]
     elevator_deg: float = 0.0
+    #: what touches the ground now: any of "main" (main gear), "nose" (nose gear),
+    #: "structure" (wing tip, tail, nose skid); empty in the air
+    contact_parts: tuple[str, ...] = ()
 

@@ -47,7 +47,7 @@ def fake_run(task: dict) -> None:
     gs = 0.1 * abs(wind) + 100.0 / width + (0.05 if kind == "basic" else 0.0) + (seed % 7) * 1e-3
     summary = {
         "scenario": sc["name"], "seed": seed, "estimator": kind,
-        "outcome": "touchdown" if wind < 8 or kind == "quantized" else "crash",
+        "outcome": "landed" if wind < 8 or kind == "quantized" else "crash",
         "gs_error_rms_deg": gs,
         "gs_error_max_deg": 2 * gs,
         "mean_interval_width": {"y1": 0.01 * seed, "z": None},
@@ -96,7 +96,7 @@ def env_run(task: dict) -> None:
     numpy_loaded = "numpy" in sys.modules  # before anything here imports it
     run_dir = Path(task["run_dir"])
     run_dir.mkdir(parents=True)
-    summary = {"outcome": "touchdown", "numpy_loaded_at_start": numpy_loaded,
+    summary = {"outcome": "landed", "numpy_loaded_at_start": numpy_loaded,
                "env": {k: os.environ.get(k) for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}}
     storage.write_text_atomic(run_dir / "summary.json", json.dumps(summary))
 

@@ -108,8 +108,7 @@ def test_metrics_recompute_from_the_run_folder(tmp_path):
     back = harness.open_run(tmp_path / "run")
     columns = {c: back.timeseries[c].tolist() for c in back.timeseries.columns}
     again = metrics.run_metrics(columns, back.summary["events"], engage_s=s.controller.engage_s,
-                                gamma_r_rad=s.glide_slope.gamma_r_rad,
-                                hard_landing_sink_mps=s.stop.hard_landing_sink_mps)
+                                gamma_r_rad=s.glide_slope.gamma_r_rad)
     for key, value in again.items():
         if isinstance(value, float):
             assert back.summary[key] == pytest.approx(value, rel=1e-12), key

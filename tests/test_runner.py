@@ -33,7 +33,8 @@ def test_run_folder_contents(smoke_run):
         assert (out / name).is_file(), name
     on_disk = json.loads((out / "summary.json").read_text())
     assert SUMMARY_KEYS <= set(on_disk)
-    assert on_disk["outcome"] in ("touchdown", "crash", "lost_runway", "timeout")
+    assert on_disk["outcome"] == "undershoot"  # smoke flies into the ground short of the runway (issue #16)
+    assert on_disk["first_contact"] in ("main", "nose")
     cols = read_csv(out / "timeseries.csv")
     assert list(cols)[:2] == ["t", "phase"]
     assert len(cols["t"]) == summary["frames"]

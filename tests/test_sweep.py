@@ -21,6 +21,7 @@ import pytest
 import sweep_fakes
 from harness.experiment import sweep as sw
 from harness.cli import main
+from harness.experiment.supervisor import Outcome
 from harness.errors import ScenarioError
 from harness.experiment.scenario import load_sweep_file
 
@@ -183,14 +184,14 @@ def test_failures_are_recorded_and_the_sweep_goes_on(tmp_path):
     assert by_wind[2.0]["error"] == "timeout: no result after 2 s (worker killed)"
     assert by_wind[3.0]["error"].startswith("worker died (exit code 3) without a result")
     assert "segfault imitation" in by_wind[3.0]["error"]
-    assert by_wind[0.0]["outcome"] == "touchdown" and by_wind[1.0]["outcome"] == ""
+    assert by_wind[0.0]["outcome"] == "landed" and by_wind[1.0]["outcome"] == ""
     assert float(by_wind[2.0]["wall_s"]) >= 2.0
     # the traceback is in the run's log; completed runs are normal run folders
     log = (out / "logs" / f"{by_wind[1.0]['run_id']}.log").read_text()
     assert "Traceback" in log and "plant diverged" in log
     assert (out / "runs" / by_wind[0.0]["run_id"] / "summary.json").exists()
     assert not (out / "runs" / by_wind[1.0]["run_id"] / "summary.json").exists()
-    # figures and report still come out; failed runs count as not touchdown
+    # figures and report still come out; failed runs count as not landed
     assert (out / "heatmap_success_rate.png").stat().st_size > 1000
     assert (out / "heatmap_gs_error_rms_deg.png").stat().st_size > 1000
     report = (out / "report.md").read_text()
@@ -209,7 +210,7 @@ def test_summary_csv_columns(tmp_path):
             "frame_ms_p50"} <= set(cols)
     assert "warnings" not in cols  # lists are not scalar metrics
     assert [r["run_id"] for r in rows] == [p.run_id for p in sw.plan_sweep(write_sweep(tmp_path, GRID6)).points]
-    assert {r["outcome"] for r in rows} == {"touchdown", "crash"}
+    assert {r["outcome"] for r in rows} == {"landed", "crash"}
     assert all(r["status"] == "ok" and r["error"] == "" for r in rows)
 
 
@@ -342,7 +343,7 @@ def test_smoke_sweep_end_to_end_on_two_workers(tmp_path, capsys):
     rows = read_rows(out / "summary.csv")
     assert code == 0, [r["error"] for r in rows]
     assert len(rows) == 4 and all(r["status"] == "ok" for r in rows)
-    assert all(r["outcome"] in ("touchdown", "crash", "lost_runway", "timeout") for r in rows)
+    assert all(r["outcome"] in tuple(Outcome) for r in rows)
     for r in rows:
         run = out / "runs" / r["run_id"]
         assert {"scenario.yaml", "timeseries.csv", "timing.csv", "summary.json"} <= {p.name for p in run.iterdir()}

@@ -4,7 +4,7 @@ from harness.config import PARAM_KEYS
 from harness.reports import window_table as T
 
 
-def _row(window, iterations, engage, seed, err, outcome="touchdown", p99=10.0):
+def _row(window, iterations, engage, seed, err, outcome="landed", p99=10.0):
     r = {"estimator.window": str(window), "estimator.iterations": str(iterations),
          "controller.engage_s": str(engage), "seed": str(seed), "status": "ok", "outcome": outcome,
          "frame_ms_p99": str(p99), "stage_ms.estimate.p99": str(p99 / 2)}
@@ -43,12 +43,12 @@ def test_jsbsim_table_pairs_points_across_configurations():
     axes = ["estimator.window", "estimator.iterations", "wind.headwind_mps"]
     rows = []
     for wind, gs in ((0.0, 1.0), (5.0, 0.5)):
-        for w, it, outcome in (("all", 2, "touchdown"), (100, 3, "crash")):
+        for w, it, outcome in (("all", 2, "landed"), (100, 3, "crash")):
             rows.append({"estimator.window": str(w), "estimator.iterations": str(it),
                          "wind.headwind_mps": str(wind), "outcome": outcome, "gs_error_max_deg": str(gs),
                          "frame_ms_p99": "12.0", "hard_landing": "False"})
     text = T.jsbsim_table(rows, axes)
-    assert "| headwind_mps 0.0 | touchdown, 1.00 deg | crash, 1.00 deg |" in text
-    assert "| touchdowns | 2 | 2 | 0 |" in text
+    assert "| headwind_mps 0.0 | landed, 1.00 deg | crash, 1.00 deg |" in text
+    assert "| landings | 2 | 2 | 0 |" in text
     assert "| gs max [deg] | 2 | 0.75 | 0.75 |" in text
     assert T.sweep_axes(["run_id", *axes, "seed", "outcome"]) == axes

@@ -140,7 +140,7 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
         state = c.plant.step(u_deg)
         frame.timing_s["physics"] = time.perf_counter() - p0
         u_prev_rad = math.radians(u_deg)
-        sup.after_step(t + tau, state, getattr(c.plant, "structure_contact", None))
+        sup.after_step(t + tau, state)
     else:
         sup.time_limit()
     return counters

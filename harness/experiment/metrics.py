@@ -56,9 +56,13 @@ def soundness(columns: Mapping[str, Sequence]) -> tuple[int, int, dict]:
     return int(bad.sum()), int(detected.sum()), widths
 
 
+def _first_contact(parts) -> str:
+    """``structure``, ``main`` or ``nose``: the part whose contact classifies the landing."""
+    return "structure" if "structure" in parts else ("main" if "main" in parts else "nose")
+
+
 def run_metrics(columns: Mapping[str, Sequence], events: Mapping, *, engage_s: float,
-                gamma_r_rad: float, hard_landing_sink_mps: float,
-                true_params: Mapping[str, float] | None = None) -> dict:
+                gamma_r_rad: float, true_params: Mapping[str, float] | None = None) -> dict:
     """The summary metrics of one run.
 
     Parameters
@@ -71,7 +75,6 @@ def run_metrics(columns: Mapping[str, Sequence], events: Mapping, *, engage_s: f
         the scenario's engagement time, used when the controller never engaged.
     gamma_r_rad : float
         the glide slope (negative).
-    hard_landing_sink_mps : float
     true_params : mapping, optional
         the plant's true model parameters (linear plant): adds ``param_error``.
     """
@@ -93,7 +96,7 @@ def run_metrics(columns: Mapping[str, Sequence], events: Mapping, *, engage_s: f
     out["touchdown_airspeed_mps"] = cs["airspeed_mps"] if cs else None
     out["touchdown_pitch_deg"] = math.degrees(cs["theta_rad"]) if cs else None
     out["touchdown_on_runway"] = bool(cs["px_m"] >= 0.0) if cs else None
-    out["hard_landing"] = bool(-cs["vz_mps"] > hard_landing_sink_mps) if cs else None
+    out["first_contact"] = _first_contact(cs["parts"]) if cs else None
     out["interval_violations"], out["detected_frames"], out["mean_interval_width"] = soundness(columns)
     final = {k: _array(columns, f"est_{k}")[-1] for k in PARAM_KEYS} if t.size else None
     has_params = final is not None and all(math.isfinite(v) for v in final.values())

@@ -148,7 +148,7 @@ def summarize(s: Scenario, rows, timings, events, parts: Components, loop_counts
                "controller": s.controller.kind}
     summary.update(metrics.run_metrics(
         columns, events, engage_s=s.controller.engage_s, gamma_r_rad=s.glide_slope.gamma_r_rad,
-        hard_landing_sink_mps=s.stop.hard_landing_sink_mps, true_params=plant_info.pop("true_params", None)))
+        true_params=plant_info.pop("true_params", None)))
     summary.update(plant_info)
     fb = dict(loop_counts)
     for part in (parts.estimator, parts.controller, parts.detector, parts.camera):

@@ -16,7 +16,24 @@ Phases (``phase`` column of ``timeseries.csv``):
     after the first gear contact.
 
 The supervisor decides the outcome from contact events, heights and
-detection streaks; it never sees an estimate.
+detection streaks; it never sees an estimate. Outcomes (:class:`Outcome`):
+
+``landed``
+    the main gear touches first, on the runway (``0 <= x <= runway.length_m``),
+    with a sink rate at most ``stop.hard_landing_sink_mps``;
+``hard_landing``
+    the same with a larger sink rate (up to ``stop.crash_sink_mps``);
+``undershoot``
+    the first contact is short of the runway;
+``nose_first``
+    the nose gear touches before the main gear;
+``crash``
+    a structure contact, a sink rate above ``stop.crash_sink_mps``, a contact
+    past the runway's end, or the CG below ``stop.min_height_m``;
+``lost_runway``
+    ``stop.lost_frames`` frames without a detection while the controller flies;
+``timeout``
+    ``stop.max_time_s`` reached, or flown past the runway's end in the air.
 """
 
 from __future__ import annotations
@@ -42,10 +59,37 @@ class Phase(enum.StrEnum):
 
 
 class Outcome(enum.StrEnum):
-    TOUCHDOWN = "touchdown"
+    LANDED = "landed"
+    HARD_LANDING = "hard_landing"
+    UNDERSHOOT = "undershoot"
+    NOSE_FIRST = "nose_first"
     CRASH = "crash"
     LOST_RUNWAY = "lost_runway"
     TIMEOUT = "timeout"
+
+
+#: the outcomes that count as a success in sweeps, tables and the report
+SUCCESS_OUTCOMES = (Outcome.LANDED,)
+
+
+def contact_outcome(contact: dict, stop: "StopConfig", runway_length_m: float) -> tuple[Outcome, str]:
+    """The outcome of a first ground contact (``px_m``, ``vz_mps``, ``parts``) and why."""
+    parts = tuple(contact["parts"])
+    sink = -contact["vz_mps"]
+    x = contact["px_m"]
+    if "structure" in parts:
+        return Outcome.CRASH, f"structure touched the ground ({'+'.join(parts)} at first contact)"
+    if sink > stop.crash_sink_mps:
+        return Outcome.CRASH, f"sink rate {sink:.2f} m/s at contact"
+    if x < 0.0:
+        return Outcome.UNDERSHOOT, f"first contact {-x:.1f} m short of the runway"
+    if x > runway_length_m:
+        return Outcome.CRASH, f"first contact {x - runway_length_m:.1f} m past the runway's end"
+    if "main" not in parts:
+        return Outcome.NOSE_FIRST, "the nose gear touched before the main gear"
+    if sink > stop.hard_landing_sink_mps:
+        return Outcome.HARD_LANDING, f"sink rate {sink:.2f} m/s at contact"
+    return Outcome.LANDED, f"main gear first, {x:.1f} m past the threshold, sink {sink:.2f} m/s"
 
 
 @dataclass(frozen=True)
@@ -167,20 +211,11 @@ class Supervisor:
             self.lost_streak = 0
         else:
             self.lost_streak += 1
-        if ev["outcome"] is Outcome.CRASH:
-            return True
+        if ev["outcome"] is Outcome.CRASH and ev["contact_t_s"] is not None:
+            return True             # a structure contact: no ground roll to watch
         if ev["contact_t_s"] is not None:
             if ev["outcome"] is None:
-                contact = ev["contact"]
-                sink = -contact["vz_mps"]
-                if sink > so.crash_sink_mps:
-                    self._end(Outcome.CRASH, f"sink rate {sink:.2f} m/s at contact")
-                elif ev["disengage_t_s"] is None and contact["px_m"] < 0.0:
-                    # flown into the ground short of the runway while still on the camera
-                    self._end(Outcome.CRASH, f"ground contact {-contact['px_m']:.1f} m short of the runway "
-                                             "before disengagement")
-                else:
-                    self._end(Outcome.TOUCHDOWN, "gear contact")
+                self._end(*contact_outcome(ev["contact"], so, self.runway_length_m))
             return t - ev["contact_t_s"] >= so.ground_time_s - T_EPS
         if state.pz_m < so.min_height_m:
             self._end(Outcome.CRASH, f"height {state.pz_m:.2f} m without gear contact")
@@ -197,18 +232,15 @@ class Supervisor:
         """Frames up to ``stop.max_time_s`` (the frame at the limit included)."""
         return int(math.floor(self.stop.max_time_s / frame_period_s + T_EPS)) + 1
 
-    def after_step(self, t_next: float, state: PlantState, structure_contact=None) -> None:
-        """Record the first ground contact of the physics step that ended at ``t_next``.
-
-        ``structure_contact``: the plant's check that a part other than the gear
-        touches the ground (called at the first contact only), or None.
-        """
+    def after_step(self, t_next: float, state: PlantState) -> None:
+        """Record the first ground contact of the physics step that ended at ``t_next``."""
         ev = self.events
         if state.on_ground and ev["contact_t_s"] is None:
             ev["contact_t_s"] = t_next
             ev["contact"] = _state_facts(state, "px_m", "vz_mps", "airspeed_mps", "theta_rad")
-            if structure_contact is not None and structure_contact():
-                self._end(Outcome.CRASH, "structure touched the ground")
+            ev["contact"]["parts"] = list(state.contact_parts)
+            if "structure" in state.contact_parts:
+                self._end(*contact_outcome(ev["contact"], self.stop, self.runway_length_m))
 
     def time_limit(self) -> None:
         """The loop ran out of frames."""

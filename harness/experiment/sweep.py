@@ -962,29 +962,31 @@ def _sorted_values(values):
 
 
 def aggregate_cells(plan: SweepPlan, rows: list[dict], x_key: str, y_key: str, panel_key: str) -> dict:
-    """Per (panel, y, x) cell: runs, failed, touchdowns, success rate (failed
-    runs count as not touchdown) and the mean glide-slope rms error of the
+    """Per (panel, y, x) cell: runs, failed, landings, success rate (failed
+    runs count as not landed) and the mean glide-slope rms error of the
     runs that report one."""
+    from harness.experiment.supervisor import SUCCESS_OUTCOMES  # numpy-free child start (see _child_main)
+
     by_id = {p.run_id: p for p in plan.points}
     cells: dict = {}
     for r in rows:
         p = by_id[r["run_id"]]
         key = (_lookup(p.resolved, panel_key), _lookup(p.resolved, y_key), _lookup(p.resolved, x_key))
-        c = cells.setdefault(key, {"runs": 0, "failed": 0, "touchdown": 0, "gs": []})
+        c = cells.setdefault(key, {"runs": 0, "failed": 0, "landed": 0, "gs": []})
         c["runs"] += 1
         c["failed"] += r["status"] == FAILED
-        c["touchdown"] += r["status"] == OK and r.get("outcome") == "touchdown"
+        c["landed"] += r["status"] == OK and r.get("outcome") in SUCCESS_OUTCOMES
         gs = r.get("gs_error_rms_deg")
         if r["status"] == OK and _is_number(gs) and math.isfinite(gs):
             c["gs"].append(float(gs))
     for c in cells.values():
-        c["success_rate"] = c["touchdown"] / c["runs"]
+        c["success_rate"] = c["landed"] / c["runs"]
         c["gs_error_rms_deg"] = sum(c["gs"]) / len(c["gs"]) if c["gs"] else float("nan")
     return cells
 
 
 HEATMAP_METRICS = (
-    ("success_rate", "success rate (touchdown), mean over seeds", "RdYlGn", (0.0, 1.0)),
+    ("success_rate", "success rate (landed), mean over seeds", "RdYlGn", (0.0, 1.0)),
     ("gs_error_rms_deg", "glide-slope error rms [deg], mean over seeds", "viridis", None),
 )
 
@@ -1062,9 +1064,9 @@ def write_report(plan: SweepPlan, rows: list[dict], out_dir: Path, x_key: str, y
         if (Path(out_dir) / f"heatmap_{metric}.png").exists():
             lines += [f"![{title}](heatmap_{metric}.png)", ""]
     lines += ["## Results per cell", "",
-              "Success rate: outcome == touchdown over all runs of the cell (failed runs count as "
-              "not touchdown); glide-slope error: mean `gs_error_rms_deg` of the runs that report one.", "",
-              f"| {panel_key} | {y_key} | {x_key} | runs | failed | touchdown | success rate | gs error rms [deg] |",
+              "Success rate: outcome == landed over all runs of the cell (failed runs count as "
+              "not landed); glide-slope error: mean `gs_error_rms_deg` of the runs that report one.", "",
+              f"| {panel_key} | {y_key} | {x_key} | runs | failed | landed | success rate | gs error rms [deg] |",
               "|---|---|---|---|---|---|---|---|"]
     panels = _sorted_values(k[0] for k in cells)
     ys = _sorted_values(k[1] for k in cells)
@@ -1077,7 +1079,7 @@ def write_report(plan: SweepPlan, rows: list[dict], out_dir: Path, x_key: str, y
                     continue
                 gs = c["gs_error_rms_deg"]
                 gs_s = f"{gs:.3f}" if math.isfinite(gs) else "n/a"
-                lines.append(f"| {pv} | {yv} | {xv} | {c['runs']} | {c['failed']} | {c['touchdown']} | "
+                lines.append(f"| {pv} | {yv} | {xv} | {c['runs']} | {c['failed']} | {c['landed']} | "
                              f"{c['success_rate']:.2f} | {gs_s} |")
     failed = [r for r in rows if r["status"] == FAILED]
     if failed:

@@ -34,7 +34,10 @@ from harness.errors import PlantError
 from harness.settings import Settings
 
 FT = 0.3048
-KNOWN_GEAR_UNITS = 3  # c172p: nose, left main, right main; further units are structure
+#: c172p.xml's ground reactions: unit 0 the nose gear, 1 and 2 the main gear, the rest structure
+NOSE_GEAR_UNITS = (0,)
+MAIN_GEAR_UNITS = (1, 2)
+KNOWN_GEAR_UNITS = 3
 
 _WGS84_A = 6378137.0
 _WGS84_E2 = 6.69437999014e-3
@@ -279,6 +282,7 @@ class JSBSimPlant:
         up = _body_up(roll, theta, yaw)
         cam = np.array([x, y, z]) + ac.camera_offset_x_m * fwd + ac.camera_offset_z_m * up
         wow = bool(fdm["gear/wow"])
+        parts = self.contact_parts() if wow else ()
         airspeed = fdm["velocities/vt-fps"] * FT
         alpha = fdm["aero/alpha-rad"]
         if self._t == 0.0:
@@ -302,7 +306,20 @@ class JSBSimPlant:
             roll_rad=roll,
             yaw_rad=yaw,
             elevator_deg=fdm["fcs/elevator-pos-deg"] - self.trim_elevator_deg,
+            contact_parts=parts,
         )
+
+    def contact_parts(self) -> tuple[str, ...]:
+        """The parts on the ground: ``main``, ``nose``, ``structure`` (in that order)."""
+        fdm = self._fdm
+        parts = []
+        if any(fdm[f"gear/unit[{i}]/WOW"] for i in MAIN_GEAR_UNITS):
+            parts.append("main")
+        if any(fdm[f"gear/unit[{i}]/WOW"] for i in NOSE_GEAR_UNITS):
+            parts.append("nose")
+        if self.structure_contact():
+            parts.append("structure")
+        return tuple(parts)
 
     def structure_contact(self) -> bool:
         """True when a contact point other than the gear touches the ground."""

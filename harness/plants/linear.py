@@ -177,4 +177,6 @@ class LinearPlant:
             t_s=t, px_m=px, pz_m=pz, vx_mps=vx, vz_mps=vz, theta_rad=theta, q_radps=q,
             airspeed_mps=airspeed, alpha_rad=alpha,
             camera=Pose(px, 0.0, pz, 0.0, theta, 0.0),
-            on_ground=pz <= 0.0 or self._arrived, elevator_deg=self._elevator_deg)
+            on_ground=pz <= 0.0 or self._arrived, elevator_deg=self._elevator_deg,
+            # a point model: its contact counts as the main gear's
+            contact_parts=("main",) if pz <= 0.0 or self._arrived else ())

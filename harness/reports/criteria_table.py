@@ -1,6 +1,6 @@
 """Acceptance criteria for closed-loop runs, from a sweep's summary.csv.
 
-A run passes when it ends in ``touchdown``, the glide-slope error
+A run passes when it ends in ``landed``, the glide-slope error
 |theta_p| stays within --max-gs-deg from MPC engagement + 2 s until
 disengagement, and the height error at disengagement is within --max-height-m.
 
@@ -36,7 +36,7 @@ def verdict(r, max_gs, max_h):
     if r.get("status") != "ok":
         return "FAIL (run failed: " + (r.get("error") or "?")[:60] + ")"
     reasons = []
-    if r.get("outcome") != "touchdown":
+    if r.get("outcome") != "landed":
         reasons.append(r.get("outcome"))
     gs, h = _f(r.get("gs_error_max_deg")), _f(r.get("height_error_at_disengage_m"))
     if not gs <= max_gs:
@@ -62,7 +62,7 @@ def table(rows, max_gs, max_h, base=None):
         cells.append(verdict(r, max_gs, max_h))
         out.append("| " + " | ".join(str(c) for c in cells) + " |")
     n_pass = sum(verdict(r, max_gs, max_h) == "pass" for r in rows)
-    out.append(f"\n{n_pass} of {len(rows)} runs pass (touchdown, |theta_p| <= {max_gs} deg from "
+    out.append(f"\n{n_pass} of {len(rows)} runs pass (landed, |theta_p| <= {max_gs} deg from "
                f"engagement + 2 s to disengagement, |height error| <= {max_h} m at disengagement).")
     return "\n".join(out) + "\n"
 

@@ -154,7 +154,7 @@ def jsbsim_table(rows, axes, reference="all:2"):
         label = ", ".join(f"{a.split('.')[-1]} {v}" for a, v in p) or "base"
         out.append(f"| {label} | " + " | ".join(cells) + " |")
     out.append("\nmedians, each over the n points where every configuration has the metric "
-               "(touchdowns: count of points)\n")
+               "(landings: count of points that landed)\n")
     out.append("| metric | n | " + " | ".join(f"`{c}`" for c in configs) + " |")
     out.append("| --- | --- |" + " --- |" * len(configs))
     for key, head, fmt in METRICS:
@@ -166,8 +166,8 @@ def jsbsim_table(rows, axes, reference="all:2"):
             cells.append(fmt.format(m) if m == m else "n/a")
         out.append(f"| {head}{' (abs)' if key.startswith('height') else ''} | {len(common)} | "
                    + " | ".join(cells) + " |")
-    out.append(f"| touchdowns | {len(points)} | " + " | ".join(
-        str(sum(1 for p in points if (p, c) in by and by[(p, c)].get("outcome") == "touchdown")) for c in configs)
+    out.append(f"| landings | {len(points)} | " + " | ".join(
+        str(sum(1 for p in points if (p, c) in by and by[(p, c)].get("outcome") == "landed")) for c in configs)
         + " |")
     out.append(f"| compute p99 per frame [ms], median | {len(points)} | " + " | ".join(
         f"{_median([_f(by[(p, c)].get('frame_ms_p99')) for p in points if (p, c) in by]):.1f}" for c in configs)
