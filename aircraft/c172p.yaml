@@ -16,6 +16,8 @@ load_stations: [0, 1]
 min_weight_lb: 1880.0
 max_weight_lb: 2600.0
 cg_height_on_ground_m: 1.5
+# main gear (c172p.xml contact units 1-2, x = 58.2 in) ahead of the CG (x = 41.0 in), body x; the flare's gear height
+main_gear_x_m: -0.437
 wing_leveler:
   roll_p: 2.0
   roll_d: 0.5

@@ -189,6 +189,8 @@ class AircraftConfig(Settings):
     min_weight_lb: float = setting(1880.0, unit="lb", lo=0, doc="lightest flyable total weight")
     max_weight_lb: float = setting(2600.0, unit="lb", lo=0, doc="heaviest flyable total weight")
     cg_height_on_ground_m: float = setting(1.5, unit="m", lo=0, doc="CG height with the gear on the ground")
+    main_gear_x_m: float = setting(-0.437, unit="m", lo=-10, hi=10,
+                                   doc="main gear ahead of the CG, body x (c172p.xml: 58.2 in vs the CG's 41.0 in)")
     wing_leveler: WingLevelerGains = setting(factory=WingLevelerGains, doc="true-state lateral hold gains")
     linear_model: ModelParams | None = setting(
         factory=lambda: ModelParams(t_f=8.11414, C_v_to_v=1.46534, C_v_to_q=15.4033, C_theta_to_v=1.81655,

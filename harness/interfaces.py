@@ -13,7 +13,8 @@ Plant      ``step(elevator_deg)``         ``jsbsim``, ``linear``
 Camera     ``render(pose)``               ``pinhole``
 Detector   ``detect(image)``              ``interval``
 Estimator  ``step(k, measurement, u)``    ``quantized``, ``basic``, ``oracle``
-Controller ``step(obs)``                  ``mpc``
+Controller ``step(obs)``                  ``paper_mpc``, ``landing_mpc``
+Flare      ``step(obs)``                  ``none``, ``exp_sink``
 ========== ============================== =====================================
 
 Optional members the loop uses when a component has them:
@@ -74,9 +75,10 @@ class RunContext:
     camera, runway, glide_slope, wind, start, aircraft, weight_lb, sim_dt_s, faults
         the scenario's shared sections (``camera`` holds the pinhole
         geometry the detector and measurement model use).
-    estimator_start_s, engage_s, elevator_limit_deg : float
+    estimator_start_s, engage_s, elevator_limit_deg, flare_elevator_limit_deg : float
         when estimation starts, when the controller takes over, and the
-        elevator limit [deg] about trim the loop applies to every command.
+        elevator limits [deg] about trim the loop applies to the controller's
+        and the flare's commands.
     trim_elevator_deg : float or None
         the plant's trim (set after the plant's reset; None before).
     scenario : object
@@ -99,6 +101,7 @@ class RunContext:
     estimator_start_s: float
     engage_s: float
     elevator_limit_deg: float
+    flare_elevator_limit_deg: float = float("nan")
     trim_elevator_deg: float | None = None
     scenario: Any = None
 
@@ -125,6 +128,10 @@ class Observation:
         ``(lo, hi)`` pairs (:class:`Interval`); None when the runway was not seen.
     frame_period_s : float
         tau [s].
+    height : Mapping[str, Interval] or None
+        when a flare is configured: the camera's height above the runway ``h`` [m]
+        and its pitch ``theta`` [rad], bounded from the runway's side edges
+        (:mod:`harness.vision.height`); None when they cannot be bounded.
     """
 
     t: float
@@ -134,6 +141,7 @@ class Observation:
     estimate: Any
     measurement: Mapping[str, Interval] | None
     frame_period_s: float
+    height: Mapping[str, Interval] | None = None
 
 
 @runtime_checkable

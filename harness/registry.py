@@ -21,7 +21,7 @@ from pathlib import Path
 from harness.errors import PluginError
 
 #: the roles a scenario names by ``kind``
-SECTIONS = ("plant", "camera", "detector", "estimator", "controller")
+SECTIONS = ("plant", "camera", "detector", "estimator", "controller", "flare")
 
 _REGISTRY: dict[str, dict[str, str]] = {
     "plant": {"jsbsim": "harness.plants.jsbsim:JSBSimPlant",
@@ -31,7 +31,10 @@ _REGISTRY: dict[str, dict[str, str]] = {
     "estimator": {"quantized": "harness.estimation.estimator:QuantizedEstimator",
                   "basic": "harness.estimation.estimator:BasicEstimator",
                   "oracle": "harness.estimation.estimator:OracleEstimator"},
-    "controller": {"mpc": "harness.control.mpc:MPCController"},
+    "controller": {"paper_mpc": "harness.control.mpc:MPCController",
+                   "landing_mpc": "harness.control.landing_mpc:LandingMPCController"},
+    "flare": {"none": "harness.control.flare:NoFlare",
+              "exp_sink": "harness.control.flare:ExpSinkFlare"},
 }
 
 _ENTRY_POINT = re.compile(r"^[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)*:[A-Za-z_][\w]*$")

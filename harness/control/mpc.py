@@ -509,14 +509,14 @@ class MPC:
 
 
 class MPCController:
-    """The ``mpc`` controller: :class:`MPC` on the estimator's identified model.
+    """The ``paper_mpc`` controller (§VI, exactly the paper's): :class:`MPC` on the estimator's identified model.
 
     Each frame it takes ``theta_p`` and ``theta`` at frames ``k - 1`` and ``k``
     from the estimate (:meth:`~harness.estimation.estimator.Estimate.state_outputs`)
     and solves one QP; a failed solve holds the last command (``None``).
     """
 
-    kind = "mpc"
+    kind = "paper_mpc"
     Settings = MPCSettings
     #: timeseries columns this controller adds, with the value on frames it did not run
     log_columns = MappingProxyType({"mpc_ok": "", "mpc_terminal_violation": float("nan")})
@@ -538,13 +538,16 @@ class MPCController:
     def step(self, obs) -> float | None:
         """The elevator [deg from trim] for the next frame, or None to hold the last one."""
         self._result = None
-        outputs = obs.estimate.state_outputs(self.settings.state_lag_frames) if obs.estimate else None
-        if outputs is None:
+        if obs.estimate is None:
             self._count("mpc_no_estimate")
             return None
-        theta_p, theta, exact = outputs
-        if not exact:
-            self._count("mpc_state_from_latest_outputs")
+        outputs = obs.estimate.state_outputs(self.settings.state_lag_frames)
+        if outputs is None:
+            self._count("mpc_state_held")        # no consecutive measured pair to start from
+            return None
+        theta_p, theta, how = outputs
+        if how == "propagated":
+            self._count("mpc_state_propagated")
         res = self._mpc.step(obs.k, obs.estimate.params, theta_p, theta, math.radians(obs.elevator_deg))
         self._result = res
         if not res.ok:

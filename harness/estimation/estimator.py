@@ -209,28 +209,32 @@ class Estimate:
     def state_outputs(self, lag_frames: int = 0):
         """``theta_p`` and ``theta`` [rad] at frames ``k - 1`` and ``k``, for a controller's state.
 
-        ``lag_frames`` 0: from the estimates at the latest two measured frames
-        (the paper: ``theta_p = y1 + y2``, ``theta = y2``). ``L > 0``: the
-        state recovered at ``k - L`` (pinned by model residuals on both sides)
-        and predicted to ``k`` through the estimated model with the elevator
-        inputs applied.
+        ``lag_frames`` 0: from the estimates at frames ``k - 1`` and ``k`` (the paper:
+        ``theta_p = y1 + y2``, ``theta = y2``) when both were measured; otherwise
+        (a frame not seen) the state is recovered at the latest consecutive pair of
+        measured frames and predicted to ``k`` through the estimated model with the
+        elevator inputs applied. ``L > 0``: recovered at ``k - L`` (pinned by model
+        residuals on both sides) and predicted to ``k``, else as for 0.
 
         Returns
         -------
-        (theta_p, theta, exact) : ((float, float), (float, float), bool), or None
-            ``exact`` is False when ``L > 0`` was asked and the latest outputs
-            had to stand in; None when there is no usable estimate.
+        (theta_p, theta, how) : ((float, float), (float, float), str), or None
+            ``how`` is ``estimated``, ``lagged`` or ``propagated``; None when there
+            is no usable estimate or no consecutive measured pair to start from.
         """
         if not self.ok or self.y_hat is None or self.params is None:
             return None
-        (y1a, y2a, _za), (y1b, y2b, _zb) = self.y_hat
-        latest = (y1a + y2a, y1b + y2b), (y2a, y2b)
-        if lag_frames == 0:
-            return latest[0], latest[1], True
-        predicted = self.source.predicted_state_outputs(self.k, lag_frames, self.params)
-        if predicted is None:
-            return latest[0], latest[1], False
-        return predicted[0], predicted[1], True
+        if lag_frames > 0:
+            lagged = self.source.predicted_state_outputs(self.k, self.params, lag=lag_frames)
+            if lagged is not None:
+                return lagged[0], lagged[1], "lagged"
+        if tuple(self.y_hat_frames) == (self.k - 1, self.k):
+            (y1a, y2a, _za), (y1b, y2b, _zb) = self.y_hat
+            return (y1a + y2a, y1b + y2b), (y2a, y2b), "estimated"
+        propagated = self.source.predicted_state_outputs(self.k, self.params)
+        if propagated is None:
+            return None
+        return propagated[0], propagated[1], "propagated"
 
 
 class _Store:
@@ -399,20 +403,30 @@ class Estimator:
                 y_ms += 1e3 * (time.perf_counter() - t0)
         return self._report(k, True, status, iters, a_ms, y_ms)
 
-    def predicted_state_outputs(self, k: int, lag: int, params: ModelParams):
-        """``theta_p`` and ``theta`` at ``k - 1`` and ``k`` predicted from the
-        state recovered at ``k - L`` (the largest ``L <= lag`` where frames
-        ``k - L`` and ``k - L + 1`` were both measured); None if there is none
-        or the model cannot be evaluated."""
+    def predicted_state_outputs(self, k: int, params: ModelParams, lag: int | None = None):
+        """``theta_p`` and ``theta`` at ``k - 1`` and ``k`` predicted through the model.
+
+        The state is recovered at a pair of consecutive measured frames ``(j0, j0 + 1)``:
+        with ``lag``, the largest ``L <= lag`` with ``j0 = k - L``; without, the latest
+        pair with ``j0 + 1 <= k``. None if there is no such pair or the model cannot be
+        evaluated (``t_f`` passed).
+        """
         st = self._store
         frames, Y = st.frames[:st.n], st.Y[:st.n]
-        for L in range(lag, 1, -1):
-            j0 = k - L
-            i = int(np.searchsorted(frames, j0))
-            if i + 1 < frames.size and frames[i] == j0 and frames[i + 1] == j0 + 1:
-                break
+        if lag is not None:
+            for L in range(lag, 1, -1):
+                j0 = k - L
+                i = int(np.searchsorted(frames, j0))
+                if i + 1 < frames.size and frames[i] == j0 and frames[i + 1] == j0 + 1:
+                    break
+            else:
+                return None
         else:
-            return None
+            pairs = np.flatnonzero((frames[1:] == frames[:-1] + 1) & (frames[1:] <= k))
+            if not pairs.size:
+                return None
+            i = int(pairs[-1])
+            j0 = int(frames[i])
         try:
             x = M.recover_state(params, Y[i, :2], Y[i + 1, :2], j0, self.tau)
             prev = x

@@ -34,6 +34,9 @@ class Components:
     controller: object
     excitation: object
     faults: object = None
+    #: the flare and the height bound it flies on (None: no flare, the paper's held elevator)
+    flare: object = None
+    height: object = None
 
 
 @dataclass
@@ -54,6 +57,9 @@ class Frame:
     elevator_deg: float
     controller_log: dict
     timing_s: dict = field(default_factory=dict)
+    #: the flare's height and pitch bounds (None: none computed or unbounded) and their truth
+    height: object = None
+    height_truth: tuple = (float("nan"), float("nan"))
     #: the timeseries row (set by the timeseries recorder, which observes first)
     row: dict | None = None
 
@@ -75,6 +81,12 @@ def _observation_intervals(outputs) -> dict | None:
             "z": Interval(outputs.z_lo, outputs.z_hi)}
 
 
+def _height_intervals(bound) -> dict | None:
+    if bound is None:
+        return None
+    return {"h": Interval(bound.h_lo, bound.h_hi), "theta": Interval(bound.theta_lo, bound.theta_hi)}
+
+
 def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, observers=()) -> Counters:
     """Fly from the plant's reset ``state`` until the supervisor stops the run.
 
@@ -82,7 +94,7 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
     observers what they recorded.
     """
     counters = Counters()
-    tau, limit = ctx.frame_period_s, ctx.elevator_limit_deg
+    tau = ctx.frame_period_s
     u_deg = c.excitation.elevator_deg_at(0.0)
     u_prev_rad = 0.0
     for k in range(sup.max_frames(tau)):
@@ -107,6 +119,7 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
             meas = None
         truth = c.measurement.truth(state.camera, wbp_row=getattr(detection, "wbp_row", None))
         truth_cg = c.reference.truth(state)   # logged beside the estimates, never used by them
+        height = c.height.bound(image) if c.height is not None else None
         c3 = time.perf_counter()
         if getattr(c.estimator, "needs_truth", False):
             est = c.estimator.step(k, outputs, u_prev_rad, truth_cg)
@@ -118,20 +131,28 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
         log = {}
         if phase in (Phase.OPEN_LOOP, Phase.ESTIMATING):
             u_deg = c.excitation.elevator_deg_at(t)
-        elif phase is Phase.MPC:
+        elif phase in (Phase.MPC, Phase.FLARE):
             obs = Observation(t=t, k=k, phase=phase.value, elevator_deg=u_deg,
-                              estimate=est if est.ok else None,
-                              measurement=_observation_intervals(outputs), frame_period_s=tau)
-            command = c.controller.step(obs)
-            log = c.controller.log() if hasattr(c.controller, "log") else {}
+                              estimate=est if est.ok else None, measurement=_observation_intervals(outputs),
+                              frame_period_s=tau, height=_height_intervals(height))
+            command = c.flare.step(obs) if c.flare is not None else None
+            if command is not None and phase is Phase.MPC:
+                phase = sup.start_flare(t, k, state)
+            if phase is Phase.MPC:
+                command = c.controller.step(obs)
+                log = c.controller.log() if hasattr(c.controller, "log") else {}
+            elif hasattr(c.flare, "log"):
+                log = c.flare.log()
             if command is not None:
                 u_deg = float(command)
         c5 = time.perf_counter()
+        limit = ctx.flare_elevator_limit_deg if phase is Phase.FLARE else ctx.elevator_limit_deg
         u_deg = min(max(u_deg, -limit), limit)
 
         frame = Frame(k, t, phase, state, image, detection, meas, outputs, truth, truth_cg, est, u_deg, log,
                       {"render": c1 - c0, "detect": c2 - c1, "measure": c3 - c2, "estimate": c4 - c3,
-                       "a_step": est.a_step_ms / 1e3, "y_step": est.y_step_ms / 1e3, "control": c5 - c4})
+                       "a_step": est.a_step_ms / 1e3, "y_step": est.y_step_ms / 1e3, "control": c5 - c4},
+                      height=height, height_truth=(state.camera.z_m, state.camera.pitch_rad))
         for obs_ in observers:
             obs_.on_frame(frame)
         if sup.should_stop(t, meas is not None, state):

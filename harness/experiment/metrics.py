@@ -14,8 +14,11 @@ import numpy as np
 
 from harness.config import PARAM_KEYS
 
-#: interval columns ``<q>_lo, <q>_hi, <q>_true`` of timeseries.csv
-INTERVAL_QUANTITIES = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z", "y1cg", "zcg")
+#: interval columns ``<q>_lo, <q>_hi, <q>_true`` of timeseries.csv (``h``, ``htheta``: the
+#: flare's height and pitch bounds, present when a flare is configured)
+INTERVAL_QUANTITIES = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z", "y1cg", "zcg", "h", "htheta")
+#: quantities bounded on every frame the vision bound holds, whatever the detector says
+ALWAYS_CHECKED = ("h", "htheta")
 #: the glide-slope error is scored from this long after the controller engages [s]
 GS_SETTLE_S = 2.0
 #: tolerance of time comparisons [s]
@@ -39,17 +42,22 @@ def glide_slope_error(t: np.ndarray, theta_p: np.ndarray, engage_t_s: float,
 
 
 def soundness(columns: Mapping[str, Sequence]) -> tuple[int, int, dict]:
-    """``(violations, detected frames, mean width per quantity)`` over detected frames.
+    """``(violations, detected frames, mean width per quantity)``.
 
-    A frame violates soundness when any finite interval misses its finite truth.
+    A frame violates soundness when any finite interval misses its finite truth:
+    the detector's quantities on detected frames, the flare's height and pitch
+    bounds on every frame that has them.
     """
     detected = _array(columns, "detected") == 1
     bad = np.zeros(detected.shape, dtype=bool)
     widths = {}
     for q in INTERVAL_QUANTITIES:
-        lo, hi, tr = (_array(columns, f"{q}_{s}")[detected] for s in ("lo", "hi", "true"))
+        if f"{q}_lo" not in columns:
+            continue
+        rows = np.ones_like(detected) if q in ALWAYS_CHECKED else detected
+        lo, hi, tr = (_array(columns, f"{q}_{s}")[rows] for s in ("lo", "hi", "true"))
         miss = np.isfinite(lo) & np.isfinite(tr) & ~((lo <= tr) & (tr <= hi))
-        bad[np.flatnonzero(detected)[miss]] = True
+        bad[np.flatnonzero(rows)[miss]] = True
         w = hi - lo
         w = w[np.isfinite(w)]
         widths[q] = float(np.mean(w)) if w.size else None

@@ -27,7 +27,15 @@ def theta_v_of(vx: float, vz: float, gamma_r: float) -> float:
     return math.atan2(vz, vx) - gamma_r
 
 
-def timeseries_row(frame, gamma_r: float, log_columns) -> dict:
+def _height_columns(frame) -> dict:
+    """The flare's height and pitch bounds beside their truth (the camera's pose)."""
+    b = frame.height
+    h_true, th_true = frame.height_truth
+    return {"h_lo": b.h_lo if b else _NAN, "h_hi": b.h_hi if b else _NAN, "h_true": h_true,
+            "htheta_lo": b.theta_lo if b else _NAN, "htheta_hi": b.theta_hi if b else _NAN, "htheta_true": th_true}
+
+
+def timeseries_row(frame, gamma_r: float, log_columns, height: bool = False) -> dict:
     """One ``timeseries.csv`` row of ``frame`` (column order is the file's)."""
     row = {"t": frame.t, "phase": frame.phase.value, "k": frame.k}
     meas, outputs, truth_cg, st = frame.measurement, frame.outputs, frame.truth_cg, frame.state
@@ -63,6 +71,8 @@ def timeseries_row(frame, gamma_r: float, log_columns) -> dict:
     else:
         row["y1_est"] = row["y2_est"] = row["z_est"] = _NAN
     row["est_cost"] = float(est.cost)
+    if height:
+        row.update(_height_columns(frame))
     for key, missing in log_columns.items():
         row[key] = frame.controller_log.get(key, missing)
     return row
@@ -71,14 +81,15 @@ def timeseries_row(frame, gamma_r: float, log_columns) -> dict:
 class TimeseriesRecorder:
     """Keeps every frame's row (and its stage timings) in memory."""
 
-    def __init__(self, gamma_r: float, log_columns=None):
+    def __init__(self, gamma_r: float, log_columns=None, height: bool = False):
         self.gamma_r = gamma_r
         self.log_columns = dict(log_columns or {})
+        self.height = height
         self.rows: list[dict] = []
         self.frames: list = []
 
     def on_frame(self, frame) -> None:
-        row = timeseries_row(frame, self.gamma_r, self.log_columns)
+        row = timeseries_row(frame, self.gamma_r, self.log_columns, self.height)
         frame.row = row
         self.rows.append(row)
         self.frames.append(frame.timing_s)

@@ -27,6 +27,7 @@ from harness.experiment.sections import Scenario
 from harness.experiment.supervisor import Supervisor
 from harness.interfaces import RunContext
 from harness.vision.faults import FaultInjector
+from harness.vision.height import HeightBound
 from harness.vision.measurement import MeasurementModel
 from harness.vision.reference_point import ReferencePoint
 
@@ -44,7 +45,8 @@ def context_for(s: Scenario, trim_elevator_deg: float | None = None) -> RunConte
         camera=s.camera, runway=s.runway, glide_slope=s.glide_slope, wind=s.wind, start=s.start,
         aircraft=s.aircraft, weight_lb=s.weight_lb, sim_dt_s=s.sim.dt_s, faults=s.faults,
         estimator_start_s=s.estimator.start_s, engage_s=s.controller.engage_s,
-        elevator_limit_deg=s.controller.elevator_limit_deg, trim_elevator_deg=trim_elevator_deg,
+        elevator_limit_deg=s.controller.elevator_limit_deg,
+        flare_elevator_limit_deg=s.flare.elevator_limit_deg, trim_elevator_deg=trim_elevator_deg,
         scenario=s)
 
 
@@ -116,8 +118,11 @@ def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None) 
     ctx = context_for(s, trim_elevator_deg=getattr(plant, "trim_elevator_deg", None))
     camera, detector = make_component(s.camera, where), make_component(s.detector, where)
     estimator, controller = make_component(s.estimator, where), make_component(s.controller, where)
-    for component in (camera, detector, estimator, controller):
-        _reset(component, ctx)
+    flare = make_component(s.flare, where)
+    flare = flare if getattr(flare, "active", True) else None
+    for component in (camera, detector, estimator, controller, flare):
+        if component is not None:
+            _reset(component, ctx)
     gamma_r = s.glide_slope.gamma_r_rad
     # the model describes the CG; the camera is ahead of it (see reference_point)
     lever_m = float(getattr(plant, "camera_lever_arm_m", s.aircraft.camera_offset_x_m))
@@ -126,9 +131,12 @@ def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None) 
         measurement=MeasurementModel(s.camera, s.runway, s.glide_slope),
         reference=ReferencePoint(s.camera, s.runway, gamma_r, lever_m),
         estimator=estimator, controller=controller, excitation=s.excitation,
-        faults=FaultInjector(s.faults, s.seed, s.runway) if s.faults.any_active else None)
-    supervisor = Supervisor(s.stop, s.estimator.start_s, s.controller.engage_s, s.runway.length_m)
-    recorder = TimeseriesRecorder(gamma_r, getattr(controller, "log_columns", {}))
+        faults=FaultInjector(s.faults, s.seed, s.runway) if s.faults.any_active else None,
+        flare=flare, height=HeightBound(s.camera, s.runway) if flare is not None else None)
+    supervisor = Supervisor(s.stop, s.estimator.start_s, s.controller.engage_s, s.runway.length_m,
+                            flare=flare is not None)
+    columns = {**getattr(controller, "log_columns", {}), **getattr(flare, "log_columns", {})}
+    recorder = TimeseriesRecorder(gamma_r, columns, height=parts.height is not None)
     bar = Progress(_expected_time(s), s.name) if progress else None
     try:
         counters = fly(parts, ctx, supervisor, state, [recorder, *observers] + ([bar] if bar else []))
@@ -145,14 +153,14 @@ def summarize(s: Scenario, rows, timings, events, parts: Components, loop_counts
     plant_info = dict(parts.plant.info()) if hasattr(parts.plant, "info") else {}
     columns = {key: [r.get(key) for r in rows] for key in storage.columns_of(rows)}
     summary = {"scenario": s.name, "seed": s.seed, "plant": s.plant.kind, "estimator": s.estimator.kind,
-               "controller": s.controller.kind}
+               "controller": s.controller.kind, "flare": s.flare.kind}
     summary.update(metrics.run_metrics(
         columns, events, engage_s=s.controller.engage_s, gamma_r_rad=s.glide_slope.gamma_r_rad,
         true_params=plant_info.pop("true_params", None)))
     summary.update(plant_info)
     fb = dict(loop_counts)
-    for part in (parts.estimator, parts.controller, parts.detector, parts.camera):
-        if hasattr(part, "counters"):
+    for part in (parts.estimator, parts.controller, parts.flare, parts.detector, parts.camera):
+        if part is not None and hasattr(part, "counters"):
             fb.update({k: int(v) for k, v in part.counters().items() if v})
     summary["fallbacks"] = dict(sorted(fb.items()))
     stats = parts.controller.stats() if hasattr(parts.controller, "stats") else {}

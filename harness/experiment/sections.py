@@ -93,16 +93,25 @@ class EstimatorSection(Settings):
 @dataclass(frozen=True)
 class ControllerSection(Settings):
     ROLE = "controller"
-    kind: str = setting("mpc", doc="`mpc` (§VI) or 'module:Class'")
+    kind: str = setting("paper_mpc", doc="`paper_mpc` (§VI, the paper's), `landing_mpc` or 'module:Class'")
     engage_s: float = setting(3.0, unit="s", lo=0, doc="the controller takes over from the excitation")
     elevator_limit_deg: float = setting(12.0, unit="deg", lo=0, lo_open=True, hi=30,
                                         doc="limit about trim the loop applies to every command")
     settings: Any = None
 
 
+@dataclass(frozen=True)
+class FlareSection(Settings):
+    ROLE = "flare"
+    kind: str = setting("none", doc="`none` (the paper: elevator held after disengagement), `exp_sink` or 'module:Class'")
+    elevator_limit_deg: float = setting(20.0, unit="deg", lo=0, lo_open=True, hi=30,
+                                        doc="limit about trim the loop applies in the flare")
+    settings: Any = None
+
+
 #: the component sections, by role
 SECTION_CLASSES = MappingProxyType({cls.ROLE: cls for cls in (
-    PlantSection, CameraSection, DetectorSection, EstimatorSection, ControllerSection)})
+    PlantSection, CameraSection, DetectorSection, EstimatorSection, ControllerSection, FlareSection)})
 
 
 @dataclass(frozen=True)
@@ -125,6 +134,7 @@ class Scenario(Settings):
     runway: RunwayConfig = setting(factory=RunwayConfig, doc="runway and marker geometry")
     estimator: EstimatorSection = setting(factory=EstimatorSection, doc="parameter and output estimator")
     controller: ControllerSection = setting(factory=ControllerSection, doc="elevator controller")
+    flare: FlareSection = setting(factory=FlareSection, doc="from the slope to touchdown")
     excitation: ExcitationConfig = setting(factory=ExcitationConfig, doc="open-loop elevator steps")
     sim: SimConfig = setting(factory=SimConfig, doc="physics")
     stop: StopConfig = setting(factory=StopConfig, doc="end of a run and its outcome")
@@ -189,6 +199,10 @@ class Scenario(Settings):
         ctl = self.controller
         if ctl.elevator_limit_deg > min(-ac.elevator_min_deg, ac.elevator_max_deg):
             p.append(f"controller.elevator_limit_deg: {ctl.elevator_limit_deg!r} exceeds the airframe's "
+                     f"elevator range [{ac.elevator_min_deg:g}, {ac.elevator_max_deg:g}] deg")
+        fl = self.flare
+        if fl.kind != "none" and fl.elevator_limit_deg > min(-ac.elevator_min_deg, ac.elevator_max_deg):
+            p.append(f"flare.elevator_limit_deg: {fl.elevator_limit_deg!r} exceeds the airframe's "
                      f"elevator range [{ac.elevator_min_deg:g}, {ac.elevator_max_deg:g}] deg")
         if ctl.engage_s < self.estimator.start_s:
             p.append(f"controller.engage_s: {ctl.engage_s!r} is before estimator.start_s = "

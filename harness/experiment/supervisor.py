@@ -11,7 +11,11 @@ Phases (``phase`` column of ``timeseries.csv``):
 ``disengaged``
     from the frame where the runway's beginning no longer fits in the image
     width (the detector's :attr:`~harness.vision.detector.Why.BEGINNING_BEYOND_WIDTH`):
-    the elevator stays where it was (§VII);
+    the elevator stays where it was (§VII), when no flare is configured;
+``flare``
+    from the frame where the flare takes over (its own decision, or that
+    disengagement) to the first contact; ends the glide-slope window like a
+    disengagement;
 ``ground``
     after the first gear contact.
 
@@ -55,6 +59,7 @@ class Phase(enum.StrEnum):
     ESTIMATING = "estimating"
     MPC = "mpc"
     DISENGAGED = "disengaged"
+    FLARE = "flare"
     GROUND = "ground"
 
 
@@ -163,8 +168,10 @@ class Supervisor:
     """
 
     def __init__(self, stop: StopConfig, estimator_start_s: float, engage_s: float,
-                 runway_length_m: float):
+                 runway_length_m: float, flare: bool = False):
         self.stop = stop
+        #: a flare takes over at disengagement (else the elevator is held, §VII)
+        self.flare = bool(flare)
         self.estimator_start_s = float(estimator_start_s)
         self.engage_s = float(engage_s)
         self.runway_length_m = float(runway_length_m)
@@ -186,13 +193,12 @@ class Supervisor:
         ev = self.events
         if state.on_ground or ev["contact_t_s"] is not None:
             phase = Phase.GROUND
-        elif self.phase is Phase.DISENGAGED:
-            phase = Phase.DISENGAGED
+        elif self.phase in (Phase.DISENGAGED, Phase.FLARE):
+            phase = self.phase
         elif t + T_EPS >= self.engage_s and isinstance(detection, NotSeen) \
                 and detection.why is Why.BEGINNING_BEYOND_WIDTH:
-            phase = Phase.DISENGAGED
-            ev["disengage_t_s"], ev["disengage_k"] = t, k
-            ev["disengage"] = _state_facts(state, "px_m", "pz_m")
+            phase = Phase.FLARE if self.flare else Phase.DISENGAGED
+            self._disengage(t, k, state)
         elif t + T_EPS >= self.engage_s:
             phase = Phase.MPC
             if ev["engage_t_s"] is None:
@@ -204,10 +210,21 @@ class Supervisor:
         self.phase = phase
         return phase
 
+    def _disengage(self, t: float, k: int, state: PlantState) -> None:
+        ev = self.events
+        ev["disengage_t_s"], ev["disengage_k"] = t, k
+        ev["disengage"] = _state_facts(state, "px_m", "pz_m")
+
+    def start_flare(self, t: float, k: int, state: PlantState) -> Phase:
+        """The flare took over at frame ``k`` (from the controller's phase)."""
+        self._disengage(t, k, state)
+        self.phase = Phase.FLARE
+        return self.phase
+
     def should_stop(self, t: float, seen: bool, state: PlantState) -> bool:
         """After frame ``t`` is logged: does the run end before the next physics step?"""
         ev, so = self.events, self.stop
-        if seen or self.phase in (Phase.DISENGAGED, Phase.GROUND) or t < self.engage_s:
+        if seen or self.phase in (Phase.DISENGAGED, Phase.FLARE, Phase.GROUND) or t < self.engage_s:
             self.lost_streak = 0
         else:
             self.lost_streak += 1

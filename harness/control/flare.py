@@ -1,0 +1,156 @@
+r"""The flare: from the slope to touchdown, main gear first, on the camera alone.
+
+A flare component (section ``flare``, its own ``kind``) is stepped every frame
+from the controller's engagement on, with the same :class:`~harness.interfaces.Observation`
+plus ``obs.height``: sound bounds on the camera's height above the runway and on
+its pitch from the runway's side edges (:mod:`harness.vision.height`). While
+the controller flies, ``step`` returns None until the flare takes over; its
+first command starts the ``flare`` phase (so does the runway's beginning leaving
+the image width, §VII's disengagement). In the flare phase its commands fly.
+
+``none`` (:class:`NoFlare`) never takes over: the paper's held elevator after
+disengagement, for the reproduction.
+
+``exp_sink`` (:class:`ExpSinkFlare`): an exponential height-versus-time schedule
+tracked through pitch, elevator positive = nose down, degrees from trim::
+
+    h_g      main-gear height [m]: camera height and pitch (interval centres) through the gear geometry
+    vz_hat   sink-rate estimate: alpha-beta filter on h_g
+    vz_ref   = -(max(h_g, 0) / tau_s) - touchdown_sink_mps, never below vz at the flare's start
+    theta_c  = theta_start + k_v (vz_ref - vz_hat) + k_i int (vz_ref - vz_hat) dt,
+               clipped to [theta_min_deg, theta_max_deg]
+    elevator = e_start + k_th (theta - theta_c) + k_q q + k_ith int (theta - theta_c) dt
+
+Above about 10 deg of pitch the c172p's tail skid touches first, and below
+about 3.5 deg its nose gear does (its gear geometry): hence the pitch limits.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from types import MappingProxyType
+
+from harness.settings import Settings, setting
+
+DEG = math.pi / 180.0
+
+
+class AlphaBeta:
+    """An alpha-beta filter: a position and its rate from position samples every ``dt``."""
+
+    def __init__(self, dt: float, alpha: float, beta: float):
+        self.dt, self.a, self.b = dt, alpha, beta
+        self.x = None
+        self.v = 0.0
+
+    def update(self, z: float | None) -> tuple[float | None, float]:
+        """Take one sample (None: none this frame, predict); return the position and rate."""
+        if self.x is None:
+            if z is not None and math.isfinite(z):
+                self.x = z
+            return self.x, self.v
+        predicted = self.x + self.v * self.dt
+        if z is None or not math.isfinite(z):
+            self.x = predicted
+            return self.x, self.v
+        residual = z - predicted
+        self.x = predicted + self.a * residual
+        self.v += self.b * residual / self.dt
+        return self.x, self.v
+
+
+class NoFlare:
+    """The ``none`` flare: never takes over (after disengagement the elevator is held)."""
+
+    kind = "none"
+    active = False
+
+    def step(self, obs) -> None:
+        return None
+
+
+@dataclass(frozen=True)
+class ExpSinkSettings(Settings):
+    """Settings of the ``exp_sink`` flare."""
+
+    height_m: float = setting(6.0, unit="m", lo=0.5, hi=30, doc="main-gear height at which the flare takes over")
+    tau_s: float = setting(2.0, unit="s", lo=0.2, hi=20, doc="time constant of the height schedule")
+    touchdown_sink_mps: float = setting(0.3, unit="m/s", lo=0, hi=3, doc="sink rate the schedule ends at")
+    k_v: float = setting(6.0, unit="deg/(m/s)", lo=0, doc="pitch command per m/s of sink-rate error")
+    k_i: float = setting(3.0, unit="deg/m", lo=0, doc="pitch command per m of integrated sink-rate error")
+    k_th: float = setting(2.5, lo=0, doc="elevator deg per deg of pitch error")
+    k_q: float = setting(0.3, unit="s", lo=0, doc="elevator deg per deg/s of pitch rate")
+    k_ith: float = setting(2.0, unit="1/s", lo=0, doc="elevator deg per deg s of integrated pitch error")
+    theta_min_deg: float = setting(-2.0, unit="deg", lo=-20, hi=20, doc="lowest pitch commanded")
+    theta_max_deg: float = setting(9.5, unit="deg", lo=-20, hi=20,
+                                   doc="highest pitch commanded (the tail skid touches above about 10 deg)")
+    alpha: float = setting(0.3, lo=0, lo_open=True, hi=1, doc="height filter gain")
+    beta: float = setting(0.03, lo=0, hi=1, doc="height filter rate gain")
+    alpha_theta: float = setting(0.5, lo=0, lo_open=True, hi=1, doc="pitch filter gain")
+    beta_theta: float = setting(0.1, lo=0, hi=1, doc="pitch filter rate gain")
+
+    def problems(self) -> list[str]:
+        if self.theta_min_deg >= self.theta_max_deg:
+            return [f"theta_min_deg: {self.theta_min_deg!r} must be below theta_max_deg {self.theta_max_deg!r}"]
+        return []
+
+
+class ExpSinkFlare:
+    """The ``exp_sink`` flare (module docstring), on the vision height and pitch bounds."""
+
+    kind = "exp_sink"
+    active = True
+    Settings = ExpSinkSettings
+    log_columns = MappingProxyType({"flare_h_gear_m": float("nan"), "flare_vz_mps": float("nan"),
+                                    "flare_vz_ref_mps": float("nan"), "flare_theta_c_deg": float("nan")})
+
+    def __init__(self, **settings):
+        self.settings = ExpSinkSettings(**settings)
+
+    def reset(self, context) -> None:
+        c, ac = self.settings, context.aircraft
+        self.dt = context.frame_period_s
+        # main gear from the camera, body axes: behind it by the gear's and the camera's offsets,
+        # below it by the CG's height on the gear
+        self.gear_dx_m = ac.main_gear_x_m - ac.camera_offset_x_m
+        self.gear_dz_m = -ac.cg_height_on_ground_m - ac.camera_offset_z_m
+        self.h_filter = AlphaBeta(self.dt, c.alpha, c.beta)
+        self.th_filter = AlphaBeta(self.dt, c.alpha_theta, c.beta_theta)
+        self.started = False
+        self.int_v = self.int_th = 0.0
+        self._log: dict = {}
+
+    def gear_height_m(self, h_cam_m: float, theta_rad: float) -> float:
+        """The main gear's height above the runway from the camera's."""
+        return h_cam_m + self.gear_dx_m * math.sin(theta_rad) + self.gear_dz_m * math.cos(theta_rad)
+
+    def step(self, obs) -> float | None:
+        c = self.settings
+        h_g = th_meas = None
+        if obs.height is not None:
+            th_meas = obs.height["theta"].mid
+            h_g = self.gear_height_m(obs.height["h"].mid, th_meas)
+        h, vz = self.h_filter.update(h_g)
+        th, q = self.th_filter.update(th_meas)
+        self._log = {}
+        if h is None or th is None:
+            return None
+        if not self.started:
+            if obs.phase != "flare" and h > c.height_m:
+                return None
+            self.started = True
+            self.theta_start, self.e_start, self.vz_start = th, obs.elevator_deg, vz
+        vz_ref = max(-(max(h, 0.0) / c.tau_s) - c.touchdown_sink_mps, min(self.vz_start, -c.touchdown_sink_mps))
+        err_v = vz_ref - vz                  # > 0: sinking faster than wanted: pitch up
+        self.int_v += err_v * self.dt
+        th_c = self.theta_start + (c.k_v * err_v + c.k_i * self.int_v) * DEG
+        th_c = min(max(th_c, c.theta_min_deg * DEG), c.theta_max_deg * DEG)
+        err_th = (th - th_c) / DEG
+        self.int_th += err_th * self.dt
+        self._log = {"flare_h_gear_m": h, "flare_vz_mps": vz, "flare_vz_ref_mps": vz_ref,
+                     "flare_theta_c_deg": th_c / DEG}
+        return self.e_start + c.k_th * err_th + c.k_q * q / DEG + c.k_ith * self.int_th
+
+    def log(self) -> dict:
+        return dict(self._log)

@@ -1,0 +1,381 @@
+r"""Landing MPC (``controller.kind: landing_mpc``): a tracking MPC on the paper's identified model.
+
+Same model, state and solver as :mod:`harness.mpc` (the LTI transform of §VI,
+``x~(k) = [P(k), vartheta(k), P(k-1), vartheta(k-1)]``, ``P(k) = T_{k-1} theta_p(k)``,
+``vartheta = theta - theta_0``, ``T_j = t_f - j tau``; ``x~(k+1)`` is fixed by the previous
+command), a different optimal-control problem, one Clarabel QP per frame over the N inputs
+``U = u(k..k+N-1)``, with ``z_j = x~(k+1+j)``, ``m_j = k+1+j``, all terms in degrees::
+
+    minimize  sum_{j=1..N} w_j [ q_p (P(m_j)/p_time_s)^2 + q_v theta_v(m_j-1)^2
+                                 + q_q theta_dot(m_j-1)^2 + q_th vartheta(m_j)^2 ]
+              + r_du sum_i (u_i - u_{i-1})^2 + r_u sum_i (u_i - e~_0)^2 + rho sum(slacks)
+    s.t.      |u_i| <= elevator limit,  optional |u_i - u_{i-1}| <= du_max_deg,
+              soft (slack >= 0, exact L1 penalty rho = fov_penalty):
+                y1(m_j) = P(m_j)/T_{m_j-1} - vartheta(m_j) - theta_0
+                          in [-vfov/2 - gamma_R + margin, vfov/2 - gamma_R - margin]
+                          at the frames with T_{m_j-1} >= fov_min_tgo_s   (field of view)
+                theta(m_j) in [pitch_min_deg, pitch_max_deg]              (pitch band)
+                theta_v(m_j-1) in [-theta_v_band_deg, theta_v_band_deg]   (flight-path band)
+
+``theta_v(m-1) = (P(m-1) - P(m))/tau``, ``theta_dot(m-1) = (vartheta(m) - vartheta(m-1))/tau``,
+``w_j = 1`` except ``w_N = 1 + q_term``.
+
+Why it differs from the paper's MPC:
+
+* the slope error enters as ``P / p_time_s`` (``P`` ~ height error / ground speed) with a
+  *fixed* time constant, so the closed loop converges with a time constant of about
+  ``p_time_s sqrt(q_v / q_p)`` whatever the time to go (a theta_p weight would make it as
+  slow as the time to go far out and infinitely stiff near the threshold);
+* the horizon is fixed (``N`` frames, not shrunk to the frames left): the P-space model is
+  time invariant, so the plan past the threshold is still a prediction of the height error;
+  the paper's shrinking horizon with a terminal constraint is what drives the elevator
+  limit to limit near the end;
+* ``y1 = theta_p - theta`` is the runway beginning's image angle less gamma_R (body-fixed
+  camera), linear in the state wherever ``T > 0``: the FOV rows keep it in the image.
+
+Parameter guard: the flight-path coefficients C_v_to_v, C_theta_to_v of a statically stable
+airframe are positive; estimates outside ``[path_coeff_min, path_coeff_max]`` are clipped
+(``path_fallback: clip``) or replaced by the airframe's offline-identified values
+(``airframe``) for the prediction only, keeping the identified offset
+``C_theta_to_v theta_0`` and clipping ``theta_0`` into ``[theta0_min_deg, theta0_max_deg]``
+(counted ``param_clipped``).
+
+Failure handling is the paper MPC's: no command from non-finite inputs or a failed solve;
+``u_prev`` is held and counted.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+import scipy.sparse as sp
+
+from harness.config import ModelParams
+from harness.control import qp
+from harness.control.mpc import DEG, ControlResult, lti_matrices, transformed_state
+from harness.settings import Settings, setting
+
+#: how the plan's flight-path coefficients are kept plausible
+PATH_FALLBACKS = ("clip", "airframe")
+
+
+@dataclass(frozen=True)
+class LandingMPCSettings(Settings):
+    """Weights and bounds of the landing MPC (module docstring); angles in degrees."""
+
+    horizon: int = setting(100, unit="frames", lo=5, hi=1000, doc="fixed plan length N")
+    q_p: float = setting(6.0, lo=0, doc="weight per deg^2 of P / p_time_s (height error over ground speed)")
+    q_v: float = setting(1.0, lo=0, doc="weight per deg^2 of theta_v")
+    q_q: float = setting(0.1, lo=0, doc="weight per (deg/s)^2 of pitch rate")
+    q_th: float = setting(0.3, lo=0, doc="weight per deg^2 of pitch off theta_0")
+    r_du: float = setting(60.0, lo=0, lo_open=True, doc="weight per deg^2 of elevator change per frame")
+    r_u: float = setting(0.0, lo=0, doc="weight per deg^2 of elevator off its equilibrium")
+    q_term: float = setting(0.0, lo=0, doc="extra weight (multiple of a stage) on the last state")
+    du_max_deg: float = setting(0.0, unit="deg", lo=0, doc="hard elevator change limit per frame (0: none)")
+    p_time_s: float = setting(1.0, unit="s", lo=0, lo_open=True, doc="time constant of the P row")
+    fov: bool = setting(True, doc="keep the runway's beginning in the image (soft rows)")
+    fov_margin_deg: float = setting(1.5, unit="deg", lo=0, hi=10, doc="margin inside the vertical field of view")
+    fov_penalty: float = setting(1.0e3, lo=0, lo_open=True, doc="exact L1 penalty of every soft row, per deg")
+    fov_min_tgo_s: float = setting(0.3, unit="s", lo=0, doc="field-of-view rows only where the time to go is larger")
+    pitch_band: bool = setting(True, doc="soft pitch band over the plan")
+    pitch_min_deg: float = setting(-4.0, unit="deg", lo=-30, hi=30, doc="pitch band, lower edge")
+    pitch_max_deg: float = setting(10.0, unit="deg", lo=-30, hi=30, doc="pitch band, upper edge")
+    theta_v_band_deg: float = setting(3.0, unit="deg", lo=0, hi=30, doc="soft band on theta_v (0: none)")
+    path_coeff_min: float = setting(0.3, unit="1/s", lo=0, doc="plausible C_v_to_v and C_theta_to_v, lower")
+    path_coeff_max: float = setting(6.0, unit="1/s", lo=0, doc="plausible C_v_to_v and C_theta_to_v, upper (0: no guard)")
+    path_fallback: str = setting("clip", choices=PATH_FALLBACKS,
+                                 doc="implausible path coefficients: clip, or the airframe's offline model")
+    theta0_min_deg: float = setting(-5.0, unit="deg", lo=-30, hi=30, doc="plausible theta_0, lower")
+    theta0_max_deg: float = setting(10.0, unit="deg", lo=-30, hi=30, doc="plausible theta_0, upper")
+    state_lag_frames: int = setting(10, unit="frames", lo=0, hi=500, doc=(
+        "0: the state from the latest two output estimates; L: recovered at k - L and predicted"))
+
+    def problems(self) -> list[str]:
+        out = []
+        if self.pitch_min_deg >= self.pitch_max_deg:
+            out.append(f"pitch_min_deg: {self.pitch_min_deg!r} must be below pitch_max_deg {self.pitch_max_deg!r}")
+        if self.path_coeff_max and self.path_coeff_min > self.path_coeff_max:
+            out.append(f"path_coeff_min: {self.path_coeff_min!r} is above path_coeff_max {self.path_coeff_max!r}")
+        if self.theta0_min_deg >= self.theta0_max_deg:
+            out.append(f"theta0_min_deg: {self.theta0_min_deg!r} must be below theta0_max_deg")
+        return out
+
+
+def _counters():
+    return {"steps": 0, "solved": 0, "fallbacks": 0, "solver_failures": 0,
+            "invalid_inputs": 0, "terminal_violations": 0, "fov_active": 0,
+            "fov_violations": 0, "param_clipped": 0}
+
+
+class LandingMPC:
+    """Tracking MPC (module docstring); ``step`` has :meth:`harness.control.mpc.MPC.step`'s signature."""
+
+    def __init__(self, cfg: LandingMPCSettings, frame_period_s: float, elevator_limit_deg: float,
+                 vfov_deg: float, gamma_r_rad: float, settings=None, prior: ModelParams | None = None):
+        self.cfg = cfg
+        #: airframe model used for implausible path coefficients (cfg.path_fallback "airframe")
+        self.prior = prior if cfg.path_fallback == "airframe" else None
+        self.tau = float(frame_period_s)
+        self.N = int(cfg.horizon)
+        self.limit_rad = elevator_limit_deg * DEG
+        half = 0.5 * vfov_deg * DEG
+        m = cfg.fov_margin_deg * DEG
+        self.y1_min = -half - gamma_r_rad + m
+        self.y1_max = half - gamma_r_rad - m
+        self.settings = settings if settings is not None else qp.default_settings()
+        self.counters = _counters()
+        self.last_fov_slack_deg = 0.0
+
+    def _hold(self, u_prev, status, reason, counter, t0, n=0, solve_ms=0.0):
+        self.counters["fallbacks"] += 1
+        self.counters[counter] += 1
+        u = float(u_prev) if math.isfinite(u_prev) else 0.0
+        u = min(max(u, -self.limit_rad), self.limit_rad)
+        return ControlResult(u, u / DEG, False, status, solve_ms, float("nan"), np.zeros(0),
+                             reason, n, (time.perf_counter() - t0) * 1e3)
+
+    def predictions(self, params: ModelParams, x0, u_prev):
+        """Free response f (N+1, 4) and input map S (N+1, 4, N) of z_j = x~(k+1+j), j=0..N,
+        in ``z_j = f_j + S_j (U - e0)``."""
+        A, B, e0 = lti_matrices(params, self.tau)
+        N = self.N
+        f = np.zeros((N + 1, 4))
+        S = np.zeros((N + 1, 4, N))
+        f[0] = A @ x0 + B * (u_prev - e0)
+        for j in range(1, N + 1):
+            f[j] = A @ f[j - 1]
+            S[j] = A @ S[j - 1]
+            S[j, :, j - 1] += B
+        return f, S, e0
+
+    def step(self, k: int, params: ModelParams, theta_p, theta, u_prev_rad: float) -> ControlResult:
+        t0 = time.perf_counter()
+        c = self.cfg
+        self.counters["steps"] += 1
+        u_prev = float(u_prev_rad)
+        tp = np.asarray(theta_p, dtype=float).ravel()
+        th = np.asarray(theta, dtype=float).ravel()
+        vals = np.concatenate([params.as_array(), tp, th, [u_prev]])
+        if not np.all(np.isfinite(vals)):
+            return self._hold(u_prev, "InvalidInput", "non-finite params, measurements or u_prev", "invalid_inputs", t0)
+        if params.C_de_to_q == 0.0:
+            return self._hold(u_prev, "InvalidInput", "C_de_to_q == 0", "invalid_inputs", t0)
+        if c.path_coeff_max > 0:
+            lo, hi = c.path_coeff_min, c.path_coeff_max
+            cvv = min(max(params.C_v_to_v, lo), hi)
+            ctv = min(max(params.C_theta_to_v, lo), hi)
+            if self.prior is not None and (cvv != params.C_v_to_v or ctv != params.C_theta_to_v):
+                # path_fallback "airframe": the airframe's offline-identified coefficients
+                cvv, ctv = self.prior.C_v_to_v, self.prior.C_theta_to_v
+            # the estimator identifies the offset b = C_theta_to_v theta_0 (model.py's offset
+            # form); theta_0 = b / C_theta_to_v is wild when C_theta_to_v ~ 0: keep b
+            th0 = params.C_theta_to_v * params.theta_0 / ctv
+            th0 = min(max(th0, c.theta0_min_deg * DEG), c.theta0_max_deg * DEG)
+            if cvv != params.C_v_to_v or ctv != params.C_theta_to_v or th0 != params.theta_0:
+                self.counters["param_clipped"] += 1
+                params = dataclasses.replace(params, C_v_to_v=cvv, C_theta_to_v=ctv, theta_0=th0)
+        tau, N = self.tau, self.N
+        T_k = params.t_f - k * tau
+        if T_k <= 0.0:
+            return self._hold(u_prev, "InvalidInput", "t_f is not in the future", "invalid_inputs", t0)
+        x0 = transformed_state(params, tau, k, tp, th)
+        with np.errstate(all="ignore"):
+            f, S, e0 = self.predictions(params, x0, u_prev)
+        if not (np.all(np.isfinite(f)) and np.all(np.isfinite(S)) and math.isfinite(e0)):
+            return self._hold(u_prev, "NonFiniteInput", "prediction not finite", "invalid_inputs", t0, N)
+
+        Ts = c.p_time_s
+        # stage rows on z_1..z_N: each row r gives value = a_r . z_j  (degrees)
+        row_defs = []
+        if c.q_p > 0:
+            row_defs.append((c.q_p, np.array([1.0 / Ts, 0, 0, 0]) / DEG))
+        if c.q_v > 0:
+            row_defs.append((c.q_v, np.array([-1.0 / tau, 0, 1.0 / tau, 0]) / DEG))
+        if c.q_q > 0:
+            row_defs.append((c.q_q, np.array([0, 1.0 / tau, 0, -1.0 / tau]) / DEG))
+        if c.q_th > 0:
+            row_defs.append((c.q_th, np.array([0, 1.0, 0, 0]) / DEG))
+        # L U + l over all stage rows (U in rad, deviation form U - e0 folded into l)
+        fz = f[1:]                     # (N, 4)
+        Sz = S[1:]                     # (N, 4, N)
+        wj = np.ones(N)
+        wj[-1] += c.q_term
+        H = np.zeros((N, N))
+        g = np.zeros(N)
+        ones = np.ones(N)
+        for w, a in row_defs:
+            Lr = np.einsum("c,jcn->jn", a, Sz)           # (N, N)
+            lr = fz @ a - Lr @ (ones * e0)              # value = Lr U + lr
+            W = w * wj
+            H += Lr.T @ (W[:, None] * Lr)
+            g += Lr.T @ (W * lr)
+        # input change (deg per frame) and input offset
+        D = np.eye(N) - np.eye(N, k=-1)
+        d = np.zeros(N)
+        d[0] = u_prev
+        r = c.r_du / DEG**2
+        H += r * D.T @ D
+        g += -r * D.T @ d
+        if c.r_u > 0:
+            ru = c.r_u / DEG**2
+            H += ru * np.eye(N)
+            g += -ru * ones * e0
+        P = 2.0 * H
+        q = 2.0 * g
+
+        lim = np.full(N, self.limit_rad)
+        A_rows, b_rows = [], []
+        n_var = N
+        fov_idx = None
+        if c.fov:
+            # y1(m) = P(m)/T_{m-1} - vartheta(m) - theta_0, m = k+1+j, T_{m-1} = t_f - (k+j) tau
+            T_prev = params.t_f - (k + np.arange(1, N + 1)) * tau
+            use = np.nonzero(T_prev >= c.fov_min_tgo_s)[0]
+            if use.size:
+                a1 = np.zeros((use.size, 4))
+                a1[:, 0] = 1.0 / T_prev[use]
+                a1[:, 1] = -1.0
+                Ly = np.einsum("jc,jcn->jn", a1, Sz[use])
+                ly = np.einsum("jc,jc->j", a1, fz[use]) - Ly @ (ones * e0) - params.theta_0
+                m = use.size
+                fov_idx = (use, Ly, ly)
+                # in degrees: (Ly U + ly)/DEG - s <= y1_max/DEG ; -(..) - s <= -y1_min/DEG
+                Ld, ld = Ly / DEG, ly / DEG
+                Z = np.zeros((m, N))
+                I = np.eye(m)
+                A_rows.append(np.hstack([Ld, -I]))
+                b_rows.append(self.y1_max / DEG - ld)
+                A_rows.append(np.hstack([-Ld, -I]))
+                b_rows.append(ld - self.y1_min / DEG)
+                A_rows.append(np.hstack([Z, -I]))
+                b_rows.append(np.zeros(m))
+                n_var = N + m
+        bands = []
+        if c.pitch_band:
+            # soft pitch band: theta(m) = vartheta(m) + theta_0 in [pitch_min, pitch_max] (deg)
+            bands.append((np.array([0.0, 1.0, 0.0, 0.0]), params.theta_0, c.pitch_min_deg, c.pitch_max_deg))
+        if c.theta_v_band_deg > 0:
+            # soft flight-path band: theta_v(m-1) = (P(m-1) - P(m)) / tau within +-band (deg)
+            bands.append((np.array([-1.0 / tau, 0.0, 1.0 / tau, 0.0]), 0.0, -c.theta_v_band_deg, c.theta_v_band_deg))
+        for ap, off, lo_deg, hi_deg in bands:
+            Lp = np.einsum("c,jcn->jn", ap, Sz)
+            lp = fz @ ap - Lp @ (ones * e0) + off
+            Ld, ld = Lp / DEG, lp / DEG
+            m0 = n_var - N
+            # widen earlier blocks with zero columns for the new slacks
+            A_rows = [np.hstack([A, np.zeros((A.shape[0], N))]) for A in A_rows]
+            Zs = np.zeros((N, m0))
+            I = np.eye(N)
+            A_rows.append(np.hstack([Ld, Zs, -I]))
+            b_rows.append(hi_deg - ld)
+            A_rows.append(np.hstack([-Ld, Zs, -I]))
+            b_rows.append(ld - lo_deg)
+            A_rows.append(np.hstack([np.zeros((N, N)), Zs, -I]))
+            b_rows.append(np.zeros(N))
+            n_var += N
+        if c.du_max_deg > 0:
+            dm = c.du_max_deg * DEG
+            Dm = np.hstack([D, np.zeros((N, n_var - N))])
+            A_rows.append(Dm)
+            b_rows.append(dm + d)
+            A_rows.append(-Dm)
+            b_rows.append(dm - d)
+        if n_var > N:
+            m = n_var - N
+            P = sp.block_diag([sp.csc_matrix(P), sp.csc_matrix((m, m))], format="csc")
+            q = np.concatenate([q, np.full(m, c.fov_penalty)])  # FOV and pitch-band slacks
+            lb = np.concatenate([-lim, np.full(m, -np.inf)])
+            ub = np.concatenate([lim, np.full(m, np.inf)])
+            scale = np.concatenate([lim, np.ones(m)])
+        else:
+            P = sp.csc_matrix(P)
+            lb, ub, scale = -lim, lim, lim
+        A_in = sp.csc_matrix(np.vstack(A_rows)) if A_rows else None
+        b_in = np.concatenate(b_rows) if b_rows else None
+        res = qp.solve_qp(P, q, A_in=A_in, b_in=b_in, lb=lb, ub=ub, scale=scale, settings=self.settings)
+        solve_ms = res.solve_time_s * 1e3
+        if not res.ok:
+            return self._hold(u_prev, res.status, f"solver status {res.status}", "solver_failures", t0, N, solve_ms)
+        plan = np.clip(res.x[:N], -self.limit_rad, self.limit_rad)
+        if not np.all(np.isfinite(plan)):
+            return self._hold(u_prev, "NonFiniteSolution", "non-finite plan", "solver_failures", t0, N, solve_ms)
+        viol = 0.0
+        if fov_idx is not None:
+            use, Ly, ly = fov_idx
+            y1 = Ly @ plan + ly
+            over = np.maximum(0.0, np.maximum(y1 - self.y1_max, self.y1_min - y1))
+            viol = float(over.max()) / DEG
+            if np.any(np.abs(y1 - self.y1_max) < 1e-4) or np.any(np.abs(y1 - self.y1_min) < 1e-4) or viol > 0:
+                self.counters["fov_active"] += 1
+            if viol > 1e-3:
+                self.counters["fov_violations"] += 1
+        self.last_fov_slack_deg = viol
+        self.counters["solved"] += 1
+        u = float(plan[0])
+        return ControlResult(u, u / DEG, True, res.status, solve_ms, viol, plan, None, N,
+                             (time.perf_counter() - t0) * 1e3)
+
+
+class LandingMPCController:
+    """The ``landing_mpc`` controller: :class:`LandingMPC` on the estimator's identified model."""
+
+    kind = "landing_mpc"
+    Settings = LandingMPCSettings
+    log_columns = MappingProxyType({"mpc_ok": "", "mpc_fov_slack_deg": float("nan")})
+
+    def __init__(self, **settings):
+        self.settings = LandingMPCSettings(**settings)
+        self._mpc: LandingMPC | None = None
+        self._result: ControlResult | None = None
+        self._counts: dict[str, int] = {}
+
+    def reset(self, context) -> None:
+        self._mpc = LandingMPC(self.settings, context.frame_period_s, context.elevator_limit_deg,
+                               context.camera.vfov_deg, context.glide_slope.gamma_r_rad,
+                               prior=context.aircraft.linear_model)
+        self._result = None
+        self._counts = {}
+
+    def _count(self, key: str) -> None:
+        self._counts[key] = self._counts.get(key, 0) + 1
+
+    def step(self, obs) -> float | None:
+        """The elevator [deg from trim] for the next frame, or None to hold the last one."""
+        self._result = None
+        if obs.estimate is None:
+            self._count("mpc_no_estimate")
+            return None
+        outputs = obs.estimate.state_outputs(self.settings.state_lag_frames)
+        if outputs is None:
+            self._count("mpc_state_held")
+            return None
+        theta_p, theta, how = outputs
+        if how == "propagated":
+            self._count("mpc_state_propagated")
+        res = self._mpc.step(obs.k, obs.estimate.params, theta_p, theta, math.radians(obs.elevator_deg))
+        self._result = res
+        if not res.ok:
+            self._count(f"mpc_{res.fallback or res.status}")
+            return None
+        return float(res.elevator_deg)
+
+    def log(self) -> dict:
+        res = self._result
+        if res is None:
+            return {}
+        return {"mpc_ok": int(bool(res.ok)), "mpc_fov_slack_deg": float(res.terminal_violation)}
+
+    def counters(self) -> dict:
+        out = dict(self._counts)
+        for key in ("solver_failures", "invalid_inputs"):
+            if self._mpc is not None and self._mpc.counters.get(key):
+                out[f"mpc_{key}"] = int(self._mpc.counters[key])
+        return out
+
+    def stats(self) -> dict:
+        return {} if self._mpc is None else {k: int(v) for k, v in sorted(self._mpc.counters.items())}
