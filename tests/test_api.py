@@ -86,7 +86,7 @@ def test_unknown_plugin_key_and_module_exit_2(plugin_dir, capsys):
 
 def test_changing_kind_drops_the_old_kinds_settings():
     """smoke sets controller.horizon (an MPC key); another kind starts from the loop's keys only."""
-    s = load_scenario(ROOT / "scenarios" / "smoke.yaml", ["controller.kind=mpc"])
+    s = load_scenario(ROOT / "scenarios" / "smoke.yaml", ["controller.kind=paper_mpc"])
     assert s.controller.settings.horizon == 100
     with pytest.raises(harness.errors.ScenarioError, match="controller.kind"):
         load_scenario(ROOT / "scenarios" / "smoke.yaml", ["controller.kind=nowhere:Nothing"])

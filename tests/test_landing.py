@@ -1,0 +1,107 @@
+"""The landing controller, the flare and the MPC state after a missed frame (issue #16)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import harness
+from harness.config import ModelParams
+from harness.control.landing_mpc import LandingMPC, LandingMPCSettings
+from harness.control.mpc import transformed_state
+from harness.estimation import estimator as E
+from harness.estimation import model as M
+
+DEG = math.pi / 180.0
+TAU = 0.02
+GAMMA = -math.atan(1 / 9)
+P = ModelParams(t_f=8.1, C_v_to_v=1.47, C_v_to_q=15.4, C_theta_to_v=1.82, theta_0=0.033,
+                C_theta_to_q=-18.0, C_q_to_q=-3.5, C_de_to_q=-9.5, delta_0=0.027, C_w=720.0)
+
+
+def test_prediction_matches_the_ltv_model():
+    """The landing MPC's condensed prediction against stepping the model itself."""
+    mpc = LandingMPC(LandingMPCSettings(horizon=60), TAU, 12.0, 24.0, GAMMA)
+    k, u_prev = 150, 0.02
+    x = np.array([-0.01, 0.004, 0.03, 0.02])            # the model state at k - 1
+    U = 0.03 + 0.01 * np.sin(np.arange(60) / 7.0)
+    xs = [x, M.step_state(x, u_prev, P, k - 1, TAU)]
+    for i in range(60):
+        xs.append(M.step_state(xs[-1], U[i], P, k + i, TAU))
+    xs = np.array(xs)                                   # frames k - 1 .. k + 60
+    f, S, e0 = mpc.predictions(P, transformed_state(P, TAU, k, xs[:2, 0], xs[:2, 2]), u_prev)
+    z = f + np.einsum("jcn,n->jc", S, U - e0)
+    for j in range(0, 60, 10):                          # z_j = x~(k + 1 + j)
+        m = k + 1 + j
+        assert abs(z[j, 0] / (P.t_f - (m - 1) * TAU) - xs[j + 2, 0]) < 1e-10
+        assert abs(z[j, 1] + P.theta_0 - xs[j + 2, 2]) < 1e-10
+
+
+def _plan_y1(mpc, k, tp, th, u_prev, plan):
+    f, S, e0 = mpc.predictions(P, transformed_state(P, TAU, k, tp, th), u_prev)
+    z = f[1:] + np.einsum("jcn,n->jc", S[1:], plan - e0)
+    T = P.t_f - (k + np.arange(1, mpc.N + 1)) * TAU
+    ok = T >= mpc.cfg.fov_min_tgo_s
+    return (z[:, 0] / T - z[:, 1] - P.theta_0)[ok]
+
+
+def test_fov_rows_keep_the_runway_beginning_in_the_image():
+    """Far below the slope the tracking cost alone pitches the runway out of the image's
+    bottom; with the field-of-view rows the plan keeps it in."""
+    base = LandingMPCSettings(horizon=100, q_p=20.0, r_du=1.0, pitch_band=False, theta_v_band_deg=0.0,
+                              fov_penalty=1e4, path_coeff_max=0.0)
+    k, tp, th = 100, (2.0 * DEG, 2.0 * DEG), (P.theta_0, P.theta_0)
+    free = LandingMPC(dataclasses.replace(base, fov=False), TAU, 12.0, 24.0, GAMMA)
+    held = LandingMPC(base, TAU, 12.0, 24.0, GAMMA)
+    r_free, r_held = free.step(k, P, tp, th, P.delta_0), held.step(k, P, tp, th, P.delta_0)
+    assert r_free.ok and r_held.ok
+    assert _plan_y1(free, k, tp, th, P.delta_0, r_free.planned_u_rad).min() < held.y1_min - 0.5 * DEG
+    assert _plan_y1(held, k, tp, th, P.delta_0, r_held.planned_u_rad).min() >= held.y1_min - 1e-4 * DEG
+    assert held.counters["fov_violations"] == 0
+
+
+def test_state_after_a_missed_frame_is_propagated_not_stale():
+    """A dropout at k - 1: the state comes from (k - 3, k - 2) through the model, not from
+    frames (k - 2, k) taken for (k - 1, k). Fails on the code before the fix."""
+    k = 200
+    u = np.array([0.02 + 0.005 * math.sin(j / 5.0) for j in range(k + 1)])
+    states = {150: np.array([-0.004, 0.002, 0.03, 0.01])}
+    for j in range(150, k):
+        states[j + 1] = M.step_state(states[j], u[j], P, j, TAU)
+    est = E.standalone("quantized", TAU)
+    for j in range(150, k + 1):
+        if j == k - 1:
+            continue                                    # not seen
+        y = np.array([states[j][0] - states[j][2], states[j][2], 1.0])
+        est._store.append(j, y, y, None)
+    est._u[:k] = u[:k]
+    frames = est.frames
+    estimate = E.Estimate(k=k, ok=True, params=P, y_hat=est.Y[-2:], y_hat_frames=(int(frames[-2]), int(frames[-1])),
+                          cost=0.0, iterations=0, status=(), a_step_ms=0.0, y_step_ms=0.0, source=est)
+    (tp_a, tp_b), (th_a, th_b), how = estimate.state_outputs(0)
+    assert how == "propagated"
+    assert tp_a == pytest.approx(states[k - 1][0], abs=1e-9) and th_a == pytest.approx(states[k - 1][2], abs=1e-9)
+    assert tp_b == pytest.approx(states[k][0], abs=1e-9) and th_b == pytest.approx(states[k][2], abs=1e-9)
+    stale = est.Y[-2, 0] + est.Y[-2, 1]                 # what frame k - 2 said, taken for k - 1
+    assert abs(stale - states[k - 1][0]) > 1e-6
+    # with both frames seen the paper's state stands
+    consecutive = dataclasses.replace(estimate, y_hat_frames=(k - 1, k))
+    assert consecutive.state_outputs(0)[2] == "estimated"
+
+
+def test_headwind5_lands_on_the_camera_alone():
+    """The headline (issue #16 goals at the paper's point), on the quantized estimator."""
+    run = harness.run(harness.load_scenario("headwind5-landing"))
+    s, ts = run.summary, run.timeseries
+    assert s["outcome"] == "landed" and s["first_contact"] == "main", s["outcome_reason"]
+    assert s["touchdown_sink_mps"] <= 1.0
+    assert 0.0 <= s["touchdown_pitch_deg"] <= 12.0 and 0.0 <= s["touchdown_x_m"] <= 450.0
+    assert s["gs_error_max_deg"] <= 0.5 and abs(s["height_error_at_disengage_m"]) <= 0.5
+    assert s["interval_violations"] == 0
+    assert "h_lo" in ts.columns and ts["h_lo"].notna().sum() > 50     # the flare's height bound logged
+    mpc = ts[ts["phase"] == "mpc"]["elevator_deg"].to_numpy()
+    assert np.abs(np.diff(mpc)).sum() <= 438.0 / 4                   # a quarter of the paper MPC's chatter
+    assert (ts["phase"] == "flare").any()
