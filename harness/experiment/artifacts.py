@@ -51,6 +51,7 @@ from matplotlib.lines import Line2D
 from harness.config import PARAM_KEYS
 from harness.experiment import storage
 from harness.experiment.sections import Scenario
+from harness.experiment.supervisor import Phase
 
 try:  # cv2 is a hard dependency (the camera renders with it); keep figures usable without
     import cv2
@@ -72,6 +73,7 @@ PHASE_COLORS = {
     "estimating": "#fff2b3",
     "mpc": "#c9ecc9",
     "disengaged": "#ffd3a8",
+    "flare": "#c6dbef",
     "ground": "#d2b48c",
 }
 #: saturated versions for the path's line segments
@@ -80,6 +82,7 @@ PATH_COLORS = {
     "estimating": "#c89600",
     "mpc": "#1a9641",
     "disengaged": "#e66101",
+    "flare": "#2171b5",
     "ground": "#8c510a",
 }
 PHASE_LABELS = {
@@ -87,6 +90,7 @@ PHASE_LABELS = {
     "estimating": "estimating",
     "mpc": "MPC",
     "disengaged": "disengaged",
+    "flare": "flare",
     "ground": "ground",
 }
 
@@ -807,7 +811,7 @@ def figure_trajectory(runs: list[RunData], path: Path, title: str) -> Path:
     return _save_fig(fig, path)
 
 
-PHASES_ORDER = ("open_loop", "estimating", "mpc", "disengaged", "ground")
+PHASES_ORDER = tuple(p.value for p in Phase)
 
 
 def _title(s: Scenario, summary: dict) -> str:
