@@ -18,6 +18,7 @@ from harness.config import GlideSlopeConfig, RunwayConfig
 from harness.vision.detector import Why, Detector, ImageTolerance, NotSeen
 from harness.vision.faults import FaultInjector
 from harness.vision.measurement import MeasurementModel
+from harness.vision.pipeline import VisionPipeline
 
 CC, RC = CameraConfig(), RunwayConfig()
 CAM, MM = Camera(CC, RC), MeasurementModel(CC, RC, GlideSlopeConfig())
@@ -48,14 +49,14 @@ def _images(cfg):
 @pytest.mark.parametrize("name", list(CASES))
 def test_strict_mode_sound(name):
     cfg, _ = CASES[name]
-    det, sound = count(Detector(CC, RC), MM, _images(cfg), POSES)
+    det, sound = count(VisionPipeline(CC, RC), _images(cfg), POSES)
     assert sound == det, f"{name}: {det - sound} unsound of {det}"
 
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_robust_mode_containment(name):
     cfg, claimed = CASES[name]
-    det, sound = count(Detector(CC, RC, ImageTolerance.for_faults(cfg)), MM, _images(cfg), POSES)
+    det, sound = count(VisionPipeline(CC, RC, tolerance=ImageTolerance.for_faults(cfg)), _images(cfg), POSES)
     print(f"{name}: robust detected {det}/{len(POSES)}, sound {sound}")
     if det:
         assert sound / det >= claimed
@@ -71,7 +72,7 @@ def test_strict_mode_sound_under_occlusion_600(name):
     poses = list(random_poses(600, np.random.default_rng(3)))
     inj = FaultInjector(cfg, 3, RC)
     images = [inj.corrupt(k, CAM.render(p)) for k, p in enumerate(poses)]
-    det, sound = count(Detector(CC, RC), MM, images, poses)
+    det, sound = count(VisionPipeline(CC, RC), images, poses)
     assert sound == det, f"{name}: {det - sound} unsound of {det}"
     if name == "occlusion 0.5":
         reasons = [getattr(Detector(CC, RC).detect(im), "reason", None) for im in images]

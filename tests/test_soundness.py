@@ -14,11 +14,10 @@ import math
 import numpy as np
 import pytest
 
-from harness.vision.camera import Camera
-from harness.vision.camera import CameraConfig
 from harness.config import GlideSlopeConfig, Pose, RunwayConfig
-from harness.vision.detector import Detector, NotSeen
-from harness.vision.measurement import MeasurementModel, violations
+from harness.vision.camera import CameraConfig
+from harness.vision.detector import NotSeen
+from harness.vision.pipeline import VisionPipeline
 
 RESOLUTIONS = ((160, 120), (320, 240), (640, 480), (1024, 768), (1280, 960), (1920, 1440))
 QUANTITIES = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z")
@@ -44,8 +43,8 @@ def run_soundness(n_poses: int, seed: int = 20240611):
         if key not in setups:
             cc = CameraConfig(width_px=w, height_px=h, hfov_deg=32.0, vfov_deg=_vfov_deg(32.0, w, h))
             rc = RunwayConfig(width_m=rw)
-            setups[key] = (Camera(cc, rc), Detector(cc, rc), MeasurementModel(cc, rc, gs))
-        cam, det, mm = setups[key]
+            setups[key] = VisionPipeline(cc, rc, gs)
+        pipe = setups[key]
         dist = math.exp(rng.uniform(math.log(30.0), math.log(1500.0)))
         height = dist / gs.ratio * rng.uniform(0.7, 1.3)
         pose = Pose(
@@ -56,17 +55,16 @@ def run_soundness(n_poses: int, seed: int = 20240611):
             pitch_rad=math.radians(rng.uniform(-10, 10)),
             yaw_rad=math.radians(rng.uniform(-2, 2)),
         )
-        d = det.detect(cam.render(pose))
+        seen = pipe.see(pose, two_row=True)
+        d, m = seen.detection, seen.measurement
         if isinstance(d, NotSeen):
             reasons[d.reason] = reasons.get(d.reason, 0) + 1
             continue
-        m = mm.measure(d, two_row=True)
         if m is None:
             reasons["measure: unbounded"] = reasons.get("measure: unbounded", 0) + 1
             continue
         n_det += 1
-        t = mm.truth(pose, wbp_row=d.wbp_row)
-        bad = violations(m, t)
+        bad = seen.violations
         if bad:
             failures.append((i, key, pose, bad))
         o = m.outputs

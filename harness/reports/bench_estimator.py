@@ -26,9 +26,7 @@ from pathlib import Path
 
 import numpy as np  # noqa: E402
 
-from harness.resources import PACKAGE_PARENT  # noqa: E402
 
-ROOT = PACKAGE_PARENT
 
 from harness.estimation import estimator as E  # noqa: E402
 from harness.estimation import model as M  # noqa: E402

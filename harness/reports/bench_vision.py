@@ -21,11 +21,10 @@ import time
 import numpy as np
 
 
-from harness.vision.camera import Camera  # noqa: E402
 from harness.vision.camera import CameraConfig
-from harness.config import GlideSlopeConfig, Pose, RunwayConfig  # noqa: E402
-from harness.vision.detector import Detector, NotSeen  # noqa: E402
-from harness.vision.measurement import MeasurementModel, violations  # noqa: E402
+from harness.config import GlideSlopeConfig, Pose, RunwayConfig
+from harness.vision.detector import NotSeen
+from harness.vision.pipeline import VisionPipeline
 
 
 def approach(n: int):
@@ -62,21 +61,20 @@ def realistic_poses(n, seed):
 def tightness(n, seed, width=640, height=480):
     cc = CameraConfig(width_px=width, height_px=height)
     rc, gs = RunwayConfig(), GlideSlopeConfig()
-    cam, det, mm = Camera(cc, rc), Detector(cc, rc), MeasurementModel(cc, rc, gs)
+    pipe = VisionPipeline(cc, rc, gs)
     widths = {q: [] for q in QUANT}
     n_det, bad, reasons = 0, [], {}
     for pose in realistic_poses(n, seed):
-        d = det.detect(cam.render(pose))
+        seen = pipe.see(pose)
+        d, m = seen.detection, seen.measurement
         if isinstance(d, NotSeen):
             reasons[d.reason] = reasons.get(d.reason, 0) + 1
             continue
-        m = mm.measure(d)
         if m is None:
             reasons["measure: unbounded"] = reasons.get("measure: unbounded", 0) + 1
             continue
         n_det += 1
-        t = mm.truth(pose, wbp_row=d.wbp_row)
-        v = violations(m, t)
+        v = seen.violations
         if v:
             bad.append((pose, v))
         o = m.outputs
@@ -110,7 +108,8 @@ def main(argv=None):
         return
     cc = CameraConfig(width_px=args.width, height_px=args.height)
     rc, gs = RunwayConfig(), GlideSlopeConfig()
-    cam, det, mm = Camera(cc, rc), Detector(cc, rc), MeasurementModel(cc, rc, gs)
+    pipe = VisionPipeline(cc, rc, gs)
+    cam, det, mm = pipe.camera, pipe.detector, pipe.measurement      # timed stage by stage
     times = {"render": [], "detect": [], "measure": [], "total": []}
     seen = 0
     for _ in range(2):  # warm-up pass, then the timed pass

@@ -13,9 +13,7 @@ import argparse
 import csv
 from pathlib import Path
 
-from harness.resources import PACKAGE_PARENT  # noqa: E402
 
-ROOT = PACKAGE_PARENT
 
 from harness.experiment.storage import write_text_atomic  # noqa: E402
 

@@ -16,9 +16,7 @@ import csv
 import statistics
 from pathlib import Path
 
-from harness.resources import PACKAGE_PARENT  # noqa: E402
 
-ROOT = PACKAGE_PARENT
 
 from harness.config import PARAM_KEYS  # noqa: E402
 from harness.experiment.storage import write_text_atomic  # noqa: E402

@@ -16,17 +16,13 @@ import math
 
 import numpy as np
 
-from harness.resources import PACKAGE_PARENT  # noqa: E402
 
-ROOT = PACKAGE_PARENT
-
-from harness.vision.camera import Camera  # noqa: E402
 from harness.vision.camera import CameraConfig
 from harness.vision.faults import FaultsConfig
-from harness.config import GlideSlopeConfig, Pose, RunwayConfig  # noqa: E402
-from harness.vision.detector import Detector, ImageTolerance  # noqa: E402
-from harness.vision.faults import FaultInjector  # noqa: E402
-from harness.vision.measurement import MeasurementModel, violations  # noqa: E402
+from harness.config import GlideSlopeConfig, Pose, RunwayConfig
+from harness.vision.detector import ImageTolerance
+from harness.vision.faults import FaultInjector
+from harness.vision.pipeline import VisionPipeline
 
 FAULTS = {
     "none": FaultsConfig(),
@@ -51,31 +47,29 @@ def random_poses(n, rng):
                    math.radians(rng.uniform(-8, 5)), math.radians(rng.uniform(-1, 1)))
 
 
-def count(det, mm, images, poses):
+def count(pipeline, images, poses):
+    """``(detected, sound)`` of ``pipeline`` on the (faulted) renderings of ``poses``."""
     detected = sound = 0
     for image, pose in zip(images, poses):
-        d = det.detect(image)
-        if getattr(d, "reason", None):
-            continue
-        m = mm.measure(d)
-        if m is None:
+        seen = pipeline.see(pose, image=image)
+        if seen.measurement is None:
             continue
         detected += 1
-        sound += int(not violations(m, mm.truth(pose, wbp_row=d.wbp_row)))
+        sound += int(not seen.violations)
     return detected, sound
 
 
 def measure(poses_n=1500, seed=3, faults=FAULTS):
     cam, rw, gs = CameraConfig(), RunwayConfig(), GlideSlopeConfig()
-    camera, strict, mm = Camera(cam, rw), Detector(cam, rw), MeasurementModel(cam, rw, gs)
+    strict = VisionPipeline(cam, rw, gs)
     poses = list(random_poses(poses_n, np.random.default_rng(seed)))
-    clean = [camera.render(p) for p in poses]
+    clean = [strict.render(p) for p in poses]
     results = {}
     for name, cfg in faults.items():
         inj = FaultInjector(cfg, seed, rw)
         images = [inj.corrupt(k, img) for k, img in enumerate(clean)]
-        robust = Detector(cam, rw, ImageTolerance.for_faults(cfg))
-        results[name] = count(strict, mm, images, poses) + count(robust, mm, images, poses)
+        robust = VisionPipeline(cam, rw, gs, ImageTolerance.for_faults(cfg))
+        results[name] = count(strict, images, poses) + count(robust, images, poses)
     return len(poses), results
 
 
