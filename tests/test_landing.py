@@ -105,3 +105,26 @@ def test_headwind5_lands_on_the_camera_alone():
     mpc = ts[ts["phase"] == "mpc"]["elevator_deg"].to_numpy()
     assert np.abs(np.diff(mpc)).sum() <= 438.0 / 4                   # a quarter of the paper MPC's chatter
     assert (ts["phase"] == "flare").any()
+
+
+def test_sparse_and_condensed_problems_have_the_same_minimizer():
+    """The sparse QP (states as variables, the model as equality rows) against the condensed
+    one (states eliminated), independent builds of one problem: at tight solver tolerances
+    their plans agree to 1e-4 deg (at the default tolerances the soft rows' flat optimum lets
+    them differ by up to about 0.2 deg)."""
+    from harness.control import qp
+
+    tight = qp.default_settings(tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12, max_iter=400)
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        k = int(rng.integers(150, 380))
+        tp = tuple(np.radians(rng.uniform(-2, 2, 2)))
+        th = tuple(P.theta_0 + np.radians(rng.uniform(-4, 4, 2)))
+        u = math.radians(rng.uniform(-5, 5))
+        plans = []
+        for form in ("sparse", "condensed"):
+            r = LandingMPC(LandingMPCSettings(formulation=form), TAU, 12.0, 24.0, GAMMA, settings=tight).step(
+                k, P, tp, th, u)
+            assert r.ok, r.status
+            plans.append(r.planned_u_rad)
+        assert np.abs(plans[0] - plans[1]).max() < 1e-4 * DEG
