@@ -11,7 +11,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: install run test smoke sweep bench report clean
+.PHONY: install run test smoke sweep bench report mutate clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -39,5 +39,14 @@ bench: $(STAMP)
 report: $(STAMP)
 	$(PY) scripts/make_report.py $(ARGS)
 
+# Mutation testing (mutmut 3, configured in pyproject.toml [tool.mutmut]; outside
+# `make test`). Default: the fixed sample of tests/MUTANTS.md, from a fresh
+# ./mutants (about 30 min on 2 cores); MUTATE_ARGS=--all runs every mutant
+# (hours), MUTATE_ARGS="harness.control.qp:1" one module.
+MUTATE_ARGS ?=
+mutate: $(STAMP)
+	$(PY) -m pip install --quiet -e '.[test,mutate]'
+	$(PY) scripts/mutate_sample.py --fresh $(MUTATE_ARGS)
+
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build *.egg-info mutants

@@ -19,6 +19,8 @@ from harness.experiment import storage
 RAISE_WIND_MPS = 1.0
 HANG_WIND_MPS = 2.0
 DIE_WIND_MPS = 3.0
+#: from this headwind [m/s] on, :func:`gated_run` never finishes
+GATE_WIND_MPS = 3.0
 
 
 def _record_call(task: dict) -> None:
@@ -81,6 +83,16 @@ def misbehaving_run(task: dict) -> None:
 def slow_run(task: dict) -> None:
     """fake_run after 0.5 s, so a test can interrupt a sweep half-way."""
     time.sleep(0.5)
+    fake_run(task)
+
+
+def gated_run(task: dict) -> None:
+    """fake_run below GATE_WIND_MPS; from it on, records the call and blocks until
+    killed, so that a test can stop a sweep in a known state, without racing it."""
+    if float(task["scenario"]["wind"]["headwind_mps"]) >= GATE_WIND_MPS:
+        _record_call(task)
+        while True:
+            time.sleep(1.0)
     fake_run(task)
 
 

@@ -27,18 +27,26 @@ CAM, MM = Camera(CC, RC), MeasurementModel(CC, RC, GlideSlopeConfig())
 POSES = list(random_poses(150, np.random.default_rng(17)))
 CLEAN = [CAM.render(p) for p in POSES]
 
-# fault -> least robust-mode containment claimed (measured on 600 poses: 100 %)
+# fault -> (strict-mode detections, least robust-mode share of the poses detected).
+# Strict: NONE = exactly none (a grey level or lit pixel the rasterizer cannot
+# produce makes the frame "not seen"), else the least share detected. Measured on
+# these 150 poses (clean: 147 detected): robust salt 1e-3 116, noise 5 147,
+# noise 20 135, blur 0.7 147, blur 1.5 118, occlusion 0.2 143 (strict 143),
+# occlusion 0.35 122 (strict 119); salt 1e-2 and occlusion >= 0.5 detect none in
+# either mode (no floor claimed). Every robust detection must be sound (the
+# measured containment is 100 %; README, 600 poses).
+NONE = "none"
 CASES = {
-    "salt 1e-3": (FaultsConfig(salt_prob=1e-3), 1.0),
-    "salt 1e-2": (FaultsConfig(salt_prob=1e-2), 1.0),
-    "noise 5": (FaultsConfig(noise_sigma=5.0), 1.0),
-    "noise 20": (FaultsConfig(noise_sigma=20.0), 1.0),
-    "blur 0.7": (FaultsConfig(blur_px=0.7), 1.0),
-    "blur 1.5": (FaultsConfig(blur_px=1.5), 1.0),
-    "occlusion 0.2": (FaultsConfig(occlusion_fraction=0.2), 1.0),
-    "occlusion 0.35": (FaultsConfig(occlusion_fraction=0.35), 1.0),
-    "occlusion 0.5": (FaultsConfig(occlusion_fraction=0.5), 1.0),
-    "occlusion 0.65": (FaultsConfig(occlusion_fraction=0.65), 1.0),
+    "salt 1e-3": (FaultsConfig(salt_prob=1e-3), NONE, 0.70),
+    "salt 1e-2": (FaultsConfig(salt_prob=1e-2), NONE, 0.0),
+    "noise 5": (FaultsConfig(noise_sigma=5.0), NONE, 0.93),
+    "noise 20": (FaultsConfig(noise_sigma=20.0), NONE, 0.83),
+    "blur 0.7": (FaultsConfig(blur_px=0.7), NONE, 0.93),
+    "blur 1.5": (FaultsConfig(blur_px=1.5), NONE, 0.72),
+    "occlusion 0.2": (FaultsConfig(occlusion_fraction=0.2), 0.90, 0.90),
+    "occlusion 0.35": (FaultsConfig(occlusion_fraction=0.35), 0.73, 0.75),
+    "occlusion 0.5": (FaultsConfig(occlusion_fraction=0.5), 0.0, 0.0),
+    "occlusion 0.65": (FaultsConfig(occlusion_fraction=0.65), 0.0, 0.0),
 }
 OCCLUSIONS = [name for name in CASES if name.startswith("occlusion")]
 
@@ -50,18 +58,28 @@ def _images(cfg):
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_strict_mode_sound(name):
-    cfg, _ = CASES[name]
+    cfg, strict, _ = CASES[name]
     det, sound = count(Detector(CC, RC), MM, _images(cfg), POSES)
+    if strict == NONE:
+        assert det == 0, f"{name}: strict mode detected {det} corrupted frames"
+    else:
+        assert det >= strict * len(POSES), f"{name}: strict detected {det}/{len(POSES)} < {strict:.0%}"
     assert sound == det, f"{name}: {det - sound} unsound of {det}"
 
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_robust_mode_containment(name):
-    cfg, claimed = CASES[name]
+    cfg, _, floor = CASES[name]
     det, sound = count(Detector(CC, RC, ImageTolerance.for_faults(cfg)), MM, _images(cfg), POSES)
     print(f"{name}: robust detected {det}/{len(POSES)}, sound {sound}")
-    if det:
-        assert sound / det >= claimed
+    assert det >= floor * len(POSES), f"{name}: robust detected {det}/{len(POSES)} < {floor:.0%}"
+    assert sound == det, f"{name}: {det - sound} unsound of {det}"
+
+
+def test_clean_frames_are_detected():
+    """The floors above are shares of poses the clean frames show (147 of 150)."""
+    det, sound = count(Detector(CC, RC), MM, CLEAN, POSES)
+    assert det >= 0.97 * len(POSES) and sound == det
 
 
 @pytest.mark.parametrize("name", OCCLUSIONS)
@@ -70,7 +88,7 @@ def test_strict_mode_sound_under_occlusion_600(name):
     a small angle passed the straight-line and known-size checks: 12 of 12
     strict detections unsound at 0.5 on these 600 poses): strict mode is 100 %
     sound at every occlusion fraction; the kink check names the occluder."""
-    cfg, _ = CASES[name]
+    cfg = CASES[name][0]
     poses = list(random_poses(600, np.random.default_rng(3)))
     inj = FaultInjector(cfg, 3, RC)
     images = [inj.corrupt(k, CAM.render(p)) for k, p in enumerate(poses)]

@@ -6,6 +6,7 @@ fx ~ 1116 px, z in 1-px bins, random bin phase). Cross-checks: the Y-step
 against scipy.optimize.lsq_linear, the oracle against the true parameters.
 """
 
+import copy
 import math
 
 import clarabel
@@ -113,7 +114,7 @@ def test_quantized_much_better_than_basic_on_flight_path_gains(runs, data):
 
 
 def test_cost_never_increases_within_an_iteration(runs):
-    est = runs["quantized"][0]
+    est = copy.deepcopy(runs["quantized"][0])      # the module's run stays as it was
     f = est.cost()
     for _ in range(4):
         est._a_step()
@@ -249,7 +250,10 @@ def test_window_agrees_with_full_batch(runs, data):
         assert abs(a_w[i] / a_f[i] - 1) < 0.30, key
     assert win[-1].cost < 2 * full.cost
     assert not win[-1].fallbacks
-    assert est.stats["qp_setups"] <= 3 * (100 - 0) + 3     # fixed-size window: set up once per size
+    # set up once per size: one block of every frame while n <= 2W (sizes 2n for the
+    # n = 101 .. 200 frames measured from start_s on), then the fixed W-frame blocks
+    n_start = int(round(2.0 / data["tau"])) + 1
+    assert est.stats["qp_setups"] == (2 * 100 - n_start + 1) + 1
 
 
 def test_window_cost_never_increases(data):
@@ -311,7 +315,6 @@ def test_window_y_block_matches_lsq_linear(data):
     Q, r = M.linear_form(est._b, lay, est._u, est.tau, est._weights, offsets=True)
     Qd = Q.toarray()
     cols = np.array([3 * i + j for i in range(i0, n) for j in (0, 1)])
-    zcols = 3 * np.arange(n) + 2
     # z in closed form first (the block does that too), then BVLS on the block's y
     a = est._b
     Yz = Y0.copy()
@@ -330,7 +333,11 @@ def test_window_y_block_matches_lsq_linear(data):
     np.testing.assert_allclose(Y1[:, 2], Yz[:, 2])
     f_qp = float(np.sum((Q @ Y1.ravel() - r) ** 2))
     assert abs(f_qp - f_ref) <= 1e-6 * max(f_ref, 1e-12)
-    assert zcols.size == n
+    # the same minimizer over the block's y, to 1e-6 of an interval width
+    y_block = Y1[i0:n, :2].ravel()
+    width = hi - lo
+    assert np.max(np.abs(y_block - ref.x) / width) < 1e-6 or abs(f_qp - f_ref) < 1e-9
+    assert np.all(Y1[:, 2] >= est._store.lo[:n, 2]) and np.all(Y1[:, 2] <= est._store.hi[:n, 2])
 
 
 def test_window_failed_qp_never_feeds_downstream(data, monkeypatch):

@@ -33,7 +33,9 @@ def test_run_folder_contents(smoke_run):
         assert (out / name).is_file(), name
     on_disk = json.loads((out / "summary.json").read_text())
     assert SUMMARY_KEYS <= set(on_disk)
-    assert on_disk["outcome"] in ("touchdown", "crash", "lost_runway", "timeout")
+    # the summary on disk is the one returned, and names why the run ended
+    assert on_disk["outcome"] == summary["outcome"] and on_disk["outcome_reason"]
+    assert on_disk["frames"] == summary["frames"] and on_disk["interval_violations"] == 0
     cols = read_csv(out / "timeseries.csv")
     assert list(cols)[:2] == ["t", "phase"]
     assert len(cols["t"]) == summary["frames"]
@@ -67,9 +69,12 @@ def test_closed_loop_engages_and_reduces_the_glide_slope_error(smoke_run):
 
 
 def test_same_scenario_and_seed_give_identical_files(tmp_path):
-    s = load_scenario(SMOKE, ["stop.max_time_s=2.2"])
+    # 3.4 s: through the estimator's start (2 s) and 20 MPC frames (from 3 s)
+    s = load_scenario(SMOKE, ["stop.max_time_s=3.4"])
     a = tmp_path / "a"
     execute(s, a, figures=False)
+    mpc_ok = read_csv(a / "timeseries.csv")["mpc_ok"]
+    assert sum(v == 1.0 for v in mpc_ok) >= 15, "the MPC never flew: the comparison would not cover it"
     # re-run from the resolved scenario.yaml of the first run
     b = tmp_path / "b"
     execute(load_scenario(a / "scenario.yaml"), b, figures=False)

@@ -8,6 +8,7 @@ function in a fresh process, so they must be top-level and importable.
 from __future__ import annotations
 
 import csv
+import json
 import os
 import signal
 import subprocess
@@ -166,25 +167,22 @@ def test_clash_between_grid_section_and_point_is_reported(tmp_path):
 # ---------------------------------------------------------------- running them
 
 
+@pytest.mark.timeout(120)
 def test_failures_are_recorded_and_the_sweep_goes_on(tmp_path):
     f = write_sweep(tmp_path, """\
         grid:
-          wind.headwind_mps: [0.0, 1.0, 2.0, 3.0, 5.0]
+          wind.headwind_mps: [0.0, 1.0, 3.0, 5.0]
         """)
     out = tmp_path / "out"
-    t0 = time.monotonic()
-    res = sw.sweep(f, out, workers=2, timeout_s=2.0, run_fn=sweep_fakes.misbehaving_run, progress=False)
-    assert time.monotonic() - t0 < 20
+    res = sw.sweep(f, out, workers=2, run_fn=sweep_fakes.misbehaving_run, progress=False)
     rows = read_rows(out / "summary.csv")
     by_wind = {float(r["wind.headwind_mps"]): r for r in rows}
-    assert [r["status"] for r in rows] == ["ok", "failed", "failed", "failed", "ok"]
-    assert res.n_ok == 2 and res.n_failed == 3
+    assert [r["status"] for r in rows] == ["ok", "failed", "failed", "ok"]
+    assert res.n_ok == 2 and res.n_failed == 2
     assert by_wind[1.0]["error"] == "RuntimeError: plant diverged at t = 3.2 s"
-    assert by_wind[2.0]["error"] == "timeout: no result after 2 s (worker killed)"
     assert by_wind[3.0]["error"].startswith("worker died (exit code 3) without a result")
     assert "segfault imitation" in by_wind[3.0]["error"]
     assert by_wind[0.0]["outcome"] == "touchdown" and by_wind[1.0]["outcome"] == ""
-    assert float(by_wind[2.0]["wall_s"]) >= 2.0
     # the traceback is in the run's log; completed runs are normal run folders
     log = (out / "logs" / f"{by_wind[1.0]['run_id']}.log").read_text()
     assert "Traceback" in log and "plant diverged" in log
@@ -195,7 +193,22 @@ def test_failures_are_recorded_and_the_sweep_goes_on(tmp_path):
     assert (out / "heatmap_gs_error_rms_deg.png").stat().st_size > 1000
     report = (out / "report.md").read_text()
     assert "| quantized | 640 | 1.0 | 1 | 1 | 0 | 0.00 | n/a |" in report
-    assert "timeout: no result after 2 s" in report
+    assert "worker died (exit code 3)" in report
+
+
+@pytest.mark.timeout(120)
+def test_a_hung_run_is_killed_at_the_timeout(tmp_path):
+    """The run sleeps 120 s, so the 2-s timeout fires however slow the machine
+    (the run's process start counts against it, which is why the runs that must
+    finish are in the test above, without a timeout)."""
+    f = write_sweep(tmp_path, "grid:\n  wind.headwind_mps: [2.0]\n")
+    out = tmp_path / "out"
+    res = sw.sweep(f, out, workers=1, timeout_s=2.0, run_fn=sweep_fakes.misbehaving_run, progress=False)
+    (row,) = read_rows(out / "summary.csv")
+    assert res.n_failed == 1 and row["status"] == "failed"
+    assert row["error"] == "timeout: no result after 2 s (worker killed)"
+    assert float(row["wall_s"]) >= 2.0
+    assert "timeout: no result after 2 s" in (out / "report.md").read_text()
 
 
 def test_summary_csv_columns(tmp_path):
@@ -256,7 +269,11 @@ def test_resume_skips_completed_runs_and_redoes_the_rest(tmp_path):
     assert calls(out) == []
 
 
+@pytest.mark.timeout(300)
 def test_ctrl_c_then_resume_finishes_the_sweep(tmp_path):
+    """Ctrl-C in a known state: the runs below 3 m/s have finished and the two at
+    3 and 4 m/s block (sweep_fakes.gated_run) until the interrupt kills them, so
+    nothing depends on how fast the machine is."""
     f = write_sweep(tmp_path, """\
         grid:
           wind.headwind_mps: [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]
@@ -264,19 +281,31 @@ def test_ctrl_c_then_resume_finishes_the_sweep(tmp_path):
     out = tmp_path / "out"
     driver = (f"import sys; sys.path.insert(0, {str(TESTS)!r}); import sweep_fakes; "
               "from harness.experiment.sweep import sweep; "
-              f"sweep({str(f)!r}, {str(out)!r}, workers=2, run_fn=sweep_fakes.slow_run, progress=False)")
+              f"sweep({str(f)!r}, {str(out)!r}, workers=2, run_fn=sweep_fakes.gated_run, progress=False)")
     proc = subprocess.Popen([sys.executable, "-c", driver], stderr=subprocess.PIPE, start_new_session=True)
-    deadline = time.monotonic() + 30
-    while len(calls(out)) < 3 and time.monotonic() < deadline:
-        time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGINT)  # what the terminal's Ctrl-C does
-    _, err = proc.communicate(timeout=30)
+
+    def finished_rows():
+        try:
+            return read_rows(out / "summary.csv")
+        except (OSError, csv.Error):
+            return []
+
+    try:
+        while not (len(finished_rows()) == 3 and len(calls(out)) == 5):
+            assert proc.poll() is None, proc.stderr.read().decode()
+            time.sleep(0.05)
+        os.killpg(proc.pid, signal.SIGINT)  # what the terminal's Ctrl-C does
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
     assert proc.returncode != 0 and b"KeyboardInterrupt" in err
     done = read_rows(out / "summary.csv")
-    assert 0 < len(done) < 8 and all(r["status"] == "ok" for r in done)
+    assert [float(r["wind.headwind_mps"]) for r in done] == [0.0, 1.0, 2.0]
+    assert all(r["status"] == "ok" for r in done)
+    assert sorted(calls(out)) == sorted(p.run_id for p in sw.plan_sweep(f).points[:5])
     res = sw.sweep(f, out, workers=2, resume=True, run_fn=sweep_fakes.fake_run, progress=False)
-    # runs that finished while the sweep was stopping are kept too (summary.json is atomic)
-    assert len(done) <= res.n_resumed < 8 and res.n_ok == 8 and res.n_failed == 0
+    assert res.n_resumed == 3 and res.n_ok == 8 and res.n_failed == 0
     rows = read_rows(out / "summary.csv")
     assert [r["status"] for r in rows] == ["ok"] * 8
     assert {r["run_id"]: r for r in rows if r["run_id"] in {d["run_id"] for d in done}} == {
@@ -342,10 +371,13 @@ def test_smoke_sweep_end_to_end_on_two_workers(tmp_path, capsys):
     rows = read_rows(out / "summary.csv")
     assert code == 0, [r["error"] for r in rows]
     assert len(rows) == 4 and all(r["status"] == "ok" for r in rows)
-    assert all(r["outcome"] in ("touchdown", "crash", "lost_runway", "timeout") for r in rows)
     for r in rows:
         run = out / "runs" / r["run_id"]
         assert {"scenario.yaml", "timeseries.csv", "timing.csv", "summary.json"} <= {p.name for p in run.iterdir()}
+        # each row is its run's summary.json
+        summary = json.loads((run / "summary.json").read_text())
+        assert r["outcome"] == summary["outcome"] != ""
+        assert float(r["frames"]) == summary["frames"] and float(r["seed"]) == summary["seed"]
     assert (out / "heatmap_success_rate.png").exists() and (out / "report.md").exists()
     assert "runs/min" in capsys.readouterr().out
     # the real loop is as reproducible as the fakes: one worker gives the same rows
