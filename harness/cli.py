@@ -97,7 +97,16 @@ def cmd_sweep(args) -> int:
 def cmd_compare(args) -> int:
     from harness.experiment.artifacts import compare_runs
 
-    out = compare_runs([Path(p) for p in args.runs], Path(args.out) if args.out else None)
+    runs = [Path(p) for p in args.runs]
+    # a folder that is not a run is bad input (exit 2), not an internal error
+    missing = [p for p in runs if not all((p / f).is_file() for f in ("summary.json", "timeseries.csv",
+                                                                        "scenario.yaml"))]
+    for p in missing:
+        print(f"error: {p}: not a run folder (needs summary.json, timeseries.csv, scenario.yaml)",
+              file=sys.stderr)
+    if missing:
+        return EXIT_INPUT
+    out = compare_runs(runs, Path(args.out) if args.out else None)
     print(f"comparison figures: {out}")
     return EXIT_OK
 
