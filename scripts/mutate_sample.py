@@ -31,7 +31,7 @@ MUTMUT = str(Path(sys.executable).with_name("mutmut"))
 DEFAULT_SAMPLE = (
     "harness.vision.reference_point:1",
     "harness.control.qp:8",
-    "harness.vision.measurement:12",
+    "harness.vision.measurement:24",
     "harness.estimation.estimator:25",
 )
 
@@ -73,6 +73,11 @@ def main(argv=None):
     ap.add_argument("--fresh", action="store_true")
     ap.add_argument("--all", action="store_true", help="every mutant (hours)")
     ap.add_argument("--report-only", action="store_true")
+    ap.add_argument("--unfinished", action="store_true",
+                    help="run only the sampled mutants without a result yet (continue a stopped run)")
+    ap.add_argument("--redo", nargs="+", default=(), metavar="STATUS",
+                    help="run only the sampled mutants with these results (e.g. survived timeout) "
+                         "again, e.g. after adding tests")
     args = ap.parse_args(argv)
     if args.fresh and (ROOT / "mutants").exists():
         shutil.rmtree(ROOT / "mutants")
@@ -84,7 +89,12 @@ def main(argv=None):
                 # generate the mutants and the test-to-function map, run nothing
                 subprocess.run([MUTMUT, "run", "--max-children", str(args.children), "harness.__none__*"],
                                cwd=ROOT, check=False)
-            names = sample(all_results(), args.spec)
+            results = all_results()
+            names = sample(results, args.spec)
+            if args.unfinished:
+                names = [n for n in names if results[n] == "not checked"]
+            if args.redo:
+                names = [n for n in names if results[n] in args.redo]
             print(f"running {len(names)} sampled mutants", flush=True)
             subprocess.run([MUTMUT, "run", "--max-children", str(args.children), *names], cwd=ROOT, check=False)
     results = all_results()

@@ -65,8 +65,8 @@ def test_the_clean_problem_solves():
 def test_non_finite_data_is_refused_before_the_solver(no_solver, name, value):
     res = qp.solve_qp(**_spoil(_problem(), name, value))
     assert not res.ok and res.x is None
-    assert res.status.startswith("NonFiniteInput") and name in res.status, res.status
-    assert np.isnan(res.objective)
+    assert res.status == f"NonFiniteInput: {name} has 1 non-finite entries", res.status
+    assert np.isnan(res.objective) and res.iterations == 0 and res.solve_time_s == 0.0
 
 
 @pytest.mark.parametrize("name", ["lb", "ub"])
@@ -147,3 +147,64 @@ def test_reusable_qp_refuses_wrong_sizes():
     assert not R.solve(np.ones(3), np.zeros(4), np.ones(6)).ok
     assert not R.solve(np.ones(3), np.zeros(3), np.ones(5)).ok
     assert R.setups == 0
+
+
+def test_shape_problems_name_the_input(no_solver):
+    kw = _problem()
+    res = qp.solve_qp(**dict(kw, b_eq=None))
+    assert res.status == "InvalidInput: A_eq has shape (1, 4), expected (-1, 4) from its right-hand side and q"
+    res = qp.solve_qp(**dict(kw, b_in=np.ones(3)))
+    assert res.status == "InvalidInput: A_in has shape (2, 4), expected (3, 4) from its right-hand side and q"
+    res = qp.solve_qp(**dict(kw, ub=np.ones(N - 1)))
+    assert res.status == f"InvalidInput: ub has {N - 1} entries, expected {N}"
+
+
+def test_a_failed_solve_reports_no_objective():
+    kw = _problem()
+    kw["A_eq"], kw["b_eq"] = sp.csc_matrix(np.ones((1, N))), np.array([10.0])    # sum 10 with |x| <= 1
+    res = qp.solve_qp(**kw)
+    assert not res.ok and res.x is None and res.status not in qp.OK_STATUSES
+    assert np.isnan(res.objective) and res.iterations > 0
+
+
+def test_reusable_qp_takes_integer_data():
+    R = _reusable()
+    res = R.solve([2, 2, 2], [-1, 0, 1], [1, 1, 1, 1, 1, 1])
+    assert res.ok and res.x == pytest.approx([0.5, 0.0, -0.5], abs=1e-7)
+
+
+def test_reusable_qp_refuses_a_mismatched_constraint_matrix():
+    with pytest.raises(ValueError, match="A and P have different numbers of columns"):
+        qp.ReusableQP(np.array([0, 1, 2, 3]), np.array([0, 1, 2]), sp.identity(4, format="csc"),
+                      [clarabel.NonnegativeConeT(4)])
+
+
+def test_reusable_qp_statuses(monkeypatch):
+    class Sol:
+        def __init__(self, status, x):
+            self.status, self.x, self.obj_val, self.iterations = status, x, 1.5, 7
+
+    class Fake:
+        results = []
+
+        def __init__(self, *a):
+            pass
+
+        def solve(self):
+            return Fake.results.pop(0)
+
+        def update(self, **kw):
+            pass
+
+    monkeypatch.setattr(qp.clarabel, "DefaultSolver", Fake)
+    R = _reusable()
+    good = (np.ones(3), np.zeros(3), np.ones(6))
+    Fake.results = [Sol("SolverStatus.AlmostSolved", [0.0, 0.1, 0.2]), Sol("SolverStatus.Solved", [0.0, np.nan, 0.0]),
+                    Sol("MaxIterations", [0.0, 0.0, 0.0]), Sol("Solved", [1.0, 1.0, 1.0])]
+    res = R.solve(*good)
+    assert res.ok and res.status == "AlmostSolved" and res.objective == 1.5 and res.iterations == 7
+    res = R.solve(*good)
+    assert not res.ok and res.x is None and res.status == "NonFiniteSolution" and np.isnan(res.objective)
+    res = R.solve(*good)                      # a fresh set-up after the failure
+    assert not res.ok and res.status == "MaxIterations" and R.setups == 2
+    assert R.solve(*good).ok and R.setups == 3

@@ -1,0 +1,97 @@
+"""The one-line mutations issue #19 names (outside the runner), applied one at a
+time to the working tree, each followed by the tests meant to kill it.
+
+mutmut (make mutate) samples its own mutants; this script checks the specific
+ones the review found surviving: every line must say KILLED. The source file
+is restored after each mutation (also on Ctrl-C).
+
+Usage: python scripts/issue19_mutations.py [NAME ...]
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+E = "harness/estimation/estimator.py"
+#: name -> (file, original text, mutated text, tests)
+MUTATIONS = {
+    "a-step guard removed": (E, "        if f_new > f_old:\n            # least_squares", "        if False:\n            # least_squares",
+                             ["tests/test_estimator_guards.py"]),
+    "Y-step guard removed": (E, "        if self._full_cost(a, Y_new) > self._full_cost(a, Y_old):", "        if False:",
+                             ["tests/test_estimator_guards.py"]),
+    "windowed a-step guard removed": (E, "        if not f_new <= f_old:", "        if False:",
+                                      ["tests/test_estimator_guards.py"]),
+    "Y-block guard removed": (E, "        if float(np.sum(res1 * res1)) > f_y:", "        if False:",
+                              ["tests/test_estimator_guards.py"]),
+    "Gauss-Newton accepts any step": (E, "            if f_new < f:\n                accepted = True",
+                                      "            if True:\n                accepted = True",
+                                      ["tests/test_estimator_guards.py"]),
+    "unit weights instead of interval weights": (
+        E, "self._weights = np.where(width > 0, width, 1.0)", "self._weights = np.ones(3)",
+        ["tests/test_estimator_guards.py"]),
+    "estimator.initial ignored": (E, "        if self.cfg.initial is not None:", "        if False:",
+                                  ["tests/test_estimator_guards.py"]),
+    "y1 widened by 50 mrad": ("harness/vision/measurement.py", "            y1_hi=y1_hi + _PAD,",
+                              "            y1_hi=y1_hi + _PAD + 0.05,", ["tests/test_interval_widths.py"]),
+    "theta widened by 20 mrad": ("harness/vision/measurement.py", "            y2_hi=th_hi + _PAD,",
+                                 "            y2_hi=th_hi + _PAD + 0.02,", ["tests/test_interval_widths.py"]),
+    "theta widened by 20 % of its width": (
+        "harness/vision/measurement.py", "            y2_hi=th_hi + _PAD,",
+        "            y2_hi=th_hi + _PAD + 0.2 * (th_hi - th_lo),", ["tests/test_interval_widths.py"]),
+    "salt filter off": ("harness/vision/detector.py", "        if tol.salt_filter:", "        if False:",
+                        ["tests/test_detector_faults.py"]),
+    "level classification off": ("harness/vision/detector.py", "        if tol.level_classification:",
+                                 "        if False:", ["tests/test_detector_faults.py"]),
+    "yaw margin dropped": ("harness/vision/reference_point.py", "        margin = yaw_margin + _FP_MARGIN",
+                           "        margin = 0.0 * yaw_margin + _FP_MARGIN", ["tests/test_reference_point_yaw.py"]),
+    "Clarabel finite-input check dropped": (
+        "harness/control/qp.py", "        problem = _finite(name, arr)\n        if problem:\n            return _failure",
+        "        problem = _finite(name, arr)\n        if False:\n            return _failure",
+        ["tests/test_qp_inputs.py"]),
+    "atomic writer replaced by a plain write": (
+        "harness/experiment/storage.py",
+        "    path = Path(path)\n    path.parent.mkdir(parents=True, exist_ok=True)\n    fd, tmp",
+        "    path = Path(path)\n    path.parent.mkdir(parents=True, exist_ok=True)\n    return path.write_bytes(data)\n    fd, tmp",
+        ["tests/test_atomic_writes.py"]),
+    "internal error exits 2": ("harness/cli.py", "        return EXIT_INTERNAL\n", "        return EXIT_INPUT\n",
+                               ["tests/test_exit_codes.py"]),
+    "sweep with failed runs exits 0": ("harness/experiment/sweep.py", "    if res.n_failed:\n        print(",
+                                       "    if False:\n        print(", ["tests/test_exit_codes.py"]),
+    "run exits 2 on completion": ("harness/cli.py", "    _print_summary(summary, out)\n    return EXIT_OK",
+                                  "    _print_summary(summary, out)\n    return EXIT_INPUT",
+                                  ["tests/test_exit_codes.py"]),
+    "--seed ignored": ("harness/cli.py", '        overrides.append(f"seed={args.seed}")', "        pass",
+                       ["tests/test_exit_codes.py"]),
+    "state_lag_frames ignored": ("harness/experiment/runner.py", "        if lag == 0:\n            return paper",
+                                 "        if True:\n            return paper", ["tests/test_closed_loop_options.py"]),
+    "weighting none ignored": (E, '        if self.cfg.weighting == "interval":', "        if True:",
+                               ["tests/test_closed_loop_options.py"]),
+}
+
+
+def main(argv=None):
+    names = (argv if argv is not None else sys.argv[1:]) or list(MUTATIONS)
+    results = []
+    for name in names:
+        path, old, new, tests = MUTATIONS[name]
+        f = ROOT / path
+        text = f.read_text()
+        assert text.count(old) == 1, f"{name}: the original text is not unique in {path}"
+        try:
+            f.write_text(text.replace(old, new))
+            proc = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests],
+                                  cwd=ROOT, capture_output=True, text=True)
+        finally:
+            f.write_text(text)
+        verdict = "KILLED" if proc.returncode != 0 else "SURVIVED"
+        results.append((name, verdict))
+        print(f"{verdict:8s} {name}  ({' '.join(tests)})", flush=True)
+    return 0 if all(v == "KILLED" for _, v in results) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,161 @@
+"""Estimator details mutation testing found untested: the data-driven initial
+guess (the documented prior), degenerate interval widths, non-finite a-step
+results, the weighted Y-step on signals of unequal widths, long runs that
+outgrow the first storage, and the error messages."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import OptimizeResult, lsq_linear
+
+from harness.config import EstimatorConfig, Scenario, StartConfig, WindConfig
+from harness.estimation import estimator as E
+from harness.estimation import model as M
+from harness.vision.measurement import OutputIntervals
+
+from test_estimator import make_data, run
+from test_estimator_guards import _iv, _u
+
+
+def _intervals(lo, hi):
+    return OutputIntervals(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2])
+
+
+def _first_start(monkeypatch, feed):
+    """x0 of the first full-batch a-step (offset form) after ``feed(est)``."""
+    starts = []
+    real = E.least_squares
+
+    def spy(fun, x0, **kw):
+        starts.append(np.array(x0, dtype=float))
+        return real(fun, x0, **kw)
+
+    monkeypatch.setattr(E, "least_squares", spy)
+    est = E.Estimator(EstimatorConfig(kind="basic"), 0.02)
+    feed(est)
+    return est, starts[0]
+
+
+def test_data_driven_guess_is_the_documented_prior(monkeypatch):
+    """t_f, C_w from the 1/z line, theta_0 the mean y2 centre, delta_0 the mean
+    elevator, the rest the generic prior of the module docstring."""
+    tau, tf, cw = 0.02, 6.0, 800.0
+    rng = np.random.default_rng(2)
+    u = rng.uniform(-0.05, 0.05, 101)
+    y2 = rng.uniform(-0.02, 0.02, 101)
+
+    def feed(est):
+        for k in range(101):
+            z = cw / (tf - k * tau)
+            est.step(k, _intervals((0.0, y2[k] - 1e-3, z - 0.5), (1e-3, y2[k] + 1e-3, z + 0.5)),
+                     u[k - 1] if k else 0.0)
+
+    _, x0 = _first_start(monkeypatch, feed)
+    a = M.from_offset_form(x0)
+    assert a[M.I_TF] == pytest.approx(tf, rel=1e-3) and a[M.I_CW] == pytest.approx(cw, rel=1e-3)
+    np.testing.assert_allclose(a[[M.I_CVV, M.I_CVQ, M.I_CTV, M.I_CTQ, M.I_CQQ, M.I_CDE]],
+                               [1.0, 0.0, 1.0, -10.0, -3.0, -10.0])
+    assert a[M.I_TH0] == pytest.approx(np.mean(y2), abs=1e-12)
+    assert a[M.I_D0] == pytest.approx(np.mean(u[:100]), abs=1e-12)
+
+
+def test_no_usable_trend_in_z_assumes_five_seconds_to_go(monkeypatch):
+    """z shrinking (the runway receding) gives no t_f: 5 s to go at the last width."""
+    def feed(est):
+        for k in range(101):
+            z = 100.0 - 0.1 * k
+            est.step(k, _intervals((0.0, 0.0, z - 0.5), (1e-3, 1e-3, z + 0.5)), 0.0)
+
+    _, x0 = _first_start(monkeypatch, feed)
+    assert x0[M.I_TF] == pytest.approx(100 * 0.02 + 5.0)
+    assert x0[M.I_CW] == pytest.approx(90.0 * 5.0)
+
+
+def test_exact_data_falls_back_to_unit_weights():
+    """Degenerate (zero-width) intervals: a weight of 1, never 0."""
+    d = make_data(T_s=2.2)
+    est = E.Estimator(EstimatorConfig(kind="basic"), d["tau"])
+    for k in range(105):
+        y = d["Y"][k]
+        e = est.step(k, _intervals(y, y), d["u"][k - 1] if k else 0.0)
+    assert est.weights == (1.0, 1.0, 1.0)
+    assert e.ok and not e.fallbacks
+
+
+@pytest.mark.parametrize("window", [None, 40])
+def test_non_finite_a_step_result_is_counted_and_not_used(monkeypatch, window):
+    d = make_data(T_s=3.0)
+    cfg = dict(kind="basic") if window is None else dict(kind="basic", window=window)
+    est, out = run(d, n_frames=120, **cfg)
+    if window is None:
+        monkeypatch.setattr(E, "least_squares", lambda fun, x0, **kw: OptimizeResult(
+            x=np.full(len(x0), np.nan), cost=np.nan, status=1, success=True))
+    else:
+        monkeypatch.setattr(E, "gauss_newton", lambda S, b0, lb, max_iter=30, rtol=1e-10: (
+            np.full(len(b0), np.nan), math.nan, 1))
+    e = est.step(120, _iv(d, 120), d["u"][119])
+    assert "a:nonfinite" in e.status
+    assert e.fallbacks["a_step_nonfinite"] == 1 and e.params == out[-1].params
+
+
+def test_weighted_y_step_minimizes_the_weighted_cost(monkeypatch):
+    """With y1 and y2 intervals of different widths the weights move the Y-step's
+    minimizer: its result must be the weighted problem's (dense BVLS reference)."""
+    d = make_data(T_s=2.7, seed=4)
+    q = d["hi"] - d["lo"]
+    d["hi"] = d["hi"] + np.array([6.0, 0.0, 0.0]) * q          # y1 intervals 7x as wide as y2
+    est, out = run(d, n_frames=130, kind="quantized", iterations=1)
+    assert est.weights[0] > 5 * est.weights[1]
+    monkeypatch.setattr(E, "least_squares", lambda fun, x0, **kw: OptimizeResult(
+        x=np.asarray(x0, float), cost=0.5 * float(fun(np.asarray(x0, float)) @ fun(np.asarray(x0, float))),
+        status=1, success=True))
+    e = est.step(130, _iv(d, 130), d["u"][129])
+    assert e.status[-1] in ("y:Solved", "y:AlmostSolved"), e.status
+    a = e.params.as_array()
+    lay = M.build_layout(est.frames)
+    Q, r = M.linear_form(a, lay, _u(d, 131), d["tau"], est.weights)
+    Qd = Q.toarray()
+    ref = lsq_linear(Qd, r, bounds=(d["lo"][:131].ravel(), d["hi"][:131].ravel()), method="bvls", tol=1e-14)
+    f_ref = float(np.sum((Qd @ ref.x - r) ** 2))
+    f_est = float(np.sum((Qd @ est.Y.ravel() - r) ** 2))
+    assert f_est <= f_ref * (1 + 1e-6) + 1e-12
+
+
+def test_long_runs_outgrow_the_first_storage():
+    """More than 512 measured frames (the store's first capacity): a 500-m approach."""
+    sc_kw = dict(wind=WindConfig(headwind_mps=5.0), start=StartConfig(distance_m=500.0))
+    from harness.plants.linear import LinearPlant
+    from test_estimator import DYN
+
+    sc = Scenario(**sc_kw)
+    plant = LinearPlant(sc, DYN)
+    plant.reset()
+    est = E.Estimator(EstimatorConfig(kind="basic", window=40), sc.frame_period_s)
+    prev = 0.0
+    for k in range(560):
+        x = plant.x
+        y = np.concatenate([M.outputs(x[None, :])[0], M.width_signal(plant.params, [k * sc.frame_period_s])])
+        e = est.step(k, _intervals(y - 1e-4, y + 1e-4), prev)
+        de = sc.excitation.elevator_deg_at(k * sc.frame_period_s)
+        plant.step(de, sc.steps_per_frame)
+        prev = math.radians(de)
+    assert e.ok and e.n_frames == 560 and est.Y.shape == (560, 3) and np.all(np.isfinite(est.Y))
+    np.testing.assert_array_equal(est.frames, np.arange(560))
+
+
+def test_messages_name_the_problems():
+    with pytest.raises(E.EstimatorInputError) as exc:
+        E.Estimator(EstimatorConfig(kind="magic", iterations=0), 0.02)
+    assert str(exc.value) == ("estimator.kind 'magic' is not one of ('quantized', 'basic', 'oracle'); "
+                              "estimator.iterations 0 must be an integer >= 1")
+    est = E.Estimator(EstimatorConfig(kind="oracle"), 0.02)
+    with pytest.raises(E.EstimatorInputError, match="^the oracle estimator needs the truth of every measured frame$"):
+        est.step(0, OutputIntervals(0, 1e-3, 0, 1e-3, 100, 101), 0.0)
+
+
+def test_counters_start_at_zero():
+    est = E.Estimator(EstimatorConfig(window=40), 0.02)
+    assert est.stats == {"qp_setups": 0, "a_iterations": 0, "a_steps": 0, "y_solves": 0, "y_ipm_iterations": 0}
