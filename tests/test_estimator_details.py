@@ -159,3 +159,22 @@ def test_messages_name_the_problems():
 def test_counters_start_at_zero():
     est = E.Estimator(EstimatorConfig(window=40), 0.02)
     assert est.stats == {"qp_setups": 0, "a_iterations": 0, "a_steps": 0, "y_solves": 0, "y_ipm_iterations": 0}
+
+
+def test_reports_time_every_iteration_and_oracle_does_one(monkeypatch):
+    """a_step_ms / y_step_ms sum over the call's iterations (a clock that ticks 1 ms
+    per reading); nothing is timed while collecting; oracle and basic do one a-step."""
+    import types
+
+    d = make_data(T_s=2.5)
+    est, out = run(d, n_frames=110, kind="quantized", iterations=2)
+    assert out[50].a_step_ms == 0.0 and out[50].y_step_ms == 0.0 and out[50].iterations == 0
+    ticks = iter(range(10**6))
+    monkeypatch.setattr(E, "time", types.SimpleNamespace(perf_counter=lambda: next(ticks) * 1e-3))
+    e = est.step(110, _iv(d, 110), d["u"][109])
+    assert e.iterations == 2 and e.a_step_ms == e.y_step_ms == 2.0
+    skip = est.step(111, None, d["u"][110])
+    assert skip.a_step_ms == 0.0 and skip.y_step_ms == 0.0 and "no_new_frame" in skip.status
+    monkeypatch.undo()
+    _, oracle = run(d, n_frames=105, kind="oracle", iterations=3)
+    assert oracle[-1].iterations == 1

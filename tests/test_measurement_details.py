@@ -1,0 +1,45 @@
+"""Measurement-model details mutation testing found untested: the row of w_b'
+is carried to the Measurement (the truth of w_b' is taken at that row), a
+truth exactly on an interval's end is inside it, and interval squaring of an
+interval that straddles 0."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from harness.config import CameraConfig, GlideSlopeConfig, Pose, RunwayConfig
+from harness.vision import measurement as meas
+from harness.vision.camera import Camera
+from harness.vision.detector import Detector
+from harness.vision.measurement import MeasurementModel, violations
+
+CC, RC = CameraConfig(), RunwayConfig()
+MM = MeasurementModel(CC, RC, GlideSlopeConfig())
+
+
+def _measured(pose):
+    d = Detector(CC, RC).detect(Camera(CC, RC).render(pose))
+    return d, MM.measure(d)
+
+
+def test_wbp_row_is_the_detections():
+    d, m = _measured(Pose(-150, 0.5, 17, 0.0, 0.01, 0.0))
+    assert m.wbp_row == d.wbp_row >= 0
+
+
+def test_truth_on_an_interval_end_is_inside():
+    pose = Pose(-150, 0.5, 17, 0.0, 0.01, 0.0)
+    d, m = _measured(pose)
+    t = MM.truth(pose, wbp_row=d.wbp_row)
+    assert violations(m, t) == []
+    at_lo = replace(m, wb_lo=t.w_b, outputs=replace(m.outputs, z_lo=t.z))
+    at_hi = replace(m, wb_hi=t.w_b, outputs=replace(m.outputs, z_hi=t.z))
+    assert violations(at_lo, t) == [] and violations(at_hi, t) == []
+
+
+def test_interval_square_straddling_zero():
+    assert meas._sq((-3.0, 2.0)) == (0.0, 9.0)
+    assert meas._sq((-2.0, 3.0)) == (0.0, 9.0)
+    assert meas._sq((-3.0, -2.0)) == (4.0, 9.0)
+    assert meas._scale((1.0, 2.0), 0.5) == (0.5, 1.0)
+    assert meas._scale((1.0, 2.0), -0.5) == (-1.0, -0.5)
