@@ -37,8 +37,11 @@ MUTATIONS = {
                                   ["tests/test_estimator_guards.py"]),
     "y1 widened by 50 mrad": ("harness/vision/measurement.py", "            y1_hi=y1_hi + _PAD,",
                               "            y1_hi=y1_hi + _PAD + 0.05,", ["tests/test_interval_widths.py"]),
-    "theta widened by 20 mrad": ("harness/vision/measurement.py", "            y2_hi=th_hi + _PAD,",
-                                 "            y2_hi=th_hi + _PAD + 0.02,", ["tests/test_interval_widths.py"]),
+    "theta (y2) widened by 20 mrad": ("harness/vision/measurement.py", "            y2_hi=th_hi + _PAD,",
+                                      "            y2_hi=th_hi + _PAD + 0.02,", ["tests/test_interval_widths.py"]),
+    "theta (timeseries) widened by 20 mrad": ("harness/vision/measurement.py", "            theta_hi=th_hi + _PAD,",
+                                              "            theta_hi=th_hi + _PAD + 0.02,",
+                                              ["tests/test_interval_widths.py"]),
     "theta widened by 20 % of its width": (
         "harness/vision/measurement.py", "            y2_hi=th_hi + _PAD,",
         "            y2_hi=th_hi + _PAD + 0.2 * (th_hi - th_lo),", ["tests/test_interval_widths.py"]),
@@ -70,6 +73,17 @@ MUTATIONS = {
                                  "        if True:\n            return paper", ["tests/test_closed_loop_options.py"]),
     "weighting none ignored": (E, '        if self.cfg.weighting == "interval":', "        if True:",
                                ["tests/test_closed_loop_options.py"]),
+    # mutmut survivors of the sample (tests/MUTANTS.md) killed by tests added after the run
+    "failed solve reports an objective (mutmut qp solve_qp_169)": (
+        "harness/control/qp.py", '        ok,\n        float(sol.obj_val) if ok else float("nan"),',
+        '        ok,\n        float(sol.obj_val) if ok or True else float("nan"),', ["tests/test_qp_inputs.py"]),
+    "windowed empty block mislabelled (mutmut estimator _y_block_145)": (
+        E, '        if not np.any(free):\n            return "y:empty"\n        if not f_y > 0:',
+        '        if not np.any(free):\n            return "Y:EMPTY"\n        if not f_y > 0:',
+        ["tests/test_estimator_details.py"]),
+    "two-row theta bound shifted (mutmut measurement theta_from_rows_34)": (
+        "harness/vision/measurement.py", "        y_v = _iv((vv[0] - self.cy) / self.fy,",
+        "        y_v = _iv((vv[0] + self.cy) / self.fy,", ["tests/test_measurement_details.py"]),
 }
 
 

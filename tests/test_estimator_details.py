@@ -83,6 +83,12 @@ def test_exact_data_falls_back_to_unit_weights():
         e = est.step(k, _intervals(y, y), d["u"][k - 1] if k else 0.0)
     assert est.weights == (1.0, 1.0, 1.0)
     assert e.ok and not e.fallbacks
+    # the windowed Y-step has nothing to move: its blocks say so
+    est = E.Estimator(EstimatorConfig(kind="quantized", window=40), d["tau"])
+    for k in range(105):
+        y = d["Y"][k]
+        e = est.step(k, _intervals(y, y), d["u"][k - 1] if k else 0.0)
+    assert e.ok and e.status[-1] == "y:empty", e.status
 
 
 @pytest.mark.parametrize("window", [None, 40])

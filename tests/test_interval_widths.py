@@ -48,6 +48,28 @@ def widths():
     return {q: float(np.mean(v)) for q, v in w.items()}
 
 
+@pytest.fixture(scope="module")
+def outputs():
+    """The estimator's signals (OutputIntervals) of the same poses."""
+    cc, rc, gs = CameraConfig(), RunwayConfig(), GlideSlopeConfig()
+    cam, det, mm = Camera(cc, rc), Detector(cc, rc), MeasurementModel(cc, rc, gs)
+    out = []
+    for pose in realistic_poses(N_POSES, SEED):
+        d = det.detect(cam.render(pose))
+        if not isinstance(d, NotSeen) and (m := mm.measure(d)) is not None:
+            out.append(m.outputs)
+    return out
+
+
+def test_output_signal_widths(outputs):
+    """y1, y2 (= theta) and z as the estimator gets them (not only the timeseries columns)."""
+    w = {q: float(np.mean([getattr(o, f"{q}_hi") - getattr(o, f"{q}_lo") for o in outputs]))
+         for q in ("y1", "y2", "z")}
+    assert w["y1"] <= SLACK * MEASURED["y1"]
+    assert w["y2"] <= SLACK * MEASURED["theta"]
+    assert w["z"] <= SLACK * MEASURED["z"]
+
+
 @pytest.mark.parametrize("q", sorted(MEASURED))
 def test_mean_width_at_most_measured(widths, q):
     assert widths[q] <= SLACK * MEASURED[q], f"{q}: mean width {widths[q]:.5g} > {SLACK} x {MEASURED[q]}"

@@ -43,3 +43,13 @@ def test_interval_square_straddling_zero():
     assert meas._sq((-3.0, -2.0)) == (4.0, 9.0)
     assert meas._scale((1.0, 2.0), 0.5) == (0.5, 1.0)
     assert meas._scale((1.0, 2.0), -0.5) == (-1.0, -0.5)
+
+
+def test_two_row_theta_contains_the_truth():
+    """The eq. (13) comparison bound (two rows only) is sound too, and about 10x wider."""
+    for pose in (Pose(-150, 0.5, 17, 0.0, 0.01, 0.0), Pose(-80, -1.0, 9, 0.01, -0.05, 0.005)):
+        d = Detector(CC, RC).detect(Camera(CC, RC).render(pose))
+        m = MM.measure(d, two_row=True)
+        t = MM.truth(pose, wbp_row=d.wbp_row)
+        assert m.theta2_lo <= t.theta <= m.theta2_hi
+        assert m.theta_hi - m.theta_lo <= m.theta2_hi - m.theta2_lo < 0.2

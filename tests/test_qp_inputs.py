@@ -208,3 +208,9 @@ def test_reusable_qp_statuses(monkeypatch):
     res = R.solve(*good)                      # a fresh set-up after the failure
     assert not res.ok and res.status == "MaxIterations" and R.setups == 2
     assert R.solve(*good).ok and R.setups == 3
+
+
+def test_a_solve_stopped_early_reports_no_objective():
+    """MaxIterations has a finite objective inside Clarabel; it must not come out."""
+    res = qp.solve_qp(**_problem(), settings=qp.default_settings(max_iter=1))
+    assert not res.ok and res.status == "MaxIterations" and res.x is None and np.isnan(res.objective)
