@@ -116,7 +116,7 @@ def test_points_cross_the_grid_and_accept_nested_or_dotted_keys(tmp_path):
     ("name: a/b\ngrid: {seed: [1]}\n", "name: 'a/b' must not contain path separators"),
     ("points: [{seed: 1}, {seed: 1}]\n", "points[1]: repeats points[0]"),
     ("grid: {seed: [1]}\npoints: [{seed: 2}]\n", "points[0].seed: also a grid key"),
-    ("name: x\n", "grid: missing (a sweep needs grid or points)"),
+    ("name: x\n", "grid: missing (a sweep needs grid, points or samples)"),
 ])
 def test_sweep_file_problems_name_key_and_value(tmp_path, body, expected):
     with pytest.raises(ScenarioError) as exc:

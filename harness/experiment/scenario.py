@@ -748,7 +748,7 @@ def keys_markdown() -> str:
 # ------------------------------------------------------------------- sweep files
 
 #: The keys a sweep document may hold (everything else is a typo).
-SWEEP_KEYS = ("base", "name", "grid", "points")
+SWEEP_KEYS = ("base", "name", "grid", "points", "samples")
 
 
 def _sweep_key_problem(where: str, key) -> str | None:
@@ -774,16 +774,19 @@ def load_sweep_file(path) -> dict:
 
     A sweep file holds ``base`` (a scenario file, relative to the sweep file or
     absolute), an optional ``name`` (default: the file's stem), ``grid`` (a
-    mapping of scenario key paths to non-empty lists of values, crossed) and an
-    optional ``points`` (a list of override mappings, crossed with the grid);
-    at least one of ``grid`` and ``points`` must be present.
+    mapping of scenario key paths to non-empty lists of values, crossed), an
+    optional ``points`` (a list of override mappings, crossed with the grid)
+    and an optional ``samples`` (points drawn from ranges and choices, crossed
+    with both; see :mod:`harness.experiment.sampling`); at least one of
+    ``grid``, ``points`` and ``samples`` must be present.
 
     Returns
     -------
     dict
         ``path`` (the resolved sweep file), ``text`` (its contents), ``name``,
         ``base`` (the resolved base scenario path), ``grid`` (key path ->
-        list, in file order) and ``points`` (list of mappings; ``[]`` if absent).
+        list, in file order), ``points`` (list of mappings; ``[]`` if absent)
+        and ``samples`` (the checked section, or None if absent).
 
     Raises
     ------
@@ -892,9 +895,24 @@ def load_sweep_file(path) -> dict:
             problems.append(f"points[{i}]: repeats points[{seen_points[c]}]")
         seen_points.setdefault(c, i)
 
-    if not grid and not points and "grid" not in data and "points" not in data:
-        problems.append("grid: missing (a sweep needs grid or points)")
-    elif not grid and not points and not problems:
+    samples = None
+    if data.get("samples") is not None:
+        from harness.experiment.sampling import check_samples
+
+        problems.extend(bounds_problems(data["samples"], "samples"))
+        if not problems:
+            taken = {k: "a grid key" for k in grid if isinstance(k, str)}
+            for i, point in enumerate(points):
+                if isinstance(point, dict):
+                    taken.update({k: f"set by points[{i}]" for k in point if isinstance(k, str) and k not in taken})
+            samples, sample_problems = check_samples(data["samples"], taken)
+            problems.extend(sample_problems)
+    elif "samples" in data:
+        problems.append("samples: empty (give n and ranges or choices, or remove it)")
+
+    if not grid and not points and not samples and not any(k in data for k in ("grid", "points", "samples")):
+        problems.append("grid: missing (a sweep needs grid, points or samples)")
+    elif not grid and not points and not samples and not problems:
         problems.append("grid: no values to sweep (grid and points are both empty)")
     if problems:
         raise ScenarioError([f"{path}: {p}" for p in problems])
@@ -905,4 +923,5 @@ def load_sweep_file(path) -> dict:
         "base": base_path,
         "grid": dict(grid),
         "points": list(points),
+        "samples": samples,
     }

@@ -82,7 +82,8 @@ class SweepPoint:
     Attributes
     ----------
     index : int
-        Position in the sweep (points outermost, then grid axes in file order).
+        Position in the sweep (points outermost, then samples, then grid axes
+        in file order).
     run_id : str
         ``p<index>-<hash8>``; the run folder's name.
     overrides : dict
@@ -94,6 +95,9 @@ class SweepPoint:
         The merged scenario mapping the run is built from.
     resolved : dict
         The fully resolved scenario (defaults filled in), for figure axes.
+    sample : int or None
+        Which drawn sample of a sampled sweep the point holds (None without
+        ``samples:``).
     """
 
     index: int
@@ -102,6 +106,7 @@ class SweepPoint:
     seed: int
     data: dict
     resolved: dict
+    sample: int | None = None
 
 
 @dataclass
@@ -114,10 +119,27 @@ class SweepPlan:
     points: list[SweepPoint]
     #: points dropped because an earlier point resolves to the same values, and the like
     warnings: list[str] = field(default_factory=list)
+    #: the checked ``samples:`` section (None for a grid/points sweep)
+    samples: dict | None = None
+    #: flattened key paths the samples set (``camera.width_px`` for a ``camera`` choice), in order
+    sampled_keys: list[str] = field(default_factory=list)
 
     @property
     def scenario_dir(self) -> Path:
         return self.base.parent
+
+    @property
+    def axis_keys(self) -> list[str]:
+        """Every key path some point overrides (``seed`` apart), in first-seen
+        order: the columns of summary.csv before ``seed``."""
+        keys: list[str] = []
+        seen: set = set()
+        for p in self.points:
+            for k in p.overrides:
+                if k != "seed" and k not in seen:
+                    seen.add(k)
+                    keys.append(k)
+        return keys
 
 
 def _flatten(mapping: dict, prefix: str = "") -> dict:
@@ -137,8 +159,13 @@ def canonical_text(overrides: dict) -> str:
     return json.dumps(overrides, sort_keys=True, separators=(",", ":"), default=str)
 
 
-def point_hash(sweep_name: str, overrides: dict) -> str:
-    return hashlib.sha256(f"{sweep_name}\n{canonical_text(overrides)}".encode()).hexdigest()
+def point_hash(sweep_name: str, overrides: dict, sample: int | None = None) -> str:
+    """A point's hash; a sampled point's includes its sample index, so two
+    samples that draw the same values are two runs (replicates), not one."""
+    text = f"{sweep_name}\n{canonical_text(overrides)}"
+    if sample is not None:
+        text += f"\nsample {sample}"
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def derived_seed(digest: str) -> int:
@@ -156,10 +183,12 @@ def _lookup(mapping: dict, dotted: str, default=None):
 
 
 def count_points(doc: dict) -> int:
-    """How many points a sweep file's grid and points make, without expanding them."""
+    """How many points a sweep file's grid, points and samples make, without expanding them."""
     n = max(1, len(doc["points"]))
     for values in doc["grid"].values():
         n *= len(values)
+    if doc.get("samples"):
+        n *= doc["samples"]["n"]
     return n
 
 
@@ -167,15 +196,18 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS) -> SweepPlan:
     """Read a sweep file and expand and validate all its points.
 
     The points are counted first and a sweep of more than ``max_points`` is
-    refused before any is built; points are then made one at a time, and a
-    point whose overridden keys resolve to the same values as an earlier
-    point's (``320`` and ``320.0`` for an integer key) is dropped with a warning.
+    refused before any is built (or sampled); points are then made one at a
+    time, and a point whose overridden keys resolve to the same values as an
+    earlier point's (``320`` and ``320.0`` for an integer key) is dropped with
+    a warning. Sampled points are never dropped: two samples that draw the
+    same values are replicates with their own seeds.
 
     Raises
     ------
     ScenarioError
         Problems of the sweep file itself, or of any point: one line per
-        problem, prefixed with the point's run id and overrides.
+        problem, prefixed with the point's run id and overrides; a sampled key
+        whose values fail validation gives one line for all its points.
     """
     from harness.experiment.scenario import (apply_override, build_scenario, load_scenario_data, load_sweep_file,
                            scenario_to_dict)
@@ -184,60 +216,103 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS) -> SweepPlan:
     name, base = doc["name"], doc["base"]
     n_points = count_points(doc)
     if n_points > max_points:
+        what = "grid x points x samples" if doc.get("samples") else "grid"
         raise ScenarioError(
-            f"{storage.short_path(doc['path'])}: grid: {n_points:,} points, more than the limit of {max_points:,} "
+            f"{storage.short_path(doc['path'])}: {what}: {n_points:,} points, more than the limit of {max_points:,} "
             "(raise it with --max-points)")
     base_data = load_scenario_data(base)
     grid_axes = [[(key, v) for v in values] for key, values in doc["grid"].items()]
     explicit = doc["points"] or [{}]
+    samples = doc.get("samples")
+    if samples:
+        from harness.experiment.sampling import draw_samples
+
+        drawn: list = draw_samples(samples, name)
+    else:
+        drawn = [None]
     problems: list[str] = []
+    #: sampled key -> [count of points it fails, first problem line]
+    sample_problems: dict[str, list] = {}
     points: list[SweepPoint] = []
     warnings: list[str] = []
+    sampled_keys: list[str] = []
     seen: dict[str, str] = {}
     index = 0
     for pi, extra in enumerate(explicit):
-        for combo in itertools.product(*grid_axes):
-            overrides: dict = {}
-            clashes = []
-            for key, value in list(combo) + list(extra.items()):
-                flat = _flatten({key: value}) if isinstance(value, dict) else {key: value}
-                for k, v in flat.items():
-                    if k in overrides:
-                        clashes.append(k)
-                    overrides[k] = v
-            digest = point_hash(name, overrides)
-            run_id = f"p{index:04d}-{digest[:8]}"
-            label = f"{run_id} ({_short_label(overrides)})"
-            for k in clashes:
-                problems.append(f"{label}: {k}: set twice (by the grid and by points[{pi}])")
-            seed = overrides.get("seed", derived_seed(digest))
-            data = apply_override(base_data, ["name"], f"{name}-{run_id}")
-            if "seed" not in overrides:
-                data = apply_override(data, ["seed"], seed)
-            for k, v in overrides.items():
-                data = apply_override(data, k.split("."), v)
-            try:
-                scenario = build_scenario(data, base.parent)
-            except ScenarioError as exc:
-                problems.extend(f"{label}: {p}" for p in exc.problems)
-                resolved = {}
-            else:
-                resolved = scenario_to_dict(scenario)
-                seed = scenario.seed
-                same = _resolved_key(overrides, resolved)
-                if same in seen:
-                    warnings.append(f"{_short_label(overrides)}: resolves to the same point as "
-                                    f"{seen[same]} (dropped)")
-                    continue
-                seen[same] = _short_label(overrides)
-            points.append(SweepPoint(index, run_id, overrides, seed, data, resolved))
-            index += 1
-            if len(problems) > 200:  # enough to fix the file by; stop building points
-                problems.append("... (stopped after 200 problems)")
-                raise ScenarioError(problems)
+        for si, sample in enumerate(drawn):
+            for combo in itertools.product(*grid_axes):
+                overrides: dict = {}
+                source: dict = {}
+                clashes = []
+                items = [(k, v, "the grid") for k, v in combo] + [(k, v, f"points[{pi}]") for k, v in extra.items()]
+                if sample is not None:
+                    items += [(k, v, "samples") for k, v in sample.items()]
+                for key, value, where in items:
+                    flat = _flatten({key: value}) if isinstance(value, dict) else {key: value}
+                    for k, v in flat.items():
+                        if k in overrides:
+                            clashes.append((k, source[k], where))
+                        overrides[k] = v
+                        source[k] = where
+                        if where == "samples" and k not in sampled_keys:
+                            sampled_keys.append(k)
+                sample_index = si if sample is not None else None
+                digest = point_hash(name, overrides, sample_index)
+                run_id = f"p{index:04d}-{digest[:8]}"
+                label = f"{run_id} ({_short_label(overrides)})"
+                for k, first, second in clashes:
+                    problems.append(f"{label}: {k}: set twice (by {first} and by {second})")
+                seed = overrides.get("seed", derived_seed(digest))
+                data = apply_override(base_data, ["name"], f"{name}-{run_id}")
+                if "seed" not in overrides:
+                    data = apply_override(data, ["seed"], seed)
+                for k, v in overrides.items():
+                    data = apply_override(data, k.split("."), v)
+                try:
+                    scenario = build_scenario(data, base.parent)
+                except ScenarioError as exc:
+                    for prob in exc.problems:
+                        key = next((k for k, w in source.items() if w == "samples" and prob.startswith(k + ":")),
+                                   None)
+                        if key is None:
+                            problems.append(f"{label}: {prob}")
+                        else:
+                            entry = sample_problems.setdefault(key, [0, f"{label}: {prob}"])
+                            entry[0] += 1
+                    resolved = {}
+                else:
+                    resolved = scenario_to_dict(scenario)
+                    seed = scenario.seed
+                    same = _resolved_key(overrides, resolved)
+                    if sample_index is not None:
+                        same += f"\nsample {sample_index}"
+                    if same in seen:
+                        warnings.append(f"{_short_label(overrides)}: resolves to the same point as "
+                                        f"{seen[same]} (dropped)")
+                        continue
+                    seen[same] = _short_label(overrides)
+                points.append(SweepPoint(index, run_id, overrides, seed, data, resolved, sample_index))
+                index += 1
+                if len(problems) > 200:  # enough to fix the file by; stop building points
+                    problems.append("... (stopped after 200 problems)")
+                    raise ScenarioError(_sample_lines(sample_problems, samples, n_points) + problems)
+    problems = _sample_lines(sample_problems, samples, n_points) + problems
     if problems:
         raise ScenarioError(problems)
-    return SweepPlan(name, doc["path"], doc["text"], base, doc["grid"], points, warnings)
+    return SweepPlan(name, doc["path"], doc["text"], base, doc["grid"], points, warnings, samples, sampled_keys)
+
+
+def _sample_lines(sample_problems: dict, samples: dict | None, n_points: int) -> list[str]:
+    """One line per sampled key whose drawn values fail validation."""
+    lines = []
+    for key, (count, first) in sample_problems.items():
+        where = next((f"samples.ranges.{k} {list(samples['ranges'][k])}" for k in samples["ranges"]
+                      if key == k), None)
+        if where is None:
+            where = next((f"samples.choices.{k}" for k in samples["choices"] if key == k or key.startswith(k + ".")),
+                         f"samples: {key}")
+        lines.append(f"{where}: {count} of {n_points} points invalid; first {first}")
+    return lines
 
 
 def _resolved_key(overrides: dict, resolved: dict) -> str:
@@ -542,19 +617,41 @@ def _row(point: SweepPoint, result: dict, summary: dict | None) -> dict:
     return row
 
 
+_MISSING = object()
+
+
+def axis_value(point: SweepPoint, key: str):
+    """The value a point runs with for an axis key: the resolved scenario's
+    (defaults included), or the override itself for a key the resolved
+    scenario does not hold (a plug-in's option); None when neither has it."""
+    value = _lookup(point.resolved, key, _MISSING)
+    if value is _MISSING:
+        return point.overrides.get(key)
+    return value
+
+
 def write_summary_csv(path: Path, plan: SweepPlan, rows: dict) -> list[dict]:
-    """Write the finished runs' rows in point order; returns them (flat)."""
-    axis_cols: list[str] = []
-    for p in plan.points:
-        for k in p.overrides:
-            if k != "seed" and k not in axis_cols:
-                axis_cols.append(k)
+    """Write the finished runs' rows in point order; returns them (flat).
+
+    Every key some point sets (grid, points, samples) is a column holding the
+    value each run ran with, defaults included (a point that does not set
+    ``start.distance_m`` shows the base's 250, not a blank); a sampled sweep
+    also gets a ``sample`` column (the drawn sample's index)."""
+    axis_cols = plan.axis_keys
+    by_id = {p.run_id: p for p in plan.points}
     ordered = [rows[p.run_id] for p in plan.points if p.run_id in rows]
-    metric_cols = sorted({k for r in ordered for k in r["_metrics"]} - set(axis_cols) - {"run_id", "status", "error"})
-    columns = list(LEAD_COLUMNS) + axis_cols + ["seed", "outcome"] + metric_cols + list(TAIL_COLUMNS)
+    lead = list(LEAD_COLUMNS) + axis_cols + (["sample"] if plan.samples else [])
+    metric_cols = sorted({k for r in ordered for k in r["_metrics"]} - set(lead) - {"seed", "outcome", "status",
+                                                                                    "error", "wall_s"})
+    columns = lead + ["seed", "outcome"] + metric_cols + list(TAIL_COLUMNS)
     flat = []
     for r in ordered:
+        p = by_id[r["run_id"]]
         f = {k: v for k, v in r.items() if k != "_metrics"}
+        for k in axis_cols:
+            f[k] = axis_value(p, k)
+        if plan.samples:
+            f["sample"] = p.sample
         for k, v in r["_metrics"].items():
             f.setdefault(k, v)
         flat.append(f)
