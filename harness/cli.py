@@ -188,6 +188,8 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--resume", action="store_true", help="skip completed runs, redo incomplete ones")
     sw.add_argument("--dask", metavar="ADDRESS", help="submit runs to a Dask distributed scheduler")
     sw.add_argument("--timeout", type=float, default=None, help="per-run timeout [s]")
+    sw.add_argument("--format", action="append", metavar="pdf|svg",
+                    help="also write every figure as a vector file (repeatable or comma-separated; PNG always)")
     sw.add_argument("--quiet", action="store_true")
     sw.set_defaults(func=cmd_sweep)
 

@@ -195,7 +195,7 @@ def test_failures_are_recorded_and_the_sweep_goes_on(tmp_path):
     assert (out / "heatmap_success_rate.png").stat().st_size > 1000
     assert (out / "heatmap_gs_error_rms_deg.png").stat().st_size > 1000
     report = (out / "report.md").read_text()
-    assert "| quantized | 640 | 1.0 | 1 | 1 | 0 | 0.00 | n/a |" in report
+    assert "| 640 | 1 | 1 | 1 | 0 | 0.00 | [0.00, 0.79] | n/a |" in report
     assert "timeout: no result after 2 s" in report
 
 

@@ -1,4 +1,5 @@
-"""Sweeps: a grid of scenario overrides, run in isolated worker processes.
+"""Sweeps: a grid, points and samples of scenario overrides, run in isolated
+worker processes.
 
 A sweep file (see :func:`harness.scenario.load_sweep_file`)::
 
@@ -13,18 +14,26 @@ A sweep file (see :func:`harness.scenario.load_sweep_file`)::
     points:                          # optional; crossed with the grid
       - {estimator.kind: quantized}
       - {estimator: {kind: basic, iterations: 3}}
+    samples:                         # optional; crossed with grid and points
+      n: 100                         # (see harness.experiment.sampling)
+      method: sobol                  # sobol | lhs | random
+      ranges: {weight_lb: [1900, 2550]}
+      choices: {wind.turbulence: [{enabled: false}, {enabled: true, severity: 1}]}
 
-Every point is validated (``build_scenario`` on the merged mapping) before
+Points are ordered points outermost, then samples, then grid axes. Every
+point is validated (``build_scenario`` on the merged mapping) before
 anything runs. Each run goes to its own Python process (a fresh interpreter
 per run: one JSBSim per process, BLAS pinned to one thread, a hung or dying
 run cannot take the sweep with it) and writes a normal run folder
-``DIR/runs/<run-id>/``; ``DIR/summary.csv`` gets one row per finished run and
-is rewritten atomically as runs complete; ``DIR/logs/<run-id>.log`` holds the
-run's stdout and stderr. At the end come ``DIR/heatmap_<metric>.png`` and
-``DIR/report.md``.
+``DIR/runs/<run-id>/``; ``DIR/summary.csv`` gets one row per finished run
+(every swept and sampled key's resolved value, defaults included) and is
+rewritten atomically as runs complete; ``DIR/logs/<run-id>.log`` holds the
+run's stdout and stderr. At the end come the figures and ``DIR/report.md``
+(:mod:`harness.experiment.sweep_figures`).
 
 Determinism: a point's run id and (unless ``seed`` is swept) its seed are a
-hash of the sweep name and the point's canonical override text, and
+hash of the sweep name and the point's canonical override text (and sample
+index), the samples are drawn from a generator seeded by the sweep name, and
 summary.csv rows are in point order and read back from each run's
 ``summary.json``, so the file does not depend on the number of workers, the
 order of completion, or whether a run was resumed.
@@ -34,7 +43,6 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import hashlib
-import io
 import itertools
 import json
 import math
@@ -778,7 +786,8 @@ class SweepResult:
 
 def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: float = DEFAULT_TIMEOUT_S,
           dask_address: str | None = None, progress: bool = True, run_fn=execute_run,
-          run_figures: bool = False, heatmap_axes: tuple[str, str, str] | None = None) -> SweepResult:
+          run_figures: bool = False, heatmap_axes: tuple[str, str, str] | None = None,
+          formats=()) -> SweepResult:
     """Run a sweep into ``out_dir``.
 
     Parameters
@@ -804,6 +813,8 @@ def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: f
         Also draw each run's own figures (slow; off for sweeps).
     heatmap_axes : (x_key, y_key, panel_key), optional
         Default: :func:`choose_heatmap_axes`.
+    formats : iterable of ``"pdf"``, ``"svg"``
+        Also write every figure in these vector formats (PNG always).
     """
     if not isinstance(plan, SweepPlan):
         plan = plan_sweep(plan)
@@ -811,6 +822,7 @@ def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: f
         raise ScenarioError(f"--workers: expected an integer >= 1, got {workers!r}")
     if not (isinstance(timeout_s, (int, float)) and math.isfinite(timeout_s) and timeout_s > 0):
         raise ScenarioError(f"--timeout: expected a number of seconds > 0, got {timeout_s!r}")
+    formats = check_formats(formats)
     ref = function_ref(run_fn)
     out_dir = _check_sweep_dir(out_dir, resume)
     # connect first: an unreachable scheduler leaves no half-made sweep folder
@@ -826,11 +838,30 @@ def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: f
         if not resume and [n for n in os.listdir(out_dir) if n != storage.SWEEP_LOCK_NAME]:
             raise FileExistsError(_not_empty_message(out_dir))
         return _sweep_locked(plan, out_dir, workers, resume, timeout_s, client, progress, run_fn, ref,
-                             run_figures, heatmap_axes)
+                             run_figures, heatmap_axes, tuple(formats))
     finally:
         folder_lock.release()
         if client is not None:
             client.close()
+
+
+#: figure formats: PNG always, these on request (``--format``)
+FIGURE_FORMATS = ("png", "pdf", "svg")
+
+
+def check_formats(formats) -> tuple[str, ...]:
+    """``--format`` values (``pdf``, ``svg``, ``png``; a comma list or a list of them) as a tuple."""
+    if isinstance(formats, str):
+        formats = [formats]
+    out: list[str] = []
+    for item in formats or ():
+        for f in str(item).split(","):
+            f = f.strip().lower()
+            if f not in FIGURE_FORMATS:
+                raise ScenarioError(f"--format: {f!r} is not a figure format (expected {', '.join(FIGURE_FORMATS)})")
+            if f != "png" and f not in out:
+                out.append(f)
+    return tuple(out)
 
 
 def _not_empty_message(out_dir: Path) -> str:
@@ -887,7 +918,7 @@ def _connect_dask(address):
 
 
 def _sweep_locked(plan, out_dir, workers, resume, timeout_s, dask_address, progress, run_fn, ref,
-                  run_figures, heatmap_axes) -> SweepResult:
+                  run_figures, heatmap_axes, formats=()) -> SweepResult:
     """The sweep, in its folder, holding the folder's lock (``dask_address`` is a client or None)."""
     complete_files, complete_keys = _completion_rule(run_fn)
     runs_dir, logs_dir = out_dir / "runs", out_dir / "logs"
@@ -955,11 +986,15 @@ def _sweep_locked(plan, out_dir, workers, resume, timeout_s, dask_address, progr
     n_failed = sum(1 for r in flat if r["status"] == FAILED)
     result = SweepResult(out_dir, flat, len(flat) - n_failed, n_failed, n_resumed, elapsed)
     try:
-        axes = heatmap_axes or choose_heatmap_axes(plan)
-        result.figures = write_heatmaps(plan, flat, out_dir, *axes)
-        write_report(plan, flat, out_dir, *axes, result=result)
+        from harness.experiment.sweep_figures import write_figures, write_report
+
+        result.figures = write_figures(plan, flat, out_dir, heatmap_axes, formats)
     except Exception as exc:  # figures must never lose a sweep's data
-        result.warnings.append(f"figures/report failed: {type(exc).__name__}: {exc}")
+        result.warnings.append(f"figures failed: {type(exc).__name__}: {exc}")
+    try:
+        write_report(plan, flat, out_dir, heatmap_axes, result=result)
+    except Exception as exc:
+        result.warnings.append(f"report failed: {type(exc).__name__}: {exc}")
     return result
 
 
@@ -996,11 +1031,12 @@ def run_sweep(args) -> int:
     out = Path(args.out) if getattr(args, "out", None) else Path("results") / "sweeps" / plan.name
     timeout = args.timeout if getattr(args, "timeout", None) is not None else DEFAULT_TIMEOUT_S
     workers = cap_workers(args.workers)
+    formats = check_formats(getattr(args, "format", None) or ())
     for w in plan.warnings:
         print(f"warning: {w}", file=sys.stderr)
     try:
         res = sweep(plan, out, workers=workers, resume=args.resume, timeout_s=timeout,
-                    dask_address=getattr(args, "dask", None), progress=not args.quiet)
+                    dask_address=getattr(args, "dask", None), progress=not args.quiet, formats=formats)
     except KeyboardInterrupt:
         print(f"sweep interrupted; finished runs are in {out / 'summary.csv'}; "
               "continue with --resume", file=sys.stderr)
@@ -1018,172 +1054,20 @@ def run_sweep(args) -> int:
 
 
 # --------------------------------------------------------------- figures, report
+# drawn by harness.experiment.sweep_figures (imported here lazily: a run's
+# process imports this module and must start without numpy or matplotlib)
 
 
-def _is_number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
+def choose_heatmap_axes(plan: SweepPlan):
+    """See :func:`harness.experiment.sweep_figures.choose_heatmap_axes`."""
+    from harness.experiment.sweep_figures import choose_heatmap_axes as choose
 
-
-def choose_heatmap_axes(plan: SweepPlan) -> tuple[str, str, str]:
-    """The two heatmap axes and the panel key.
-
-    The defaults (headwind x camera width, a panel per estimator) when the
-    sweep varies either of them; otherwise the sweep's first varying numeric
-    key paths (in file order), so any two-axis sweep gets a useful map.
-    """
-    varying = []
-    for p in plan.points:
-        for k in p.overrides:
-            if k in ("seed", DEFAULT_PANEL_KEY) or k in varying:
-                continue
-            values = {json.dumps(_lookup(q.resolved, k), default=str) for q in plan.points}
-            if len(values) > 1 and all(_is_number(_lookup(q.resolved, k)) for q in plan.points):
-                varying.append(k)
-    x, y = DEFAULT_X_KEY, DEFAULT_Y_KEY
-    if x not in varying and y not in varying:
-        rest = list(varying)
-        x = rest.pop(0) if rest else x
-        y = rest.pop(0) if rest else y
-    elif x not in varying:
-        x = next((k for k in varying if k != y), x)
-    elif y not in varying:
-        y = next((k for k in varying if k != x), y)
-    return x, y, DEFAULT_PANEL_KEY
-
-
-def _sorted_values(values):
-    vals = list(dict.fromkeys(values))
-    if all(_is_number(v) for v in vals):
-        return sorted(vals)
-    return sorted(vals, key=str)
-
-
-def aggregate_cells(plan: SweepPlan, rows: list[dict], x_key: str, y_key: str, panel_key: str) -> dict:
-    """Per (panel, y, x) cell: runs, failed, landings, success rate (failed
-    runs count as not landed) and the mean glide-slope rms error of the
-    runs that report one."""
-    from harness.experiment.supervisor import SUCCESS_OUTCOMES  # numpy-free child start (see _child_main)
-
-    by_id = {p.run_id: p for p in plan.points}
-    cells: dict = {}
-    for r in rows:
-        p = by_id[r["run_id"]]
-        key = (_lookup(p.resolved, panel_key), _lookup(p.resolved, y_key), _lookup(p.resolved, x_key))
-        c = cells.setdefault(key, {"runs": 0, "failed": 0, "landed": 0, "gs": []})
-        c["runs"] += 1
-        c["failed"] += r["status"] == FAILED
-        c["landed"] += r["status"] == OK and r.get("outcome") in SUCCESS_OUTCOMES
-        gs = r.get("gs_error_rms_deg")
-        if r["status"] == OK and _is_number(gs) and math.isfinite(gs):
-            c["gs"].append(float(gs))
-    for c in cells.values():
-        c["success_rate"] = c["landed"] / c["runs"]
-        c["gs_error_rms_deg"] = sum(c["gs"]) / len(c["gs"]) if c["gs"] else float("nan")
-    return cells
-
-
-HEATMAP_METRICS = (
-    ("success_rate", "success rate (landed), mean over seeds", "RdYlGn", (0.0, 1.0)),
-    ("gs_error_rms_deg", "glide-slope error rms [deg], mean over seeds", "viridis", None),
-)
+    return choose(plan)
 
 
 def write_heatmaps(plan: SweepPlan, rows: list[dict], out_dir: Path, x_key: str = DEFAULT_X_KEY,
-                   y_key: str = DEFAULT_Y_KEY, panel_key: str = DEFAULT_PANEL_KEY) -> list[Path]:
-    """``out_dir/heatmap_<metric>.png``: x_key across, y_key up, a panel per
-    panel_key value, each cell annotated with its value."""
-    import numpy as np
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+                   y_key: str = DEFAULT_Y_KEY, panel_key: str = DEFAULT_PANEL_KEY, formats=()) -> list[Path]:
+    """See :func:`harness.experiment.sweep_figures.write_heatmaps`."""
+    from harness.experiment.sweep_figures import write_heatmaps as draw
 
-    if not rows:
-        return []
-    cells = aggregate_cells(plan, rows, x_key, y_key, panel_key)
-    panels = _sorted_values(k[0] for k in cells)
-    ys = _sorted_values(k[1] for k in cells)
-    xs = _sorted_values(k[2] for k in cells)
-    written = []
-    for metric, title, cmap, limits in HEATMAP_METRICS:
-        grids = []
-        for panel in panels:
-            g = np.full((len(ys), len(xs)), np.nan)
-            for (pv, yv, xv), c in cells.items():
-                if pv == panel:
-                    g[ys.index(yv), xs.index(xv)] = c[metric]
-            grids.append(g)
-        finite = np.concatenate([g[np.isfinite(g)] for g in grids]) if grids else np.array([])
-        vmin, vmax = limits if limits else ((float(finite.min()), float(finite.max())) if finite.size else (0, 1))
-        if vmax <= vmin:
-            vmax = vmin + 1e-9
-        fig = Figure(figsize=(1.0 + 0.9 * len(xs) * len(panels) + 1.0, 1.2 + 0.6 * len(ys) + 0.6),
-                     constrained_layout=True)
-        FigureCanvasAgg(fig)
-        axs = fig.subplots(1, len(panels), squeeze=False)[0]
-        im = None
-        for ax, panel, g in zip(axs, panels, grids):
-            im = ax.imshow(np.ma.masked_invalid(g), origin="lower", aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax)
-            ax.set_xticks(range(len(xs)), [f"{v:g}" if _is_number(v) else str(v) for v in xs])
-            ax.set_yticks(range(len(ys)), [f"{v:g}" if _is_number(v) else str(v) for v in ys])
-            ax.set_xlabel(x_key)
-            ax.set_ylabel(y_key)
-            ax.set_title(f"{panel_key} = {panel}")
-            for i in range(len(ys)):
-                for j in range(len(xs)):
-                    v = g[i, j]
-                    text = "n/a" if not np.isfinite(v) else f"{v:.2f}"
-                    shade = 0.5 if not np.isfinite(v) else (v - vmin) / (vmax - vmin)
-                    color = "black" if 0.25 < shade < 0.8 or cmap == "RdYlGn" else "white"
-                    ax.text(j, i, text, ha="center", va="center", fontsize=8, color=color)
-        fig.colorbar(im, ax=list(axs), shrink=0.9)
-        fig.suptitle(f"{plan.name}: {title}")
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110)
-        path = Path(out_dir) / f"heatmap_{metric}.png"
-        storage.write_bytes_atomic(path, buf.getvalue())
-        written.append(path)
-    return written
-
-
-def write_report(plan: SweepPlan, rows: list[dict], out_dir: Path, x_key: str, y_key: str, panel_key: str,
-                 result: SweepResult | None = None) -> Path:
-    """``out_dir/report.md``: the per-cell table, the heatmaps, the failed runs."""
-    cells = aggregate_cells(plan, rows, x_key, y_key, panel_key)
-    n_failed = sum(r["status"] == FAILED for r in rows)
-    lines = [f"# Sweep `{plan.name}`", "",
-             f"- sweep file: `{plan.path}`", f"- base scenario: `{plan.base}`",
-             f"- runs: {len(plan.points)} planned, {len(rows)} finished, {n_failed} failed"]
-    if result is not None:
-        lines.append(f"- this invocation: {result.n_ok + result.n_failed - result.n_resumed} runs in "
-                     f"{result.elapsed_s:.1f} s ({result.runs_per_min:.2f} runs/min), "
-                     f"{result.n_resumed} resumed")
-    lines += ["- per-run data: `summary.csv`, run folders in `runs/`, logs in `logs/`", ""]
-    for metric, title, _cmap, _lim in HEATMAP_METRICS:
-        if (Path(out_dir) / f"heatmap_{metric}.png").exists():
-            lines += [f"![{title}](heatmap_{metric}.png)", ""]
-    lines += ["## Results per cell", "",
-              "Success rate: outcome == landed over all runs of the cell (failed runs count as "
-              "not landed); glide-slope error: mean `gs_error_rms_deg` of the runs that report one.", "",
-              f"| {panel_key} | {y_key} | {x_key} | runs | failed | landed | success rate | gs error rms [deg] |",
-              "|---|---|---|---|---|---|---|---|"]
-    panels = _sorted_values(k[0] for k in cells)
-    ys = _sorted_values(k[1] for k in cells)
-    xs = _sorted_values(k[2] for k in cells)
-    for pv in panels:
-        for yv in ys:
-            for xv in xs:
-                c = cells.get((pv, yv, xv))
-                if c is None:
-                    continue
-                gs = c["gs_error_rms_deg"]
-                gs_s = f"{gs:.3f}" if math.isfinite(gs) else "n/a"
-                lines.append(f"| {pv} | {yv} | {xv} | {c['runs']} | {c['failed']} | {c['landed']} | "
-                             f"{c['success_rate']:.2f} | {gs_s} |")
-    failed = [r for r in rows if r["status"] == FAILED]
-    if failed:
-        lines += ["", "## Failed runs", "", "| run | error |", "|---|---|"]
-        for r in failed:
-            err = str(r.get("error", "")).replace("|", "\\|")
-            lines.append(f"| `{r['run_id']}` | {err} |")
-    path = Path(out_dir) / "report.md"
-    storage.write_text_atomic(path, "\n".join(lines) + "\n")
-    return path
+    return draw(plan, rows, out_dir, x_key, y_key, panel_key, formats=formats)
