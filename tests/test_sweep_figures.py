@@ -190,3 +190,19 @@ def test_sweep_writes_vector_figures_on_request(tmp_path, capsys):
     assert main(["sweep", str(f), "--out", str(tmp_path / "o2"), "--format", "tiff", "--quiet"]) == 2
     assert "--format: 'tiff'" in capsys.readouterr().err
     assert not (tmp_path / "o2").exists()
+
+
+def test_make_report_envelope_section_from_the_sweeps_rows():
+    from types import SimpleNamespace
+
+    from harness.reports import make_report
+
+    assert ("envelope" in dict(make_report.SWEEPS))
+    plan = sw.plan_sweep(ROOT / "scenarios" / "sweeps" / "envelope.yaml")
+    rows = made_up_rows(plan, lambda p: "landed" if p.resolved["start"]["distance_m"] < 800 else "timeout")
+    lines = make_report.envelope_lines(SimpleNamespace(rows=rows))
+    text = "\n".join(lines)
+    assert "| estimator | runs | landed |" in text
+    assert "| oracle | 100 |" in text and "| quantized | 100 |" in text
+    assert "![landing rate against each sampled key](report/sweeps/envelope/rate_by_key.png)" in text
+    assert "| start distance [m] |" in text.split("| sampled key | influence |")[1].splitlines()[2]

@@ -9,7 +9,10 @@ Sections
    per estimator and the estimates overlaid (the paper's Fig. 1).
 2. JSBSim's c172p, ``scenarios/headwind5.yaml``, with the quantized estimator:
    landing metrics and the state, path and camera figures (the paper's Fig. 2).
-3. (hook) a sweep heatmap section, see :func:`sweep_section`.
+3. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`; the last,
+   ``scenarios/sweeps/envelope.yaml``, is the landing envelope: outcome rates
+   with Wilson 95 % intervals per estimator, the landing rate against each
+   sampled key and the outcome scatter (:func:`envelope_lines`).
 
 Every number in the report is read back from the runs' ``summary.json`` files
 by this script; nothing is typed in.
@@ -261,18 +264,19 @@ SWEEPS = (
     ("wind-resolution", "Where vision-only landing works: wind x camera resolution"),
     ("window-linear", "Bounded per-frame cost: the windowed estimator against the full batch, linear plant"),
     ("window-jsbsim", "Bounded per-frame cost: the windowed estimator against the full batch, JSBSim"),
+    ("envelope", "The landing envelope: sampled conditions, quantized estimator against the oracle"),
 )
 
 
 def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
-    """Sections 3-7: the shipped sweeps, run fresh, with their tables and heatmaps.
+    """Sections 3-8: the shipped sweeps, run fresh, with their tables and figures.
 
     Each sweep's summary.csv, report.md and heatmaps are kept under
     ``report/sweeps/<name>/`` (its run folders are not committed).
     """
     if runs.skip_sweeps:
         return ["## Sweeps", "", "Skipped (`--skip-sweeps`).", ""]
-        from harness.reports import criteria_table
+    from harness.reports import criteria_table
     from harness.reports import estimator_table
     from harness.reports import window_table
     from harness.experiment.sweep import sweep
@@ -300,6 +304,8 @@ def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
                   f"Table: [summary.csv](report/sweeps/{name}/summary.csv).", ""]
         if name == "estimators-linear":
             lines += [estimator_table.table(rows), ""]
+        elif name == "envelope":
+            lines += envelope_lines(res, name)
         elif name in ("window-linear", "window-jsbsim"):
             if name == "window-linear":
                 text = window_table.table(rows)
@@ -316,6 +322,21 @@ def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
                 lines += [f"![{png.stem}](report/sweeps/{name}/{png.name})", ""]
         _ = res
     return lines
+
+
+def envelope_lines(res, name: str = "envelope") -> list[str]:
+    """The envelope sweep's section body: every outcome's rate with its Wilson
+    95 % interval per estimator, the rate-by-key and outcome-scatter figures,
+    each sampled key's influence and the landing rate per bin (all from the
+    sweep's own rows, as in its report.md)."""
+    from harness.experiment.sweep import plan_sweep
+    from harness.experiment.sweep_figures import outcome_table_lines, sampled_lines
+
+    plan = plan_sweep(REPO / "scenarios" / "sweeps" / f"{name}.yaml")
+    rows = res.rows
+    return (outcome_table_lines(plan, rows) + [""]
+            + sampled_lines(plan, rows, prefix=f"report/sweeps/{name}/")
+            + [f"Full sweep report: [report.md](report/sweeps/{name}/report.md).", ""])
 
 
 # ------------------------------------------------------------------ main
