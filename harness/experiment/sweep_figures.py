@@ -640,6 +640,11 @@ def write_outcome_scatter(plan: SweepPlan, rows: list[dict], out_dir: Path, form
             setter(label(key))
             if b["kind"] == "choice":
                 (ax.set_xticks if axis == "x" else ax.set_yticks)(b["centres"], b["labels"], fontsize=7)
+                (ax.set_xlim if axis == "x" else ax.set_ylim)(-0.5, len(b["centres"]) - 0.5)
+            elif b["edges"][-1] > b["edges"][0]:  # the whole sampled range, so the envelope shows
+                lo, hi = b["edges"][0], b["edges"][-1]
+                pad = 0.03 * (hi - lo)
+                (ax.set_xlim if axis == "x" else ax.set_ylim)(lo - pad, hi + pad)
         ax.set_title(_group_name(gkeys, gval), fontsize=9)
         ax.grid(color="#eeeeee")
     handles: dict = {}
