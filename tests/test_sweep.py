@@ -116,7 +116,7 @@ def test_points_cross_the_grid_and_accept_nested_or_dotted_keys(tmp_path):
     ("name: a/b\ngrid: {seed: [1]}\n", "name: 'a/b' must not contain path separators"),
     ("points: [{seed: 1}, {seed: 1}]\n", "points[1]: repeats points[0]"),
     ("grid: {seed: [1]}\npoints: [{seed: 2}]\n", "points[0].seed: also a grid key"),
-    ("name: x\n", "grid: missing (a sweep needs grid or points)"),
+    ("name: x\n", "grid: missing (a sweep needs grid, points or samples)"),
 ])
 def test_sweep_file_problems_name_key_and_value(tmp_path, body, expected):
     with pytest.raises(ScenarioError) as exc:
@@ -192,7 +192,7 @@ def test_failures_are_recorded_and_the_sweep_goes_on(tmp_path):
     assert (out / "heatmap_success_rate.png").stat().st_size > 1000
     assert (out / "heatmap_gs_error_rms_deg.png").stat().st_size > 1000
     report = (out / "report.md").read_text()
-    assert "| quantized | 640 | 1.0 | 1 | 1 | 0 | 0.00 | n/a |" in report
+    assert "| 640 | 1 | 1 | 1 | 0 | 0.00 | [0.00, 0.79] | n/a |" in report
     assert "worker died (exit code 3)" in report
 
 

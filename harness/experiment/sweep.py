@@ -1,4 +1,5 @@
-"""Sweeps: a grid of scenario overrides, run in isolated worker processes.
+"""Sweeps: a grid, points and samples of scenario overrides, run in isolated
+worker processes.
 
 A sweep file (see :func:`harness.scenario.load_sweep_file`)::
 
@@ -13,18 +14,26 @@ A sweep file (see :func:`harness.scenario.load_sweep_file`)::
     points:                          # optional; crossed with the grid
       - {estimator.kind: quantized}
       - {estimator: {kind: basic, iterations: 3}}
+    samples:                         # optional; crossed with grid and points
+      n: 100                         # (see harness.experiment.sampling)
+      method: sobol                  # sobol | lhs | random
+      ranges: {weight_lb: [1900, 2550]}
+      choices: {wind.turbulence: [{enabled: false}, {enabled: true, severity: 1}]}
 
-Every point is validated (``build_scenario`` on the merged mapping) before
+Points are ordered points outermost, then samples, then grid axes. Every
+point is validated (``build_scenario`` on the merged mapping) before
 anything runs. Each run goes to its own Python process (a fresh interpreter
 per run: one JSBSim per process, BLAS pinned to one thread, a hung or dying
 run cannot take the sweep with it) and writes a normal run folder
-``DIR/runs/<run-id>/``; ``DIR/summary.csv`` gets one row per finished run and
-is rewritten atomically as runs complete; ``DIR/logs/<run-id>.log`` holds the
-run's stdout and stderr. At the end come ``DIR/heatmap_<metric>.png`` and
-``DIR/report.md``.
+``DIR/runs/<run-id>/``; ``DIR/summary.csv`` gets one row per finished run
+(every swept and sampled key's resolved value, defaults included) and is
+rewritten atomically as runs complete; ``DIR/logs/<run-id>.log`` holds the
+run's stdout and stderr. At the end come the figures and ``DIR/report.md``
+(:mod:`harness.experiment.sweep_figures`).
 
 Determinism: a point's run id and (unless ``seed`` is swept) its seed are a
-hash of the sweep name and the point's canonical override text, and
+hash of the sweep name and the point's canonical override text (and sample
+index), the samples are drawn from a generator seeded by the sweep name, and
 summary.csv rows are in point order and read back from each run's
 ``summary.json``, so the file does not depend on the number of workers, the
 order of completion, or whether a run was resumed.
@@ -34,7 +43,6 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import hashlib
-import io
 import itertools
 import json
 import math
@@ -82,7 +90,8 @@ class SweepPoint:
     Attributes
     ----------
     index : int
-        Position in the sweep (points outermost, then grid axes in file order).
+        Position in the sweep (points outermost, then samples, then grid axes
+        in file order).
     run_id : str
         ``p<index>-<hash8>``; the run folder's name.
     overrides : dict
@@ -94,6 +103,9 @@ class SweepPoint:
         The merged scenario mapping the run is built from.
     resolved : dict
         The fully resolved scenario (defaults filled in), for figure axes.
+    sample : int or None
+        Which drawn sample of a sampled sweep the point holds (None without
+        ``samples:``).
     """
 
     index: int
@@ -102,6 +114,7 @@ class SweepPoint:
     seed: int
     data: dict
     resolved: dict
+    sample: int | None = None
 
 
 @dataclass
@@ -114,10 +127,27 @@ class SweepPlan:
     points: list[SweepPoint]
     #: points dropped because an earlier point resolves to the same values, and the like
     warnings: list[str] = field(default_factory=list)
+    #: the checked ``samples:`` section (None for a grid/points sweep)
+    samples: dict | None = None
+    #: flattened key paths the samples set (``camera.width_px`` for a ``camera`` choice), in order
+    sampled_keys: list[str] = field(default_factory=list)
 
     @property
     def scenario_dir(self) -> Path:
         return self.base.parent
+
+    @property
+    def axis_keys(self) -> list[str]:
+        """Every key path some point overrides (``seed`` apart), in first-seen
+        order: the columns of summary.csv before ``seed``."""
+        keys: list[str] = []
+        seen: set = set()
+        for p in self.points:
+            for k in p.overrides:
+                if k != "seed" and k not in seen:
+                    seen.add(k)
+                    keys.append(k)
+        return keys
 
 
 def _flatten(mapping: dict, prefix: str = "") -> dict:
@@ -137,8 +167,13 @@ def canonical_text(overrides: dict) -> str:
     return json.dumps(overrides, sort_keys=True, separators=(",", ":"), default=str)
 
 
-def point_hash(sweep_name: str, overrides: dict) -> str:
-    return hashlib.sha256(f"{sweep_name}\n{canonical_text(overrides)}".encode()).hexdigest()
+def point_hash(sweep_name: str, overrides: dict, sample: int | None = None) -> str:
+    """A point's hash; a sampled point's includes its sample index, so two
+    samples that draw the same values are two runs (replicates), not one."""
+    text = f"{sweep_name}\n{canonical_text(overrides)}"
+    if sample is not None:
+        text += f"\nsample {sample}"
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def derived_seed(digest: str) -> int:
@@ -156,10 +191,12 @@ def _lookup(mapping: dict, dotted: str, default=None):
 
 
 def count_points(doc: dict) -> int:
-    """How many points a sweep file's grid and points make, without expanding them."""
+    """How many points a sweep file's grid, points and samples make, without expanding them."""
     n = max(1, len(doc["points"]))
     for values in doc["grid"].values():
         n *= len(values)
+    if doc.get("samples"):
+        n *= doc["samples"]["n"]
     return n
 
 
@@ -167,15 +204,18 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS) -> SweepPlan:
     """Read a sweep file and expand and validate all its points.
 
     The points are counted first and a sweep of more than ``max_points`` is
-    refused before any is built; points are then made one at a time, and a
-    point whose overridden keys resolve to the same values as an earlier
-    point's (``320`` and ``320.0`` for an integer key) is dropped with a warning.
+    refused before any is built (or sampled); points are then made one at a
+    time, and a point whose overridden keys resolve to the same values as an
+    earlier point's (``320`` and ``320.0`` for an integer key) is dropped with
+    a warning. Sampled points are never dropped: two samples that draw the
+    same values are replicates with their own seeds.
 
     Raises
     ------
     ScenarioError
         Problems of the sweep file itself, or of any point: one line per
-        problem, prefixed with the point's run id and overrides.
+        problem, prefixed with the point's run id and overrides; a sampled key
+        whose values fail validation gives one line for all its points.
     """
     from harness.experiment.scenario import (apply_override, build_scenario, load_scenario_data, load_sweep_file,
                            scenario_to_dict)
@@ -184,60 +224,103 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS) -> SweepPlan:
     name, base = doc["name"], doc["base"]
     n_points = count_points(doc)
     if n_points > max_points:
+        what = "grid x points x samples" if doc.get("samples") else "grid"
         raise ScenarioError(
-            f"{storage.short_path(doc['path'])}: grid: {n_points:,} points, more than the limit of {max_points:,} "
+            f"{storage.short_path(doc['path'])}: {what}: {n_points:,} points, more than the limit of {max_points:,} "
             "(raise it with --max-points)")
     base_data = load_scenario_data(base)
     grid_axes = [[(key, v) for v in values] for key, values in doc["grid"].items()]
     explicit = doc["points"] or [{}]
+    samples = doc.get("samples")
+    if samples:
+        from harness.experiment.sampling import draw_samples
+
+        drawn: list = draw_samples(samples, name)
+    else:
+        drawn = [None]
     problems: list[str] = []
+    #: sampled key -> [count of points it fails, first problem line]
+    sample_problems: dict[str, list] = {}
     points: list[SweepPoint] = []
     warnings: list[str] = []
+    sampled_keys: list[str] = []
     seen: dict[str, str] = {}
     index = 0
     for pi, extra in enumerate(explicit):
-        for combo in itertools.product(*grid_axes):
-            overrides: dict = {}
-            clashes = []
-            for key, value in list(combo) + list(extra.items()):
-                flat = _flatten({key: value}) if isinstance(value, dict) else {key: value}
-                for k, v in flat.items():
-                    if k in overrides:
-                        clashes.append(k)
-                    overrides[k] = v
-            digest = point_hash(name, overrides)
-            run_id = f"p{index:04d}-{digest[:8]}"
-            label = f"{run_id} ({_short_label(overrides)})"
-            for k in clashes:
-                problems.append(f"{label}: {k}: set twice (by the grid and by points[{pi}])")
-            seed = overrides.get("seed", derived_seed(digest))
-            data = apply_override(base_data, ["name"], f"{name}-{run_id}")
-            if "seed" not in overrides:
-                data = apply_override(data, ["seed"], seed)
-            for k, v in overrides.items():
-                data = apply_override(data, k.split("."), v)
-            try:
-                scenario = build_scenario(data, base.parent)
-            except ScenarioError as exc:
-                problems.extend(f"{label}: {p}" for p in exc.problems)
-                resolved = {}
-            else:
-                resolved = scenario_to_dict(scenario)
-                seed = scenario.seed
-                same = _resolved_key(overrides, resolved)
-                if same in seen:
-                    warnings.append(f"{_short_label(overrides)}: resolves to the same point as "
-                                    f"{seen[same]} (dropped)")
-                    continue
-                seen[same] = _short_label(overrides)
-            points.append(SweepPoint(index, run_id, overrides, seed, data, resolved))
-            index += 1
-            if len(problems) > 200:  # enough to fix the file by; stop building points
-                problems.append("... (stopped after 200 problems)")
-                raise ScenarioError(problems)
+        for si, sample in enumerate(drawn):
+            for combo in itertools.product(*grid_axes):
+                overrides: dict = {}
+                source: dict = {}
+                clashes = []
+                items = [(k, v, "the grid") for k, v in combo] + [(k, v, f"points[{pi}]") for k, v in extra.items()]
+                if sample is not None:
+                    items += [(k, v, "samples") for k, v in sample.items()]
+                for key, value, where in items:
+                    flat = _flatten({key: value}) if isinstance(value, dict) else {key: value}
+                    for k, v in flat.items():
+                        if k in overrides:
+                            clashes.append((k, source[k], where))
+                        overrides[k] = v
+                        source[k] = where
+                        if where == "samples" and k not in sampled_keys:
+                            sampled_keys.append(k)
+                sample_index = si if sample is not None else None
+                digest = point_hash(name, overrides, sample_index)
+                run_id = f"p{index:04d}-{digest[:8]}"
+                label = f"{run_id} ({_short_label(overrides)})"
+                for k, first, second in clashes:
+                    problems.append(f"{label}: {k}: set twice (by {first} and by {second})")
+                seed = overrides.get("seed", derived_seed(digest))
+                data = apply_override(base_data, ["name"], f"{name}-{run_id}")
+                if "seed" not in overrides:
+                    data = apply_override(data, ["seed"], seed)
+                for k, v in overrides.items():
+                    data = apply_override(data, k.split("."), v)
+                try:
+                    scenario = build_scenario(data, base.parent)
+                except ScenarioError as exc:
+                    for prob in exc.problems:
+                        key = next((k for k, w in source.items() if w == "samples" and prob.startswith(k + ":")),
+                                   None)
+                        if key is None:
+                            problems.append(f"{label}: {prob}")
+                        else:
+                            entry = sample_problems.setdefault(key, [0, f"{label}: {prob}"])
+                            entry[0] += 1
+                    resolved = {}
+                else:
+                    resolved = scenario_to_dict(scenario)
+                    seed = scenario.seed
+                    same = _resolved_key(overrides, resolved)
+                    if sample_index is not None:
+                        same += f"\nsample {sample_index}"
+                    if same in seen:
+                        warnings.append(f"{_short_label(overrides)}: resolves to the same point as "
+                                        f"{seen[same]} (dropped)")
+                        continue
+                    seen[same] = _short_label(overrides)
+                points.append(SweepPoint(index, run_id, overrides, seed, data, resolved, sample_index))
+                index += 1
+                if len(problems) > 200:  # enough to fix the file by; stop building points
+                    problems.append("... (stopped after 200 problems)")
+                    raise ScenarioError(_sample_lines(sample_problems, samples, n_points) + problems)
+    problems = _sample_lines(sample_problems, samples, n_points) + problems
     if problems:
         raise ScenarioError(problems)
-    return SweepPlan(name, doc["path"], doc["text"], base, doc["grid"], points, warnings)
+    return SweepPlan(name, doc["path"], doc["text"], base, doc["grid"], points, warnings, samples, sampled_keys)
+
+
+def _sample_lines(sample_problems: dict, samples: dict | None, n_points: int) -> list[str]:
+    """One line per sampled key whose drawn values fail validation."""
+    lines = []
+    for key, (count, first) in sample_problems.items():
+        where = next((f"samples.ranges.{k} {list(samples['ranges'][k])}" for k in samples["ranges"]
+                      if key == k), None)
+        if where is None:
+            where = next((f"samples.choices.{k}" for k in samples["choices"] if key == k or key.startswith(k + ".")),
+                         f"samples: {key}")
+        lines.append(f"{where}: {count} of {n_points} points invalid; first {first}")
+    return lines
 
 
 def _resolved_key(overrides: dict, resolved: dict) -> str:
@@ -542,19 +625,41 @@ def _row(point: SweepPoint, result: dict, summary: dict | None) -> dict:
     return row
 
 
+_MISSING = object()
+
+
+def axis_value(point: SweepPoint, key: str):
+    """The value a point runs with for an axis key: the resolved scenario's
+    (defaults included), or the override itself for a key the resolved
+    scenario does not hold (a plug-in's option); None when neither has it."""
+    value = _lookup(point.resolved, key, _MISSING)
+    if value is _MISSING:
+        return point.overrides.get(key)
+    return value
+
+
 def write_summary_csv(path: Path, plan: SweepPlan, rows: dict) -> list[dict]:
-    """Write the finished runs' rows in point order; returns them (flat)."""
-    axis_cols: list[str] = []
-    for p in plan.points:
-        for k in p.overrides:
-            if k != "seed" and k not in axis_cols:
-                axis_cols.append(k)
+    """Write the finished runs' rows in point order; returns them (flat).
+
+    Every key some point sets (grid, points, samples) is a column holding the
+    value each run ran with, defaults included (a point that does not set
+    ``start.distance_m`` shows the base's 250, not a blank); a sampled sweep
+    also gets a ``sample`` column (the drawn sample's index)."""
+    axis_cols = plan.axis_keys
+    by_id = {p.run_id: p for p in plan.points}
     ordered = [rows[p.run_id] for p in plan.points if p.run_id in rows]
-    metric_cols = sorted({k for r in ordered for k in r["_metrics"]} - set(axis_cols) - {"run_id", "status", "error"})
-    columns = list(LEAD_COLUMNS) + axis_cols + ["seed", "outcome"] + metric_cols + list(TAIL_COLUMNS)
+    lead = list(LEAD_COLUMNS) + axis_cols + (["sample"] if plan.samples else [])
+    metric_cols = sorted({k for r in ordered for k in r["_metrics"]} - set(lead) - {"seed", "outcome", "status",
+                                                                                    "error", "wall_s"})
+    columns = lead + ["seed", "outcome"] + metric_cols + list(TAIL_COLUMNS)
     flat = []
     for r in ordered:
+        p = by_id[r["run_id"]]
         f = {k: v for k, v in r.items() if k != "_metrics"}
+        for k in axis_cols:
+            f[k] = axis_value(p, k)
+        if plan.samples:
+            f["sample"] = p.sample
         for k, v in r["_metrics"].items():
             f.setdefault(k, v)
         flat.append(f)
@@ -681,7 +786,8 @@ class SweepResult:
 
 def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: float = DEFAULT_TIMEOUT_S,
           dask_address: str | None = None, progress: bool = True, run_fn=execute_run,
-          run_figures: bool = False, heatmap_axes: tuple[str, str, str] | None = None) -> SweepResult:
+          run_figures: bool = False, heatmap_axes: tuple[str, str, str] | None = None,
+          formats=()) -> SweepResult:
     """Run a sweep into ``out_dir``.
 
     Parameters
@@ -707,6 +813,8 @@ def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: f
         Also draw each run's own figures (slow; off for sweeps).
     heatmap_axes : (x_key, y_key, panel_key), optional
         Default: :func:`choose_heatmap_axes`.
+    formats : iterable of ``"pdf"``, ``"svg"``
+        Also write every figure in these vector formats (PNG always).
     """
     if not isinstance(plan, SweepPlan):
         plan = plan_sweep(plan)
@@ -714,6 +822,7 @@ def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: f
         raise ScenarioError(f"--workers: expected an integer >= 1, got {workers!r}")
     if not (isinstance(timeout_s, (int, float)) and math.isfinite(timeout_s) and timeout_s > 0):
         raise ScenarioError(f"--timeout: expected a number of seconds > 0, got {timeout_s!r}")
+    formats = check_formats(formats)
     ref = function_ref(run_fn)
     out_dir = _check_sweep_dir(out_dir, resume)
     # connect first: an unreachable scheduler leaves no half-made sweep folder
@@ -729,11 +838,30 @@ def sweep(plan, out_dir, *, workers: int = 1, resume: bool = False, timeout_s: f
         if not resume and [n for n in os.listdir(out_dir) if n != storage.SWEEP_LOCK_NAME]:
             raise FileExistsError(_not_empty_message(out_dir))
         return _sweep_locked(plan, out_dir, workers, resume, timeout_s, client, progress, run_fn, ref,
-                             run_figures, heatmap_axes)
+                             run_figures, heatmap_axes, tuple(formats))
     finally:
         folder_lock.release()
         if client is not None:
             client.close()
+
+
+#: figure formats: PNG always, these on request (``--format``)
+FIGURE_FORMATS = ("png", "pdf", "svg")
+
+
+def check_formats(formats) -> tuple[str, ...]:
+    """``--format`` values (``pdf``, ``svg``, ``png``; a comma list or a list of them) as a tuple."""
+    if isinstance(formats, str):
+        formats = [formats]
+    out: list[str] = []
+    for item in formats or ():
+        for f in str(item).split(","):
+            f = f.strip().lower()
+            if f not in FIGURE_FORMATS:
+                raise ScenarioError(f"--format: {f!r} is not a figure format (expected {', '.join(FIGURE_FORMATS)})")
+            if f != "png" and f not in out:
+                out.append(f)
+    return tuple(out)
 
 
 def _not_empty_message(out_dir: Path) -> str:
@@ -790,7 +918,7 @@ def _connect_dask(address):
 
 
 def _sweep_locked(plan, out_dir, workers, resume, timeout_s, dask_address, progress, run_fn, ref,
-                  run_figures, heatmap_axes) -> SweepResult:
+                  run_figures, heatmap_axes, formats=()) -> SweepResult:
     """The sweep, in its folder, holding the folder's lock (``dask_address`` is a client or None)."""
     complete_files, complete_keys = _completion_rule(run_fn)
     runs_dir, logs_dir = out_dir / "runs", out_dir / "logs"
@@ -858,11 +986,15 @@ def _sweep_locked(plan, out_dir, workers, resume, timeout_s, dask_address, progr
     n_failed = sum(1 for r in flat if r["status"] == FAILED)
     result = SweepResult(out_dir, flat, len(flat) - n_failed, n_failed, n_resumed, elapsed)
     try:
-        axes = heatmap_axes or choose_heatmap_axes(plan)
-        result.figures = write_heatmaps(plan, flat, out_dir, *axes)
-        write_report(plan, flat, out_dir, *axes, result=result)
+        from harness.experiment.sweep_figures import write_figures, write_report
+
+        result.figures = write_figures(plan, flat, out_dir, heatmap_axes, formats)
     except Exception as exc:  # figures must never lose a sweep's data
-        result.warnings.append(f"figures/report failed: {type(exc).__name__}: {exc}")
+        result.warnings.append(f"figures failed: {type(exc).__name__}: {exc}")
+    try:
+        write_report(plan, flat, out_dir, heatmap_axes, result=result)
+    except Exception as exc:
+        result.warnings.append(f"report failed: {type(exc).__name__}: {exc}")
     return result
 
 
@@ -899,11 +1031,12 @@ def run_sweep(args) -> int:
     out = Path(args.out) if getattr(args, "out", None) else Path("results") / "sweeps" / plan.name
     timeout = args.timeout if getattr(args, "timeout", None) is not None else DEFAULT_TIMEOUT_S
     workers = cap_workers(args.workers)
+    formats = check_formats(getattr(args, "format", None) or ())
     for w in plan.warnings:
         print(f"warning: {w}", file=sys.stderr)
     try:
         res = sweep(plan, out, workers=workers, resume=args.resume, timeout_s=timeout,
-                    dask_address=getattr(args, "dask", None), progress=not args.quiet)
+                    dask_address=getattr(args, "dask", None), progress=not args.quiet, formats=formats)
     except KeyboardInterrupt:
         print(f"sweep interrupted; finished runs are in {out / 'summary.csv'}; "
               "continue with --resume", file=sys.stderr)
@@ -921,172 +1054,20 @@ def run_sweep(args) -> int:
 
 
 # --------------------------------------------------------------- figures, report
+# drawn by harness.experiment.sweep_figures (imported here lazily: a run's
+# process imports this module and must start without numpy or matplotlib)
 
 
-def _is_number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
+def choose_heatmap_axes(plan: SweepPlan):
+    """See :func:`harness.experiment.sweep_figures.choose_heatmap_axes`."""
+    from harness.experiment.sweep_figures import choose_heatmap_axes as choose
 
-
-def choose_heatmap_axes(plan: SweepPlan) -> tuple[str, str, str]:
-    """The two heatmap axes and the panel key.
-
-    The defaults (headwind x camera width, a panel per estimator) when the
-    sweep varies either of them; otherwise the sweep's first varying numeric
-    key paths (in file order), so any two-axis sweep gets a useful map.
-    """
-    varying = []
-    for p in plan.points:
-        for k in p.overrides:
-            if k in ("seed", DEFAULT_PANEL_KEY) or k in varying:
-                continue
-            values = {json.dumps(_lookup(q.resolved, k), default=str) for q in plan.points}
-            if len(values) > 1 and all(_is_number(_lookup(q.resolved, k)) for q in plan.points):
-                varying.append(k)
-    x, y = DEFAULT_X_KEY, DEFAULT_Y_KEY
-    if x not in varying and y not in varying:
-        rest = list(varying)
-        x = rest.pop(0) if rest else x
-        y = rest.pop(0) if rest else y
-    elif x not in varying:
-        x = next((k for k in varying if k != y), x)
-    elif y not in varying:
-        y = next((k for k in varying if k != x), y)
-    return x, y, DEFAULT_PANEL_KEY
-
-
-def _sorted_values(values):
-    vals = list(dict.fromkeys(values))
-    if all(_is_number(v) for v in vals):
-        return sorted(vals)
-    return sorted(vals, key=str)
-
-
-def aggregate_cells(plan: SweepPlan, rows: list[dict], x_key: str, y_key: str, panel_key: str) -> dict:
-    """Per (panel, y, x) cell: runs, failed, landings, success rate (failed
-    runs count as not landed) and the mean glide-slope rms error of the
-    runs that report one."""
-    from harness.experiment.supervisor import SUCCESS_OUTCOMES  # numpy-free child start (see _child_main)
-
-    by_id = {p.run_id: p for p in plan.points}
-    cells: dict = {}
-    for r in rows:
-        p = by_id[r["run_id"]]
-        key = (_lookup(p.resolved, panel_key), _lookup(p.resolved, y_key), _lookup(p.resolved, x_key))
-        c = cells.setdefault(key, {"runs": 0, "failed": 0, "landed": 0, "gs": []})
-        c["runs"] += 1
-        c["failed"] += r["status"] == FAILED
-        c["landed"] += r["status"] == OK and r.get("outcome") in SUCCESS_OUTCOMES
-        gs = r.get("gs_error_rms_deg")
-        if r["status"] == OK and _is_number(gs) and math.isfinite(gs):
-            c["gs"].append(float(gs))
-    for c in cells.values():
-        c["success_rate"] = c["landed"] / c["runs"]
-        c["gs_error_rms_deg"] = sum(c["gs"]) / len(c["gs"]) if c["gs"] else float("nan")
-    return cells
-
-
-HEATMAP_METRICS = (
-    ("success_rate", "success rate (landed), mean over seeds", "RdYlGn", (0.0, 1.0)),
-    ("gs_error_rms_deg", "glide-slope error rms [deg], mean over seeds", "viridis", None),
-)
+    return choose(plan)
 
 
 def write_heatmaps(plan: SweepPlan, rows: list[dict], out_dir: Path, x_key: str = DEFAULT_X_KEY,
-                   y_key: str = DEFAULT_Y_KEY, panel_key: str = DEFAULT_PANEL_KEY) -> list[Path]:
-    """``out_dir/heatmap_<metric>.png``: x_key across, y_key up, a panel per
-    panel_key value, each cell annotated with its value."""
-    import numpy as np
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+                   y_key: str = DEFAULT_Y_KEY, panel_key: str = DEFAULT_PANEL_KEY, formats=()) -> list[Path]:
+    """See :func:`harness.experiment.sweep_figures.write_heatmaps`."""
+    from harness.experiment.sweep_figures import write_heatmaps as draw
 
-    if not rows:
-        return []
-    cells = aggregate_cells(plan, rows, x_key, y_key, panel_key)
-    panels = _sorted_values(k[0] for k in cells)
-    ys = _sorted_values(k[1] for k in cells)
-    xs = _sorted_values(k[2] for k in cells)
-    written = []
-    for metric, title, cmap, limits in HEATMAP_METRICS:
-        grids = []
-        for panel in panels:
-            g = np.full((len(ys), len(xs)), np.nan)
-            for (pv, yv, xv), c in cells.items():
-                if pv == panel:
-                    g[ys.index(yv), xs.index(xv)] = c[metric]
-            grids.append(g)
-        finite = np.concatenate([g[np.isfinite(g)] for g in grids]) if grids else np.array([])
-        vmin, vmax = limits if limits else ((float(finite.min()), float(finite.max())) if finite.size else (0, 1))
-        if vmax <= vmin:
-            vmax = vmin + 1e-9
-        fig = Figure(figsize=(1.0 + 0.9 * len(xs) * len(panels) + 1.0, 1.2 + 0.6 * len(ys) + 0.6),
-                     constrained_layout=True)
-        FigureCanvasAgg(fig)
-        axs = fig.subplots(1, len(panels), squeeze=False)[0]
-        im = None
-        for ax, panel, g in zip(axs, panels, grids):
-            im = ax.imshow(np.ma.masked_invalid(g), origin="lower", aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax)
-            ax.set_xticks(range(len(xs)), [f"{v:g}" if _is_number(v) else str(v) for v in xs])
-            ax.set_yticks(range(len(ys)), [f"{v:g}" if _is_number(v) else str(v) for v in ys])
-            ax.set_xlabel(x_key)
-            ax.set_ylabel(y_key)
-            ax.set_title(f"{panel_key} = {panel}")
-            for i in range(len(ys)):
-                for j in range(len(xs)):
-                    v = g[i, j]
-                    text = "n/a" if not np.isfinite(v) else f"{v:.2f}"
-                    shade = 0.5 if not np.isfinite(v) else (v - vmin) / (vmax - vmin)
-                    color = "black" if 0.25 < shade < 0.8 or cmap == "RdYlGn" else "white"
-                    ax.text(j, i, text, ha="center", va="center", fontsize=8, color=color)
-        fig.colorbar(im, ax=list(axs), shrink=0.9)
-        fig.suptitle(f"{plan.name}: {title}")
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110)
-        path = Path(out_dir) / f"heatmap_{metric}.png"
-        storage.write_bytes_atomic(path, buf.getvalue())
-        written.append(path)
-    return written
-
-
-def write_report(plan: SweepPlan, rows: list[dict], out_dir: Path, x_key: str, y_key: str, panel_key: str,
-                 result: SweepResult | None = None) -> Path:
-    """``out_dir/report.md``: the per-cell table, the heatmaps, the failed runs."""
-    cells = aggregate_cells(plan, rows, x_key, y_key, panel_key)
-    n_failed = sum(r["status"] == FAILED for r in rows)
-    lines = [f"# Sweep `{plan.name}`", "",
-             f"- sweep file: `{plan.path}`", f"- base scenario: `{plan.base}`",
-             f"- runs: {len(plan.points)} planned, {len(rows)} finished, {n_failed} failed"]
-    if result is not None:
-        lines.append(f"- this invocation: {result.n_ok + result.n_failed - result.n_resumed} runs in "
-                     f"{result.elapsed_s:.1f} s ({result.runs_per_min:.2f} runs/min), "
-                     f"{result.n_resumed} resumed")
-    lines += ["- per-run data: `summary.csv`, run folders in `runs/`, logs in `logs/`", ""]
-    for metric, title, _cmap, _lim in HEATMAP_METRICS:
-        if (Path(out_dir) / f"heatmap_{metric}.png").exists():
-            lines += [f"![{title}](heatmap_{metric}.png)", ""]
-    lines += ["## Results per cell", "",
-              "Success rate: outcome == landed over all runs of the cell (failed runs count as "
-              "not landed); glide-slope error: mean `gs_error_rms_deg` of the runs that report one.", "",
-              f"| {panel_key} | {y_key} | {x_key} | runs | failed | landed | success rate | gs error rms [deg] |",
-              "|---|---|---|---|---|---|---|---|"]
-    panels = _sorted_values(k[0] for k in cells)
-    ys = _sorted_values(k[1] for k in cells)
-    xs = _sorted_values(k[2] for k in cells)
-    for pv in panels:
-        for yv in ys:
-            for xv in xs:
-                c = cells.get((pv, yv, xv))
-                if c is None:
-                    continue
-                gs = c["gs_error_rms_deg"]
-                gs_s = f"{gs:.3f}" if math.isfinite(gs) else "n/a"
-                lines.append(f"| {pv} | {yv} | {xv} | {c['runs']} | {c['failed']} | {c['landed']} | "
-                             f"{c['success_rate']:.2f} | {gs_s} |")
-    failed = [r for r in rows if r["status"] == FAILED]
-    if failed:
-        lines += ["", "## Failed runs", "", "| run | error |", "|---|---|"]
-        for r in failed:
-            err = str(r.get("error", "")).replace("|", "\\|")
-            lines.append(f"| `{r['run_id']}` | {err} |")
-    path = Path(out_dir) / "report.md"
-    storage.write_text_atomic(path, "\n".join(lines) + "\n")
-    return path
+    return draw(plan, rows, out_dir, x_key, y_key, panel_key, formats=formats)
