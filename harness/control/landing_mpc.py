@@ -57,7 +57,7 @@ import scipy.sparse as sp
 
 from harness.config import ModelParams
 from harness.control import qp
-from harness.control.mpc import DEG, ControlResult, lti_matrices, transformed_state
+from harness.control.mpc import DEG, ControlResult, EstimateController, lti_matrices, transformed_state
 from harness.settings import Settings, setting
 
 #: how the plan's flight-path coefficients are kept plausible
@@ -433,61 +433,15 @@ class LandingMPC:
         return res, (lambda x: Ly @ x[:N] + ly)
 
 
-class LandingMPCController:
+class LandingMPCController(EstimateController):
     """The ``landing_mpc`` controller: :class:`LandingMPC` on the estimator's identified model."""
 
     kind = "landing_mpc"
     Settings = LandingMPCSettings
     log_columns = MappingProxyType({"mpc_ok": "", "mpc_fov_slack_deg": float("nan")})
+    violation_column = "mpc_fov_slack_deg"
 
-    def __init__(self, **settings):
-        self.settings = LandingMPCSettings(**settings)
-        self._mpc: LandingMPC | None = None
-        self._result: ControlResult | None = None
-        self._counts: dict[str, int] = {}
-
-    def reset(self, context) -> None:
-        self._mpc = LandingMPC(self.settings, context.frame_period_s, context.elevator_limit_deg,
-                               context.camera.vfov_deg, context.glide_slope.gamma_r_rad,
-                               prior=context.aircraft.linear_model)
-        self._result = None
-        self._counts = {}
-
-    def _count(self, key: str) -> None:
-        self._counts[key] = self._counts.get(key, 0) + 1
-
-    def step(self, obs) -> float | None:
-        """The elevator [deg from trim] for the next frame, or None to hold the last one."""
-        self._result = None
-        if obs.estimate is None:
-            self._count("mpc_no_estimate")
-            return None
-        outputs = obs.estimate.state_outputs(self.settings.state_lag_frames)
-        if outputs is None:
-            self._count("mpc_state_held")
-            return None
-        theta_p, theta, how = outputs
-        if how == "propagated":
-            self._count("mpc_state_propagated")
-        res = self._mpc.step(obs.k, obs.estimate.params, theta_p, theta, math.radians(obs.elevator_deg))
-        self._result = res
-        if not res.ok:
-            self._count(f"mpc_{res.fallback or res.status}")
-            return None
-        return float(res.elevator_deg)
-
-    def log(self) -> dict:
-        res = self._result
-        if res is None:
-            return {}
-        return {"mpc_ok": int(bool(res.ok)), "mpc_fov_slack_deg": float(res.terminal_violation)}
-
-    def counters(self) -> dict:
-        out = dict(self._counts)
-        for key in ("solver_failures", "invalid_inputs"):
-            if self._mpc is not None and self._mpc.counters.get(key):
-                out[f"mpc_{key}"] = int(self._mpc.counters[key])
-        return out
-
-    def stats(self) -> dict:
-        return {} if self._mpc is None else {k: int(v) for k, v in sorted(self._mpc.counters.items())}
+    def _solver(self, context) -> LandingMPC:
+        return LandingMPC(self.settings, context.frame_period_s, context.elevator_limit_deg,
+                          context.camera.vfov_deg, context.glide_slope.gamma_r_rad,
+                          prior=context.aircraft.linear_model)

@@ -508,27 +508,31 @@ class MPC:
         )
 
 
-class MPCController:
-    """The ``paper_mpc`` controller (§VI, exactly the paper's): :class:`MPC` on the estimator's identified model.
+class EstimateController:
+    """A controller that solves one problem per frame on the estimator's identified model.
 
     Each frame it takes ``theta_p`` and ``theta`` at frames ``k - 1`` and ``k``
     from the estimate (:meth:`~harness.estimation.estimator.Estimate.state_outputs`)
-    and solves one QP; a failed solve holds the last command (``None``).
+    and calls its solver's ``step``; a failed solve holds the last command
+    (``None``). Subclasses set ``Settings``, ``log_columns`` and
+    :meth:`_solver` (what their ``reset`` builds).
     """
 
-    kind = "paper_mpc"
-    Settings = MPCSettings
-    #: timeseries columns this controller adds, with the value on frames it did not run
-    log_columns = MappingProxyType({"mpc_ok": "", "mpc_terminal_violation": float("nan")})
+    Settings = None
+    #: the timeseries column that carries the solver's :attr:`ControlResult.terminal_violation`
+    violation_column = "mpc_terminal_violation"
 
     def __init__(self, **settings):
-        self.settings = MPCSettings(**settings)
-        self._mpc: MPC | None = None
+        self.settings = self.Settings(**settings)
+        self._mpc = None
         self._result: ControlResult | None = None
         self._counts: dict[str, int] = {}
 
+    def _solver(self, context):
+        raise NotImplementedError
+
     def reset(self, context) -> None:
-        self._mpc = MPC(self.settings, context.frame_period_s, context.elevator_limit_deg)
+        self._mpc = self._solver(context)
         self._result = None
         self._counts = {}
 
@@ -556,11 +560,11 @@ class MPCController:
         return float(res.elevator_deg)
 
     def log(self) -> dict:
-        """This frame's :attr:`log_columns` (empty when the MPC did not solve a QP)."""
+        """This frame's :attr:`log_columns` (empty when the solver was not called)."""
         res = self._result
         if res is None:
             return {}
-        return {"mpc_ok": int(bool(res.ok)), "mpc_terminal_violation": float(res.terminal_violation)}
+        return {"mpc_ok": int(bool(res.ok)), self.violation_column: float(res.terminal_violation)}
 
     def counters(self) -> dict:
         """Fallbacks by kind, for ``summary.json``."""
@@ -571,5 +575,17 @@ class MPCController:
         return out
 
     def stats(self) -> dict:
-        """The MPC's own counters (steps, solves, terminal violations, horizon shrinks)."""
+        """The solver's own counters (steps, solves, violations, ...)."""
         return {} if self._mpc is None else {k: int(v) for k, v in sorted(self._mpc.counters.items())}
+
+
+class MPCController(EstimateController):
+    """The ``paper_mpc`` controller (§VI, exactly the paper's): :class:`MPC` on the estimator's identified model."""
+
+    kind = "paper_mpc"
+    Settings = MPCSettings
+    #: timeseries columns this controller adds, with the value on frames it did not run
+    log_columns = MappingProxyType({"mpc_ok": "", "mpc_terminal_violation": float("nan")})
+
+    def _solver(self, context) -> MPC:
+        return MPC(self.settings, context.frame_period_s, context.elevator_limit_deg)
