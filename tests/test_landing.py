@@ -128,3 +128,16 @@ def test_sparse_and_condensed_problems_have_the_same_minimizer():
             assert r.ok, r.status
             plans.append(r.planned_u_rad)
         assert np.abs(plans[0] - plans[1]).max() < 1e-4 * DEG
+
+
+def test_true_state_reference_shows_where_the_slope_cannot_be_flown():
+    """The envelope's physical edge (not vision): a true-state tracker and flare lands the
+    paper's 250 m approach but not 1000 m in the same 5 m/s headwind, where the power-off
+    glide's ground ratio (at most about 7.8) cannot hold 1:9; from 1000 m in calm air it lands."""
+    from harness.reports.reference_flight import glide, track
+
+    assert track([])["x_m"] > 0
+    assert track(["start.distance_m=1000"])["x_m"] < -100
+    assert track(["start.distance_m=1000", "wind.headwind_mps=0"])["x_m"] > 0
+    (steady,) = glide(2405, 5.0, [36.0])
+    assert steady["ground_ratio"] < 9.0 < steady["air_ratio"] + 1.0

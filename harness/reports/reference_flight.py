@@ -1,0 +1,119 @@
+"""TRUE-STATE reference flights (not vision): where the power-off c172p can fly the slope at all.
+
+Evidence for the envelope's limits (issue #16): if a flight that knows the true state fails
+somewhere, a vision-only controller has no margin there either. Nothing here is used by a
+run; it flies the harness's JSBSim plant directly.
+
+``glide WEIGHT_LB HEADWIND_MPS [V ...]``
+    the steady power-off glide at each airspeed V (a true-state airspeed and pitch hold from
+    a 3000 m start): the air-mass glide ratio V/sink and the ground ratio (V - headwind)/sink.
+    A 1:9 slope can be held in steady flight only if some ground ratio reaches 9.
+``track KEY=VALUE ...``
+    a true-state glide-path tracker (height and flight-path errors -> pitch -> elevator, the
+    same +-12 deg limit, no field of view) to 6 m main-gear height, then the ``exp_sink`` flare
+    on the true height and pitch; scenario overrides apply to headwind5.
+
+Usage: ``python scripts/reference_flight.py glide 2405 5`` or
+``python scripts/reference_flight.py track start.distance_m=1000``
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from types import SimpleNamespace
+
+import numpy as np
+
+from harness.control.flare import ExpSinkFlare
+from harness.experiment.runner import context_for
+from harness.experiment.scenario import load_scenario
+from harness.interfaces import Interval
+from harness.plants.jsbsim import JSBSimPlant
+
+#: the pitch loop both flights share: elevator deg per deg of pitch error, per deg/s, per deg s
+K_TH, K_Q, K_I = 1.5, 0.3, 1.0
+LIMIT_DEG = 12.0
+
+
+class PitchHold:
+    """A true-state pitch loop on the elevator (nose down positive)."""
+
+    def __init__(self, dt: float):
+        self.dt, self.integral = dt, 0.0
+
+    def command(self, state, theta_c: float) -> float:
+        err = math.degrees(state.theta_rad - theta_c)
+        self.integral += err * self.dt
+        return float(np.clip(K_TH * err + K_Q * math.degrees(state.q_radps) + K_I * self.integral,
+                             -LIMIT_DEG, LIMIT_DEG))
+
+
+def glide(weight_lb: float, headwind_mps: float, airspeeds) -> list[dict]:
+    """The steady glide at each airspeed (the mean over 25-40 s of a held airspeed)."""
+    out = []
+    for v in airspeeds:
+        s = load_scenario("base", [f"weight_lb={weight_lb}", f"wind.headwind_mps={headwind_mps}",
+                                   "start.distance_m=3000", f"start.airspeed_mps={v}"])
+        plant, hold = JSBSimPlant(), PitchHold(s.frame_period_s)
+        st = plant.reset(context_for(s))
+        i_v, samples = 0.0, []
+        for k in range(int(40 / s.frame_period_s)):
+            ev = st.airspeed_mps - v
+            i_v += ev * s.frame_period_s
+            st = plant.step(hold.command(st, math.radians(0.8 * ev + 0.1 * i_v)))
+            if k * s.frame_period_s > 25:
+                samples.append((-st.vz_mps, st.airspeed_mps, st.vx_mps))
+        sink, va, vg = np.mean(samples, axis=0)
+        out.append({"airspeed_mps": va, "sink_mps": sink, "air_ratio": va / sink, "ground_ratio": vg / sink})
+    return out
+
+
+def track(overrides) -> dict:
+    """Fly headwind5 (with ``overrides``) down the slope and flare on the true state."""
+    s = load_scenario("headwind5", list(overrides) + ["flare.kind=exp_sink"])
+    ctx = context_for(s)
+    plant, hold = JSBSimPlant(), PitchHold(s.frame_period_s)
+    st = plant.reset(ctx)
+    flare = ExpSinkFlare()
+    flare.reset(ctx)
+    gamma = math.atan(1.0 / s.glide_slope.ratio)
+    u, flaring, flare_at = 0.0, False, None
+    for _ in range(int(120 / s.frame_period_s)):
+        h_gear = flare.gear_height_m(st.camera.z_m, st.theta_rad)
+        if not flaring:
+            below_m = -st.px_m * math.tan(gamma) - st.pz_m
+            shallow = math.atan2(st.vz_mps, st.vx_mps) + gamma
+            theta_c = min(max(math.radians(2.0) + 0.02 * below_m - shallow, math.radians(-6)), math.radians(12))
+            u = hold.command(st, theta_c)
+            if h_gear <= flare.settings.height_m:
+                flaring, flare_at = True, {"x_m": st.px_m, "height_error_m": -below_m, "airspeed_mps": st.airspeed_mps}
+        if flaring:
+            obs = SimpleNamespace(phase="flare", elevator_deg=u, height={
+                "h": Interval(st.camera.z_m, st.camera.z_m), "theta": Interval(st.theta_rad, st.theta_rad)})
+            u = float(np.clip(flare.step(obs), -s.flare.elevator_limit_deg, s.flare.elevator_limit_deg))
+        st = plant.step(u)
+        if st.on_ground:
+            return {"flare_start": flare_at, "first_contact": st.contact_parts, "x_m": st.px_m,
+                    "sink_mps": -st.vz_mps, "pitch_deg": math.degrees(st.theta_rad), "airspeed_mps": st.airspeed_mps}
+    return {"flare_start": flare_at, "first_contact": None}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="what", required=True)
+    g = sub.add_parser("glide")
+    g.add_argument("weight_lb", type=float)
+    g.add_argument("headwind_mps", type=float)
+    g.add_argument("airspeeds", type=float, nargs="*", default=[30, 33, 36, 40])
+    t = sub.add_parser("track")
+    t.add_argument("overrides", nargs="*")
+    args = ap.parse_args(argv)
+    if args.what == "glide":
+        for r in glide(args.weight_lb, args.headwind_mps, args.airspeeds):
+            print(f"TRUE STATE: V {r['airspeed_mps']:.2f} m/s, sink {r['sink_mps']:.2f} m/s, air L/D "
+                  f"{r['air_ratio']:.2f}, ground ratio {r['ground_ratio']:.2f} (1:9 needs 9)")
+    else:
+        r = track(args.overrides)
+        print(f"TRUE STATE {' '.join(args.overrides) or 'headwind5'}: {r}")
+    return 0
