@@ -212,3 +212,54 @@ def test_excitation_times_must_not_go_back():
         ExcitationConfig(steps=(ExcitationStep(1.0, 1.0), ExcitationStep(0.5, 0.0)))
     assert exc.value.problems == ["steps: times must be non-decreasing, got [1.0, 0.5]"]
     ExcitationConfig(steps=(ExcitationStep(1.0, 1.0), ExcitationStep(1.0, 0.0)))    # equal times are fine
+
+
+# ------------------------------------------------------------ boundaries (mutation survivors)
+
+def test_window_runs_to_the_last_frame_without_disengagement():
+    cols = columns(theta_p=(0.0, 0.0, 0.0, 0.0, 0.05))
+    ev = {"engage_t_s": 0.0, "disengage_t_s": None, "disengage": None, "contact": None, "outcome": None,
+          "outcome_reason": ""}
+    assert metrics.run_metrics(cols, ev, engage_s=0.0, gamma_r_rad=GAMMA)["gs_error_max_deg"] == pytest.approx(
+        math.degrees(0.05))
+
+
+def test_truth_on_an_interval_end_is_inside_and_widths_are_hi_minus_lo():
+    cols = columns(detected=(1, 1, 1, 1, 1))
+    cols["y1_lo"], cols["y1_hi"], cols["y1_true"] = [2.0] * 5, [3.0] * 5, [2.0, 3.0, 2.5, 2.0, 3.0]
+    v, _, widths = metrics.soundness(cols)
+    assert v == 0 and widths["y1"] == pytest.approx(1.0)
+
+
+def test_a_missing_quantity_does_not_stop_the_others_being_checked():
+    cols = columns(detected=(1, 1, 1, 1, 1))
+    for s in ("lo", "hi", "true"):
+        del cols[f"wbp_{s}"]
+    cols["z_true"] = [0.5, 0.5, 99.0, 0.5, 0.5]
+    v, _, widths = metrics.soundness(cols)
+    assert v == 1 and "wbp" not in widths and "z" in widths
+
+
+def test_contact_on_the_threshold_is_on_the_runway():
+    for x in (0.0, 0.5):
+        ev = {"engage_t_s": 0.0, "disengage_t_s": None, "disengage": None, "outcome": Outcome.LANDED,
+              "outcome_reason": "", "contact": {"px_m": x, "vz_mps": -1.0, "airspeed_mps": 30.0, "theta_rad": 0.0,
+                                                "parts": ["main"]}}
+        assert metrics.run_metrics(columns(), ev, engage_s=0.0, gamma_r_rad=GAMMA)["touchdown_on_runway"] is True
+
+
+def test_structure_reason_lists_every_part():
+    c = {"px_m": 100.0, "vz_mps": -0.5, "parts": ["main", "structure"]}
+    assert contact_outcome(c, StopConfig(), 1000.0)[1] == "structure touched the ground (main+structure at first contact)"
+
+
+def test_on_the_ground_is_ground_before_the_contact_is_recorded():
+    sup = Supervisor(StopConfig(), 2.0, 3.0, 1000.0)
+    assert sup.phase_at(4.0, 200, state(on_ground=True), object()) is Phase.GROUND
+
+
+def test_exactly_at_min_height_and_at_the_runway_end_the_run_goes_on():
+    sup = Supervisor(StopConfig(min_height_m=-1.0), 2.0, 3.0, 1000.0)
+    assert not sup.should_stop(1.0, True, state(z=-1.0))
+    assert not sup.should_stop(1.0, True, state(x=1000.0))
+    assert sup.outcome is None
