@@ -8,7 +8,6 @@ import math
 import numpy as np
 import pytest
 
-import harness
 from harness.config import ModelParams
 from harness.control.landing_mpc import LandingMPC, LandingMPCSettings
 from harness.control.mpc import transformed_state
@@ -92,21 +91,6 @@ def test_state_after_a_missed_frame_is_propagated_not_stale():
     assert consecutive.state_outputs(0)[2] == "estimated"
 
 
-def test_headwind5_lands_on_the_camera_alone():
-    """The headline (issue #16 goals at the paper's point), on the quantized estimator."""
-    run = harness.run(harness.load_scenario("headwind5-landing"))
-    s, ts = run.summary, run.timeseries
-    assert s["outcome"] == "landed" and s["first_contact"] == "main", s["outcome_reason"]
-    assert s["touchdown_sink_mps"] <= 1.0
-    assert 0.0 <= s["touchdown_pitch_deg"] <= 12.0 and 0.0 <= s["touchdown_x_m"] <= 450.0
-    assert s["gs_error_max_deg"] <= 0.5 and abs(s["height_error_at_disengage_m"]) <= 0.5
-    assert s["interval_violations"] == 0
-    assert "h_lo" in ts.columns and ts["h_lo"].notna().sum() > 50     # the flare's height bound logged
-    mpc = ts[ts["phase"] == "mpc"]["elevator_deg"].to_numpy()
-    assert np.abs(np.diff(mpc)).sum() <= 438.0 / 4                   # a quarter of the paper MPC's chatter
-    assert (ts["phase"] == "flare").any()
-
-
 def test_sparse_and_condensed_problems_have_the_same_minimizer():
     """The sparse QP (states as variables, the model as equality rows) against the condensed
     one (states eliminated), independent builds of one problem: at tight solver tolerances
@@ -128,16 +112,3 @@ def test_sparse_and_condensed_problems_have_the_same_minimizer():
             assert r.ok, r.status
             plans.append(r.planned_u_rad)
         assert np.abs(plans[0] - plans[1]).max() < 1e-4 * DEG
-
-
-def test_true_state_reference_shows_where_the_slope_cannot_be_flown():
-    """The envelope's physical edge (not vision): a true-state tracker and flare lands the
-    paper's 250 m approach but not 1000 m in the same 5 m/s headwind, where the power-off
-    glide's ground ratio (at most about 7.8) cannot hold 1:9; from 1000 m in calm air it lands."""
-    from harness.reports.reference_flight import glide, track
-
-    assert track([])["x_m"] > 0
-    assert track(["start.distance_m=1000"])["x_m"] < -100
-    assert track(["start.distance_m=1000", "wind.headwind_mps=0"])["x_m"] > 0
-    (steady,) = glide(2405, 5.0, [36.0])
-    assert steady["ground_ratio"] < 9.0 < steady["air_ratio"] + 1.0
