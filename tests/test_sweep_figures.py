@@ -206,3 +206,15 @@ def test_make_report_envelope_section_from_the_sweeps_rows():
     assert "| oracle | 100 |" in text and "| quantized | 100 |" in text
     assert "![landing rate against each sampled key](report/sweeps/envelope/rate_by_key.png)" in text
     assert "| start distance [m] |" in text.split("| sampled key | influence |")[1].splitlines()[2]
+
+
+def test_wilson_interval_contains_the_rate_exactly_at_the_ends():
+    """A rate of 0 or 1 had its interval end 1e-17 past it, and the error bars of
+    rate_by_key.png came out negative (matplotlib refused: the figures were lost)."""
+    from harness.experiment.sweep_figures import wilson_interval
+
+    for n in range(1, 60):
+        assert wilson_interval(0, n)[0] == 0.0 and wilson_interval(n, n)[1] == 1.0
+        for k in range(n + 1):
+            lo, hi = wilson_interval(k, n)
+            assert lo <= k / n <= hi

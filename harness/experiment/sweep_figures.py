@@ -132,7 +132,10 @@ def wilson_interval(k: int, n: int, z: float = Z95) -> tuple[float, float]:
     denom = 1.0 + z2 / n
     centre = (p + z2 / (2 * n)) / denom
     half = z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / denom
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    # exact ends where the algebra says so (rounding would leave 1e-17 outside the rate)
+    lo = 0.0 if k == 0 else max(0.0, centre - half)
+    hi = 1.0 if k == n else min(1.0, centre + half)
+    return (min(lo, p), max(hi, p))
 
 
 def _rate_text(k: int, n: int) -> str:
@@ -566,8 +569,8 @@ def write_rate_by_key(plan: SweepPlan, rows: list[dict], out_dir: Path, formats=
                 lo, hi = wilson_interval(k, len(inb))
                 xs.append(c + offset)
                 ys.append(k / len(inb))
-                lo_err.append(k / len(inb) - lo)
-                hi_err.append(hi - k / len(inb))
+                lo_err.append(max(0.0, k / len(inb) - lo))
+                hi_err.append(max(0.0, hi - k / len(inb)))
                 ns.append(len(inb))
             colour = colours[gi % len(colours)]
             ax.errorbar(xs, ys, yerr=[lo_err, hi_err], fmt="o-", color=colour, capsize=3, ms=4, lw=1,
