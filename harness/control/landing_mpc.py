@@ -132,7 +132,6 @@ class LandingMPC:
         self.y1_max = half - gamma_r_rad - m
         self.settings = settings if settings is not None else qp.default_settings()
         self.counters = _counters()
-        self.last_fov_slack_deg = 0.0
 
     def _hold(self, u_prev, status, reason, counter, t0, n=0, solve_ms=0.0):
         self.counters["fallbacks"] += 1
@@ -192,9 +191,11 @@ class LandingMPC:
             z0 = A @ x0 + B * (u_prev - e0)          # x~(k+1): fixed by the previous command
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(z0)) and math.isfinite(e0)):
             return self._hold(u_prev, "NonFiniteInput", "prediction not finite", "invalid_inputs", t0, N)
-        solve = self._solve_sparse if c.formulation == "sparse" else self._solve_condensed
         with np.errstate(all="ignore"):
-            res, y1_of = solve(params, k, x0, u_prev)
+            if c.formulation == "sparse":
+                res, y1_of = self._solve_sparse(params, k, A, B, e0, z0, u_prev)
+            else:
+                res, y1_of = self._solve_condensed(params, k, x0, u_prev)
         if res is None:
             return self._hold(u_prev, "NonFiniteInput", "prediction not finite", "invalid_inputs", t0, N)
         solve_ms = res.solve_time_s * 1e3
@@ -212,7 +213,6 @@ class LandingMPC:
                 self.counters["fov_active"] += 1
             if viol > 1e-3:
                 self.counters["fov_violations"] += 1
-        self.last_fov_slack_deg = viol
         self.counters["solved"] += 1
         u = float(plan[0])
         return ControlResult(u, u / DEG, True, res.status, solve_ms, viol, plan, None, N,
@@ -241,15 +241,13 @@ class LandingMPC:
         a1[:, 1] = -1.0
         return use, a1
 
-    def _solve_sparse(self, params: ModelParams, k: int, x0, u_prev: float):
+    def _solve_sparse(self, params: ModelParams, k: int, A, B, e0: float, z0, u_prev: float):
         """The QP over the inputs and the predicted states, the model as equality rows.
 
         Variables ``[U (N), Z (4N), slacks]``; the same minimizer as the condensed
         problem (tested), with a banded, sparse structure Clarabel solves in a few ms.
         """
         c, tau, N = self.cfg, self.tau, self.N
-        A, B, e0 = lti_matrices(params, tau)
-        z0 = A @ x0 + B * (u_prev - e0)
         nz = 4 * N
         wj = np.ones(N)
         wj[-1] += c.q_term

@@ -13,6 +13,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from harness.config import PARAM_KEYS
+from harness.experiment.supervisor import T_EPS
 
 #: interval columns ``<q>_lo, <q>_hi, <q>_true`` of timeseries.csv (``h``, ``htheta``: the
 #: flare's height and pitch bounds, present when a flare is configured)
@@ -21,8 +22,6 @@ INTERVAL_QUANTITIES = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z", 
 ALWAYS_CHECKED = ("h", "htheta")
 #: the glide-slope error is scored from this long after the controller engages [s]
 GS_SETTLE_S = 2.0
-#: tolerance of time comparisons [s]
-T_EPS = 1e-9
 
 
 def _array(columns: Mapping[str, Sequence], key: str) -> np.ndarray:

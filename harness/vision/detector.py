@@ -322,6 +322,24 @@ def vanishing_row_bounds(v, w_lo, w_hi):
     return float(lower), float(upper)
 
 
+def side_line_bounds(t, Lr, Rr, kl, kr, e):
+    """Bounds on both side lines and the width between them at rows ``t``, and on their slopes.
+
+    ``Lr``, ``Rr`` are each row's first and last lit column, ``kl``, ``kr`` the side
+    edges' slope bounds (:func:`side_margins`), ``e`` the extra margin [px]. Returns
+    ``(xl_lo, xl_hi, xr_lo, xr_hi, w_lo, w_hi, ql, qr, qw)``, each ``q`` a ``(lo, hi)``
+    slope bound (empty when ``lo > hi``: the edge is no straight line).
+    """
+    lo_l, hi_l, _, _ = side_margins(kl)
+    _, _, lo_r, hi_r = side_margins(kr)
+    xl_lo, xl_hi = Lr - (lo_l + e), Lr + (hi_l + e)
+    xr_lo, xr_hi = Rr - (lo_r + e), Rr + (hi_r + e)
+    w_lo, w_hi = xr_lo - xl_hi, xr_hi - xl_lo
+    q_lo, q_hi = _slope_bounds_sorted(t, np.stack((xl_lo, xr_lo, w_lo)), np.stack((xl_hi, xr_hi, w_hi)))
+    return (xl_lo, xl_hi, xr_lo, xr_hi, w_lo, w_hi,
+            (q_lo[0], q_hi[0]), (q_lo[1], q_hi[1]), (q_lo[2], q_hi[2]))
+
+
 def _intersect(a, b):
     return max(a[0], b[0]), min(a[1], b[1])
 
@@ -664,13 +682,7 @@ class Detector:
         """Bounds on the two side lines, the width line and the vanishing point."""
         e = self._e
         Lr, Rr, t, kl, kr = f.Lr, f.Rr, f.t, f.kl, f.kr
-        lo_l, hi_l, _, _ = side_margins(kl)
-        _, _, lo_r, hi_r = side_margins(kr)
-        xl_lo, xl_hi = Lr - (lo_l + e), Lr + (hi_l + e)
-        xr_lo, xr_hi = Rr - (lo_r + e), Rr + (hi_r + e)
-        w_lo, w_hi = xr_lo - xl_hi, xr_hi - xl_lo
-        q_lo, q_hi = _slope_bounds_sorted(t, np.stack((xl_lo, xr_lo, w_lo)), np.stack((xl_hi, xr_hi, w_hi)))
-        ql, qr, qw = (q_lo[0], q_hi[0]), (q_lo[1], q_hi[1]), (q_lo[2], q_hi[2])
+        xl_lo, xl_hi, xr_lo, xr_hi, w_lo, w_hi, ql, qr, qw = side_line_bounds(t, Lr, Rr, kl, kr, e)
         if ql[0] > ql[1] or qr[0] > qr[1] or qw[0] > qw[1]:
             return NotSeen(Why.GEOMETRY_UNBOUNDED, "side edges are not straight lines")
         if qw[0] <= 0.0 and qw[1] <= 0.0:

@@ -2,7 +2,7 @@ r"""Camera height above the runway from the runway's side edges (issue #16, flar
 
 Used in the flare, when the runway's beginning may be out of the image: only
 rows where both side edges are inside the image are read, with the
-detector's own per-row margins (:func:`harness.detector.side_margins`,
+detector's own per-row margins (:func:`harness.vision.detector.side_margins`,
 OpenCV's fill rule), so every row's width interval ``[w_lo, w_hi]`` contains
 the true width along that row.
 
@@ -40,7 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.vision.detector import MIN_ROWS, _line_values, _slope_bounds_sorted, side_margins, vanishing_row_bounds
+from harness.vision.detector import _E, MIN_ROWS, _line_values, side_line_bounds, vanishing_row_bounds
 
 
 @dataclass(frozen=True)
@@ -106,20 +106,14 @@ class HeightBound:
             return None
         t = rows.astype(float)
         dv = t[-1] - t[0]
-        kl = (abs(Lr[-1] - Lr[0]) + 2 * (0.51 + e) + 0.5) / (dv - 0.5)
-        kr = (abs(Rr[-1] - Rr[0]) + 2 * (0.51 + e) + 0.5) / (dv - 0.5)
+        kl = (abs(Lr[-1] - Lr[0]) + 2 * (_E + e) + 0.5) / (dv - 0.5)
+        kr = (abs(Rr[-1] - Rr[0]) + 2 * (_E + e) + 0.5) / (dv - 0.5)
         pad_l, pad_r = 2.0 + kl + e, 2.0 + kr + e
         ok = (Lr > pad_l) & (Rr < W - 1 - pad_r)
         rows, Lr, Rr, t = rows[ok], Lr[ok], Rr[ok], t[ok]
         if len(rows) < MIN_ROWS:
             return None
-        lo_l, hi_l, _, _ = side_margins(kl)
-        _, _, lo_r, hi_r = side_margins(kr)
-        xl_lo, xl_hi = Lr - (lo_l + e), Lr + (hi_l + e)
-        xr_lo, xr_hi = Rr - (lo_r + e), Rr + (hi_r + e)
-        w_lo, w_hi = xr_lo - xl_hi, xr_hi - xl_lo
-        q_lo, q_hi = _slope_bounds_sorted(t, np.stack((xl_lo, xr_lo, w_lo)), np.stack((xl_hi, xr_hi, w_hi)))
-        ql, qr, qw = (q_lo[0], q_hi[0]), (q_lo[1], q_hi[1]), (q_lo[2], q_hi[2])
+        xl_lo, xl_hi, xr_lo, xr_hi, w_lo, w_hi, ql, qr, qw = side_line_bounds(t, Lr, Rr, kl, kr, e)
         if ql[0] > ql[1] or qr[0] > qr[1] or qw[0] > qw[1] or qw[1] <= 0.0:
             return None
         v0 = vanishing_row_bounds(t, w_lo, w_hi)
