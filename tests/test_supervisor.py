@@ -80,6 +80,18 @@ def test_lost_runway_counts_only_frames_the_controller_flies():
         stop = sup.should_stop(k * 0.02, False, state())
         assert stop == (i == 2)
     assert sup.outcome is Outcome.LOST_RUNWAY
+    assert "never detected" in sup.events["outcome_reason"]
+
+
+def test_lost_runway_says_whether_the_runway_was_ever_seen():
+    sup = supervisor(lost_frames=2)
+    sup.phase_at(2.0, 100, state(), SEEN)
+    sup.should_stop(2.0, True, state())
+    for k in range(150, 152):
+        sup.phase_at(k * 0.02, k, state(), OUT)
+        sup.should_stop(k * 0.02, False, state())
+    assert sup.outcome is Outcome.LOST_RUNWAY
+    assert sup.events["outcome_reason"] == "no detection for 2 frames while the MPC flew"
 
 
 def test_a_seen_frame_resets_the_lost_streak():

@@ -177,6 +177,8 @@ class Supervisor:
         self.runway_length_m = float(runway_length_m)
         self.phase = Phase.OPEN_LOOP
         self.lost_streak = 0
+        #: frames with a detection so far (a runway never seen is out of the camera's range)
+        self.seen_frames = 0
         self.events = {"engage_t_s": None, "disengage_t_s": None, "disengage_k": None,
                        "disengage": None, "contact_t_s": None, "contact": None,
                        "outcome": None, "outcome_reason": ""}
@@ -224,6 +226,7 @@ class Supervisor:
     def should_stop(self, t: float, seen: bool, state: PlantState) -> bool:
         """After frame ``t`` is logged: does the run end before the next physics step?"""
         ev, so = self.events, self.stop
+        self.seen_frames += bool(seen)
         if seen or self.phase in (Phase.DISENGAGED, Phase.FLARE, Phase.GROUND) or t < self.engage_s:
             self.lost_streak = 0
         else:
@@ -238,7 +241,8 @@ class Supervisor:
             self._end(Outcome.CRASH, f"height {state.pz_m:.2f} m without gear contact")
             return True
         if self.lost_streak >= so.lost_frames:
-            self._end(Outcome.LOST_RUNWAY, f"no detection for {self.lost_streak} frames while the MPC flew")
+            why = "" if self.seen_frames else " (the runway was never detected: beyond the camera's range)"
+            self._end(Outcome.LOST_RUNWAY, f"no detection for {self.lost_streak} frames while the MPC flew{why}")
             return True
         if state.px_m > self.runway_length_m:
             self._end(Outcome.TIMEOUT, "flew past the runway's end")

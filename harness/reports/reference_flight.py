@@ -13,14 +13,23 @@ run; it flies the harness's JSBSim plant directly.
     same +-12 deg limit, no field of view) to 6 m main-gear height, then the ``exp_sink`` flare
     on the true height and pitch; scenario overrides apply to headwind5.
 
-Usage: ``python scripts/reference_flight.py glide 2405 5`` or
-``python scripts/reference_flight.py track start.distance_m=1000``
+``envelope SWEEP_DIR``
+    the tracker flown at every point of a sampled sweep (its wind, start distance, weight and
+    turbulence; camera and estimator do not matter to it): ``reference.csv`` and
+    ``reference.md`` in the sweep folder, with each estimator's landing rate over all points
+    and over the *flyable* ones, the points where the true-state reference lands.
+
+Usage: ``python scripts/reference_flight.py glide 2405 5``,
+``python scripts/reference_flight.py track start.distance_m=1000`` or
+``python scripts/reference_flight.py envelope results/sweeps/envelope-landing``
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import math
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -28,6 +37,9 @@ import numpy as np
 from harness.control.flare import ExpSinkFlare
 from harness.experiment.runner import context_for
 from harness.experiment.scenario import load_scenario
+from harness.experiment.storage import write_text_atomic
+from harness.experiment.supervisor import Outcome, contact_outcome
+from harness.experiment.sweep_figures import wilson_interval
 from harness.interfaces import Interval
 from harness.plants.jsbsim import JSBSimPlant
 
@@ -94,9 +106,80 @@ def track(overrides) -> dict:
             u = float(np.clip(flare.step(obs), -s.flare.elevator_limit_deg, s.flare.elevator_limit_deg))
         st = plant.step(u)
         if st.on_ground:
+            outcome, why = contact_outcome({"parts": st.contact_parts, "vz_mps": st.vz_mps, "px_m": st.px_m},
+                                           s.stop, s.runway.length_m)
             return {"flare_start": flare_at, "first_contact": st.contact_parts, "x_m": st.px_m,
-                    "sink_mps": -st.vz_mps, "pitch_deg": math.degrees(st.theta_rad), "airspeed_mps": st.airspeed_mps}
-    return {"flare_start": flare_at, "first_contact": None}
+                    "sink_mps": -st.vz_mps, "pitch_deg": math.degrees(st.theta_rad), "airspeed_mps": st.airspeed_mps,
+                    "outcome": str(outcome), "outcome_reason": why}
+    return {"flare_start": flare_at, "first_contact": None, "outcome": str(Outcome.TIMEOUT),
+            "outcome_reason": "no ground contact in 120 s"}
+
+
+#: the sweep columns a reference flight takes (the camera, the estimator and the excitation do not fly it)
+POINT_KEYS = ("wind.headwind_mps", "start.distance_m", "weight_lb", "wind.turbulence.enabled",
+              "wind.turbulence.severity", "wind.turbulence.wind_at_20ft_mps")
+
+
+def _rate(k: int, n: int) -> str:
+    if n == 0:
+        return "–"
+    lo, hi = wilson_interval(k, n)
+    return f"{k}/{n} = {k / n:.2f} [{lo:.2f}, {hi:.2f}]"
+
+
+def _overrides(point: dict) -> list[str]:
+    """``--set`` overrides of a summary.csv point (its booleans are written 1/0 there)."""
+    out = []
+    for k, v in point.items():
+        if v == "" or (k.startswith("wind.turbulence.") and k != "wind.turbulence.enabled"
+                       and point.get("wind.turbulence.enabled") in ("0", "False", "false")):
+            continue
+        if k.endswith(".enabled"):
+            v = "true" if v in ("1", "True", "true") else "false"
+        out.append(f"{k}={v}")
+    return out
+
+
+def envelope(sweep_dir: Path) -> str:
+    """Fly the reference at every point of the sweep in ``sweep_dir``; write ``reference.csv``
+    and ``reference.md`` there and return the markdown."""
+    with open(sweep_dir / "summary.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    keys = [k for k in POINT_KEYS if rows and k in rows[0]]
+    refs: dict[tuple, dict] = {}
+    for r in rows:
+        point = tuple(r[k] for k in keys)
+        if point not in refs:
+            refs[point] = track(_overrides(dict(zip(keys, point))))
+    table = ["\t".join(keys + ["reference_outcome", "reference_x_m", "reference_sink_mps"])]
+    for point, ref in refs.items():
+        table.append("\t".join(list(point) + [ref["outcome"], f"{ref.get('x_m', float('nan')):.1f}",
+                                              f"{ref.get('sink_mps', float('nan')):.2f}"]))
+    write_text_atomic(sweep_dir / "reference.csv", "\n".join(r.replace("\t", ",") for r in table) + "\n")
+    flyable = {p for p, ref in refs.items() if ref["outcome"] == str(Outcome.LANDED)}
+    by_est: dict[str, list] = {}
+    for r in rows:
+        by_est.setdefault(r.get("estimator.kind", "?"), []).append(r)
+    landed = str(Outcome.LANDED)
+    md = [f"# True-state reference over `{sweep_dir.name}`", "",
+          f"The TRUE-STATE slope tracker and flare (`scripts/reference_flight.py`, not vision) flown at each of "
+          f"the sweep's {len(refs)} points (its {', '.join(f'`{k}`' for k in keys)}): it lands at "
+          f"{_rate(len(flyable), len(refs))} of them, the *flyable* points. A vision-only controller has no "
+          "margin where the reference, which knows the state, does not land.", "",
+          "| estimator | landed, all points | landed, flyable points | landed, other points |", "|---|---|---|---|"]
+    for est, rs in sorted(by_est.items()):
+        fly = [r for r in rs if tuple(r[k] for k in keys) in flyable]
+        other = [r for r in rs if tuple(r[k] for k in keys) not in flyable]
+        md.append(f"| {est} | {_rate(sum(r['outcome'] == landed for r in rs), len(rs))} | "
+                  f"{_rate(sum(r['outcome'] == landed for r in fly), len(fly))} | "
+                  f"{_rate(sum(r['outcome'] == landed for r in other), len(other))} |")
+    md += ["", "Flyable points the harness did not land:", ""]
+    misses = [r for r in rows if tuple(r[k] for k in keys) in flyable and r["outcome"] != landed]
+    md += [f"- {r.get('estimator.kind')}: " + ", ".join(f"{k}={r[k]}" for k in keys) +
+           f": {r['outcome']} ({r.get('outcome_reason', '')})" for r in misses] or ["- none"]
+    text = "\n".join(md) + "\n"
+    write_text_atomic(sweep_dir / "reference.md", text)
+    return text
 
 
 def main(argv=None) -> int:
@@ -108,11 +191,15 @@ def main(argv=None) -> int:
     g.add_argument("airspeeds", type=float, nargs="*", default=[30, 33, 36, 40])
     t = sub.add_parser("track")
     t.add_argument("overrides", nargs="*")
+    e = sub.add_parser("envelope")
+    e.add_argument("sweep_dir", type=Path)
     args = ap.parse_args(argv)
     if args.what == "glide":
         for r in glide(args.weight_lb, args.headwind_mps, args.airspeeds):
             print(f"TRUE STATE: V {r['airspeed_mps']:.2f} m/s, sink {r['sink_mps']:.2f} m/s, air L/D "
                   f"{r['air_ratio']:.2f}, ground ratio {r['ground_ratio']:.2f} (1:9 needs 9)")
+    elif args.what == "envelope":
+        print(envelope(args.sweep_dir), end="")
     else:
         r = track(args.overrides)
         print(f"TRUE STATE {' '.join(args.overrides) or 'headwind5'}: {r}")

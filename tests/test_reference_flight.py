@@ -1,0 +1,54 @@
+"""The true-state reference over a sweep's points (harness/reports/reference_flight.py):
+which points it flies and how it splits each estimator's rate, with the flights stubbed."""
+
+from __future__ import annotations
+
+import csv
+
+from harness.reports import reference_flight as rf
+
+HEAD = ["run_id", "estimator.kind", "wind.headwind_mps", "start.distance_m", "weight_lb",
+        "wind.turbulence.enabled", "wind.turbulence.severity", "wind.turbulence.wind_at_20ft_mps",
+        "camera.width_px", "outcome", "outcome_reason"]
+
+
+def _write(tmp_path, rows):
+    with open(tmp_path / "summary.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(HEAD)
+        w.writerows(rows)
+
+
+def test_overrides_turn_csv_booleans_into_yaml_and_drop_unused_turbulence():
+    on = {"wind.headwind_mps": "2.5", "wind.turbulence.enabled": "1", "wind.turbulence.severity": "1"}
+    off = {"start.distance_m": "700.0", "wind.turbulence.enabled": "0", "wind.turbulence.severity": "0",
+           "weight_lb": ""}
+    assert rf._overrides(on) == ["wind.headwind_mps=2.5", "wind.turbulence.enabled=true", "wind.turbulence.severity=1"]
+    assert rf._overrides(off) == ["start.distance_m=700.0", "wind.turbulence.enabled=false"]
+
+
+def test_envelope_flies_each_point_once_and_splits_the_rates(tmp_path, monkeypatch):
+    flown = []
+
+    def fake_track(overrides):
+        flown.append(tuple(overrides))
+        far = "start.distance_m=1500" in overrides
+        return {"outcome": "undershoot" if far else "landed", "x_m": -50.0 if far else 40.0, "sink_mps": 0.6}
+
+    monkeypatch.setattr(rf, "track", fake_track)
+    near = ["2.5", "300", "2400", "0", "0", "0.0"]
+    far = ["2.5", "1500", "2400", "0", "0", "0.0"]
+    _write(tmp_path, [
+        ["a", "quantized", *near, "320", "landed", "ok"],
+        ["b", "oracle", *near, "320", "hard_landing", "sink"],
+        ["c", "quantized", *far, "640", "lost_runway", "lost"],
+        ["d", "oracle", *far, "640", "undershoot", "short"],
+    ])
+    text = rf.envelope(tmp_path)
+    assert len(flown) == 2                                   # a point per (wind, distance, weight, turbulence)
+    assert "| quantized | 1/2 = 0.50" in text and "| 1/1 = 1.00" in text   # all points, then flyable ones
+    assert "| oracle | 0/2 = 0.00" in text
+    assert "oracle: " in text and "hard_landing (sink)" in text             # a flyable miss is listed
+    lines = (tmp_path / "reference.csv").read_text().splitlines()
+    assert lines[0].endswith("reference_outcome,reference_x_m,reference_sink_mps") and len(lines) == 3
+    assert (tmp_path / "reference.md").read_text() == text
