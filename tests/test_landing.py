@@ -112,3 +112,31 @@ def test_sparse_and_condensed_problems_have_the_same_minimizer():
             assert r.ok, r.status
             plans.append(r.planned_u_rad)
         assert np.abs(plans[0] - plans[1]).max() < 1e-4 * DEG
+
+
+def test_implausible_path_coefficients_are_clipped_replaced_or_held():
+    """The parameter guard's three fallbacks, on an estimate whose flight-path coefficients
+    went negative (as they do under closed-loop identification far out)."""
+    bad = dataclasses.replace(P, C_v_to_v=-2.8, C_theta_to_v=-2.6, theta_0=-0.037)
+    airframe = dataclasses.replace(P, C_v_to_v=1.3, C_theta_to_v=1.7)
+
+    def guard(fallback, *estimates):
+        mpc = LandingMPC(LandingMPCSettings(path_fallback=fallback), TAU, 12.0, 24.0, GAMMA, prior=airframe)
+        return [mpc._plausible(p) for p in estimates], mpc.counters["param_clipped"]
+
+    (clipped,), n = guard("clip", bad)
+    assert (clipped.C_v_to_v, clipped.C_theta_to_v, n) == (0.3, 0.3, 1)
+    assert clipped.theta_0 == 10.0 * DEG                    # b / 0.3 = 0.32 rad, clipped to the band
+    (replaced,), _ = guard("airframe", bad)
+    assert (replaced.C_v_to_v, replaced.C_theta_to_v) == (1.3, 1.7)
+    assert abs(replaced.theta_0 - (-2.6 * -0.037) / 1.7) < 1e-15   # the identified offset b kept
+    good = dataclasses.replace(P, C_v_to_v=1.5, C_theta_to_v=1.9, theta_0=0.02, C_de_to_q=-10.0)
+    (first, held, fresh), n = guard("hold", good, bad, P)
+    assert first == good and fresh == P and n == 1
+    assert (held.C_v_to_v, held.C_theta_to_v, held.theta_0) == (1.5, 1.9, 0.02)   # the last plausible triple
+    assert held.C_de_to_q == P.C_de_to_q and held.t_f == bad.t_f       # the rest stays the current estimate
+    (first_bad,), _ = guard("hold", bad)                   # nothing plausible yet: the airframe's triple
+    assert (first_bad.C_v_to_v, first_bad.C_theta_to_v, first_bad.theta_0) == (1.3, 1.7, P.theta_0)
+    wild = dataclasses.replace(P, theta_0=0.5)              # coefficients fine, theta_0 off the band
+    (kept, held2), _ = guard("hold", good, wild)
+    assert held2.theta_0 == 0.02

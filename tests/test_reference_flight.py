@@ -9,7 +9,7 @@ from harness.reports import reference_flight as rf
 
 HEAD = ["run_id", "estimator.kind", "wind.headwind_mps", "start.distance_m", "weight_lb",
         "wind.turbulence.enabled", "wind.turbulence.severity", "wind.turbulence.wind_at_20ft_mps",
-        "camera.width_px", "outcome", "outcome_reason"]
+        "camera.width_px", "detected_frames", "outcome", "outcome_reason"]
 
 
 def _write(tmp_path, rows):
@@ -39,15 +39,18 @@ def test_envelope_flies_each_point_once_and_splits_the_rates(tmp_path, monkeypat
     near = ["2.5", "300", "2400", "0", "0", "0.0"]
     far = ["2.5", "1500", "2400", "0", "0", "0.0"]
     _write(tmp_path, [
-        ["a", "quantized", *near, "320", "landed", "ok"],
-        ["b", "oracle", *near, "320", "hard_landing", "sink"],
-        ["c", "quantized", *far, "640", "lost_runway", "lost"],
-        ["d", "oracle", *far, "640", "undershoot", "short"],
+        ["a", "quantized", *near, "320", "900", "landed", "ok"],
+        ["b", "oracle", *near, "320", "900", "hard_landing", "sink"],
+        ["c", "quantized", *far, "640", "800", "lost_runway", "lost"],
+        ["d", "oracle", *far, "640", "800", "undershoot", "short"],
+        ["e", "quantized", *near, "320", "0", "lost_runway", "never seen"],
     ])
     text = rf.envelope(tmp_path)
     assert len(flown) == 2                                   # a point per (wind, distance, weight, turbulence)
-    assert "| quantized | 1/2 = 0.50" in text and "| 1/1 = 1.00" in text   # all points, then flyable ones
-    assert "| oracle | 0/2 = 0.00" in text
+    # all runs, flyable, beyond the reference, beyond the camera
+    assert "| quantized | 1/3 = 0.33 [0.06, 0.79] | 1/1 = 1.00 [0.21, 1.00] | 0/1 = 0.00 [0.00, 0.79] " \
+           "| 0/1 = 0.00 [0.00, 0.79] |" in text
+    assert "| oracle | 0/2 = 0.00 [0.00, 0.66] | 0/1 = 0.00 [0.00, 0.79] | 0/1 = 0.00 [0.00, 0.79] | – |" in text
     assert "oracle: " in text and "hard_landing (sink)" in text             # a flyable miss is listed
     lines = (tmp_path / "reference.csv").read_text().splitlines()
     assert lines[0].endswith("reference_outcome,reference_x_m,reference_sink_mps") and len(lines) == 3

@@ -38,7 +38,9 @@ airframe are positive; estimates outside ``[path_coeff_min, path_coeff_max]`` ar
 (``path_fallback: clip``) or replaced by the airframe's offline-identified values
 (``airframe``) for the prediction only, keeping the identified offset
 ``C_theta_to_v theta_0`` and clipping ``theta_0`` into ``[theta0_min_deg, theta0_max_deg]``
-(counted ``param_clipped``).
+(counted ``param_clipped``); or (``hold``) the whole flight-path triple (C_v_to_v,
+C_theta_to_v, theta_0) of the latest estimate that was plausible is used instead (the
+airframe's triple while none has been), so the plan never mixes coefficients of two fits.
 
 Failure handling is the paper MPC's: no command from non-finite inputs or a failed solve;
 ``u_prev`` is held and counted.
@@ -61,7 +63,7 @@ from harness.control.mpc import DEG, ControlResult, EstimateController, lti_matr
 from harness.settings import Settings, setting
 
 #: how the plan's flight-path coefficients are kept plausible
-PATH_FALLBACKS = ("clip", "airframe")
+PATH_FALLBACKS = ("clip", "airframe", "hold")
 
 
 @dataclass(frozen=True)
@@ -89,7 +91,7 @@ class LandingMPCSettings(Settings):
     path_coeff_min: float = setting(0.3, unit="1/s", lo=0, doc="plausible C_v_to_v and C_theta_to_v, lower")
     path_coeff_max: float = setting(6.0, unit="1/s", lo=0, doc="plausible C_v_to_v and C_theta_to_v, upper (0: no guard)")
     path_fallback: str = setting("clip", choices=PATH_FALLBACKS,
-                                 doc="implausible path coefficients: clip, or the airframe's offline model")
+                                 doc="implausible path coefficients: clip, the airframe's offline model, or hold the last plausible")
     theta0_min_deg: float = setting(-5.0, unit="deg", lo=-30, hi=30, doc="plausible theta_0, lower")
     theta0_max_deg: float = setting(10.0, unit="deg", lo=-30, hi=30, doc="plausible theta_0, upper")
     formulation: str = setting("condensed", choices=("condensed", "sparse"), doc=(
@@ -122,7 +124,9 @@ class LandingMPC:
                  vfov_deg: float, gamma_r_rad: float, settings=None, prior: ModelParams | None = None):
         self.cfg = cfg
         #: airframe model used for implausible path coefficients (cfg.path_fallback "airframe")
-        self.prior = prior if cfg.path_fallback == "airframe" else None
+        self.prior = prior if cfg.path_fallback in ("airframe", "hold") else None
+        #: (C_v_to_v, C_theta_to_v, theta_0) of the latest plausible estimate (cfg.path_fallback "hold")
+        self.held_path: tuple[float, float, float] | None = None
         self.tau = float(frame_period_s)
         self.N = int(cfg.horizon)
         self.limit_rad = elevator_limit_deg * DEG
@@ -168,19 +172,7 @@ class LandingMPC:
         if params.C_de_to_q == 0.0:
             return self._hold(u_prev, "InvalidInput", "C_de_to_q == 0", "invalid_inputs", t0)
         if c.path_coeff_max > 0:
-            lo, hi = c.path_coeff_min, c.path_coeff_max
-            cvv = min(max(params.C_v_to_v, lo), hi)
-            ctv = min(max(params.C_theta_to_v, lo), hi)
-            if self.prior is not None and (cvv != params.C_v_to_v or ctv != params.C_theta_to_v):
-                # path_fallback "airframe": the airframe's offline-identified coefficients
-                cvv, ctv = self.prior.C_v_to_v, self.prior.C_theta_to_v
-            # the estimator identifies the offset b = C_theta_to_v theta_0 (model.py's offset
-            # form); theta_0 = b / C_theta_to_v is wild when C_theta_to_v ~ 0: keep b
-            th0 = params.C_theta_to_v * params.theta_0 / ctv
-            th0 = min(max(th0, c.theta0_min_deg * DEG), c.theta0_max_deg * DEG)
-            if cvv != params.C_v_to_v or ctv != params.C_theta_to_v or th0 != params.theta_0:
-                self.counters["param_clipped"] += 1
-                params = dataclasses.replace(params, C_v_to_v=cvv, C_theta_to_v=ctv, theta_0=th0)
+            params = self._plausible(params)
         tau, N = self.tau, self.N
         T_k = params.t_f - k * tau
         if T_k <= 0.0:
@@ -217,6 +209,36 @@ class LandingMPC:
         u = float(plan[0])
         return ControlResult(u, u / DEG, True, res.status, solve_ms, viol, plan, None, N,
                              (time.perf_counter() - t0) * 1e3)
+
+    def _plausible(self, params: ModelParams) -> ModelParams:
+        """``params`` with flight-path coefficients the plan can trust (module docstring)."""
+        c = self.cfg
+        lo, hi = c.path_coeff_min, c.path_coeff_max
+        th_lo, th_hi = c.theta0_min_deg * DEG, c.theta0_max_deg * DEG
+        cvv = min(max(params.C_v_to_v, lo), hi)
+        ctv = min(max(params.C_theta_to_v, lo), hi)
+        inside = cvv == params.C_v_to_v and ctv == params.C_theta_to_v and th_lo <= params.theta_0 <= th_hi
+        if c.path_fallback == "hold":
+            if inside:
+                self.held_path = (params.C_v_to_v, params.C_theta_to_v, params.theta_0)
+                return params
+            held = self.held_path
+            if held is None and self.prior is not None:
+                held = (self.prior.C_v_to_v, self.prior.C_theta_to_v, self.prior.theta_0)
+            if held is not None:
+                self.counters["param_clipped"] += 1
+                return dataclasses.replace(params, C_v_to_v=held[0], C_theta_to_v=held[1], theta_0=held[2])
+        if self.prior is not None and (cvv != params.C_v_to_v or ctv != params.C_theta_to_v):
+            # path_fallback "airframe": the airframe's offline-identified coefficients
+            cvv, ctv = self.prior.C_v_to_v, self.prior.C_theta_to_v
+        # the estimator identifies the offset b = C_theta_to_v theta_0 (model.py's offset
+        # form); theta_0 = b / C_theta_to_v is wild when C_theta_to_v ~ 0: keep b
+        th0 = params.C_theta_to_v * params.theta_0 / ctv
+        th0 = min(max(th0, th_lo), th_hi)
+        if cvv != params.C_v_to_v or ctv != params.C_theta_to_v or th0 != params.theta_0:
+            self.counters["param_clipped"] += 1
+            params = dataclasses.replace(params, C_v_to_v=cvv, C_theta_to_v=ctv, theta_0=th0)
+        return params
 
     def _stage_rows(self, tau: float):
         """(weight, a) of every stage row: value = a . z_j in degrees."""

@@ -17,7 +17,8 @@ run; it flies the harness's JSBSim plant directly.
     the tracker flown at every point of a sampled sweep (its wind, start distance, weight and
     turbulence; camera and estimator do not matter to it): ``reference.csv`` and
     ``reference.md`` in the sweep folder, with each estimator's landing rate over all points
-    and over the *flyable* ones, the points where the true-state reference lands.
+    and over the *flyable* runs: where the true-state reference lands and the run's camera saw
+    the runway at all.
 
 Usage: ``python scripts/reference_flight.py glide 2405 5``,
 ``python scripts/reference_flight.py track start.distance_m=1000`` or
@@ -156,25 +157,35 @@ def envelope(sweep_dir: Path) -> str:
         table.append("\t".join(list(point) + [ref["outcome"], f"{ref.get('x_m', float('nan')):.1f}",
                                               f"{ref.get('sink_mps', float('nan')):.2f}"]))
     write_text_atomic(sweep_dir / "reference.csv", "\n".join(r.replace("\t", ",") for r in table) + "\n")
-    flyable = {p for p, ref in refs.items() if ref["outcome"] == str(Outcome.LANDED)}
+    reaches = {p for p, ref in refs.items() if ref["outcome"] == str(Outcome.LANDED)}
+
+    def where(r) -> str:
+        if tuple(r[k] for k in keys) not in reaches:
+            return "reference"
+        # a run that never detected the runway started beyond its camera's range
+        return "flyable" if r.get("detected_frames", "1") not in ("0", "0.0") else "camera"
+
     by_est: dict[str, list] = {}
     for r in rows:
         by_est.setdefault(r.get("estimator.kind", "?"), []).append(r)
     landed = str(Outcome.LANDED)
+
+    def rate(rs) -> str:
+        return _rate(sum(r["outcome"] == landed for r in rs), len(rs))
+
     md = [f"# True-state reference over `{sweep_dir.name}`", "",
           f"The TRUE-STATE slope tracker and flare (`scripts/reference_flight.py`, not vision) flown at each of "
-          f"the sweep's {len(refs)} points (its {', '.join(f'`{k}`' for k in keys)}): it lands at "
-          f"{_rate(len(flyable), len(refs))} of them, the *flyable* points. A vision-only controller has no "
-          "margin where the reference, which knows the state, does not land.", "",
-          "| estimator | landed, all points | landed, flyable points | landed, other points |", "|---|---|---|---|"]
+          f"the sweep's {len(refs)} points (its {', '.join(f'`{k}`' for k in keys)}) lands at "
+          f"{_rate(len(reaches), len(refs))} of them. A run is *flyable* where the reference lands and the "
+          "run's camera detected the runway at all (0 detected frames: the start lies beyond the camera's "
+          "range); a vision-only controller has no margin elsewhere.", "",
+          "| estimator | landed, all runs | landed, flyable runs | landed, reference does not land "
+          "| landed, runway never detected |", "|---|---|---|---|---|"]
     for est, rs in sorted(by_est.items()):
-        fly = [r for r in rs if tuple(r[k] for k in keys) in flyable]
-        other = [r for r in rs if tuple(r[k] for k in keys) not in flyable]
-        md.append(f"| {est} | {_rate(sum(r['outcome'] == landed for r in rs), len(rs))} | "
-                  f"{_rate(sum(r['outcome'] == landed for r in fly), len(fly))} | "
-                  f"{_rate(sum(r['outcome'] == landed for r in other), len(other))} |")
-    md += ["", "Flyable points the harness did not land:", ""]
-    misses = [r for r in rows if tuple(r[k] for k in keys) in flyable and r["outcome"] != landed]
+        md.append(f"| {est} | {rate(rs)} | " + " | ".join(
+            rate([r for r in rs if where(r) == w]) for w in ("flyable", "reference", "camera")) + " |")
+    md += ["", "Flyable runs the harness did not land:", ""]
+    misses = [r for r in rows if where(r) == "flyable" and r["outcome"] != landed]
     md += [f"- {r.get('estimator.kind')}: " + ", ".join(f"{k}={r[k]}" for k in keys) +
            f": {r['outcome']} ({r.get('outcome_reason', '')})" for r in misses] or ["- none"]
     text = "\n".join(md) + "\n"
