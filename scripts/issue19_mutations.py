@@ -81,7 +81,7 @@ MUTATIONS = {
         E, '        if not np.any(free):\n            return "y:empty"\n        if not f_y > 0:',
         '        if not np.any(free):\n            return "Y:EMPTY"\n        if not f_y > 0:',
         ["tests/test_estimator_details.py"]),
-    "two-row theta bound shifted (mutmut measurement theta_from_rows_34)": (
+    "two-row theta bound shifted (mutmut measurement theta_from_rows_34, now theta_from_vanishing_row)": (
         "harness/vision/measurement.py", "        y_v = _iv((vv[0] - self.cy) / self.fy,",
         "        y_v = _iv((vv[0] + self.cy) / self.fy,", ["tests/test_measurement_details.py"]),
 }

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import pytest
+
 from harness.vision.camera import CameraConfig
 from harness.config import GlideSlopeConfig, Pose, RunwayConfig
 from harness.vision import measurement as meas
@@ -54,3 +56,26 @@ def test_two_row_theta_contains_the_truth():
         t = MM.truth(pose, wbp_row=d.wbp_row)
         assert m.theta2_lo <= t.theta <= m.theta2_hi
         assert m.theta_hi - m.theta_lo <= m.theta2_hi - m.theta2_lo < 0.2
+
+
+def test_theta_rows_two_puts_the_two_row_bound_in_y2():
+    """measurement.theta_rows: two: y2 (and the theta columns) is eq. (13)'s bound from
+    w_b' and w_e, the one ``two_row`` reports for comparison; y1 and z stay sound."""
+    two = MeasurementModel(CC, RC, GlideSlopeConfig(), meas.MeasurementConfig(theta_rows="two"))
+    for pose in (Pose(-150, 0.5, 17, 0.0, 0.01, 0.0), Pose(-250, -1.0, 27, 0.01, -0.05, 0.005)):
+        d = Detector(CC, RC).detect(Camera(CC, RC).render(pose))
+        ref, m = MM.measure(d, two_row=True), two.measure(d)
+        t = MM.truth(pose, wbp_row=d.wbp_row)
+        assert violations(m, t) == []
+        assert (m.outputs.y2_lo, m.outputs.y2_hi) == pytest.approx((ref.theta2_lo - 1e-9, ref.theta2_hi + 1e-9), abs=1e-15)
+        assert m.theta_lo == m.outputs.y2_lo and m.theta_hi == m.outputs.y2_hi
+        assert m.theta_hi - m.theta_lo > 3 * (ref.theta_hi - ref.theta_lo)
+
+
+def test_two_row_theta_needs_the_marker_above_w_b_prime():
+    d = Detector(CC, RC).detect(Camera(CC, RC).render(Pose(-150, 0.5, 17, 0.0, 0.01, 0.0)))
+    x_v = MM._norm(d.uv_v_lo, d.uv_v_hi)[0]
+    roll = (d.roll_lo, d.roll_hi)
+    assert MM.two_row_theta(d, x_v, roll) is not None
+    assert MM.two_row_theta(replace(d, we_lo=d.wbp_hi, we_hi=d.wbp_hi + 1.0), x_v, roll) is None  # ratio <= 1
+    assert MM.two_row_theta(replace(d, wbp_row=0), x_v, roll) is None                            # row above the marker

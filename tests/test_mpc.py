@@ -241,6 +241,19 @@ def test_horizon_shrinks_to_frames_left_with_a_minimum():
     assert ctrl.horizon_at(0, PARAMS.t_f) == 150
 
 
+def test_fixed_horizon_keeps_h_every_frame():
+    """horizon_shrink: false (the paper): H = 150 even 45 frames before t_f, and the plan
+    still meets the terminal equality rows (A~ is constant, so the plan may run past t_f)."""
+    ctrl = MPC(MPCSettings(terminal="hard", horizon_shrink=False), TAU, LIMIT_DEG, min_horizon=25)
+    k = 360
+    x_k, tp, th = history(PARAMS, 0.3 * X_PERTURBED, U_PREV, k)
+    res = ctrl.step(k, PARAMS, tp, th, U_PREV)
+    assert res.ok and res.horizon == 150 and res.planned_u_rad.size == 150
+    assert res.terminal_violation < 1e-3
+    assert ctrl.horizon_at(400, PARAMS.t_f) == ctrl.horizon_at(0, PARAMS.t_f) == 150
+    assert ctrl.counters["horizon_shrunk"] == 0 and ctrl.counters["horizon_at_minimum"] == 0
+
+
 def test_closed_loop_on_the_model_drives_theta_p_to_zero():
     # Engage at 3 s from a perturbed state (1.5 deg below the slope, nose 1 deg
     # low and pitching up at 2 deg/s) and close the loop on the model with the

@@ -130,3 +130,36 @@ def test_bad_gust_direction_is_named():
 
     with pytest.raises(ScenarioError, match=r"wind.gusts\[0\].direction: expected"):
         load_scenario(HEADWIND5, ["wind.gusts=[{t_s: 1, magnitude_mps: 2, direction: sideways}]"])
+
+
+@pytest.mark.parametrize("ground_effect", [True, False])
+def test_ground_effect_setting(ground_effect):
+    """plant.ground_effect: false flies the c172p with kCLge = kCDge = 1 (3.3 m up, h/b = 0.36,
+    where the stock tables give 1.052 and 0.856); the stock airframe stays the default."""
+    p = JSBSimPlant(ground_effect=ground_effect)
+    p.reset(context_for(load_scenario(HEADWIND5, ["start.distance_m=30"])))
+    p.step(0.0)
+    assert p.property("aero/h_b-mac-ft") == pytest.approx(0.363, abs=0.01)
+    kcl, kcd = p.property("aero/function/kCLge"), p.property("aero/function/kCDge")
+    if ground_effect:
+        assert kcl == pytest.approx(1.052, abs=0.002) and kcd == pytest.approx(0.856, abs=0.005)
+    else:
+        assert kcl == 1.0 and kcd == 1.0
+
+
+def test_shipped_no_ground_effect_variant_is_the_stock_file_with_tables_of_one():
+    from harness.reports.no_ground_effect import variant_path, variant_text
+
+    assert variant_path("c172p").read_text() == variant_text("c172p"), "run scripts/make_no_ground_effect.py"
+
+
+def test_without_ground_effect_changes_only_the_two_tables():
+    from harness.plants.jsbsim import stock_model_xml, without_ground_effect
+
+    stock = stock_model_xml("c172p").read_text()
+    new = without_ground_effect(stock)
+    changed = [(a, b) for a, b in zip(stock.splitlines(), new.splitlines()) if a != b]
+    assert len(stock.splitlines()) == len(new.splitlines()) and len(changed) == 21  # 9 + 12 rows below 1.0
+    assert all(b.split()[0] == a.split()[0] and b.split()[1] == "1.0000" for a, b in changed)
+    with pytest.raises(PlantError, match="kCLge"):
+        without_ground_effect("<fdm_config/>")

@@ -1,7 +1,8 @@
 """Randomized proof of soundness of detector + measurement model.
 
 Every true value (phi_b, w_b, w_b', phi_e, w_e, theta = y2, y1, z) must lie in
-its interval in 100 % of the detected cases, over poses spanning distance
+its interval in 100 % of the detected cases (theta from all rows, and from the
+two rows of eq. 13), over poses spanning distance
 30-1500 m, height +-30 % of the 1:9 slope, pitch +-10 deg, roll +-5 deg, yaw
 +-2 deg, lateral offset +-5 m, resolutions 160x120 to 1920x1440 and runway
 widths 10-60 m. Fixed seed. Tolerance: none (a violation is a failure).
@@ -17,6 +18,7 @@ import pytest
 from harness.config import GlideSlopeConfig, Pose, RunwayConfig
 from harness.vision.camera import CameraConfig
 from harness.vision.detector import NotSeen
+from harness.vision.measurement import MeasurementConfig
 from harness.vision.pipeline import VisionPipeline
 
 RESOLUTIONS = ((160, 120), (320, 240), (640, 480), (1024, 768), (1280, 960), (1920, 1440))
@@ -27,7 +29,7 @@ def _vfov_deg(hfov_deg, w, h):
     return math.degrees(2 * math.atan(math.tan(math.radians(hfov_deg) / 2) * h / w))
 
 
-def run_soundness(n_poses: int, seed: int = 20240611):
+def run_soundness(n_poses: int, seed: int = 20240611, theta_rows: str = "all"):
     rng = np.random.default_rng(seed)
     gs = GlideSlopeConfig()
     setups = {}
@@ -43,7 +45,7 @@ def run_soundness(n_poses: int, seed: int = 20240611):
         if key not in setups:
             cc = CameraConfig(width_px=w, height_px=h, hfov_deg=32.0, vfov_deg=_vfov_deg(32.0, w, h))
             rc = RunwayConfig(width_m=rw)
-            setups[key] = VisionPipeline(cc, rc, gs)
+            setups[key] = VisionPipeline(cc, rc, gs, measurement=MeasurementConfig(theta_rows=theta_rows))
         pipe = setups[key]
         dist = math.exp(rng.uniform(math.log(30.0), math.log(1500.0)))
         height = dist / gs.ratio * rng.uniform(0.7, 1.3)
@@ -105,6 +107,17 @@ def test_soundness_default():
     _report(n, n_det, failures, reasons, widths)
     assert n_det > 0.3 * n
     assert not failures
+
+
+def test_soundness_two_row_theta():
+    """theta_rows: two (eq. 13 from w_b' and w_e): y2 and everything built on it stay sound."""
+    n = 2500
+    n_det, failures, reasons, widths = run_soundness(n, seed=31, theta_rows="two")
+    _report(n, n_det, failures, reasons, widths)
+    assert n_det > 0.3 * n
+    assert not failures
+    # the two-row comparison bound is the y2 bound itself in this mode
+    assert np.allclose([w for w, _ in widths["theta2"]], [w for w, _ in widths["theta"]], rtol=1e-6, atol=1e-8)
 
 
 @pytest.mark.slow

@@ -100,7 +100,8 @@ Horizon policy
 The plan should be on the slope no later than the runway threshold, so the
 horizon is shrunk to the frames left: ``H_k = min(H, floor(T_k / tau))``,
 which keeps ``T_{k+H_k-1} >= tau`` (the LTV model's ``1/(t_f - t)`` stays
-finite over the whole plan). It is not shrunk below ``min_horizon`` (default
+finite over the whole plan); ``horizon_shrink: false`` keeps ``H`` every frame
+(the paper's fixed H = 150). It is not shrunk below ``min_horizon`` (default
 25 frames = 0.5 s at 50 fps): below that the terminal constraint is mostly
 unreachable within the limits and the plan degenerates; since A~ is constant,
 the P-space prediction remains valid even past ``t_f`` (only the reading of
@@ -143,7 +144,8 @@ class MPCSettings(Settings):
     """Settings of the ``mpc`` controller (§VI)."""
 
     horizon: int = setting(150, unit="frames", lo=N_TERMINAL, hi=2000,
-                           doc="MPC horizon H (shrinks to the frames left, never below 25)")
+                           doc="MPC horizon H (shrinks to the frames left, never below 25, unless horizon_shrink is false)")
+    horizon_shrink: bool = setting(True, doc="shrink the horizon to the frames left to t_f (false: H every frame, the paper)")
     terminal: str = setting("soft", choices=TERMINAL_MODES,
                             doc="'soft' (exact L1 penalty) or 'hard' terminal constraint")
     terminal_penalty: float = setting(1.0e4, lo=0, lo_open=True,
@@ -345,6 +347,8 @@ class MPC:
     # ------------------------------------------------------------------ helpers
     def horizon_at(self, k: int, t_f: float) -> int:
         """Horizon [frames] used at frame k for the threshold time ``t_f`` [s]."""
+        if not self.cfg.horizon_shrink:
+            return self.horizon
         frames_left = math.floor((t_f - k * self.tau) / self.tau + 1e-9)
         return int(min(self.horizon, max(self.min_horizon, frames_left)))
 

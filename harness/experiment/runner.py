@@ -128,9 +128,9 @@ def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None) 
     lever_m = float(getattr(plant, "camera_lever_arm_m", s.aircraft.camera_offset_x_m))
     parts = Components(
         plant=plant, camera=camera, detector=detector,
-        measurement=MeasurementModel(s.camera, s.runway, s.glide_slope),
+        measurement=MeasurementModel(s.camera, s.runway, s.glide_slope, s.measurement),
         reference=ReferencePoint(s.camera, s.runway, gamma_r, lever_m),
-        estimator=estimator, controller=controller, excitation=s.excitation,
+        estimator=estimator, controller=controller, excitation=s.excitation.for_seed(s.seed),
         faults=FaultInjector(s.faults, s.seed, s.runway) if s.faults.any_active else None,
         flare=flare, height=HeightBound(s.camera, s.runway) if flare is not None else None)
     supervisor = Supervisor(s.stop, s.estimator.start_s, s.controller.engage_s, s.runway.length_m,

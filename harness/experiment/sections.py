@@ -28,6 +28,7 @@ from harness.experiment.supervisor import ExcitationConfig, StopConfig
 from harness.settings import Settings, describe, setting
 from harness.vision.camera import CameraConfig
 from harness.vision.faults import FaultsConfig
+from harness.vision.measurement import MeasurementConfig
 
 
 @dataclass(frozen=True)
@@ -131,6 +132,7 @@ class Scenario(Settings):
     weight_lb: float = setting(2405.0, unit="lb", doc="total weight (within the airframe's limits)")
     camera: CameraSection = setting(factory=CameraSection, doc="camera geometry and renderer")
     detector: DetectorSection = setting(factory=DetectorSection, doc="image to intervals")
+    measurement: MeasurementConfig = setting(factory=MeasurementConfig, doc="pixel intervals to y1, y2, z")
     runway: RunwayConfig = setting(factory=RunwayConfig, doc="runway and marker geometry")
     estimator: EstimatorSection = setting(factory=EstimatorSection, doc="parameter and output estimator")
     controller: ControllerSection = setting(factory=ControllerSection, doc="elevator controller")
@@ -208,6 +210,9 @@ class Scenario(Settings):
             p.append(f"controller.engage_s: {ctl.engage_s!r} is before estimator.start_s = "
                      f"{self.estimator.start_s!r} (the MPC needs an estimate)")
         ex = self.excitation
+        if ex.random.enabled and ex.random.largest_deg * ex.amplitude_scale > ctl.elevator_limit_deg:
+            p.append(f"excitation.random: steps up to {ex.random.largest_deg * ex.amplitude_scale:g} deg (scaled) "
+                     f"exceed controller.elevator_limit_deg = {ctl.elevator_limit_deg:g}")
         for i, step in enumerate(ex.steps):
             scaled = step.elevator_deg * ex.amplitude_scale
             if abs(scaled) > ctl.elevator_limit_deg:

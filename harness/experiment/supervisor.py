@@ -42,6 +42,7 @@ detection streaks; it never sees an estimate. Outcomes (:class:`Outcome`):
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import math
 from dataclasses import dataclass
@@ -112,6 +113,55 @@ def _default_steps() -> tuple[ExcitationStep, ...]:
             ExcitationStep(1.8, -1.0), ExcitationStep(2.4, 1.0))
 
 
+#: salt of the random excitation's generator (its stream differs from the faults' of the same seed)
+_RANDOM_EXCITATION_SALT = 0x45584349
+
+
+@dataclass(frozen=True)
+class RandomExcitation(Settings):
+    """A seeded random step sequence (the paper's "several step functions"):
+    ``n_steps`` steps from t = 0, each lasting a duration drawn uniformly from
+    ``[duration_min_s, duration_max_s]``, the first at an elevator drawn from
+    ``[first_min_deg, first_max_deg]`` (nose down: started level, the c172p
+    pitches up by itself), the others from ``[elevator_min_deg,
+    elevator_max_deg]``; the last value holds until the controller engages.
+    The draw depends on the scenario's ``seed`` only."""
+
+    enabled: bool = setting(False, doc="draw the steps from the seed (replaces excitation.steps)")
+    n_steps: int = setting(5, lo=1, hi=100, doc="number of steps")
+    duration_min_s: float = setting(0.4, unit="s", lo=0, lo_open=True, hi=60, doc="shortest step")
+    duration_max_s: float = setting(0.8, unit="s", lo=0, lo_open=True, hi=60, doc="longest step")
+    first_min_deg: float = setting(3.0, unit="deg", lo=-30, hi=30, doc="first step's elevator, lower end")
+    first_max_deg: float = setting(5.0, unit="deg", lo=-30, hi=30, doc="first step's elevator, upper end")
+    elevator_min_deg: float = setting(-2.0, unit="deg", lo=-30, hi=30, doc="later steps' elevator, lower end")
+    elevator_max_deg: float = setting(4.0, unit="deg", lo=-30, hi=30, doc="later steps' elevator, upper end")
+
+    def problems(self) -> list[str]:
+        out = []
+        for lo, hi in (("duration_min_s", "duration_max_s"), ("first_min_deg", "first_max_deg"),
+                       ("elevator_min_deg", "elevator_max_deg")):
+            if getattr(self, lo) > getattr(self, hi):
+                out.append(f"{lo}: {getattr(self, lo)!r} is above {hi} = {getattr(self, hi)!r}")
+        return out
+
+    @property
+    def largest_deg(self) -> float:
+        """The largest elevator magnitude a draw can give [deg]."""
+        return max(abs(self.first_min_deg), abs(self.first_max_deg),
+                   abs(self.elevator_min_deg), abs(self.elevator_max_deg))
+
+    def draw(self, seed: int) -> tuple[ExcitationStep, ...]:
+        """The steps of seed ``seed`` (the same seed, the same steps)."""
+        import numpy as np
+
+        rng = np.random.default_rng([int(seed), _RANDOM_EXCITATION_SALT])
+        durations = rng.uniform(self.duration_min_s, self.duration_max_s, self.n_steps)
+        values = np.concatenate((rng.uniform(self.first_min_deg, self.first_max_deg, 1),
+                                 rng.uniform(self.elevator_min_deg, self.elevator_max_deg, self.n_steps - 1)))
+        starts = np.concatenate(([0.0], np.cumsum(durations)[:-1]))
+        return tuple(ExcitationStep(float(t), float(v)) for t, v in zip(starts, values))
+
+
 @dataclass(frozen=True)
 class ExcitationConfig(Settings):
     """Open-loop elevator step sequence (§VII): the elevator takes each
@@ -121,12 +171,20 @@ class ExcitationConfig(Settings):
         factory=_default_steps, unit="s, deg",
         doc="open-loop elevator steps from trim: list of {t_s, elevator_deg}")
     amplitude_scale: float = setting(1.0, lo=0, hi=10, doc="multiplies every step")
+    random: RandomExcitation = setting(factory=RandomExcitation, doc="seeded random steps")
 
     def problems(self) -> list[str]:
         times = [step.t_s for step in self.steps]
         if any(b < a for a, b in zip(times, times[1:])):
             return [f"steps: times must be non-decreasing, got {times}"]
         return []
+
+    def for_seed(self, seed: int) -> "ExcitationConfig":
+        """The sequence a run of seed ``seed`` flies: ``steps``, or with ``random.enabled``
+        the random draw (as plain steps, ``random`` off)."""
+        if not self.random.enabled:
+            return self
+        return dataclasses.replace(self, steps=self.random.draw(seed), random=RandomExcitation())
 
     def elevator_deg_at(self, t_s: float) -> float:
         value = 0.0

@@ -24,14 +24,17 @@ aileron and a heading hold on the rudder keep the aircraft aligned.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
+from pathlib import Path
 
 import jsbsim
 import numpy as np
 
 from harness.config import PlantState, Pose
 from harness.errors import PlantError
-from harness.settings import Settings
+from harness.resources import data_dir
+from harness.settings import Settings, setting
 
 FT = 0.3048
 #: c172p.xml's ground reactions: unit 0 the nose gear, 1 and 2 the main gear, the rest structure
@@ -53,23 +56,68 @@ def _quiet():
         pass
 
 
+#: JSBSim functions that scale lift and drag near the ground (c172p.xml)
+GROUND_EFFECT_FUNCTIONS = ("aero/function/kCLge", "aero/function/kCDge")
+#: suffix of a model's no-ground-effect variant in the harness's ``aircraft/jsbsim/``
+NO_GROUND_EFFECT_SUFFIX = "-noge"
+
+
 @dataclass(frozen=True)
 class JSBSimSettings(Settings):
-    """The ``jsbsim`` plant's own settings (none yet: the airframe, wind and
-    start are the scenario's shared sections)."""
+    """The ``jsbsim`` plant's own settings (the airframe, wind and start are
+    the scenario's shared sections)."""
+
+    ground_effect: bool = setting(True, doc=(
+        "the airframe's ground effect (kCLge, kCDge); false: its variant "
+        "`aircraft/jsbsim/<jsbsim_model>-noge/` with both tables 1 (the paper's plant has none)"))
+
+
+def stock_model_xml(model: str) -> Path:
+    """The stock JSBSim aircraft file of ``model`` shipped inside the jsbsim package."""
+    return Path(jsbsim.get_default_root_dir()) / "aircraft" / model / f"{model}.xml"
+
+
+def without_ground_effect(xml_text: str) -> str:
+    """``xml_text`` (a JSBSim aircraft file) with every ground-effect table's values set to 1.
+
+    The tables of :data:`GROUND_EFFECT_FUNCTIONS` keep their breakpoints
+    (``aero/h_b-mac-ft``); every output becomes ``1.0000``, so lift and drag
+    no longer change near the ground. Nothing else in the text changes.
+
+    Raises
+    ------
+    PlantError
+        If the text lacks one of the functions.
+    """
+    out = xml_text
+    for name in GROUND_EFFECT_FUNCTIONS:
+        block = re.search(rf'<function name="{re.escape(name)}">.*?</function>', out, flags=re.S)
+        if block is None:
+            raise PlantError(f"the aircraft file has no {name} function")
+        data = re.search(r"<tableData>(.*?)</tableData>", block.group(0), flags=re.S)
+        rows = re.sub(r"(?m)^([ \t]*\S+[ \t]+)\S+[ \t]*$", r"\g<1>1.0000", data.group(1))
+        start = block.start() + data.start(1)
+        out = out[:start] + rows + out[block.start() + data.end(1):]
+    return out
 
 
 class JSBSimPlant:
     """JSBSim c172p with the harness's initial conditions and lateral hold.
 
-    Constructed without settings; :meth:`reset` takes the airframe, weight,
-    wind, start, glide slope, physics step and seed from the run context.
+    Parameters
+    ----------
+    ground_effect : bool
+        False flies the airframe's no-ground-effect variant
+        (:func:`without_ground_effect`); :meth:`reset` takes the airframe,
+        weight, wind, start, glide slope, physics step and seed from the run
+        context.
     """
 
     kind = "jsbsim"
     Settings = JSBSimSettings
 
-    def __init__(self):
+    def __init__(self, ground_effect: bool = True):
+        self.ground_effect = bool(ground_effect)
         self.scenario = None
         self.aircraft = None
         self._n_sub = 1
@@ -95,7 +143,7 @@ class JSBSimPlant:
         _quiet()
         fdm = jsbsim.FGFDMExec(None)
         fdm.set_debug_level(0)
-        self._check(fdm.load_model(ac.jsbsim_model), f"load_model({ac.jsbsim_model!r})")
+        self._load_model(fdm, ac.jsbsim_model)
         fdm.set_dt(s.sim_dt_s)
         fdm["simulation/randomseed"] = int(s.seed)
 
@@ -158,6 +206,19 @@ class JSBSimPlant:
         self._lon_origin = fdm["position/long-gc-rad"]
         self._x_offset = -s.start.distance_m
         return self.state()
+
+    def _load_model(self, fdm, model: str) -> None:
+        """The stock ``model``, or with ``ground_effect`` false its shipped no-ground-effect variant."""
+        if self.ground_effect:
+            self._check(fdm.load_model(model), f"load_model({model!r})")
+            return
+        variant = model + NO_GROUND_EFFECT_SUFFIX
+        folder = data_dir("aircraft") / "jsbsim"
+        if not (folder / variant / f"{variant}.xml").is_file():
+            raise PlantError(f"plant.ground_effect: false needs {folder / variant / (variant + '.xml')} "
+                             f"(scripts/make_no_ground_effect.py {model} writes it)")
+        self._check(fdm.load_model_with_paths(variant, str(folder), fdm.get_engine_path(), fdm.get_systems_path()),
+                    f"load_model({variant!r})")
 
     def _trim(self, fdm):
         """Elevator [deg] and alpha [deg] that hold the glide with zero pitch

@@ -43,6 +43,18 @@ import numpy as np  # noqa: E402
 from harness.config import GlideSlopeConfig, Pose, RunwayConfig  # noqa: E402
 from harness.vision.camera import CameraConfig  # noqa: E402
 from harness.errors import ScenarioError  # noqa: E402
+from harness.settings import Settings, setting  # noqa: E402
+
+#: where the pitch bound comes from (:class:`MeasurementConfig`)
+THETA_ROWS = ("all", "two")
+
+
+@dataclass(frozen=True)
+class MeasurementConfig(Settings):
+    """The measurement model's settings (the scenario's ``measurement`` section)."""
+
+    theta_rows: str = setting("all", choices=THETA_ROWS, doc=(
+        "pitch bound (y2) from every full runway row ('all') or from w_b' and w_e alone ('two', the paper's eq. 13)"))
 
 #: outward padding of every final bound (floating-point rounding, ~100 ops)
 _PAD = 1e-9
@@ -152,6 +164,8 @@ class MeasurementModel:
       where the row-width line ``w(v) = k (v - v_V)`` vanishes, bounded from
       every usable row pair at once. With zero roll this is the exact form of
       eq. (13): ``w_1 / w_2 = (tan phi_1 + tan theta) / (tan phi_2 + tan theta)``.
+      ``theta_rows: two`` bounds ``V`` from the paper's pair w_b', w_e alone
+      (:meth:`two_row_theta`).
     * A ground point seen at ``(x', y')`` lies at ``h (F, -x' / g, -1)`` in the
       level frame aligned with the camera's heading, with
       ``g = y' cos theta - sin theta`` and ``F = (cos theta + y' sin theta) / g``
@@ -168,7 +182,8 @@ class MeasurementModel:
     their end points) -- no local solver.
     """
 
-    def __init__(self, camera: CameraConfig, runway: RunwayConfig, glide_slope: GlideSlopeConfig):
+    def __init__(self, camera: CameraConfig, runway: RunwayConfig, glide_slope: GlideSlopeConfig,
+                 config: MeasurementConfig | None = None):
         if runway.width_m <= 0:
             raise ScenarioError(f"runway.width_m: {runway.width_m} must be positive")
         self.camera = camera
@@ -179,6 +194,7 @@ class MeasurementModel:
         self.fx, self.fy, self.cx, self.cy = camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px
         self.gamma_r = glide_slope.gamma_r_rad
         self.mu = self.fx * runway.width_m
+        self.theta_rows = (config or MeasurementConfig()).theta_rows
         self._camera_obj = None
 
     # -- bounds --------------------------------------------------------------
@@ -189,42 +205,69 @@ class MeasurementModel:
             _iv((lo[1] - self.cy) / self.fy, (hi[1] - self.cy) / self.fy),
         )
 
-    def theta_from_rows(self, v, w_lo, w_hi, x_v, roll):
-        """theta interval from row widths (any subset of rows) and roll."""
-        from harness.vision.detector import vanishing_row_bounds
-
-        vv = vanishing_row_bounds(np.asarray(v, float), np.asarray(w_lo, float), np.asarray(w_hi, float))
-        if not (vv[0] <= vv[1]) or not np.isfinite(vv[0]):
-            return None
+    def theta_from_vanishing_row(self, vv, x_v, roll):
+        """theta interval from bounds ``vv`` [px] on the vanishing point's row,
+        the bounds ``x_v`` on its normalized column and the roll interval."""
         y_v = _iv((vv[0] - self.cy) / self.fy, (vv[1] - self.cy) / self.fy)
         cr, sr = _cos(roll), _sin(roll)
         t = _add(_mul(y_v, cr), _mul(x_v, sr))
         return float(np.arctan(t[0])), float(np.arctan(t[1]))
 
+    def two_row_theta(self, d, x_v, roll):
+        """theta from the widths w_b' and w_e alone (eq. 13), or None.
+
+        Both widths lie on the line ``w(v) = k (v - v_V)`` of the image row
+        ``v`` (the side edges are straight image lines meeting at the
+        vanishing point ``V``), so with ``r = w_b' / w_e`` in
+        ``[wbp_lo / we_hi, wbp_hi / we_lo]``, ``v_b'`` the exact row of w_b'
+        and ``v_e`` the marker's row in the interval the detector bounds
+        (from ``phi_e``), ``v_V = v_e - (v_b' - v_e) / (r - 1)``: increasing in
+        ``v_e`` and in ``r``, so its bounds are the values at the interval
+        ends. This is eq. (13) in its exact pinhole form (with zero roll,
+        ``tan(phi) = (c_y - v) / f_y`` turns it into the paper's ratio); the
+        roll and the vanishing point's column enter as in the all-row bound.
+        """
+        pad = 1e-6  # px: the row round trip through phi_e (atan, tan)
+        ve = (self.cy - self.fy * math.tan(d.phi_e_hi) - pad, self.cy - self.fy * math.tan(d.phi_e_lo) + pad)
+        vb = float(d.wbp_row)
+        if not (d.wbp_lo > 0 and d.we_hi > 0 and vb > ve[1]):
+            return None
+        r_lo = d.wbp_lo / d.we_hi
+        if not r_lo > 1.0:
+            return None
+        v0_lo = ve[0] - (vb - ve[0]) / (r_lo - 1.0)
+        v0_hi = ve[1] if d.we_lo <= 0 else ve[1] - (vb - ve[1]) / (d.wbp_hi / d.we_lo - 1.0)
+        if not (math.isfinite(v0_lo) and v0_lo <= v0_hi):
+            return None
+        return self.theta_from_vanishing_row((v0_lo, v0_hi), x_v, roll)
+
     def measure(self, detection, two_row: bool = False) -> Measurement | None:
         """Bounds for one detection; ``None`` if a bound cannot be formed.
 
-        ``two_row`` also bounds theta from w_b' and w_e alone (eq. 13's pair),
-        stored in ``theta2_lo/hi`` for the tightness comparison.
+        theta (y2, and the theta that enters y1 and z) comes from every
+        runway row (``theta_rows: all``) or from w_b' and w_e alone
+        (``theta_rows: two``, eq. 13; :meth:`two_row_theta`). ``two_row``
+        also stores the two-row bound in ``theta2_lo/hi`` for the tightness
+        comparison.
         """
         d = detection
         roll = _iv(d.roll_lo, d.roll_hi)
         cr, sr = _cos(roll), _sin(roll)
         x_v, y_v = self._norm(d.uv_v_lo, d.uv_v_hi)
-        tan_t = _add(_mul(y_v, cr), _mul(x_v, sr))
-        th_lo, th_hi = float(np.arctan(tan_t[0])), float(np.arctan(tan_t[1]))
+        two = self.two_row_theta(d, x_v, roll) if (two_row or self.theta_rows == "two") else None
+        th2 = (float("nan"), float("nan")) if (two is None or not two_row) else two
+        if self.theta_rows == "two":
+            if two is None:
+                return None
+            th_lo, th_hi = two
+        else:
+            tan_t = _add(_mul(y_v, cr), _mul(x_v, sr))
+            th_lo, th_hi = float(np.arctan(tan_t[0])), float(np.arctan(tan_t[1]))
 
-        # two-row theta (eq. 13 with w_b' and w_e only) for the tightness report
-        th2 = (float("nan"), float("nan"))
-        ve = 0.5 * (self.cy - self.fy * math.tan(d.phi_e_hi) + self.cy - self.fy * math.tan(d.phi_e_lo))
-        two = None
-        if two_row:
-            two = self.theta_from_rows([ve, d.wbp_row], [d.we_lo, d.wbp_lo], [d.we_hi, d.wbp_hi], x_v, roll)
-        if two is not None and d.phi_e_hi - d.phi_e_lo < 1e-2:
-            # ve is the marker row interval's centre; only use it when narrow
-            th2 = two
-
-        centre = self._centre(d, roll, th_lo, th_hi, x_v, y_v)
+        try:
+            centre = self._centre(d, roll, th_lo, th_hi, x_v, y_v)
+        except ZeroDivisionError:  # a theta interval too wide for y1 and z (two rows, far out)
+            return None
         if centre is None:
             return None
         y1_lo, y1_hi, z_lo, z_hi, phi_b = centre

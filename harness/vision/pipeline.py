@@ -15,7 +15,7 @@ import numpy as np
 from harness.config import GlideSlopeConfig, Pose, RunwayConfig
 from harness.vision.camera import Camera, CameraConfig
 from harness.vision.detector import Detector, ImageTolerance, NotSeen
-from harness.vision.measurement import Measurement, MeasurementModel, Truth, violations
+from harness.vision.measurement import Measurement, MeasurementConfig, MeasurementModel, Truth, violations
 
 
 @dataclass(frozen=True)
@@ -42,13 +42,15 @@ class VisionPipeline:
     camera, runway, glide_slope : the scenario's sections.
     tolerance : ImageTolerance, optional
         the detector's robust mode (None: strict).
+    measurement : MeasurementConfig, optional
+        the measurement model's settings (None: the defaults).
     """
 
     def __init__(self, camera: CameraConfig, runway: RunwayConfig, glide_slope: GlideSlopeConfig | None = None,
-                 tolerance: ImageTolerance | None = None):
+                 tolerance: ImageTolerance | None = None, measurement: MeasurementConfig | None = None):
         self.camera = Camera(camera, runway)
         self.detector = Detector(camera, runway, tolerance)
-        self.measurement = MeasurementModel(camera, runway, glide_slope or GlideSlopeConfig())
+        self.measurement = MeasurementModel(camera, runway, glide_slope or GlideSlopeConfig(), measurement)
 
     def render(self, pose: Pose) -> np.ndarray:
         return self.camera.render(pose)
