@@ -9,7 +9,9 @@ Sections
    per estimator and the estimates overlaid (the paper's Fig. 1).
 2. JSBSim's c172p, ``scenarios/headwind5.yaml``, with the quantized estimator:
    landing metrics and the state, path and camera figures (the paper's Fig. 2).
-3. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`; the last,
+3. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`, among them
+   issue #18's ablation from paper mode (``scenarios/sweeps/ablation*.yaml``,
+   :mod:`harness.reports.ablation_table`); the last,
    ``scenarios/sweeps/envelope.yaml``, is the landing envelope: outcome rates
    with Wilson 95 % intervals per estimator, the landing rate against each
    sampled key and the outcome scatter (:func:`envelope_lines`).
@@ -264,18 +266,21 @@ SWEEPS = (
     ("wind-resolution", "Where vision-only landing works: wind x camera resolution"),
     ("window-linear", "Bounded per-frame cost: the windowed estimator against the full batch, linear plant"),
     ("window-jsbsim", "Bounded per-frame cost: the windowed estimator against the full batch, JSBSim"),
+    ("ablation-linear", "Ablation from paper mode, linear plant: one deviation at a time, 20 random excitations each"),
+    ("ablation", "Ablation from paper mode, JSBSim headwind5: one deviation at a time, 20 random excitations each"),
     ("envelope", "The landing envelope: sampled conditions, quantized estimator against the oracle"),
 )
 
 
 def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
-    """Sections 3-8: the shipped sweeps, run fresh, with their tables and figures.
+    """Sections 3-10: the shipped sweeps, run fresh, with their tables and figures.
 
     Each sweep's summary.csv, report.md and heatmaps are kept under
     ``report/sweeps/<name>/`` (its run folders are not committed).
     """
     if runs.skip_sweeps:
         return ["## Sweeps", "", "Skipped (`--skip-sweeps`).", ""]
+    from harness.reports import ablation_table
     from harness.reports import criteria_table
     from harness.reports import estimator_table
     from harness.reports import window_table
@@ -304,6 +309,10 @@ def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
                   f"Table: [summary.csv](report/sweeps/{name}/summary.csv).", ""]
         if name == "estimators-linear":
             lines += [estimator_table.table(rows), ""]
+        elif name.startswith("ablation"):
+            text = ablation_table.table(rows)
+            storage.write_text_atomic(out / "ablation_table.md", text)
+            lines += [text, ""]
         elif name == "envelope":
             lines += envelope_lines(res, name)
         elif name in ("window-linear", "window-jsbsim"):

@@ -1,0 +1,56 @@
+"""The ablation table (scripts/ablation_table.py) on constructed summary.csv rows."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from harness.reports import ablation_table as at
+
+PAPER_ROW = {"estimator.weighting": "none", "measurement.theta_rows": "two", "controller.terminal": "hard",
+             "controller.horizon_shrink": "False", "aircraft.camera_offset_x_m": "0.0",
+             "plant.ground_effect": "False", "estimator.kind": "quantized", "status": "ok", "plant": "jsbsim"}
+
+
+def row(**kw):
+    r = dict(PAPER_ROW)
+    r.update({"outcome": "undershoot", "gs_error_max_deg": "0.4", "height_error_at_disengage_m": "0.1"})
+    r.update({k.replace("__", "."): v for k, v in kw.items()})
+    return r
+
+
+def test_configurations_are_named_by_what_differs_from_paper_mode():
+    keys = list(at.PAPER)
+    assert at.configuration(row(), keys) == "paper"
+    assert at.configuration(row(controller__horizon_shrink="true"), keys) == "+shrinking horizon"
+    assert at.configuration(row(controller__horizon_shrink="1"), keys) == "+shrinking horizon"  # summary.csv
+    assert at.configuration(row(controller__horizon_shrink="0"), keys) == "paper"
+    assert at.configuration(row(aircraft__camera_offset_x_m="1.9"), keys) == "+camera ahead of CG"
+    assert at.configuration(row(aircraft__camera_offset_x_m="0"), keys) == "paper"   # 0 == 0.0
+    everything = row(estimator__weighting="interval", measurement__theta_rows="all", controller__terminal="soft",
+                     controller__horizon_shrink="True", aircraft__camera_offset_x_m="1.9",
+                     plant__ground_effect="True")
+    assert at.configuration(everything, keys) == "all"
+
+
+@pytest.mark.parametrize("gs, h, status, expected", [
+    ("0.5", "0.5", "ok", True), ("0.51", "0.1", "ok", False), ("0.2", "-0.6", "ok", False),
+    ("0.2", "", "ok", False),                     # never disengaged
+    ("0.2", "0.1", "failed", False)])
+def test_tracked_criterion(gs, h, status, expected):
+    r = row(gs_error_max_deg=gs, height_error_at_disengage_m=h, status=status)
+    assert at.tracked(r, 0.5, 0.5) is expected
+
+
+def test_rates_percentiles_and_parameter_errors():
+    rows = [row(gs_error_max_deg=str(g), outcome="landed" if g < 0.2 else "crash") for g in (0.1, 0.3, 0.6, 0.9)]
+    rows += [row(estimator__kind="basic", gs_error_max_deg="", plant="linear",
+                 **{f"param_error.{k}": "0.5" for k in ("C_v_to_v", "C_theta_to_v")})]
+    q, b = at.summarize(rows)
+    assert (q["configuration"], q["estimator"], q["n"], q["tracked"], q["landed"]) == ("paper", "quantized", 4, 2, 1)
+    assert q["gs_median_deg"] == pytest.approx(0.45) and q["gs_p90_deg"] == pytest.approx(0.81)
+    assert b["gs_n"] == 0 and math.isnan(b["gs_median_deg"]) and b["err_C_v_to_v"] == 0.5
+    text = at.table(rows)
+    assert "| paper | quantized | 4 | 2/4 = 0.50 [0.15, 0.85] | 1/4 = 0.25 [0.05, 0.70] | 0.45 / 0.81 (4) |" in text
+    assert "median error C_v_to_v" in text and "| 50.0 % | 50.0 % | 50.0 % |" in text
