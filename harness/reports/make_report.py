@@ -9,7 +9,8 @@ Sections
    per estimator and the estimates overlaid (the paper's Fig. 1).
 2. JSBSim's c172p, ``scenarios/headwind5.yaml``, with the quantized estimator:
    landing metrics and the state, path and camera figures (the paper's Fig. 2).
-3. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`, among them
+3. The estimator's convergence on recorded linear-plant runs (:func:`convergence_section`).
+4. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`, among them
    issue #18's ablation from paper mode (``scenarios/sweeps/ablation*.yaml``,
    :mod:`harness.reports.ablation_table`); the last,
    ``scenarios/sweeps/envelope.yaml``, is the landing envelope: outcome rates
@@ -260,6 +261,30 @@ def jsbsim_section(runs: Runs, fig_dir: Path) -> list[str]:
     return lines
 
 
+def convergence_section(runs: Runs, fig_dir: Path) -> list[str]:
+    """The estimator's convergence on recorded linear-plant runs (shipped and paper mode),
+    :mod:`harness.reports.convergence`."""
+    from harness.experiment.scenario import load_scenario
+    from harness.reports import convergence
+
+    lines = ["## Convergence of the alternating estimator (§III)", "",
+             "`python scripts/convergence.py --scenario NAME`: one closed-loop run recorded, the estimator "
+             "replayed on its intervals and elevator with 1-10 iterations per frame, then the final batch "
+             "alternated to convergence. Per-frame diagnostics: [convergence.csv](report/convergence/).", ""]
+    for name in ("linear-headwind5", "linear-headwind5-paper"):
+        try:
+            text, replays = convergence.report(load_scenario(REPO / "scenarios" / f"{name}.yaml", runs.overrides()))
+        except Exception as exc:  # one failed replay must not lose the report
+            runs.errors[f"convergence {name}"] = f"{type(exc).__name__}: {exc}"
+            lines += [f"Convergence replay of `{name}` failed: `{type(exc).__name__}: {exc}`", ""]
+            continue
+        out = fig_dir / "convergence"
+        out.mkdir(parents=True, exist_ok=True)
+        convergence.write_csv(out / f"{name}.csv", replays)
+        lines += [f"### {name}", "", text, ""]
+    return lines
+
+
 SWEEPS = (
     ("estimators-linear", "The paper's first experiment, five times: linear plant, quantized vs basic"),
     ("beyond-paper", "headwind5 and the cases beyond the paper on JSBSim"),
@@ -389,7 +414,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
 
     body: list[str] = []
-    for section in (linear_section, jsbsim_section, sweep_section):
+    for section in (linear_section, jsbsim_section, convergence_section, sweep_section):
         try:
             body += section(runs, fig_dir)
         except Exception as exc:  # a broken section is reported, the rest still written
