@@ -127,3 +127,12 @@ def test_soundness_full():
     _report(n, n_det, failures, reasons, widths)
     assert n_det > 0.3 * n
     assert not failures
+
+
+@pytest.mark.slow
+def test_soundness_full_two_row_theta():
+    n = 20000
+    n_det, failures, reasons, widths = run_soundness(n, seed=7, theta_rows="two")
+    _report(n, n_det, failures, reasons, widths)
+    assert n_det > 0.3 * n
+    assert not failures
