@@ -332,3 +332,31 @@ def test_soft_rows_match_scipy_bmat():
         assert got.shape == ref.shape
         assert np.array_equal(got.indptr, ref.indptr) and np.array_equal(got.indices, ref.indices)
         assert np.array_equal(got.data, ref.data)
+
+
+class _Estimate:
+    """The part of an Estimate the controller reads: params and the state outputs."""
+
+    def __init__(self, params, theta_p, theta):
+        self.params, self._tp, self._th = params, theta_p, theta
+
+    def state_outputs(self, lag_frames=0):
+        return self._tp, self._th, "estimated"
+
+
+@pytest.mark.parametrize("theta_0_deg, guarded", [(1.88, False), (19.9, False), (20.1, True), (-75.6, True)])
+def test_theta0_guard_holds_the_command_on_an_implausible_equilibrium(theta_0_deg, guarded):
+    """controller.theta0_guard_deg: the linear closed loop's full-deflection frames come with
+    theta_0 = b_4 / C_theta_to_v at -76 to +103 deg (C_theta_to_v crossing zero); the guard
+    holds the last command there (off by default, the paper)."""
+    from types import SimpleNamespace
+
+    ctrl = mpc_mod.MPCController(theta0_guard_deg=20.0)
+    ctrl.reset(SimpleNamespace(frame_period_s=TAU, elevator_limit_deg=LIMIT_DEG))
+    params = dataclasses.replace(PARAMS, theta_0=math.radians(theta_0_deg))
+    _, tp, th = history(params, 0.3 * X_PERTURBED, U_PREV, K)
+    obs = SimpleNamespace(k=K, elevator_deg=math.degrees(U_PREV), estimate=_Estimate(params, tp, th))
+    command = ctrl.step(obs)
+    assert (command is None) is guarded
+    assert ctrl.counters().get("mpc_implausible_theta0", 0) == int(guarded)
+    assert mpc_mod.MPCController().settings.theta0_guard_deg == 0.0

@@ -153,6 +153,8 @@ class MPCSettings(Settings):
     state_lag_frames: int = setting(0, unit="frames", lo=0, hi=500, doc=(
         "0: the state from the latest two output estimates (the paper); L: recovered at k - L "
         "and predicted through the model"))
+    theta0_guard_deg: float = setting(0.0, unit="deg", lo=0, hi=90, doc=(
+        "hold the last command while the estimate's |theta_0| exceeds this (0: no guard, the paper)"))
 
 
 class MPCInputError(HarnessError, ValueError):
@@ -593,3 +595,15 @@ class MPCController(EstimateController):
 
     def _solver(self, context) -> MPC:
         return MPC(self.settings, context.frame_period_s, context.elevator_limit_deg)
+
+    def step(self, obs) -> float | None:
+        """:meth:`EstimateController.step`, unless ``theta0_guard_deg`` finds the estimate's
+        equilibrium pitch implausible: theta_0 = (C_theta_to_v theta_0) / C_theta_to_v runs off
+        as C_theta_to_v crosses zero, and the plan toward it is full deflection."""
+        guard = self.settings.theta0_guard_deg
+        if guard > 0 and obs.estimate is not None and obs.estimate.params is not None:
+            if not abs(obs.estimate.params.theta_0) <= math.radians(guard):
+                self._result = None
+                self._count("mpc_implausible_theta0")
+                return None
+        return super().step(obs)
