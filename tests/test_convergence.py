@@ -48,3 +48,12 @@ def test_running_the_final_batch_to_convergence_lowers_f_and_the_residuals(recor
 def test_basic_has_no_output_residual(recorded):
     r = _replay(recorded, "basic", 1)
     assert math.isnan(r.final["pgrad_y"]) and math.isfinite(r.final["grad_a"]) and not r.converged
+
+
+def test_csv_and_figure_are_written(recorded, tmp_path):
+    r = _replay(recorded, "quantized", 1)
+    cv.write_csv(tmp_path / "c.csv", [r])
+    cv.write_figure(tmp_path / "c.png", [r], recorded[0].frame_period_s)
+    lines = (tmp_path / "c.csv").read_text().splitlines()
+    assert lines[0] == "estimator,iterations,k,f,grad_a,pgrad_y" and len(lines) == 1 + len(r.rows)
+    assert (tmp_path / "c.png").stat().st_size > 10_000

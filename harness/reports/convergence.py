@@ -26,6 +26,7 @@ of :mod:`harness.estimation.estimator`, which it does not change.
 
 Usage: python scripts/convergence.py [--scenario linear-headwind5] [--set KEY=VALUE ...]
        [--iterations 1 2 3 5 10] [--to-convergence 500] [--out DIR]
+(``DIR/convergence.md``, ``.csv`` per frame, ``.png`` the residuals against time)
 """
 
 from __future__ import annotations
@@ -187,6 +188,30 @@ def write_csv(path: Path, replays) -> None:
     write_text_atomic(path, "\n".join(rows) + "\n")
 
 
+def write_figure(path: Path, replays, frame_period_s: float) -> None:
+    """f, eq. (6)'s and eq. (7)'s residuals against time, one line per replay (log scale)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7.0, 7.5))
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(3, 1, sharex=True)
+    for r in replays:
+        t = [d["k"] * frame_period_s for d in r.rows]
+        label = f"{r.kind}, {r.iterations} / frame"
+        for ax, key in zip(axes, ("f", "grad_a", "pgrad_y")):
+            v = [d[key] for d in r.rows]
+            if any(math.isfinite(x) and x > 0 for x in v):
+                ax.semilogy(t, v, lw=1.0, label=label)
+    for ax, name in zip(axes, ("f (eq. 4)", "||grad_a f|| (eq. 6)", "||proj grad_Y f|| (eq. 7)")):
+        ax.set_ylabel(name)
+        ax.grid(True, which="major", alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=2)
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
 def main(argv=None) -> int:
     from harness.experiment.scenario import load_scenario, scenario_path
 
@@ -205,4 +230,5 @@ def main(argv=None) -> int:
         out.mkdir(parents=True, exist_ok=True)
         write_text_atomic(out / "convergence.md", text)
         write_csv(out / "convergence.csv", replays)
+        write_figure(out / "convergence.png", replays, s.frame_period_s)
     return 0

@@ -270,10 +270,11 @@ def convergence_section(runs: Runs, fig_dir: Path) -> list[str]:
     lines = ["## Convergence of the alternating estimator (§III)", "",
              "`python scripts/convergence.py --scenario NAME`: one closed-loop run recorded, the estimator "
              "replayed on its intervals and elevator with 1-10 iterations per frame, then the final batch "
-             "alternated to convergence. Per-frame diagnostics: [convergence.csv](report/convergence/).", ""]
+             "alternated to convergence. Per-frame diagnostics: `report/convergence/<scenario>.csv`.", ""]
     for name in ("linear-headwind5", "linear-headwind5-paper"):
         try:
-            text, replays = convergence.report(load_scenario(REPO / "scenarios" / f"{name}.yaml", runs.overrides()))
+            scenario = load_scenario(REPO / "scenarios" / f"{name}.yaml", runs.overrides())
+            text, replays = convergence.report(scenario)
         except Exception as exc:  # one failed replay must not lose the report
             runs.errors[f"convergence {name}"] = f"{type(exc).__name__}: {exc}"
             lines += [f"Convergence replay of `{name}` failed: `{type(exc).__name__}: {exc}`", ""]
@@ -281,7 +282,8 @@ def convergence_section(runs: Runs, fig_dir: Path) -> list[str]:
         out = fig_dir / "convergence"
         out.mkdir(parents=True, exist_ok=True)
         convergence.write_csv(out / f"{name}.csv", replays)
-        lines += [f"### {name}", "", text, ""]
+        convergence.write_figure(out / f"{name}.png", replays, scenario.frame_period_s)
+        lines += [f"### {name}", "", text, "", f"![{name}](report/convergence/{name}.png)", ""]
     return lines
 
 
