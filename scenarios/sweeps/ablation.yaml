@@ -6,7 +6,9 @@
 # settings); each for the quantized and the basic estimator over 20 seeded random
 # step excitations (excitation.random). scripts/ablation_table.py turns summary.csv
 # into the table (success: landed or tracked, Wilson 95 % intervals, glide-slope
-# error median and p90); `make report` runs it.
+# error median and p90); `make report` runs it. The camera is switched by
+# aircraft.camera_offset_x_m (0.0 paper, 1.9 the stock c172p), so those runs keep the
+# base's airframe name c172p-cg in their scenario.yaml; nothing else differs from c172p.
 name: ablation
 base: ../headwind5-paper.yaml
 grid:
