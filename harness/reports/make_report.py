@@ -9,7 +9,10 @@ Sections
    per estimator and the estimates overlaid (the paper's Fig. 1).
 2. JSBSim's c172p, ``scenarios/headwind5.yaml``, with the quantized estimator:
    landing metrics and the state, path and camera figures (the paper's Fig. 2).
-3. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`; the last,
+3. The estimator's convergence on recorded linear-plant runs (:func:`convergence_section`).
+4. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`, among them
+   issue #18's ablation from paper mode (``scenarios/sweeps/ablation*.yaml``,
+   :mod:`harness.reports.ablation_table`); the last,
    ``scenarios/sweeps/envelope.yaml``, is the landing envelope: outcome rates
    with Wilson 95 % intervals per estimator, the landing rate against each
    sampled key and the outcome scatter (:func:`envelope_lines`).
@@ -258,24 +261,53 @@ def jsbsim_section(runs: Runs, fig_dir: Path) -> list[str]:
     return lines
 
 
+def convergence_section(runs: Runs, fig_dir: Path) -> list[str]:
+    """The estimator's convergence on recorded linear-plant runs (shipped and paper mode),
+    :mod:`harness.reports.convergence`."""
+    from harness.experiment.scenario import load_scenario
+    from harness.reports import convergence
+
+    lines = ["## Convergence of the alternating estimator (§III)", "",
+             "`python scripts/convergence.py --scenario NAME`: one closed-loop run recorded, the estimator "
+             "replayed on its intervals and elevator with 1-10 iterations per frame, then the final batch "
+             "alternated to convergence. Per-frame diagnostics: `report/convergence/<scenario>.csv`.", ""]
+    for name in ("linear-headwind5", "linear-headwind5-paper"):
+        try:
+            scenario = load_scenario(REPO / "scenarios" / f"{name}.yaml", runs.overrides())
+            text, replays = convergence.report(scenario)
+        except Exception as exc:  # one failed replay must not lose the report
+            runs.errors[f"convergence {name}"] = f"{type(exc).__name__}: {exc}"
+            lines += [f"Convergence replay of `{name}` failed: `{type(exc).__name__}: {exc}`", ""]
+            continue
+        out = fig_dir / "convergence"
+        out.mkdir(parents=True, exist_ok=True)
+        convergence.write_csv(out / f"{name}.csv", replays)
+        convergence.write_figure(out / f"{name}.png", replays, scenario.frame_period_s)
+        lines += [f"### {name}", "", text, "", f"![{name}](report/convergence/{name}.png)", ""]
+    return lines
+
+
 SWEEPS = (
     ("estimators-linear", "The paper's first experiment, five times: linear plant, quantized vs basic"),
     ("beyond-paper", "headwind5 and the cases beyond the paper on JSBSim"),
     ("wind-resolution", "Where vision-only landing works: wind x camera resolution"),
     ("window-linear", "Bounded per-frame cost: the windowed estimator against the full batch, linear plant"),
     ("window-jsbsim", "Bounded per-frame cost: the windowed estimator against the full batch, JSBSim"),
+    ("ablation-linear", "Ablation from paper mode, linear plant: one deviation at a time, 20 random excitations each"),
+    ("ablation", "Ablation from paper mode, JSBSim headwind5: one deviation at a time, 20 random excitations each"),
     ("envelope", "The landing envelope: sampled conditions, quantized estimator against the oracle"),
 )
 
 
 def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
-    """Sections 3-8: the shipped sweeps, run fresh, with their tables and figures.
+    """Sections 3-10: the shipped sweeps, run fresh, with their tables and figures.
 
     Each sweep's summary.csv, report.md and heatmaps are kept under
     ``report/sweeps/<name>/`` (its run folders are not committed).
     """
     if runs.skip_sweeps:
         return ["## Sweeps", "", "Skipped (`--skip-sweeps`).", ""]
+    from harness.reports import ablation_table
     from harness.reports import criteria_table
     from harness.reports import estimator_table
     from harness.reports import window_table
@@ -304,6 +336,10 @@ def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
                   f"Table: [summary.csv](report/sweeps/{name}/summary.csv).", ""]
         if name == "estimators-linear":
             lines += [estimator_table.table(rows), ""]
+        elif name.startswith("ablation"):
+            text = ablation_table.table(rows)
+            storage.write_text_atomic(out / "ablation_table.md", text)
+            lines += [text, ""]
         elif name == "envelope":
             lines += envelope_lines(res, name)
         elif name in ("window-linear", "window-jsbsim"):
@@ -380,7 +416,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
 
     body: list[str] = []
-    for section in (linear_section, jsbsim_section, sweep_section):
+    for section in (linear_section, jsbsim_section, convergence_section, sweep_section):
         try:
             body += section(runs, fig_dir)
         except Exception as exc:  # a broken section is reported, the rest still written
