@@ -71,11 +71,11 @@ class LandingMPCSettings(Settings):
     """Weights and bounds of the landing MPC (module docstring); angles in degrees."""
 
     horizon: int = setting(100, unit="frames", lo=5, hi=1000, doc="fixed plan length N")
-    q_p: float = setting(6.0, lo=0, doc="weight per deg^2 of P / p_time_s (height error over ground speed)")
+    q_p: float = setting(32.0, lo=0, doc="weight per deg^2 of P / p_time_s (height error over ground speed)")
     q_v: float = setting(1.0, lo=0, doc="weight per deg^2 of theta_v")
     q_q: float = setting(0.1, lo=0, doc="weight per (deg/s)^2 of pitch rate")
     q_th: float = setting(0.3, lo=0, doc="weight per deg^2 of pitch off theta_0")
-    r_du: float = setting(60.0, lo=0, lo_open=True, doc="weight per deg^2 of elevator change per frame")
+    r_du: float = setting(200.0, lo=0, lo_open=True, doc="weight per deg^2 of elevator change per frame")
     r_u: float = setting(0.0, lo=0, doc="weight per deg^2 of elevator off its equilibrium")
     q_term: float = setting(0.0, lo=0, doc="extra weight (multiple of a stage) on the last state")
     du_max_deg: float = setting(0.0, unit="deg", lo=0, doc="hard elevator change limit per frame (0: none)")
@@ -90,14 +90,14 @@ class LandingMPCSettings(Settings):
     theta_v_band_deg: float = setting(3.0, unit="deg", lo=0, hi=30, doc="soft band on theta_v (0: none)")
     path_coeff_min: float = setting(0.3, unit="1/s", lo=0, doc="plausible C_v_to_v and C_theta_to_v, lower")
     path_coeff_max: float = setting(6.0, unit="1/s", lo=0, doc="plausible C_v_to_v and C_theta_to_v, upper (0: no guard)")
-    path_fallback: str = setting("clip", choices=PATH_FALLBACKS,
+    path_fallback: str = setting("hold", choices=PATH_FALLBACKS,
                                  doc="implausible path coefficients: clip, the airframe's offline model, or hold the last plausible")
     theta0_min_deg: float = setting(-5.0, unit="deg", lo=-30, hi=30, doc="plausible theta_0, lower")
     theta0_max_deg: float = setting(10.0, unit="deg", lo=-30, hi=30, doc="plausible theta_0, upper")
-    formulation: str = setting("condensed", choices=("condensed", "sparse"), doc=(
-        "QP over the inputs alone (condensed, dense: the verified landing) or over inputs and states with the model "
-        "as equality rows (sparse: the same minimizer, about 4x faster)"))
-    state_lag_frames: int = setting(10, unit="frames", lo=0, hi=500, doc=(
+    formulation: str = setting("sparse", choices=("condensed", "sparse"), doc=(
+        "QP over the inputs alone (condensed, dense) or over inputs and states with the model "
+        "as equality rows (sparse: the same minimizer to solver tolerance, about 4x faster)"))
+    state_lag_frames: int = setting(0, unit="frames", lo=0, hi=500, doc=(
         "0: the state from the latest two output estimates; L: recovered at k - L and predicted"))
 
     def problems(self) -> list[str]:
