@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from types import SimpleNamespace
 
 import numpy as np
@@ -105,10 +106,12 @@ def test_solved_step_reports_status_timing_and_counters(monkeypatch):
     monkeypatch.setattr(mpc_mod.qp, "solve_qp", timed)
     ctrl = MPC(MPCSettings(terminal="hard"), TAU, LIMIT_DEG)
     x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
+    t0 = time.perf_counter()
     res = ctrl.step(K, PARAMS, tp, th, U_PREV)
+    outer_ms = (time.perf_counter() - t0) * 1e3
     assert res.ok and res.status == calls[0].status and res.status in ("Solved", "AlmostSolved")
     assert res.solve_ms == 250.0
-    assert res.step_ms >= 0.0 and math.isfinite(res.step_ms)
+    assert 0.0 <= res.step_ms <= outer_ms
     assert res.planned_u_rad.shape == (150,) and res.horizon == 150
     assert ctrl.counters == {"steps": 1, "solved": 1, "fallbacks": 0, "solver_failures": 0, "invalid_inputs": 0,
                              "terminal_violations": 0, "horizon_shrunk": 0, "horizon_at_minimum": 0}
@@ -148,8 +151,12 @@ def test_non_finite_plan_is_a_solver_failure(monkeypatch):
 def test_invalid_inputs_word_for_word(change, status, reason):
     ctrl = MPC(MPCSettings(), TAU, LIMIT_DEG)
     x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
+    t0 = time.perf_counter()
     res = ctrl.step(K, dataclasses.replace(PARAMS, **change), tp, th, U_PREV)
+    outer_ms = (time.perf_counter() - t0) * 1e3
     assert (res.ok, res.status, res.fallback) == (False, status, reason)
+    # the step's own wall time lies inside the time measured around the call
+    assert 0.0 <= res.step_ms <= outer_ms
     assert res.solve_ms == 0.0 and res.u_rad == U_PREV
     assert res.horizon == (150 if status == "NonFiniteInput" else 0)
     assert ctrl.counters["invalid_inputs"] == 1 and ctrl.counters["fallbacks"] == 1
