@@ -397,3 +397,20 @@ def test_controller_before_reset_and_after_reset():
     c.step(_obs(K, None))
     c.reset(SimpleNamespace(frame_period_s=TAU, elevator_limit_deg=LIMIT_DEG))
     assert c.counters() == {} and c.log() == {}
+
+
+def test_a_missing_value_given_as_none_is_held_not_raised():
+    # theta_p / theta are read as floats: None becomes NaN, so a hold, never a TypeError
+    ctrl = MPC(MPCSettings(), TAU, LIMIT_DEG)
+    for tp, th in (((None, 0.0), (0.0, 0.0)), ((0.0, 0.0), (0.0, None))):
+        res = ctrl.step(K, PARAMS, tp, th, U_PREV)
+        assert (res.ok, res.status) == (False, "InvalidInput") and res.u_rad == U_PREV
+    assert ctrl.counters["invalid_inputs"] == 2
+
+
+def test_default_solver_settings_are_built_once():
+    # documented default: harness.qp.default_settings(), one object for every frame's solve
+    import clarabel
+
+    ctrl = MPC(MPCSettings(), TAU, LIMIT_DEG)
+    assert isinstance(ctrl.settings, clarabel.DefaultSettings) and ctrl.settings.verbose is False
