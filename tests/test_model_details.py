@@ -49,3 +49,47 @@ def test_recover_state_at_or_after_t_f_says_so():
     with pytest.raises(M.ModelError, match=r"^frame k_prev is not before t_f$"):
         M.recover_state(PARAMS, (0.0, 0.0), (0.0, 0.0), k_at, TAU)
     M.recover_state(PARAMS, (0.0, 0.0), (0.0, 0.0), k_at - 1, TAU)      # one frame before: fine
+
+
+def test_outputs_are_double_precision():
+    x = np.array([[0.1, 0.2, 0.3, 0.4], [1e-8, 0.0, 0.3, 0.0]], dtype=np.float32)
+    y = M.outputs(x)
+    assert y.dtype == np.float64
+    assert np.array_equal(y, M.outputs(x.astype(float)))
+    assert np.array_equal(M.outputs([1, 2, 3, 4]), [-2.0, 3.0]) and M.outputs([1, 2, 3, 4]).dtype == np.float64
+
+
+def test_continuous_matrices_at_t_f_name_both_times():
+    with pytest.raises(M.ModelError, match=r"^t = 8\.2 s is not before t_f = 8\.2 s$"):
+        M.continuous_matrices(PARAMS, 8.2)
+
+
+def test_offset_system_errors_say_which_row():
+    a, Y, lay, u = _random_problem(2)
+    S = M.OffsetSystem(lay, Y, u, TAU)
+    b = M.to_offset_form(a)
+    # t_f at the last frame: the modeling errors (up to frame k-1) are fine, the z row is not
+    b[M.I_TF] = lay.frames[-1] * TAU
+    with pytest.raises(M.ModelError, match=r"^a z residual involves a frame at or after t_f$"):
+        S.residual(b)
+    b[M.I_TF] = (lay.frames[lay.pos[-1]] - 1) * TAU
+    with pytest.raises(M.ModelError, match=r"^a modeling error involves a frame at or after t_f$"):
+        S.jacobian(b)
+
+
+def test_offset_system_jacobian_with_a_z_weight():
+    # the z rows' weight enters as a divisor (w_z = 2 here; 1 would hide a product)
+    a, Y, lay, u = _random_problem(4)
+    b = M.to_offset_form(a)
+    w = (1e-3, 9e-4, 2.0)
+    S = M.OffsetSystem(lay, Y, u, TAU, w)
+    J0 = M.jacobian_a(b, Y, lay, u, TAU, w, offsets=True)
+    np.testing.assert_allclose(S.jacobian(b), J0, rtol=1e-12, atol=1e-12 * np.abs(J0).max())
+    np.testing.assert_allclose(S.residual(b), M.residuals(b, Y, lay, u, TAU, w, offsets=True), rtol=1e-12,
+                               atol=1e-12)
+
+
+def test_linear_form_of_no_frames_is_empty():
+    lay = M.build_layout([])
+    Q, r = M.linear_form(PARAMS, lay, np.zeros(0), TAU)
+    assert Q.shape == (0, 0) and r.shape == (0,)
