@@ -69,6 +69,18 @@ def flare_poses():
     return poses
 
 
+def high_poses():
+    """Approach poses 100-500 m out (camera 10-65 m up, the runway's beginning in the image): the
+    height bound's other branch, and width slopes below 1 px per row."""
+    rng = np.random.default_rng(22)
+    poses = []
+    for _ in range(40):
+        d = rng.uniform(100.0, 500.0)
+        poses.append(Pose(-d, rng.uniform(-3.0, 3.0), d / 9 * rng.uniform(0.7, 1.3), 0.0,
+                          math.radians(rng.uniform(-8.0, 2.0)), math.radians(rng.uniform(-3.0, 3.0))))
+    return poses
+
+
 FAULTS = {
     "salt 1e-3": FaultsConfig(salt_prob=1e-3),
     "noise 20": FaultsConfig(noise_sigma=20.0),
@@ -147,6 +159,7 @@ def snapshot() -> dict:
     out["height margin 1"] = [digest_height(HeightBound(CC, RC, extra_margin_px=1.0).bound(img))
                               for img in flare_imgs[::2]]
     out["height roll 1"] = [digest_height(HeightBound(CC, RC, max_roll_deg=1.0).bound(img)) for img in flare_imgs[::2]]
+    out["height high"] = [digest_height(HeightBound(CC, RC).bound(cam.render(p))) for p in high_poses()]
     out["height small"] = [digest_height(HeightBound(SMALL, RC).bound(small.render(p))) for p in flare]
     return out
 
@@ -179,7 +192,7 @@ def current():
                                  "strict_small", *(f"robust {n}" for n in FAULTS), "strict occlusion 0.35",
                                  "strict blur 1.5",
                                  "robust no salt filter", "height", "height margin 1", "height roll 1",
-                                 "height small"])
+                                 "height high", "height small"])
 def test_vision_output_is_pinned(current, key):
     want = json.loads(GOLDEN.read_text())
     assert set(want) == set(current)
