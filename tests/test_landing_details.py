@@ -1,0 +1,139 @@
+"""Details of harness.control.landing_mpc (issue #19, mutation testing).
+
+The sparse and the condensed problems are independent builds of the one QP of
+the module docstring (test_landing.py checks them equal at the defaults). Here
+they are compared with every optional term switched on in turn (input offset
+weight, terminal weight, rate limit, an active pitch band, active field-of-view
+rows), with the reported field-of-view slack and counters too; and every exit
+of :meth:`LandingMPC.step` that holds the last command is checked word for word.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from harness.config import ModelParams
+from harness.control import qp
+from harness.control.landing_mpc import LandingMPC, LandingMPCController, LandingMPCSettings
+
+DEG = math.pi / 180.0
+TAU = 0.02
+GAMMA = -math.atan(1 / 9)
+P = ModelParams(t_f=8.1, C_v_to_v=1.47, C_v_to_q=15.4, C_theta_to_v=1.82, theta_0=0.033,
+                C_theta_to_q=-18.0, C_q_to_q=-3.5, C_de_to_q=-9.5, delta_0=0.027, C_w=720.0)
+TIGHT = qp.default_settings(tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12, max_iter=400)
+
+CASES = {
+    "input offset and terminal weights": dict(r_u=5.0, q_term=3.0),
+    "rate limit": dict(du_max_deg=0.05),
+    "active pitch band": dict(pitch_min_deg=2.5, pitch_max_deg=3.0),
+    "active field of view": dict(q_p=20.0, r_du=1.0, pitch_band=False, theta_v_band_deg=0.0, fov_penalty=1e4,
+                                 path_coeff_max=0.0),
+}
+STATE = {  # (k, theta_p at k-1, k, theta at k-1, k, u_prev)
+    "input offset and terminal weights": (200, (0.5 * DEG, 0.4 * DEG), (P.theta_0, P.theta_0 + 0.2 * DEG), 0.03),
+    "rate limit": (200, (1.0 * DEG, 1.0 * DEG), (P.theta_0, P.theta_0), 0.0),
+    "active pitch band": (200, (0.5 * DEG, 0.5 * DEG), (P.theta_0, P.theta_0), P.delta_0),
+    "active field of view": (100, (2.0 * DEG, 2.0 * DEG), (P.theta_0, P.theta_0), P.delta_0),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_sparse_and_condensed_agree_with_every_term(case):
+    k, tp, th, u = STATE[case]
+    results, mpcs = [], []
+    for form in ("sparse", "condensed"):
+        cfg = LandingMPCSettings(formulation=form, **CASES[case])
+        mpc = LandingMPC(cfg, TAU, 12.0, 24.0, GAMMA, settings=TIGHT)
+        r = mpc.step(k, P, tp, th, u)
+        assert r.ok, (form, r.status)
+        results.append(r)
+        mpcs.append(mpc)
+    sparse, condensed = results
+    assert np.abs(sparse.planned_u_rad - condensed.planned_u_rad).max() < 1e-4 * DEG
+    # the field-of-view slack [deg] each form reports from its own rows
+    assert sparse.terminal_violation == pytest.approx(condensed.terminal_violation, abs=1e-5)
+    assert mpcs[0].counters == mpcs[1].counters
+    # the term changed the plan (else the agreement says nothing about it)
+    plain = LandingMPC(LandingMPCSettings(formulation="condensed", **{
+        key: val for key, val in CASES[case].items() if key in ("q_p", "r_du", "pitch_band", "theta_v_band_deg",
+                                                                "fov_penalty", "path_coeff_max")}
+        | ({"fov": False} if case == "active field of view" else {})), TAU, 12.0, 24.0, GAMMA, settings=TIGHT)
+    r0 = plain.step(k, P, tp, th, u)
+    assert np.abs(r0.planned_u_rad - condensed.planned_u_rad).max() > 1e-2 * DEG
+    if case == "rate limit":
+        steps = np.diff(np.concatenate([[u], sparse.planned_u_rad]))
+        assert np.abs(steps).max() <= 0.05 * DEG * (1 + 1e-6)
+        assert np.abs(steps).max() == pytest.approx(0.05 * DEG, rel=1e-4)       # active
+    if case == "active field of view":
+        assert mpcs[0].counters["fov_active"] == 1
+
+
+def test_field_of_view_slack_is_reported_in_degrees():
+    # the plan is pushed out of the image (a tiny penalty): the reported slack is the
+    # largest excursion of y1 beyond its band, in degrees, the same in both forms
+    kw = dict(q_p=20.0, r_du=1.0, pitch_band=False, theta_v_band_deg=0.0, fov_penalty=1e-3, path_coeff_max=0.0)
+    k, tp, th, u = STATE["active field of view"]
+    out = []
+    for form in ("sparse", "condensed"):
+        mpc = LandingMPC(LandingMPCSettings(formulation=form, **kw), TAU, 12.0, 24.0, GAMMA, settings=TIGHT)
+        r = mpc.step(k, P, tp, th, u)
+        assert r.ok
+        out.append((r.terminal_violation, mpc.counters["fov_violations"]))
+    assert out[0][0] > 0.5 and out[0][0] == pytest.approx(out[1][0], rel=1e-4)
+    assert out[0][1] == out[1][1] == 1
+
+
+@pytest.mark.parametrize("form", ["sparse", "condensed"])
+@pytest.mark.parametrize("change,status,reason,horizon", [
+    ({"C_de_to_q": float("nan")}, "InvalidInput", "non-finite params, measurements or u_prev", 0),
+    ({"C_de_to_q": 0.0}, "InvalidInput", "C_de_to_q == 0", 0),
+    ({"t_f": 100 * TAU}, "InvalidInput", "t_f is not in the future", 0),
+    # e~_0 = delta_0 - C_theta_to_q theta_0 / C_de_to_q overflows: no equilibrium to plan about
+    ({"C_de_to_q": 1e-300, "C_theta_to_q": 1e10}, "NonFiniteInput", "prediction not finite", 100),
+])
+def test_held_exits_word_for_word(form, change, status, reason, horizon):
+    mpc = LandingMPC(LandingMPCSettings(formulation=form, path_coeff_max=0.0), TAU, 12.0, 24.0, GAMMA)
+    for u_prev, held in ((0.05, 0.05), (1.0, 12.0 * DEG), (-1.0, -12.0 * DEG), (float("nan"), 0.0)):
+        r = mpc.step(100, dataclasses.replace(P, **change), (0.0, 0.0), (P.theta_0, P.theta_0), u_prev)
+        if math.isnan(u_prev) and status != "InvalidInput":
+            continue
+        assert (r.ok, r.status, r.fallback) == (False, status if not math.isnan(u_prev) else "InvalidInput",
+                                                reason if not math.isnan(u_prev) else
+                                                "non-finite params, measurements or u_prev")
+        assert r.u_rad == held and r.elevator_deg == held / DEG
+        assert r.solve_ms == 0.0 and math.isnan(r.terminal_violation) and r.planned_u_rad.shape == (0,)
+        assert r.horizon == (horizon if not math.isnan(u_prev) else 0) and r.step_ms >= 0.0
+    n = mpc.counters["steps"]
+    assert mpc.counters["invalid_inputs"] == mpc.counters["fallbacks"] == n
+    assert mpc.counters["solved"] == 0 and mpc.counters["solver_failures"] == 0
+
+
+def test_solver_failure_is_held_and_counted(monkeypatch):
+    from harness.control import landing_mpc as L
+
+    monkeypatch.setattr(L.qp, "solve_qp", lambda *a, **kw: qp.QPResult(None, "MaxIterations", False,
+                                                                        float("nan"), 9, 0.004))
+    mpc = LandingMPC(LandingMPCSettings(), TAU, 12.0, 24.0, GAMMA)
+    r = mpc.step(100, P, (0.0, 0.0), (P.theta_0, P.theta_0), 0.02)
+    assert (r.ok, r.status, r.fallback, r.horizon) == (False, "MaxIterations", "solver status MaxIterations", 100)
+    assert r.solve_ms == 4.0 and r.u_rad == 0.02
+    assert mpc.counters["solver_failures"] == 1 and mpc.counters["fallbacks"] == 1
+
+
+def test_controller_builds_the_landing_mpc_from_the_context():
+    prior = dataclasses.replace(P, C_v_to_v=1.1, C_theta_to_v=1.3)
+    ctx = SimpleNamespace(frame_period_s=TAU, elevator_limit_deg=10.0, camera=SimpleNamespace(vfov_deg=24.0),
+                          glide_slope=SimpleNamespace(gamma_r_rad=GAMMA), aircraft=SimpleNamespace(linear_model=prior))
+    c = LandingMPCController(path_fallback="airframe", fov_margin_deg=2.0)
+    c.reset(ctx)
+    m = c._mpc
+    assert isinstance(m, LandingMPC) and m.tau == TAU and m.limit_rad == 10.0 * DEG and m.prior is prior
+    assert m.y1_min == pytest.approx(-12.0 * DEG - GAMMA + 2.0 * DEG, rel=1e-15)
+    assert m.y1_max == pytest.approx(12.0 * DEG - GAMMA - 2.0 * DEG, rel=1e-15)
+    assert c.kind == "landing_mpc" and c.violation_column == "mpc_fov_slack_deg"
