@@ -93,3 +93,69 @@ def test_linear_form_of_no_frames_is_empty():
     lay = M.build_layout([])
     Q, r = M.linear_form(PARAMS, lay, np.zeros(0), TAU)
     assert Q.shape == (0, 0) and r.shape == (0,)
+
+
+def test_layout_rejects_a_wrong_observability_index_by_name():
+    with pytest.raises(M.ModelError, match=r"^this model's observability index is 2, not 3$"):
+        M.build_layout(np.arange(5), observability_index=3)
+
+
+@pytest.mark.parametrize("frames", [[5, 3], [4, 4], [1, 2, 2]])
+def test_layout_rejects_frames_out_of_order(frames):
+    with pytest.raises(M.ModelError, match=r"^frames must be strictly increasing$"):
+        M.build_layout(frames)
+
+
+def test_input_errors_word_for_word():
+    a, Y, lay, u = _random_problem(6)
+    k_last = int(lay.frames[lay.pos[-1]])
+    # u(k-2) of the last modeling error is u_rad[k_last - 2]: k_last - 1 entries are enough
+    M.residuals(a, Y, lay, u[:k_last - 1], TAU)
+    with pytest.raises(M.ModelError, match=r"^u_rad does not cover every modeling error's u\(k-2\)$"):
+        M.residuals(a, Y, lay, u[:k_last - 2], TAU)
+    with pytest.raises(M.ModelError, match=r"^tau must be positive$"):
+        M.residuals(a, Y, lay, u, 0.0)
+    with pytest.raises(M.ModelError, match=r"^weights must be three finite positive numbers$"):
+        M.residuals(a, Y, lay, u, TAU, (1.0, 0.0, 1.0))
+    bad = a.copy()
+    bad[M.I_TF] = 0.3
+    with pytest.raises(M.ModelError, match=r"^a modeling error involves a frame at or after t_f$"):
+        M.residuals(bad, Y, lay, u, TAU)
+
+
+def test_z_row_after_t_f_is_rejected():
+    # t_f half a frame before the last frame: every modeling error (up to its frame k - 1)
+    # is before t_f, the last z row is not
+    a, Y, lay, u = _random_problem(6)
+    a[M.I_TF] = (lay.frames[-1] - 0.5) * TAU
+    assert lay.frames[lay.pos[-1]] == lay.frames[-1]
+    with pytest.raises(M.ModelError, match=r"^a z residual involves a frame at or after t_f$"):
+        M.residuals(a, Y, lay, u, TAU)
+    # frames with no modeling error at all: only the z rows, checked all the same
+    lay3 = M.build_layout([0, 5, 10])
+    Y3 = np.column_stack([np.zeros(3), np.zeros(3), np.full(3, 100.0)])
+    a3 = PARAMS.as_array()
+    a3[M.I_TF] = 9.5 * TAU
+    with pytest.raises(M.ModelError, match=r"^a z residual involves a frame at or after t_f$"):
+        M.residuals(a3, Y3, lay3, np.zeros(11), TAU)
+
+
+@pytest.mark.parametrize("offsets", [False, True])
+def test_jacobian_without_modeling_errors_is_the_z_rows(offsets):
+    lay = M.build_layout([0, 5, 10])                  # no three consecutive frames: m = 0
+    Y = np.column_stack([np.zeros(3), np.zeros(3), np.full(3, 100.0)])
+    a = PARAMS.as_array()
+    J = M.jacobian_a(a, Y, lay, np.zeros(11), TAU, (1.0, 1.0, 2.0), offsets=offsets)
+    dt = a[M.I_TF] - lay.frames * TAU
+    want = np.zeros((3, 10))
+    want[:, M.I_TF] = -a[M.I_CW] / dt**2 / 2.0
+    want[:, M.I_CW] = 1.0 / dt / 2.0
+    np.testing.assert_allclose(J, want, rtol=1e-14, atol=0)
+
+
+def test_linear_form_with_a_z_weight():
+    a, Y, lay, u = _random_problem(7)
+    w = (1e-3, 2e-3, 2.0)                             # w_z = 2: a product would show
+    Q, r = M.linear_form(a, lay, u, TAU, w)
+    res = M.residuals(a, Y, lay, u, TAU, w)
+    np.testing.assert_allclose(Q @ Y.ravel() - r, res, rtol=0, atol=1e-9 * max(1, np.abs(res).max()))
