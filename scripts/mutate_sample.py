@@ -77,7 +77,8 @@ def main(argv=None):
                     help="run only the sampled mutants without a result yet (continue a stopped run)")
     ap.add_argument("--redo", nargs="+", default=(), metavar="STATUS",
                     help="run only the sampled mutants with these results (e.g. survived timeout) "
-                         "again, e.g. after adding tests")
+                         "again, e.g. after adding tests; give it after the MODULE:STEP specs (it takes "
+                         "every word that follows)")
     args = ap.parse_args(argv)
     if args.fresh and (ROOT / "mutants").exists():
         shutil.rmtree(ROOT / "mutants")
