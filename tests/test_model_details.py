@@ -37,11 +37,13 @@ def test_cost_is_the_squared_weighted_residual(offsets):
 
 def test_recover_state_computes_in_double_precision():
     # single-precision outputs are read as float64: the state is the float64 one exactly
+    # (a float32 sum y1 + y2 is rounded to 24 bits in about half the draws: 50 draws)
     rng = np.random.default_rng(9)
-    y0, y1 = rng.normal(0, 0.05, 2).astype(np.float32), rng.normal(0, 0.05, 2).astype(np.float32)
-    got = M.recover_state(PARAMS, y0, y1, 10, TAU)
-    want = M.recover_state(PARAMS, y0.astype(float), y1.astype(float), 10, TAU)
-    assert got.dtype == np.float64 and np.array_equal(got, want)
+    for _ in range(50):
+        y0, y1 = rng.normal(0, 0.05, 2).astype(np.float32), rng.normal(0, 0.05, 2).astype(np.float32)
+        got = M.recover_state(PARAMS, y0, y1, 10, TAU)
+        want = M.recover_state(PARAMS, y0.astype(float), y1.astype(float), 10, TAU)
+        assert got.dtype == np.float64 and np.array_equal(got, want)
 
 
 def test_recover_state_at_or_after_t_f_says_so():
