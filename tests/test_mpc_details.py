@@ -414,3 +414,13 @@ def test_default_solver_settings_are_built_once():
 
     ctrl = MPC(MPCSettings(), TAU, LIMIT_DEG)
     assert isinstance(ctrl.settings, clarabel.DefaultSettings) and ctrl.settings.verbose is False
+
+
+def test_equilibrium_input_is_nan_without_authority_and_the_formula_otherwise():
+    # documented: NaN, never an exception, for C_de_to_q == 0 or a non-finite value
+    from harness.control.mpc import equilibrium_input
+
+    for c_dq in (0.0, float("nan"), float("inf")):
+        assert math.isnan(equilibrium_input(dataclasses.replace(PARAMS, C_de_to_q=c_dq, theta_0=0.04)))
+    p = dataclasses.replace(PARAMS, C_de_to_q=1.0, theta_0=0.04)      # 1.0 is an ordinary gain
+    assert equilibrium_input(p) == p.delta_0 - p.C_theta_to_q * 0.04
