@@ -37,7 +37,8 @@ CASES = {
 }
 STATE = {  # (k, theta_p at k-1, k, theta at k-1, k, u_prev)
     "input offset and terminal weights": (200, (0.5 * DEG, 0.4 * DEG), (P.theta_0, P.theta_0 + 0.2 * DEG), 0.03),
-    "rate limit": (200, (1.0 * DEG, 1.0 * DEG), (P.theta_0, P.theta_0), 0.0),
+    # u_prev != 0: the first row's limit is about u_prev on both sides
+    "rate limit": (200, (1.0 * DEG, 1.0 * DEG), (P.theta_0, P.theta_0), 0.01),
     "active pitch band": (200, (0.5 * DEG, 0.5 * DEG), (P.theta_0, P.theta_0), P.delta_0),
     "active field of view": (100, (2.0 * DEG, 2.0 * DEG), (P.theta_0, P.theta_0), P.delta_0),
 }
@@ -137,3 +138,15 @@ def test_controller_builds_the_landing_mpc_from_the_context():
     assert m.y1_min == pytest.approx(-12.0 * DEG - GAMMA + 2.0 * DEG, rel=1e-15)
     assert m.y1_max == pytest.approx(12.0 * DEG - GAMMA - 2.0 * DEG, rel=1e-15)
     assert c.kind == "landing_mpc" and c.violation_column == "mpc_fov_slack_deg"
+
+
+def test_sparse_and_condensed_agree_without_any_soft_row():
+    # no field of view, pitch band, flight-path band or rate limit: no inequality rows at all
+    kw = dict(fov=False, pitch_band=False, theta_v_band_deg=0.0)
+    plans = []
+    for form in ("sparse", "condensed"):
+        r = LandingMPC(LandingMPCSettings(formulation=form, **kw), TAU, 12.0, 24.0, GAMMA, settings=TIGHT).step(
+            200, P, (0.5 * DEG, 0.4 * DEG), (P.theta_0, P.theta_0), 0.02)
+        assert r.ok and r.terminal_violation == 0.0
+        plans.append(r.planned_u_rad)
+    assert np.abs(plans[0] - plans[1]).max() < 1e-4 * DEG
