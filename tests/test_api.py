@@ -17,6 +17,7 @@ from harness.cli import main
 from harness.config import AircraftConfig
 from harness.experiment import metrics
 from harness.experiment.scenario import keys_markdown, load_scenario, load_yaml_mapping
+from harness.experiment.storage import read_csv
 from harness.experiment.sections import Scenario
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -118,6 +119,9 @@ def test_metrics_recompute_from_the_run_folder(tmp_path):
                 assert back.summary[key][k] == (pytest.approx(v, rel=1e-12) if v is not None else None), (key, k)
         else:
             assert back.summary[key] == value, key
+    timing = read_csv(tmp_path / "run" / "timing.csv")
+    ratio = metrics.frame_cost_ratio_p99(timing, columns["phase"])
+    assert ratio > 1 and back.summary["frame_cost_ratio_p99"] == pytest.approx(ratio, rel=1e-12)
 
 
 def test_readme_key_table_is_the_declarations():

@@ -113,6 +113,35 @@ def test_soundness_checks_a_frame_only_where_lo_and_truth_are_finite():
     assert (v, det) == (2, 4) and widths["h"] == 1.0
 
 
+def timing(render, detect, measure, estimate, control, physics=None):
+    cols = {"render": render, "detect": detect, "measure": measure, "estimate": estimate, "control": control}
+    if physics is not None:
+        cols["physics"] = physics
+    return cols
+
+
+def test_frame_cost_ratio_is_compute_p99_over_image_p50_on_the_full_pipeline_frames():
+    # frame 0 is open loop (left out); frames 1-3 run everything; physics is not compute
+    cols = timing(render=[9.0, 1.0, 1.0, 2.0], detect=[9.0, 2.0, 2.0, 2.0], measure=[9.0, 1.0, 1.0, 2.0],
+                  estimate=[0.0, 6.0, 10.0, 14.0], control=[0.0, 0.0, 2.0, 4.0], physics=[50.0] * 4)
+    phase = ["open_loop", "estimating", "mpc", "mpc"]
+    # compute 10, 16, 24: p99 = 16 + 0.98 * 8; image 4, 4, 6: p50 = 4
+    assert metrics.frame_cost_ratio_p99(cols, phase) == pytest.approx((16.0 + 0.98 * 8.0) / 4.0, rel=1e-12)
+
+
+def test_frame_cost_ratio_over_every_frame_without_estimation_and_missing_cells_as_zero():
+    cols = timing(render=["1.0", "1.0"], detect=["1.0", "1.0"], measure=["1.0", None], estimate=["0.0", ""],
+                  control=["3.0", "1.0"])
+    # compute 6, 3 (the blank cells count 0); image 3, 2: p50 2.5
+    assert metrics.frame_cost_ratio_p99(cols, ["open_loop", "flare"]) == pytest.approx(
+        (3.0 + 0.99 * 3.0) / 2.5, rel=1e-12)
+
+
+def test_frame_cost_ratio_is_none_without_frames_or_image_time():
+    assert metrics.frame_cost_ratio_p99(timing([], [], [], [], []), []) is None
+    assert metrics.frame_cost_ratio_p99(timing([0.0], [0.0], [0.0], [1.0], [1.0]), ["mpc"]) is None
+
+
 # -------------------------------------------------------------------- supervisor
 
 def state(x=-200.0, z=22.0, on_ground=False, parts=(), vz=-0.5, airspeed=33.0, theta=0.04):

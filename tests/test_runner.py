@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.experiment.runner import execute
+from harness.experiment.runner import TIMING_KEYS, execute
 from harness.experiment.scenario import load_scenario
 from harness.experiment.storage import read_csv
 
@@ -17,6 +17,7 @@ SUMMARY_KEYS = {
     "outcome", "gs_error_rms_deg", "gs_error_max_deg", "height_error_at_disengage_m", "touchdown_x_m",
     "touchdown_sink_mps", "touchdown_airspeed_mps", "solver_failures", "frames", "interval_violations",
     "mean_interval_width", "final_params", "fallbacks", "frame_ms_p50", "frame_ms_p99", "wall_s",
+    "frame_cost_ratio_p99",
 }
 
 
@@ -83,8 +84,7 @@ def test_same_scenario_and_seed_give_identical_files(tmp_path):
     assert (a / "timeseries.csv").read_bytes() == (b / "timeseries.csv").read_bytes()
     sa = json.loads((a / "summary.json").read_text())
     sb = json.loads((b / "summary.json").read_text())
-    timing = ("wall_s", "frame_ms_p50", "frame_ms_p99", "frame_ms_max", "stage_ms")
-    for key in timing:
+    for key in TIMING_KEYS:
         sa.pop(key, None)
         sb.pop(key, None)
     assert sa == sb

@@ -2,7 +2,9 @@
 
 Everything here can be recomputed from a run folder (``timeseries.csv`` and
 the ``events`` of ``summary.json``): :func:`run_metrics` takes the columns as
-a mapping of sequences (the recorder's rows or the CSV read back).
+a mapping of sequences (the recorder's rows or the CSV read back), and
+:func:`frame_cost_ratio_p99` the per-frame stage times of ``timing.csv`` with
+the timeseries' ``phase`` column.
 """
 
 from __future__ import annotations
@@ -22,6 +24,13 @@ INTERVAL_QUANTITIES = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z", 
 ALWAYS_CHECKED = ("h", "htheta")
 #: the glide-slope error is scored from this long after the controller engages [s]
 GS_SETTLE_S = 2.0
+#: the image pipeline's stages (timing.csv columns): render, detect, measurement model
+IMAGE_STAGES = ("render", "detect", "measure")
+#: the per-frame compute: the image pipeline, the estimator and the controller (physics and
+#: the estimator's a_step / y_step split are timed apart)
+COMPUTE_STAGES = IMAGE_STAGES + ("estimate", "control")
+#: phases in which every stage of the per-frame compute runs (estimator and controller)
+FULL_PIPELINE_PHASES = ("estimating", "mpc")
 
 
 def _array(columns: Mapping[str, Sequence], key: str) -> np.ndarray:
@@ -38,6 +47,50 @@ def glide_slope_error(t: np.ndarray, theta_p: np.ndarray, engage_t_s: float,
         return None, None
     err = np.degrees(theta_p[mask])
     return float(np.sqrt(np.mean(err**2))), float(np.max(np.abs(err)))
+
+
+def full_pipeline_frames(phase: Sequence[str]) -> np.ndarray:
+    """Mask of the frames whose phase is in :data:`FULL_PIPELINE_PHASES`; every frame when none is."""
+    mask = np.isin(np.asarray(list(phase), dtype=object), FULL_PIPELINE_PHASES)
+    return mask if mask.any() else np.ones(mask.shape, dtype=bool)
+
+
+def stage_sum(timing: Mapping[str, Sequence], stages: Sequence[str], n: int) -> np.ndarray:
+    """Per-frame sum of the ``stages`` columns of ``timing`` over ``n`` frames (a missing cell counts 0)."""
+    total = np.zeros(n)
+    for key in stages:
+        if key in timing:
+            total += np.nan_to_num(_array(timing, key)[:n], nan=0.0)
+    return total
+
+
+def frame_cost_ratio_p99(timing: Mapping[str, Sequence], phase: Sequence[str]) -> float | None:
+    """Per-frame compute p99 over the image pipeline's p50, on the frames where everything runs.
+
+    The figure of merit of per-frame cost that does not depend on the machine's
+    speed: both are measured in the same run.
+
+    Parameters
+    ----------
+    timing : mapping of stage name -> sequence
+        per-frame stage times, one entry per frame, any one unit (``timing.csv``: ms).
+    phase : sequence of str
+        the timeseries' ``phase`` column (the frames of ``timing``).
+
+    Returns
+    -------
+    float or None
+        p99 over those frames of the sum of :data:`COMPUTE_STAGES` divided by the
+        p50 of the sum of :data:`IMAGE_STAGES`, over the frames of
+        :func:`full_pipeline_frames`; None without frames or with a zero image time.
+    """
+    mask = full_pipeline_frames(phase)
+    if not mask.size:
+        return None
+    compute = stage_sum(timing, COMPUTE_STAGES, mask.size)[mask]
+    image = stage_sum(timing, IMAGE_STAGES, mask.size)[mask]
+    p50 = float(np.percentile(image, 50))
+    return float(np.percentile(compute, 99)) / p50 if p50 > 0 else None
 
 
 def soundness(columns: Mapping[str, Sequence]) -> tuple[int, int, dict]:

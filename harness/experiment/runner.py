@@ -32,7 +32,7 @@ from harness.vision.measurement import MeasurementModel
 from harness.vision.reference_point import ReferencePoint
 
 #: summary keys whose values depend on the machine's speed, not the run
-TIMING_KEYS = ("wall_s", "frame_ms_p50", "frame_ms_p99", "frame_ms_max", "stage_ms")
+TIMING_KEYS = ("wall_s", "frame_ms_p50", "frame_ms_p99", "frame_ms_max", "frame_cost_ratio_p99", "stage_ms")
 #: stages of the per-frame compute (physics and the estimator's sub-steps are reported apart)
 _STAGES = ("physics", "render", "detect", "measure", "estimate", "a_step", "y_step", "control")
 _NOT_COMPUTE = ("physics", "a_step", "y_step")
@@ -173,6 +173,10 @@ def summarize(s: Scenario, rows, timings, events, parts: Components, loop_counts
         summary["faults"] = parts.faults.counts()
     summary["events"] = {k: (str(v) if k == "outcome" and v is not None else v) for k, v in events.items()}
     summary.update(timing_summary(timings, wall_s))
+    # from the stage times exactly as timing.csv holds them, so that the run folder recomputes it
+    rows_ms = timing_rows(timings)
+    summary["frame_cost_ratio_p99"] = metrics.frame_cost_ratio_p99(
+        {key: [r.get(key) for r in rows_ms] for key in storage.columns_of(rows_ms)}, columns.get("phase", []))
     summary["provenance"] = provenance()
     return summary
 
@@ -192,6 +196,11 @@ def timing_summary(timings: list[dict], wall_s: float) -> dict:
                            "max": float(vals.max())}
     out["stage_ms"] = stages
     return out
+
+
+def timing_rows(timings: list[dict]) -> list[dict]:
+    """``timing.csv``'s rows: each frame's stage times in ms, as text to 0.1 us."""
+    return [{k: f"{v * 1e3:.4f}" for k, v in tm.items()} for tm in timings]
 
 
 def _expected_time(s: Scenario) -> float:
@@ -240,8 +249,7 @@ def _execute_claimed(s: Scenario, out_dir: Path, progress: bool, video: bool, fi
         observers.append(recorder)
     result = fly_scenario(s, observers, progress=progress, where=where)
     storage.write_csv_atomic(out_dir / "timeseries.csv", result.rows)
-    storage.write_csv_atomic(out_dir / "timing.csv", [{k: f"{v * 1e3:.4f}" for k, v in tm.items()}
-                                                     for tm in result.timings])
+    storage.write_csv_atomic(out_dir / "timing.csv", timing_rows(result.timings))
     summary = result.summary
     if recorder is not None:
         recorder.close()
