@@ -34,6 +34,7 @@ sweep: $(STAMP)
 	$(VENV)/bin/harness sweep scenarios/sweeps/$(SWEEP).yaml $(ARGS)
 
 bench: $(STAMP)
+	$(PY) -m pip install --quiet -e '.[test,bench]'
 	$(PY) scripts/bench.py $(ARGS)
 
 report: $(STAMP)

@@ -77,7 +77,7 @@ def _problems():
 
 def test_assembly_is_bit_identical_to_scipy_products():
     for args in _problems():
-        Ps, qs, A, b, cones = qp._assemble(*args)
+        Ps, qs, A, b, cones = qp.assemble(*args)
         Rs, rq, RA, rb, rc = _reference_assembly(*args)
         assert _same_csc(Ps, Rs) and _same_csc(A, RA)
         assert np.array_equal(qs, rq) and np.array_equal(b, rb)
@@ -93,14 +93,14 @@ def test_mpc_problems_assemble_identically():
     p = ModelParams(t_f=8.1, C_v_to_v=1.45, C_v_to_q=13.7, C_theta_to_v=1.74, theta_0=0.037,
                     C_theta_to_q=-16.8, C_q_to_q=-3.94, C_de_to_q=-9.26, delta_0=0.0246, C_w=719.0)
     seen = []
-    real = qp._assemble
+    real = qp.assemble
 
     def spy(*args):
         seen.append(args)
         return real(*args)
 
     qp_assemble = pytest.MonkeyPatch()
-    qp_assemble.setattr(qp, "_assemble", spy)
+    qp_assemble.setattr(qp, "assemble", spy)
     try:
         for terminal in ("soft", "hard"):
             m = MPC(MPCSettings(terminal=terminal), 0.02, 12.0)
@@ -110,7 +110,7 @@ def test_mpc_problems_assemble_identically():
         qp_assemble.undo()
     assert len(seen) == 6
     for args in seen:
-        Ps, qs, A, b, cones = qp._assemble(*args)
+        Ps, qs, A, b, cones = qp.assemble(*args)
         Rs, rq, RA, rb, rc = _reference_assembly(*args)
         assert _same_csc(Ps, Rs) and _same_csc(A, RA)
         assert np.array_equal(qs, rq) and np.array_equal(b, rb) and _cone_list(cones) == rc
@@ -143,5 +143,5 @@ def test_mismatched_shapes_are_refused_not_merged():
 def test_stored_zeros_are_dropped_like_the_sparse_products():
     P = sp.csc_matrix(np.diag([2.0, 3.0, 4.0]))
     P.data[1] = 0.0                                            # a stored zero
-    Ps, *_ = qp._assemble(P, np.ones(3), np.ones(3), None, None, None, None, None, None)
+    Ps, *_ = qp.assemble(P, np.ones(3), np.ones(3), None, None, None, None, None, None)
     assert Ps.nnz == 2 and P.nnz == 3                          # the caller's matrix untouched

@@ -395,6 +395,39 @@ class MPC:
         w = np.array([1.0 / (t_ref * DEG), 1.0 / DEG, 1.0 / (t_ref * DEG), 1.0 / DEG, 1.0 / DEG])
         return G * w[:, None], h * w
 
+    def qp_problem(self, n: int, G: np.ndarray, h: np.ndarray, u_prev: float):
+        """The QP of one frame in :func:`harness.control.qp.solve_qp`'s terms.
+
+        Parameters
+        ----------
+        n : int
+            horizon [frames].
+        G, h : ndarray
+            the scaled terminal rows of :meth:`terminal_rows`.
+        u_prev : float
+            the command applied over the last frame [rad].
+
+        Returns
+        -------
+        (P, q, rows) : (sparse matrix, ndarray, dict)
+            ``qp.solve_qp(P, q, **rows)`` solves it: the inputs (and, ``soft``, the
+            terminal slacks) with their bounds, constraint rows and scaling.
+        """
+        P = self._cost_hessian(n)
+        q = np.zeros(n)
+        q[0] = -2.0 * u_prev / self.limit_rad**2
+        lim = np.full(n, self.limit_rad)
+        if self.cfg.terminal == "hard":
+            return P, q, {"A_eq": G, "b_eq": h, "lb": -lim, "ub": lim, "scale": lim}
+        m = N_TERMINAL
+        q_full = np.concatenate([q, np.full(m, self.cfg.terminal_penalty)])
+        lb = np.concatenate([-lim, np.full(m, -np.inf)])
+        ub = np.concatenate([lim, np.full(m, np.inf)])
+        # slack magnitudes follow |h| (huge for an unstable A~ estimate)
+        scale = np.concatenate([lim, np.maximum(1.0, np.abs(h))])
+        return self._soft_hessian(n), q_full, {"A_in": _soft_rows(G), "b_in": np.concatenate([h, -h]),
+                                               "lb": lb, "ub": ub, "scale": scale}
+
     def _hold(self, u_prev: float, status: str, reason: str, counter: str, t0: float, n: int = 0, solve_ms: float = 0.0) -> ControlResult:
         self.counters["fallbacks"] += 1
         self.counters[counter] += 1
@@ -462,25 +495,8 @@ class MPC:
         if not (np.all(np.isfinite(G)) and np.all(np.isfinite(h))):
             return self._hold(u_prev, "NonFiniteInput", "terminal rows not finite (unstable or degenerate A~)", "invalid_inputs", t0, n)
 
-        P = self._cost_hessian(n)
-        q = np.zeros(n)
-        q[0] = -2.0 * u_prev / self.limit_rad**2
-        lim = np.full(n, self.limit_rad)
-        if self.cfg.terminal == "hard":
-            res = qp.solve_qp(P, q, A_eq=G, b_eq=h, lb=-lim, ub=lim,
-                              scale=lim, settings=self.settings)
-        else:
-            m = N_TERMINAL
-            P_full = self._soft_hessian(n)
-            q_full = np.concatenate([q, np.full(m, self.cfg.terminal_penalty)])
-            A_in = _soft_rows(G)
-            b_in = np.concatenate([h, -h])
-            lb = np.concatenate([-lim, np.full(m, -np.inf)])
-            ub = np.concatenate([lim, np.full(m, np.inf)])
-            # slack magnitudes follow |h| (huge for an unstable A~ estimate)
-            scale = np.concatenate([lim, np.maximum(1.0, np.abs(h))])
-            res = qp.solve_qp(P_full, q_full, A_in=A_in, b_in=b_in, lb=lb, ub=ub,
-                              scale=scale, settings=self.settings)
+        P, q, rows = self.qp_problem(n, G, h, u_prev)
+        res = qp.solve_qp(P, q, **rows, settings=self.settings)
         solve_ms = res.solve_time_s * 1e3
         if not res.ok:
             return self._hold(u_prev, res.status, f"solver status {res.status}", "solver_failures", t0, n, solve_ms)

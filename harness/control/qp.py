@@ -132,7 +132,7 @@ def solve_qp(
         s = np.asarray(scale, dtype=float).ravel()
         if s.size != n or not np.all(np.isfinite(s)) or np.any(s <= 0):
             return _failure("NonFiniteInput: scale must be finite and positive")
-    Ps, qs, A, b, cones = _assemble(P, q, s, A_eq, b_eq, A_in, b_in, lb, ub)
+    Ps, qs, A, b, cones = assemble(P, q, s, A_eq, b_eq, A_in, b_in, lb, ub)
 
     t0 = time.perf_counter()
     solver = clarabel.DefaultSolver(Ps, qs, A, b, cones, settings or default_settings())
@@ -164,7 +164,7 @@ def _triplets(M):
     return M.indices, cols, M.data
 
 
-def _assemble(P, q, s, A_eq, b_eq, A_in, b_in, lb, ub):
+def assemble(P, q, s, A_eq, b_eq, A_in, b_in, lb, ub):
     """Clarabel's data for :func:`solve_qp` in the scaled variables ``x = s * xs``.
 
     ``P_s = triu(D P D)``, ``A_s = A D`` (D = diag(s)) with the rows ``[A_eq;

@@ -1,61 +1,103 @@
 """Per-frame cost benchmark (``make bench``).
 
-Flies headwind5 (250 m) and the same approach from 500 m, and prints the
-per-stage time per camera frame (physics, render, detect, measurement model,
-estimator a-step and Y-step, MPC, total compute) as p50 / p99 / max in ms,
-and the real-time factor. Each case is flown ``--repeats`` times (default 3)
-and each frame counts with its fastest repeat (see :func:`bench_one`); each
-repeat's own total p99 is printed too. Writes ``bench.json``. One process, BLAS pinned to
-one thread (the Makefile exports the variables), as in a sweep worker.
+Flies the scenario (default headwind5, the paper's MPC) for every estimator
+configuration and start distance, and writes ``bench.json`` with, per case,
+the figure of merit of issue #17, ``frame_cost_ratio_p99`` (per-frame compute
+p99 over the image pipeline's p50, :func:`harness.experiment.metrics.frame_cost_ratio_p99`:
+a ratio measured in one run, so that it does not depend on the machine's
+speed), the per-stage p50 / p99 / max [ms] and the repeats' spread; then the
+MPC's QP solved by the harness's Clarabel path against OSQP warm-started
+(:func:`mpc_qp_bench`).
 
 Each configuration is ``WINDOW[:ITERATIONS]`` (``estimator.window`` and, if
-given, ``estimator.iterations``); the default measures the paper's full batch
-as shipped and the 100-frame window at 3 iterations per frame.
+given, ``estimator.iterations``). Each case is flown ``--repeats`` times; the
+runs are deterministic (checked), so each frame counts with its fastest
+repeat (the repeat with the least compute on that frame, every stage of it):
+that takes out the VM's sporadic stalls. Each repeat's own ratio is reported
+beside it (``ratio_per_repeat``). Statistics are over the frames where the
+estimator runs (:data:`harness.experiment.metrics.FULL_PIPELINE_PHASES`).
+
+Start distances beyond :data:`ENGAGE_OUT_M` engage the controller when
+:data:`ENGAGE_OUT_M` out (at the start speed over the ground): from 1500 m
+with engagement at 3 s the paper's MPC loses the runway within 2 s, and the
+bench would time 200 frames instead of an approach. One process, BLAS pinned
+to one thread (the Makefile exports the variables), as in a sweep worker.
 
 Usage: python scripts/bench.py [--out bench.json] [--scenario scenarios/headwind5.yaml]
-       [--set key=value ...] [--far-distance 500] [--configs all 100:3 ...] [--repeats 3]
+       [--set key=value ...] [--configs all 100:3 ...] [--distances 250 500 1500]
+       [--repeats 2] [--quick]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
+import time
 from pathlib import Path
 
+import numpy as np
+import scipy.sparse as sp
 
-import numpy as np  # noqa: E402
-
-from harness.resources import PACKAGE_PARENT  # noqa: E402
+from harness.control import qp
+from harness.control.mpc import MPC, transformed_state
+from harness.experiment import metrics, storage
+from harness.experiment.runner import fly_scenario
+from harness.experiment.scenario import load_scenario
+from harness.resources import PACKAGE_PARENT
 
 ROOT = PACKAGE_PARENT
-
-from harness.experiment.runner import fly_scenario  # noqa: E402
-from harness.experiment.scenario import load_scenario  # noqa: E402
-from harness.experiment import storage  # noqa: E402
-
+#: timed stages per frame (``estimate`` includes ``a_step`` and ``y_step``)
 STAGES = ("physics", "render", "detect", "measure", "a_step", "y_step", "estimate", "control")
-
-
-COMPUTE = ("render", "detect", "measure", "estimate", "control")
+#: a start farther out than this engages the controller this far out [m]
+ENGAGE_OUT_M = 500.0
+#: the default configurations: the paper's full batch (shipped) and the windowed ones
+CONFIGS = ("all", "100:3", "100:4")
+DISTANCES = (250.0, 500.0, 1500.0)
+#: OSQP settings of the MPC comparison: (name, eps_abs = eps_rel)
+OSQP_TOLERANCES = (("osqp_1e-3", 1e-3), ("osqp_1e-5", 1e-5))
 
 
 def _stats(v) -> dict:
+    v = np.asarray(v, dtype=float)
     return {"p50": float(np.percentile(v, 50)), "p99": float(np.percentile(v, 99)), "max": float(v.max())}
 
 
-def bench_one(path, overrides, repeats=3):
+def case_overrides(s, distance_m: float) -> list[str]:
+    """``--set`` overrides flying scenario ``s`` from ``distance_m`` (module docstring)."""
+    out = [f"start.distance_m={distance_m:g}", "stop.max_time_s=100"]
+    if distance_m > ENGAGE_OUT_M:
+        vg = s.start.airspeed_mps - s.wind.headwind_mps
+        engage = max(s.controller.engage_s, s.controller.engage_s + (distance_m - ENGAGE_OUT_M) / vg)
+        out.append(f"controller.engage_s={engage:.1f}")
+    return out
+
+
+def fastest_frames(per_repeat: list[np.ndarray]) -> np.ndarray:
+    """Each frame's row from the repeat with the least per-frame compute on it.
+
+    ``per_repeat``: one ``(frames, len(STAGES))`` array [ms] per repeat.
+    """
+    stack = np.stack(per_repeat)                                     # (repeats, frames, stages)
+    cols = [STAGES.index(k) for k in metrics.COMPUTE_STAGES]
+    best = stack[:, :, cols].sum(axis=2).argmin(axis=0)              # (frames,)
+    return stack[best, np.arange(stack.shape[1])]
+
+
+def timing_columns(t: np.ndarray) -> dict:
+    """A ``(frames, len(STAGES))`` array as the stage columns :mod:`harness.experiment.metrics` takes."""
+    return {k: t[:, i] for i, k in enumerate(STAGES)}
+
+
+def bench_one(path, overrides, repeats=2) -> dict:
     """Fly the scenario ``repeats`` times and time every stage of every frame.
 
-    The runs are deterministic (the same frames do the same work, checked), so
-    the statistics are over each frame's fastest repeat: the cost of the work
-    with the VM's sporadic stalls (up to 2x a frame's time, at random frames)
-    taken out. The p99 of total compute of each single repeat, stalls included,
-    is reported beside it (``total_p99_per_repeat_ms``).
+    Returns the case's entry of ``bench.json`` (module docstring).
     """
     s = load_scenario(path, overrides)
-    per_repeat, per_repeat_total, first = [], [], None
+    per_repeat, first = [], None
     for _ in range(repeats):
         run = fly_scenario(s)
         rows, summary = run.rows, run.summary
@@ -66,72 +108,236 @@ def bench_one(path, overrides, repeats=3):
             first = (rows, summary, key)
         elif key != first[2]:
             raise RuntimeError(f"{s.name} {overrides}: repeats differ; the run is not deterministic")
-        # statistics over the frames where the whole pipeline runs (estimator and MPC);
-        # open-loop and disengaged frames are cheaper and would dilute the percentiles
-        active = [tm for tm, row in zip(run.timings, rows) if row["phase"] in ("estimating", "mpc")]
-        timings = active or run.timings
-        t = np.array([[tm.get(k, 0.0) for k in STAGES + COMPUTE] for tm in timings]) * 1e3
-        per_repeat.append(t)
-        per_repeat_total.append(float(np.percentile(t[:, len(STAGES):].sum(axis=1), 99)))
+        per_repeat.append(np.array([[tm.get(k, 0.0) for k in STAGES] for tm in run.timings]) * 1e3)
     rows, summary, _ = first
-    stack = np.stack(per_repeat)                            # (repeats, frames, columns)
-    fastest = stack.min(axis=0)
-    total = stack[:, :, len(STAGES):].sum(axis=2).min(axis=0)
-    stages = {k: _stats(fastest[:, i]) for i, k in enumerate(STAGES)}
-    stages["total_compute"] = _stats(total)
-    out = {"scenario": s.name, "overrides": list(overrides), "frames": len(rows),
-           "start_distance_m": s.start.distance_m,
-           "outcome": summary["outcome"], "estimator_window": s.estimator.window,
-           "estimator_iterations": s.estimator.iterations, "repeats": repeats}
-    sim_time = len(rows) * s.frame_period_s
-    out["stages_ms"] = stages
-    out["total_p99_per_repeat_ms"] = per_repeat_total
-    out["active_frames"] = int(stack.shape[1])
-    out["closed_loop"] = {k: summary.get(k) for k in ("gs_error_rms_deg", "gs_error_max_deg",
-                                                       "height_error_at_disengage_m", "touchdown_x_m")}
-    out["wall_s"] = summary["wall_s"]
-    out["real_time_factor"] = sim_time / summary["wall_s"]
-    out["frame_budget_ms"] = 1e3 * s.frame_period_s
+    phase = [r["phase"] for r in rows]
+    active = metrics.full_pipeline_frames(phase)
+    ratios = [metrics.frame_cost_ratio_p99(timing_columns(t), phase) for t in per_repeat]
+    best = fastest_frames(per_repeat)
+    n = best.shape[0]
+    compute = metrics.stage_sum(timing_columns(best), metrics.COMPUTE_STAGES, n)[active]
+    image = metrics.stage_sum(timing_columns(best), metrics.IMAGE_STAGES, n)[active]
+    stages = {k: _stats(best[active, i]) for i, k in enumerate(STAGES)}
+    stages["image_pipeline"] = _stats(image)
+    stages["total_compute"] = _stats(compute)
+    return {
+        "scenario": s.name, "overrides": list(overrides), "start_distance_m": s.start.distance_m,
+        "engage_s": s.controller.engage_s, "controller": s.controller.kind,
+        "estimator_window": s.estimator.window, "estimator_iterations": s.estimator.iterations,
+        "frames": len(rows), "active_frames": int(active.sum()), "outcome": summary["outcome"],
+        "repeats": repeats,
+        "frame_cost_ratio_p99": metrics.frame_cost_ratio_p99(timing_columns(best), phase),
+        "ratio_per_repeat": ratios,
+        "ratio_spread": (max(ratios) - min(ratios)) / min(ratios) if len(ratios) > 1 else 0.0,
+        "total_p99_per_repeat_ms": [
+            float(np.percentile(metrics.stage_sum(timing_columns(t), metrics.COMPUTE_STAGES, n)[active], 99))
+            for t in per_repeat],
+        "stages_ms": stages,
+        "closed_loop": {k: summary.get(k) for k in ("gs_error_rms_deg", "gs_error_max_deg",
+                                                    "height_error_at_disengage_m", "touchdown_x_m")},
+        "wall_s": summary["wall_s"], "frame_budget_ms": 1e3 * s.frame_period_s,
+    }
+
+
+# ---------------------------------------------------------------------- the MPC's QP
+
+
+class MPCInputs:
+    """Observer: what the controller's :meth:`MPC.step` was given on every MPC frame.
+
+    The state outputs are read from the frame's estimate while the estimator
+    still holds that frame's state; the applied command is the last frame's.
+    """
+
+    def __init__(self, lag_frames: int):
+        self.lag = lag_frames
+        self.calls = []                  # (k, params, theta_p, theta, u_prev_rad, elevator_deg)
+        self._u_prev_deg = None
+
+    def on_frame(self, frame) -> None:
+        est = frame.estimate
+        if frame.controller_log and est is not None and est.ok:
+            outputs = est.state_outputs(self.lag)
+            if outputs is not None:
+                self.calls.append((frame.k, est.params, outputs[0], outputs[1],
+                                   math.radians(self._u_prev_deg), frame.elevator_deg))
+        self._u_prev_deg = frame.elevator_deg
+
+
+def _osqp_data(P, q, rows):
+    """OSQP's ``(P, q, A, l, u)`` of the scaled problem Clarabel gets, and the variable scale."""
+
+    s = rows["scale"]
+    Ps, qs, A, b, cones = qp.assemble(P, q, s, rows.get("A_eq"), rows.get("b_eq"), rows.get("A_in"),
+                                      rows.get("b_in"), rows.get("lb"), rows.get("ub"))
+    n_eq = sum(c.dim for c in cones if type(c).__name__ == "ZeroConeT")
+    lo = b.copy()
+    lo[n_eq:] = -np.inf
+    return sp.csc_matrix(Ps), qs, sp.csc_matrix(A), lo, b, s
+
+
+def mpc_qp_bench(path, overrides, repeats=2) -> dict:
+    """The MPC's QP of every MPC frame of one run: Clarabel (the harness) against OSQP warm-started.
+
+    The run is flown once, recording each :meth:`MPC.step`'s inputs; each is
+    re-solved ``repeats`` times by a fresh :class:`MPC` (the harness's path:
+    set-up and solve of a new Clarabel solver per frame, as in the loop; its
+    command is checked equal to the run's) and, in frame order, by an OSQP
+    solver per problem size, updated in place and warm-started from the last
+    frame's solution (``warm_start`` default), at each of
+    :data:`OSQP_TOLERANCES` with solution polishing and OSQP's other defaults
+    (4000 iterations at most; on these QPs, whose terminal rows span many
+    orders of magnitude, more iterations, rho and scaling changes did not
+    make it converge much more often). Times per QP: each
+    frame's fastest repeat. OSQP's set-ups (a new horizon length: the pattern
+    changes) are timed apart and counted.
+    """
+    import osqp                          # the optional extra `bench`: never a runtime import
+
+    s = load_scenario(path, overrides)
+    rec = MPCInputs(getattr(s.controller.settings, "state_lag_frames", 0))
+    fly_scenario(s, observers=[rec])
+    if not rec.calls:
+        return {"scenario": s.name, "qps": 0}
+    ctx_tau, limit = s.frame_period_s, s.controller.elevator_limit_deg
+    clar = np.full((repeats, len(rec.calls)), np.inf)
+    mismatch = 0
+    for r in range(repeats):
+        mpc = MPC(s.controller.settings, ctx_tau, limit)
+        for i, (k, params, tp, th, u_prev, elev) in enumerate(rec.calls):
+            t0 = time.perf_counter()
+            res = mpc.step(k, params, tp, th, u_prev)
+            clar[r, i] = time.perf_counter() - t0
+            if r == 0 and res.ok and res.elevator_deg != elev:
+                mismatch += 1
+    problems, plans = [], []
+    mpc = MPC(s.controller.settings, ctx_tau, limit)
+    for k, params, tp, th, u_prev, _ in rec.calls:
+        n = mpc.horizon_at(k, params.t_f)
+        with np.errstate(all="ignore"):
+            G, h = mpc.terminal_rows(params, k, transformed_state(params, ctx_tau, k, tp, th), u_prev, n)
+        P, q, rows = mpc.qp_problem(n, G, h, u_prev)
+        problems.append(_osqp_data(P, q, rows))
+        plans.append(qp.solve_qp(P, q, **rows, settings=mpc.settings))
+    out = {"scenario": s.name, "overrides": list(overrides), "controller": s.controller.kind,
+           "qps": len(rec.calls), "repeats": repeats, "run_command_mismatches": mismatch,
+           "clarabel_step_ms": _stats(1e3 * clar.min(axis=0)),
+           "clarabel_solve_ms": _stats([1e3 * p.solve_time_s for p in plans])}
+    for name, eps in OSQP_TOLERANCES:
+        warm = np.full((repeats, len(problems)), np.inf)
+        setup_ms, setups, status, du_deg = [], 0, {}, []
+        for r in range(repeats):
+            solvers = {}
+            for i, (Ps, qs, A, lo, up, scale) in enumerate(problems):
+                key = (Ps.shape[0], A.shape[0], A.nnz)
+                t0 = time.perf_counter()
+                solver = solvers.get(key)
+                if solver is not None and np.array_equal(solver[1], A.indices) and np.array_equal(
+                        solver[2], A.indptr):
+                    solver[0].update(q=qs, l=lo, u=up, Px=Ps.data, Ax=A.data)
+                    fresh = False
+                else:
+                    solver = (osqp.OSQP(), A.indices.copy(), A.indptr.copy())
+                    solver[0].setup(Ps, qs, A, lo, up, eps_abs=eps, eps_rel=eps, polishing=True,
+                                    verbose=False)
+                    solvers[key] = solver
+                    fresh = True
+                t1 = time.perf_counter()
+                res = solver[0].solve()
+                t2 = time.perf_counter()
+                if fresh:
+                    if r == 0:
+                        setups += 1
+                        setup_ms.append(1e3 * (t1 - t0))
+                else:
+                    warm[r, i] = min(warm[r, i], t2 - t0)
+                if r == 0:
+                    st = str(res.info.status)
+                    status[st] = status.get(st, 0) + 1
+                    ref = plans[i]
+                    if ref.ok and res.x is not None and np.all(np.isfinite(res.x)):
+                        du_deg.append(abs(float(res.x[0] * scale[0]) - float(ref.x[0])) / math.pi * 180.0)
+        w = 1e3 * warm.min(axis=0)
+        w = w[np.isfinite(w)]
+        c = 1e3 * clar.min(axis=0)
+        out[name] = {"eps": eps, "warm_update_solve_ms": _stats(w) if w.size else None,
+                     "setups": setups, "setup_ms": _stats(setup_ms) if setup_ms else None,
+                     "status": status,
+                     "first_input_abs_diff_deg": _stats(du_deg) if du_deg else None,
+                     "ratio_clarabel_step_over_osqp_warm_p50": (float(np.median(c) / np.median(w))
+                                                               if w.size else None)}
     return out
 
 
-def print_table(res):
-    print(f"\n{res['scenario']} {' '.join(res['overrides'])}: {res['frames']} frames "
-          f"({res['active_frames']} estimating or MPC, the statistics below), outcome {res['outcome']}, "
-          f"real-time factor {res['real_time_factor']:.2f} (budget {res['frame_budget_ms']:.0f} ms/frame); "
-          f"each frame's fastest of {res['repeats']} repeats; total p99 of each repeat: "
-          + ", ".join(f"{v:.1f}" for v in res["total_p99_per_repeat_ms"]) + " ms")
-    print(f"  {'stage':<14}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}")
+# ---------------------------------------------------------------------- output
+
+
+def print_case(res) -> None:
+    print(f"\n{res['scenario']} window {res['estimator_window']}:{res['estimator_iterations']} from "
+          f"{res['start_distance_m']:g} m (engage {res['engage_s']:g} s): {res['frames']} frames "
+          f"({res['active_frames']} estimating or MPC), outcome {res['outcome']}; "
+          f"frame_cost_ratio_p99 {res['frame_cost_ratio_p99']:.2f} (fastest of {res['repeats']} repeats; "
+          "each repeat: " + ", ".join(f"{v:.2f}" for v in res["ratio_per_repeat"]) + ")")
+    print(f"  {'stage':<15}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}")
     for key, v in res["stages_ms"].items():
-        print(f"  {key:<14}{v['p50']:>9.3f}{v['p99']:>9.3f}{v['max']:>9.3f}")
+        print(f"  {key:<15}{v['p50']:>9.3f}{v['p99']:>9.3f}{v['max']:>9.3f}")
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "headwind5.yaml"))
     ap.add_argument("--set", action="append", default=[])
-    ap.add_argument("--far-distance", type=float, default=500.0)
     ap.add_argument("--out", default="bench.json")
-    ap.add_argument("--repeats", type=int, default=3, help="runs per case; statistics over each frame's fastest")
-    ap.add_argument("--configs", nargs="+", default=["all", "100:3"],
-                    help="WINDOW[:ITERATIONS] estimator configurations (default: all 100:3)")
+    ap.add_argument("--repeats", type=int, default=2, help="runs per case; statistics over each frame's fastest")
+    ap.add_argument("--configs", nargs="+", default=list(CONFIGS),
+                    help="WINDOW[:ITERATIONS] estimator configurations (default: %(default)s)")
+    ap.add_argument("--distances", type=float, nargs="+", default=list(DISTANCES),
+                    help="start distances [m] (default: %(default)s)")
+    ap.add_argument("--quick", action="store_true",
+                    help="one repeat, 250 and 500 m only, the full batch and 100:3 (a smoke test of the bench)")
+    ap.add_argument("--no-mpc-qp", action="store_true", help="skip the MPC QP comparison with OSQP")
     args = ap.parse_args(argv)
+    if args.quick:
+        args.repeats, args.distances, args.configs = 1, [250.0, 500.0], ["all", "100:3"]
+    base = load_scenario(args.scenario, args.set)
     result = {"machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
-                          "platform": platform.platform()}, "configs": {}}
+                          "platform": platform.platform(), "load_average": list(os.getloadavg())},
+              "scenario": base.name, "repeats": args.repeats, "configs": {}}
     for config in args.configs:
         window, _, iterations = config.partition(":")
         extra = args.set + [f"estimator.window={window}"]
         if iterations:
             extra.append(f"estimator.iterations={iterations}")
-        near = bench_one(args.scenario, extra, args.repeats)
-        print_table(near)
-        far = bench_one(args.scenario, extra + [f"start.distance_m={args.far_distance}", "stop.max_time_s=60"],
-                        args.repeats)
-        print_table(far)
-        ratio = far["stages_ms"]["total_compute"]["p99"] / near["stages_ms"]["total_compute"]["p99"]
-        print(f"\n{config}: p99 total compute, {args.far_distance:g} m start / "
-              f"{near['start_distance_m']:g} m start: {ratio:.2f}")
-        result["configs"][config] = {"near": near, "far": far, "p99_ratio_far_over_near": ratio}
+        cases = {}
+        for d in args.distances:
+            res = bench_one(args.scenario, extra + case_overrides(base, d), args.repeats)
+            print_case(res)
+            cases[f"{d:g}"] = res
+        ratios = [c["frame_cost_ratio_p99"] for c in cases.values()]
+        spread = max(ratios) / min(ratios)
+        print(f"\n{config}: frame_cost_ratio_p99 by start distance "
+              + ", ".join(f"{d} m {c['frame_cost_ratio_p99']:.2f}" for d, c in cases.items())
+              + f"; largest over smallest {spread:.2f}")
+        result["configs"][config] = {"by_distance": cases, "ratio_largest_over_smallest": spread}
+    if not args.no_mpc_qp:
+        try:
+            import osqp  # noqa: F401
+        except ImportError:
+            print("\nMPC QP comparison skipped: pip install -e '.[bench]' for OSQP")
+            result["mpc_qp"] = None
+        else:
+            m = mpc_qp_bench(args.scenario, args.set, repeats=2)
+            result["mpc_qp"] = m
+            print(f"\nMPC QP ({m['qps']} QPs of {m['scenario']}): harness Clarabel step p50 "
+                  f"{m['clarabel_step_ms']['p50']:.3f} ms (Clarabel set-up + solve "
+                  f"{m['clarabel_solve_ms']['p50']:.3f} ms)")
+            for name, _ in OSQP_TOLERANCES:
+                o = m[name]
+                if o["warm_update_solve_ms"] is not None:
+                    print(f"  {name}: warm update + solve p50 {o['warm_update_solve_ms']['p50']:.3f} ms, "
+                          f"{o['setups']} set-ups, status {o['status']}, |u0 - Clarabel's| p99 "
+                          f"{o['first_input_abs_diff_deg']['p99']:.2g} deg; Clarabel step / OSQP "
+                          f"{o['ratio_clarabel_step_over_osqp_warm_p50']:.2f}")
     storage.write_text_atomic(Path(args.out), json.dumps(result, indent=2) + "\n")
     print(f"wrote {args.out}")
 

@@ -1,0 +1,65 @@
+"""The per-frame cost benchmark's bookkeeping (harness/reports/bench.py); never a timing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from harness.control.mpc import MPC, MPCSettings
+from harness.config import ModelParams
+from harness.experiment import metrics
+from harness.experiment.runner import fly_scenario
+from harness.experiment.scenario import load_scenario
+from harness.reports import bench
+
+
+def _frame(**stages):
+    return [stages.get(k, 0.0) for k in bench.STAGES]
+
+
+def test_each_frame_comes_whole_from_its_fastest_repeat():
+    # frame 0: repeat 1 has the least compute (physics does not count); frame 1: repeat 0
+    r0 = np.array([_frame(render=2.0, estimate=5.0, physics=0.1), _frame(render=1.0, estimate=1.0, a_step=0.7)])
+    r1 = np.array([_frame(render=1.0, estimate=4.0, physics=9.0), _frame(render=1.0, estimate=3.0)])
+    best = bench.fastest_frames([r0, r1])
+    np.testing.assert_array_equal(best, np.array([r1[0], r0[1]]))
+    cols = bench.timing_columns(best)
+    assert set(cols) == set(bench.STAGES)
+    assert metrics.stage_sum(cols, metrics.COMPUTE_STAGES, 2).tolist() == [5.0, 2.0]
+
+
+def test_far_starts_engage_the_controller_500_m_out():
+    s = load_scenario("headwind5")
+    assert bench.case_overrides(s, 250.0) == ["start.distance_m=250", "stop.max_time_s=100"]
+    assert bench.case_overrides(s, 500.0) == ["start.distance_m=500", "stop.max_time_s=100"]
+    far = bench.case_overrides(s, 1500.0)
+    assert far[:2] == ["start.distance_m=1500", "stop.max_time_s=100"]
+    assert far[2] == f"controller.engage_s={3.0 + 1000.0 / 31.0:.1f}"
+
+
+@pytest.mark.parametrize("terminal", ["soft", "hard"])
+def test_osqp_form_is_the_problem_clarabel_gets(terminal):
+    p = ModelParams(t_f=8.1, C_v_to_v=1.45, C_v_to_q=13.7, C_theta_to_v=1.74, theta_0=0.037,
+                    C_theta_to_q=-16.8, C_q_to_q=-3.94, C_de_to_q=-9.26, delta_0=0.0246, C_w=719.0)
+    m = MPC(MPCSettings(terminal=terminal), 0.02, 12.0)
+    n = m.horizon_at(150, p.t_f)
+    G, h = m.terminal_rows(p, 150, np.array([0.01, 0.002, 0.011, 0.001]), 0.01, n)
+    P, q, rows = m.qp_problem(n, G, h, 0.01)
+    Ps, qs, A, lo, up, scale = bench._osqp_data(P, q, rows)
+    n_eq = 5 if terminal == "hard" else 0
+    np.testing.assert_array_equal(lo[:n_eq], up[:n_eq])             # the terminal equalities
+    assert np.all(np.isneginf(lo[n_eq:])) and np.all(np.isfinite(up))
+    # the inputs scaled by the elevator limit, as the harness's solve sees them
+    assert A.shape == (up.size, qs.size) and Ps.shape == (qs.size, qs.size)
+    assert scale[:n].tolist() == [m.limit_rad] * n
+
+
+def test_recorded_mpc_inputs_replay_the_runs_commands():
+    s = load_scenario("smoke", ["stop.max_time_s=3.4"])
+    rec = bench.MPCInputs(s.controller.settings.state_lag_frames)
+    fly_scenario(s, observers=[rec])
+    assert len(rec.calls) >= 15
+    mpc = MPC(s.controller.settings, s.frame_period_s, s.controller.elevator_limit_deg)
+    for k, params, theta_p, theta, u_prev, elevator_deg in rec.calls:
+        res = mpc.step(k, params, theta_p, theta, u_prev)
+        assert res.ok and res.elevator_deg == elevator_deg, k
