@@ -202,8 +202,9 @@ class _Atan:
     def residual(self, b):
         return np.arctan(np.asarray(b) - self.c)
 
-    def jacobian(self, b):
-        return np.diag(1.0 / (1.0 + (np.asarray(b) - self.c) ** 2))
+    def normal_equations(self, b, r):
+        J = np.diag(1.0 / (1.0 + (np.asarray(b) - self.c) ** 2))
+        return J.T @ J, J.T @ r
 
 
 def test_gauss_newton_only_takes_steps_that_lower_the_cost():

@@ -52,10 +52,10 @@ unchanged). An integer ``W``: a bounded-cost approximation of the same
 minimization. The cost ``f`` keeps every frame's residual (:attr:`Estimate.cost`,
 :meth:`Estimator.cost` and ``n_frames`` are over all frames) and:
 
-* the a-step fits ``b`` to every frame, by damped Gauss-Newton on the 10x10
-  normal equations (:func:`gauss_newton`, :class:`harness.model.OffsetSystem`:
-  a few vector operations on O(N) entries per iteration, no SciPy
-  least_squares overhead);
+* the a-step fits ``b`` to every frame, by one damped Gauss-Newton step on the
+  10x10 normal equations (:func:`gauss_newton`, :class:`harness.model.OffsetSystem`:
+  a few vector operations on O(N) entries, no SciPy least_squares overhead;
+  the next a-step goes on from it, see :data:`A_ALTERNATING_ITER`);
 * up to ``2 W`` measured frames the Y-step is one block of every frame (the
   full batch's own Y-step, so the two estimators agree there to solver
   tolerance, tested: the
@@ -702,7 +702,9 @@ class WindowedSteps:
         self.i0 = max(0, self.est._store.n - self.window)
 
     def a_step(self) -> str:
-        """The a-step over every frame by damped Gauss-Newton on the 10x10 normal equations."""
+        """The a-step over every frame: damped Gauss-Newton steps on the 10x10 normal equations
+        (:data:`A_ALTERNATING_ITER` of them between Y-steps beyond 2 W frames, else up to
+        :data:`A_MAX_ITER`)."""
         est = self.est
         st = est._store
         n = st.n
@@ -714,7 +716,10 @@ class WindowedSteps:
             b0 = est._b.copy()
             if b0[M.I_TF] <= lb:
                 b0[M.I_TF] = lb + est.tau
-            b, f_new, nit = gauss_newton(S, b0, lb, max_iter=A_MAX_ITER)
+            # to convergence while the estimator is the full batch (up to 2 W frames) or
+            # without Y-steps; one step between Y-steps after that
+            short = est.alternating and n > 2 * self.window
+            b, f_new, nit = gauss_newton(S, b0, lb, max_iter=A_ALTERNATING_ITER if short else A_MAX_ITER)
         except (M.ModelError, ValueError, np.linalg.LinAlgError, FloatingPointError) as exc:
             est._count("a_step_failed")
             return f"a:failed({type(exc).__name__})"
@@ -728,10 +733,12 @@ class WindowedSteps:
         est._b = b
         return "a:ok"
 
-    def _window_qp(self, nv: int) -> qp.ReusableQP:
-        """The Y-step QP for ``nv`` variables: banded upper-triangular P, box rows [I; -I]."""
+    def _window_qp(self, nv: int, tol: float | None) -> qp.ReusableQP:
+        """The Y-step QP for ``nv`` variables: banded upper-triangular P, box rows [I; -I];
+        ``tol`` the duality-gap tolerance (None: Clarabel's default)."""
         est = self.est
-        if nv not in self._qps:
+        key = (nv, tol)
+        if key not in self._qps:
             if len(self._qps) >= 3:
                 self._qps.pop(next(iter(self._qps)))
             indptr, indices = band_pattern(nv, Y_BANDWIDTH)
@@ -741,10 +748,11 @@ class WindowedSteps:
             # here, so Clarabel's own equilibration (which update() would keep
             # from the first problem) is off; so is iterative refinement (the
             # move is checked against f below): together ~2x faster per solve
-            settings = qp.default_settings(equilibrate_enable=False, iterative_refinement_enable=False)
-            self._qps[nv] = qp.ReusableQP(indptr, indices, A, [clarabel.NonnegativeConeT(2 * nv)], settings)
+            gaps = {} if tol is None else {"tol_gap_abs": tol, "tol_gap_rel": tol}
+            settings = qp.default_settings(equilibrate_enable=False, iterative_refinement_enable=False, **gaps)
+            self._qps[key] = qp.ReusableQP(indptr, indices, A, [clarabel.NonnegativeConeT(2 * nv)], settings)
             est.stats["qp_setups"] += 1
-        return self._qps[nv]
+        return self._qps[key]
 
     def y_step(self) -> str:
         """The windowed Y-step: the last ``W`` frames' ``y``, then a ``W``-frame block of older ones.
@@ -847,7 +855,9 @@ class WindowedSteps:
         # held variables: a unit box and no objective (Clarabel needs a non-empty interior)
         lb_s = np.where(free, (lo - y_old) / s, -1.0)
         ub_s = np.where(free, (hi - y_old) / s, 1.0)
-        res = self._window_qp(nv).solve(P_data, q, np.concatenate([ub_s, -lb_s]))
+        # Clarabel's default tolerance while the Y-step is the full batch's (up to 2 W frames)
+        tol = Y_QP_TOL if n > 2 * self.window else None
+        res = self._window_qp(nv, tol).solve(P_data, q, np.concatenate([ub_s, -lb_s]))
         est.stats["y_solves"] += 1
         est.stats["y_ipm_iterations"] += res.iterations
         if not res.ok:
@@ -872,8 +882,19 @@ class WindowedSteps:
 Y_BANDWIDTH = 5
 #: (i, j), i <= j, pairs of a modeling error's six variables
 _PAIRS = tuple(np.array(x) for x in zip(*[(i, j) for j in range(6) for i in range(j + 1)]))
-#: Gauss-Newton iterations per windowed a-step (it stops earlier when converged)
+#: Gauss-Newton iterations of a windowed a-step without Y-steps (basic, oracle: one a-step
+#: per frame) or up to 2 W frames (where the windowed estimator is the full batch); it stops
+#: earlier when converged
 A_MAX_ITER = 30
+#: ... and of a windowed a-step between Y-steps beyond 2 W frames (quantized): one. The next a-step
+#: (of this frame's alternations or the next frame's) goes on from it; iterating every a-step
+#: to convergence (2.7 iterations on average) gave the same final f within 1 % at more than
+#: twice the a-step's cost (scripts/bench_estimator.py, 250 and 500 m, 3 iterations per frame)
+A_ALTERNATING_ITER = 1
+#: duality-gap tolerance (absolute and relative) of the windowed Y-step's QPs beyond 2 W frames,
+#: whose objective is scaled to order 1: Clarabel's default 1e-8 took 10.5 interior-point iterations per solve,
+#: 1e-6 takes 9.4 for the same final f to 4 digits (and a move that would raise f is not taken)
+Y_QP_TOL = 1e-6
 
 
 def band_pattern(n: int, bw: int):
@@ -904,6 +925,8 @@ def _sq(S, b) -> float:
 def gauss_newton(S, b0, tf_lower: float, max_iter: int = 30, rtol: float = 1e-10):
     """Minimize ``||S.residual(b)||^2`` over ``b`` with ``b[t_f] >= tf_lower``, from ``b0``.
 
+    ``S`` has ``residual(b)`` and ``normal_equations(b, r)`` (``J'J``, ``J'r``), as
+    :class:`harness.estimation.model.OffsetSystem`.
     Levenberg-Marquardt on the column-scaled 10x10 normal equations; a step
     is taken only if it lowers the cost (so the result's cost never exceeds
     ``b0``'s). A step that would cross the ``t_f`` bound is recomputed with
@@ -919,9 +942,7 @@ def gauss_newton(S, b0, tf_lower: float, max_iter: int = 30, rtol: float = 1e-10
     it = 0
     eye = np.eye(b.size)
     for it in range(1, max_iter + 1):
-        J = S.jacobian(b)
-        H = J.T @ J
-        gr = J.T @ r
+        H, gr = S.normal_equations(b, r)
         d = np.sqrt(np.diag(H))
         d[d == 0] = 1.0
         Hs = H / np.outer(d, d)

@@ -502,8 +502,9 @@ class OffsetSystem:
         out[m2:] = (cw / dt - self.z) / w[2]
         return out
 
-    def jacobian(self, b) -> np.ndarray:
-        """``d residual / d b``, ``(rows, 10)`` (a fresh array)."""
+    def _blocks(self, b):
+        """The Jacobian's blocks: ``(JP - JT) / w_1``, ``JT / w_2`` (``(m, 10)`` each, the
+        modeling errors' rows) and the z rows' ``t_f`` and ``C_w`` columns."""
         b = np.asarray(b, dtype=float)
         tf, cvv, cvq, ctv, c_th, ctq, cqq, cde, c_de, cw = b
         tau = self.tau
@@ -521,12 +522,38 @@ class OffsetSystem:
         JT[:, I_TF] = tau2 * cvq * dv0_dtf
         JT[:, I_CVQ] = tau2 * v0
         JT[:, I_CTQ], JT[:, I_CQQ], JT[:, I_CDE], JT[:, I_D0] = self._JT_const
+        return (JP - JT) / w[0], JT / w[1], -cw / (dt * dt) / w[2], 1.0 / dt / w[2]
+
+    def jacobian(self, b) -> np.ndarray:
+        """``d residual / d b``, ``(rows, 10)`` (a fresh array)."""
+        J1, J2, z_tf, z_cw = self._blocks(b)
+        m = self.m
         J = np.zeros((self.n_rows, N_PARAMS))
-        J[0:2 * m:2] = (JP - JT) / w[0]
-        J[1:2 * m:2] = JT / w[1]
-        J[2 * m:, I_TF] = -cw / (dt * dt) / w[2]
-        J[2 * m:, I_CW] = 1.0 / dt / w[2]
+        J[0:2 * m:2] = J1
+        J[1:2 * m:2] = J2
+        J[2 * m:, I_TF] = z_tf
+        J[2 * m:, I_CW] = z_cw
         return J
+
+    def normal_equations(self, b, r):
+        """``(J' J, J' r)`` at ``b`` for the residual ``r`` (10x10 and 10), without forming ``J``.
+
+        The same sums as ``jacobian(b).T @ jacobian(b)`` up to rounding, at about
+        half the cost: the z rows (non-zero in two columns) enter as three sums.
+        """
+        J1, J2, z_tf, z_cw = self._blocks(b)
+        m2 = 2 * self.m
+        r1, r2, rz = r[0:m2:2], r[1:m2:2], r[m2:]
+        H = J1.T @ J1 + J2.T @ J2
+        g = J1.T @ r1 + J2.T @ r2
+        H[I_TF, I_TF] += z_tf @ z_tf
+        H[I_CW, I_CW] += z_cw @ z_cw
+        cross = z_tf @ z_cw
+        H[I_TF, I_CW] += cross
+        H[I_CW, I_TF] += cross
+        g[I_TF] += z_tf @ rz
+        g[I_CW] += z_cw @ rz
+        return H, g
 
 
 def y_row_coefficients(b, layout: ResidualLayout, u_rad, tau_s: float, weights=None):
