@@ -63,3 +63,34 @@ def test_recorded_mpc_inputs_replay_the_runs_commands():
     for k, params, theta_p, theta, u_prev, elevator_deg in rec.calls:
         res = mpc.step(k, params, theta_p, theta, u_prev)
         assert res.ok and res.elevator_deg == elevator_deg, k
+
+
+def _fake_run(wall_s, scale):
+    from types import SimpleNamespace
+
+    rows = [{"phase": p, "x": i} for i, p in enumerate(["open_loop", "estimating", "mpc", "mpc"])]
+    timings = [{"render": 1e-3 * scale, "detect": 1e-3, "measure": 1e-3, "estimate": (i + 1) * 1e-3,
+                "control": 0.0} for i in range(4)]
+    return SimpleNamespace(rows=rows, timings=timings, summary={"outcome": "landed", "wall_s": wall_s})
+
+
+def test_a_case_is_repeated_unless_its_first_run_is_too_long(monkeypatch):
+    runs = iter([_fake_run(1.0, 2.0), _fake_run(1.0, 1.0), _fake_run(1.0, 3.0)])
+    monkeypatch.setattr(bench, "fly_scenario", lambda s: next(runs))
+    res = bench.bench_one("smoke", [], repeats=3, once_after_s=10.0)
+    assert res["repeats"] == 3 and len(res["ratio_per_repeat"]) == 3
+    # the fastest repeat on every frame is the second (render 1 ms): on the estimating and MPC
+    # frames compute 5, 6, 7 ms over an image pipeline of 3 ms
+    assert res["frame_cost_ratio_p99"] == pytest.approx((6.0 + 0.98 * 1.0) / 3.0, rel=1e-9)
+    assert res["ratio_spread"] == pytest.approx(max(res["ratio_per_repeat"]) / min(res["ratio_per_repeat"]) - 1)
+    monkeypatch.setattr(bench, "fly_scenario", lambda s: _fake_run(500.0, 1.0))
+    assert bench.bench_one("smoke", [], repeats=3, once_after_s=120.0)["repeats"] == 1
+
+
+def test_repeats_that_differ_are_refused(monkeypatch):
+    a, b = _fake_run(1.0, 1.0), _fake_run(1.0, 1.0)
+    b.rows[1]["x"] = 99
+    runs = iter([a, b])
+    monkeypatch.setattr(bench, "fly_scenario", lambda s: next(runs))
+    with pytest.raises(RuntimeError, match="not deterministic"):
+        bench.bench_one("smoke", [], repeats=2)

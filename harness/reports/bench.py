@@ -14,7 +14,9 @@ given, ``estimator.iterations``). Each case is flown ``--repeats`` times; the
 runs are deterministic (checked), so each frame counts with its fastest
 repeat (the repeat with the least compute on that frame, every stage of it):
 that takes out the VM's sporadic stalls. Each repeat's own ratio is reported
-beside it (``ratio_per_repeat``). Statistics are over the frames where the
+beside it (``ratio_per_repeat``). A case whose first run takes longer than
+:data:`REPEAT_BUDGET_S` (the full batch from 1500 m) is flown once. ``make
+bench`` takes about 10 minutes on a 2-core machine, ``--quick`` about 2. Statistics are over the frames where the
 estimator runs (:data:`harness.experiment.metrics.FULL_PIPELINE_PHASES`).
 
 Start distances beyond :data:`ENGAGE_OUT_M` engage the controller when
@@ -56,6 +58,8 @@ ENGAGE_OUT_M = 500.0
 #: the default configurations: the paper's full batch (shipped) and the windowed ones
 CONFIGS = ("all", "100:3", "100:4")
 DISTANCES = (250.0, 500.0, 1500.0)
+#: a case whose first run takes longer than this [s] is not repeated
+REPEAT_BUDGET_S = 120.0
 #: OSQP settings of the MPC comparison: (name, eps_abs = eps_rel)
 OSQP_TOLERANCES = (("osqp_1e-3", 1e-3), ("osqp_1e-5", 1e-5))
 
@@ -91,14 +95,18 @@ def timing_columns(t: np.ndarray) -> dict:
     return {k: t[:, i] for i, k in enumerate(STAGES)}
 
 
-def bench_one(path, overrides, repeats=2) -> dict:
+def bench_one(path, overrides, repeats=2, once_after_s=REPEAT_BUDGET_S) -> dict:
     """Fly the scenario ``repeats`` times and time every stage of every frame.
 
-    Returns the case's entry of ``bench.json`` (module docstring).
+    A case whose first run takes longer than ``once_after_s`` is flown once (the
+    full batch from 1500 m). Returns the case's entry of ``bench.json`` (module
+    docstring).
     """
     s = load_scenario(path, overrides)
     per_repeat, first = [], None
     for _ in range(repeats):
+        if first is not None and first[1]["wall_s"] > once_after_s:
+            break
         run = fly_scenario(s)
         rows, summary = run.rows, run.summary
         # every logged value of every frame (state, intervals, estimates, commands;
@@ -123,9 +131,9 @@ def bench_one(path, overrides, repeats=2) -> dict:
     return {
         "scenario": s.name, "overrides": list(overrides), "start_distance_m": s.start.distance_m,
         "engage_s": s.controller.engage_s, "controller": s.controller.kind,
-        "estimator_window": s.estimator.window, "estimator_iterations": s.estimator.iterations,
+        "estimator_window": s.estimator.settings.window, "estimator_iterations": s.estimator.settings.iterations,
         "frames": len(rows), "active_frames": int(active.sum()), "outcome": summary["outcome"],
-        "repeats": repeats,
+        "repeats": len(per_repeat),
         "frame_cost_ratio_p99": metrics.frame_cost_ratio_p99(timing_columns(best), phase),
         "ratio_per_repeat": ratios,
         "ratio_spread": (max(ratios) - min(ratios)) / min(ratios) if len(ratios) > 1 else 0.0,
@@ -338,6 +346,7 @@ def main(argv=None):
                           f"{o['setups']} set-ups, status {o['status']}, |u0 - Clarabel's| p99 "
                           f"{o['first_input_abs_diff_deg']['p99']:.2g} deg; Clarabel step / OSQP "
                           f"{o['ratio_clarabel_step_over_osqp_warm_p50']:.2f}")
+    result["machine"]["load_average_end"] = list(os.getloadavg())
     storage.write_text_atomic(Path(args.out), json.dumps(result, indent=2) + "\n")
     print(f"wrote {args.out}")
 
