@@ -60,6 +60,10 @@ CONFIGS = ("all", "100:3", "100:4")
 DISTANCES = (250.0, 500.0, 1500.0)
 #: a case whose first run takes longer than this [s] is not repeated
 REPEAT_BUDGET_S = 120.0
+#: issue #17's goals: frame_cost_ratio_p99 at most this at every distance, and the largest
+#: over the smallest of a configuration's distances at most FLATNESS_GOAL
+RATIO_GOAL = 4.0
+FLATNESS_GOAL = 1.2
 #: OSQP settings of the MPC comparison: (name, eps_abs = eps_rel)
 OSQP_TOLERANCES = (("osqp_1e-3", 1e-3), ("osqp_1e-5", 1e-5))
 
@@ -326,7 +330,9 @@ def main(argv=None):
         print(f"\n{config}: frame_cost_ratio_p99 by start distance "
               + ", ".join(f"{d} m {c['frame_cost_ratio_p99']:.2f}" for d, c in cases.items())
               + f"; largest over smallest {spread:.2f}")
-        result["configs"][config] = {"by_distance": cases, "ratio_largest_over_smallest": spread}
+        result["configs"][config] = {"by_distance": cases, "ratio_largest_over_smallest": spread,
+                                     "meets_ratio_goal": max(ratios) <= RATIO_GOAL,
+                                     "meets_flatness_goal": spread <= FLATNESS_GOAL}
     if not args.no_mpc_qp:
         try:
             import osqp  # noqa: F401
