@@ -94,3 +94,15 @@ def test_repeats_that_differ_are_refused(monkeypatch):
     monkeypatch.setattr(bench, "fly_scenario", lambda s: next(runs))
     with pytest.raises(RuntimeError, match="not deterministic"):
         bench.bench_one("smoke", [], repeats=2)
+
+
+def test_markdown_table_has_a_row_per_case_and_the_flatness():
+    stage = {"p50": 1.0, "p99": 2.0, "max": 3.0}
+    case = {"frames": 400, "active_frames": 250, "outcome": "landed", "frame_cost_ratio_p99": 11.04,
+            "ratio_per_repeat": [11.04, 12.5], "stages_ms": {k: stage for k in ("image_pipeline", "total_compute",
+                                                                                "estimate", "control")}}
+    result = {"configs": {"100:3": {"by_distance": {"250": case, "500": case}, "ratio_largest_over_smallest": 1.0}}}
+    lines = bench.markdown_table(result).splitlines()
+    assert len(lines) == 2 + 2 + 1
+    assert lines[2].startswith("| `100:3` | 250 m | 400 (250) | landed | **11.0** (11.0, 12.5) | 1.00 |")
+    assert lines[-1].startswith("| `100:3` | largest / smallest | | | 1.00 |")

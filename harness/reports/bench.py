@@ -295,6 +295,26 @@ def print_case(res) -> None:
         print(f"  {key:<15}{v['p50']:>9.3f}{v['p99']:>9.3f}{v['max']:>9.3f}")
 
 
+def markdown_table(result: dict) -> str:
+    """The README's table of a ``bench.json``: per configuration and distance, the ratio
+    (each repeat's in brackets), the image pipeline's p50 and total compute p50 / p99 [ms]."""
+    lines = ["| configuration | start | frames (estimating or MPC) | outcome | `frame_cost_ratio_p99` (repeats) "
+             "| image pipeline p50 [ms] | compute p50 / p99 [ms] | estimator p50 / p99 [ms] | MPC p50 / p99 [ms] |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for config, entry in result["configs"].items():
+        for d, c in entry["by_distance"].items():
+            st = c["stages_ms"]
+            reps = ", ".join(f"{v:.1f}" for v in c["ratio_per_repeat"])
+            lines.append(
+                f"| `{config}` | {d} m | {c['frames']} ({c['active_frames']}) | {c['outcome']} "
+                f"| **{c['frame_cost_ratio_p99']:.1f}** ({reps}) | {st['image_pipeline']['p50']:.2f} "
+                f"| {st['total_compute']['p50']:.1f} / {st['total_compute']['p99']:.1f} "
+                f"| {st['estimate']['p50']:.1f} / {st['estimate']['p99']:.1f} "
+                f"| {st['control']['p50']:.2f} / {st['control']['p99']:.2f} |")
+        lines.append(f"| `{config}` | largest / smallest | | | {entry['ratio_largest_over_smallest']:.2f} | | | | |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "headwind5.yaml"))
@@ -353,6 +373,7 @@ def main(argv=None):
                           f"{o['first_input_abs_diff_deg']['p99']:.2g} deg; Clarabel step / OSQP "
                           f"{o['ratio_clarabel_step_over_osqp_warm_p50']:.2f}")
     result["machine"]["load_average_end"] = list(os.getloadavg())
+    print("\n" + markdown_table(result))
     storage.write_text_atomic(Path(args.out), json.dumps(result, indent=2) + "\n")
     print(f"wrote {args.out}")
 
