@@ -182,7 +182,6 @@ def test_offset_system_matches_residuals_and_jacobian():
     r0 = M.residuals(b, Y, lay, u, TAU, w, offsets=True)
     J0 = M.jacobian_a(b, Y, lay, u, TAU, w, offsets=True)
     np.testing.assert_allclose(S.residual(b), r0, rtol=1e-12, atol=1e-12 * np.abs(r0).max())
-    np.testing.assert_allclose(S.jacobian(b), J0, rtol=1e-12, atol=1e-12 * np.abs(J0).max())
     H, g = S.normal_equations(b, r0)
     np.testing.assert_allclose(H, J0.T @ J0, rtol=1e-10, atol=1e-12 * np.abs(J0.T @ J0).max())
     np.testing.assert_allclose(g, J0.T @ r0, rtol=1e-10, atol=1e-12 * np.abs(J0.T @ r0).max())

@@ -434,10 +434,10 @@ def linear_form(a, layout: ResidualLayout, u_rad, tau_s: float, weights=None, *,
 # --------------------------------------------------------------------------
 
 class OffsetSystem:
-    """Residual and Jacobian in the offset form ``b`` for fixed ``Y``.
+    """Residual and Gauss-Newton normal equations in the offset form ``b`` for fixed ``Y``.
 
-    The same functions as :func:`residuals` / :func:`jacobian_a` with
-    ``offsets=True`` (same row order and weighting), with everything that
+    The residual of :func:`residuals` and the normal equations of :func:`jacobian_a`
+    with ``offsets=True`` (same row order and weighting), with everything that
     depends on ``Y`` only (the gathers of ``P = y1 + y2``, ``T = y2`` at
     ``k-2, k-1, k``, ``u(k-2)``, the frame times) done once at construction,
     so that an a-step's many evaluations cost a few vector operations on
@@ -524,22 +524,11 @@ class OffsetSystem:
         JT[:, I_CTQ], JT[:, I_CQQ], JT[:, I_CDE], JT[:, I_D0] = self._JT_const
         return (JP - JT) / w[0], JT / w[1], -cw / (dt * dt) / w[2], 1.0 / dt / w[2]
 
-    def jacobian(self, b) -> np.ndarray:
-        """``d residual / d b``, ``(rows, 10)`` (a fresh array)."""
-        J1, J2, z_tf, z_cw = self._blocks(b)
-        m = self.m
-        J = np.zeros((self.n_rows, N_PARAMS))
-        J[0:2 * m:2] = J1
-        J[1:2 * m:2] = J2
-        J[2 * m:, I_TF] = z_tf
-        J[2 * m:, I_CW] = z_cw
-        return J
-
     def normal_equations(self, b, r):
         """``(J' J, J' r)`` at ``b`` for the residual ``r`` (10x10 and 10), without forming ``J``.
 
-        The same sums as ``jacobian(b).T @ jacobian(b)`` up to rounding, at about
-        half the cost: the z rows (non-zero in two columns) enter as three sums.
+        ``J`` is :func:`jacobian_a`'s (``offsets=True``): the same sums as ``J.T @ J``
+        and ``J.T @ r`` up to rounding, the z rows (non-zero in two columns) as three sums.
         """
         J1, J2, z_tf, z_cw = self._blocks(b)
         m2 = 2 * self.m
