@@ -3,7 +3,9 @@
 # 1e-6 duality gap on the Y-step's QPs). summary.csv beside it is the full batch's (all:2) rows
 # of results/report/sweeps/window-linear/summary.csv (the full batch's code is unchanged since: a re-run point gave
 # the same final cost to every digit) plus this sweep's rows; window_table.md is
-# scripts/window_table.py of it. The full batch's outcome names there are the pre-#16 ones.
+# scripts/window_table.py of it. The full batch's outcome names there are the pre-#16 ones, and its
+# compute-p99 rows compare runs on differently loaded machines (the new ones at a load average
+# near 10 on 2 cores): not comparable.
 #
 # The bounded-cost estimator (estimator.window) against the paper's full batch
 # on the reduced-order model with known parameters: 30 excitation / height
