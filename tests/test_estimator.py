@@ -412,3 +412,30 @@ def test_initial_guess_is_data_driven(data):
     a0 = est2._a_out
     assert abs(a0[M.I_TF] / data["truth"].t_f - 1) < 0.05
     assert abs(a0[M.I_CW] / data["truth"].C_w - 1) < 0.05
+
+
+def test_window_iterates_a_steps_to_convergence_only_up_to_two_windows(data, monkeypatch):
+    """Beyond 2 W frames an a-step between Y-steps is one Gauss-Newton step and the Y-step's
+    QPs stop at Y_QP_TOL; up to 2 W frames (the full batch's phase) neither is cut."""
+    calls, tols = [], set()
+    real_gn, real_qp = E.gauss_newton, E.WindowedSteps._window_qp
+
+    def gn(S, b0, lb, max_iter=30, rtol=1e-10):
+        calls.append((S.n, max_iter))
+        return real_gn(S, b0, lb, max_iter=max_iter, rtol=rtol)
+
+    def window_qp(self, nv, tol):
+        tols.add((self.est._store.n > 2 * self.window, tol))
+        return real_qp(self, nv, tol)
+
+    monkeypatch.setattr(E, "gauss_newton", gn)
+    monkeypatch.setattr(E.WindowedSteps, "_window_qp", window_qp)
+    W = 60                                                    # estimation starts at frame 100
+    _, out = run(data, n_frames=170, kind="quantized", window=W, iterations=2)
+    assert out[-1].ok and not out[-1].fallbacks
+    assert {it for n, it in calls if n <= 2 * W} == {E.A_MAX_ITER}
+    assert {it for n, it in calls if n > 2 * W} == {E.A_ALTERNATING_ITER}
+    assert tols == {(False, None), (True, E.Y_QP_TOL)}
+    calls.clear()
+    run(data, n_frames=170, kind="basic", window=W)              # no Y-steps: always to convergence
+    assert {it for _, it in calls} == {E.A_MAX_ITER}
