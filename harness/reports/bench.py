@@ -202,7 +202,8 @@ def mpc_qp_bench(path, overrides, repeats=2) -> dict:
     orders of magnitude, more iterations, rho and scaling changes did not
     make it converge much more often). Times per QP: each
     frame's fastest repeat. OSQP's set-ups (a new horizon length: the pattern
-    changes) are timed apart and counted.
+    changes) are timed apart and counted; the ratio is of the p50s over the
+    frames OSQP solved warm.
     """
     import osqp                          # the optional extra `bench`: never a runtime import
 
@@ -269,10 +270,13 @@ def mpc_qp_bench(path, overrides, repeats=2) -> dict:
                     ref = plans[i]
                     if ref.ok and res.x is not None and np.all(np.isfinite(res.x)):
                         du_deg.append(abs(float(res.x[0] * scale[0]) - float(ref.x[0])) / math.pi * 180.0)
+        # the frames OSQP solved warm (no new set-up), Clarabel's on the same frames
         w = 1e3 * warm.min(axis=0)
-        w = w[np.isfinite(w)]
-        c = 1e3 * clar.min(axis=0)
-        out[name] = {"eps": eps, "warm_update_solve_ms": _stats(w) if w.size else None,
+        same = np.isfinite(w)
+        w, c = w[same], 1e3 * clar.min(axis=0)[same]
+        out[name] = {"eps": eps, "warm_frames": int(same.sum()),
+                     "warm_update_solve_ms": _stats(w) if w.size else None,
+                     "clarabel_step_ms_same_frames": _stats(c) if c.size else None,
                      "setups": setups, "setup_ms": _stats(setup_ms) if setup_ms else None,
                      "status": status,
                      "first_input_abs_diff_deg": _stats(du_deg) if du_deg else None,
