@@ -434,10 +434,10 @@ def linear_form(a, layout: ResidualLayout, u_rad, tau_s: float, weights=None, *,
 # --------------------------------------------------------------------------
 
 class OffsetSystem:
-    """Residual and Jacobian in the offset form ``b`` for fixed ``Y``.
+    """Residual and Gauss-Newton normal equations in the offset form ``b`` for fixed ``Y``.
 
-    The same functions as :func:`residuals` / :func:`jacobian_a` with
-    ``offsets=True`` (same row order and weighting), with everything that
+    The residual of :func:`residuals` and the normal equations of :func:`jacobian_a`
+    with ``offsets=True`` (same row order and weighting), with everything that
     depends on ``Y`` only (the gathers of ``P = y1 + y2``, ``T = y2`` at
     ``k-2, k-1, k``, ``u(k-2)``, the frame times) done once at construction,
     so that an a-step's many evaluations cost a few vector operations on
@@ -502,8 +502,9 @@ class OffsetSystem:
         out[m2:] = (cw / dt - self.z) / w[2]
         return out
 
-    def jacobian(self, b) -> np.ndarray:
-        """``d residual / d b``, ``(rows, 10)`` (a fresh array)."""
+    def _blocks(self, b):
+        """The Jacobian's blocks: ``(JP - JT) / w_1``, ``JT / w_2`` (``(m, 10)`` each, the
+        modeling errors' rows) and the z rows' ``t_f`` and ``C_w`` columns."""
         b = np.asarray(b, dtype=float)
         tf, cvv, cvq, ctv, c_th, ctq, cqq, cde, c_de, cw = b
         tau = self.tau
@@ -521,12 +522,27 @@ class OffsetSystem:
         JT[:, I_TF] = tau2 * cvq * dv0_dtf
         JT[:, I_CVQ] = tau2 * v0
         JT[:, I_CTQ], JT[:, I_CQQ], JT[:, I_CDE], JT[:, I_D0] = self._JT_const
-        J = np.zeros((self.n_rows, N_PARAMS))
-        J[0:2 * m:2] = (JP - JT) / w[0]
-        J[1:2 * m:2] = JT / w[1]
-        J[2 * m:, I_TF] = -cw / (dt * dt) / w[2]
-        J[2 * m:, I_CW] = 1.0 / dt / w[2]
-        return J
+        return (JP - JT) / w[0], JT / w[1], -cw / (dt * dt) / w[2], 1.0 / dt / w[2]
+
+    def normal_equations(self, b, r):
+        """``(J' J, J' r)`` at ``b`` for the residual ``r`` (10x10 and 10), without forming ``J``.
+
+        ``J`` is :func:`jacobian_a`'s (``offsets=True``): the same sums as ``J.T @ J``
+        and ``J.T @ r`` up to rounding, the z rows (non-zero in two columns) as three sums.
+        """
+        J1, J2, z_tf, z_cw = self._blocks(b)
+        m2 = 2 * self.m
+        r1, r2, rz = r[0:m2:2], r[1:m2:2], r[m2:]
+        H = J1.T @ J1 + J2.T @ J2
+        g = J1.T @ r1 + J2.T @ r2
+        H[I_TF, I_TF] += z_tf @ z_tf
+        H[I_CW, I_CW] += z_cw @ z_cw
+        cross = z_tf @ z_cw
+        H[I_TF, I_CW] += cross
+        H[I_CW, I_TF] += cross
+        g[I_TF] += z_tf @ rz
+        g[I_CW] += z_cw @ rz
+        return H, g
 
 
 def y_row_coefficients(b, layout: ResidualLayout, u_rad, tau_s: float, weights=None):

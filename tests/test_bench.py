@@ -1,0 +1,108 @@
+"""The per-frame cost benchmark's bookkeeping (harness/reports/bench.py); never a timing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from harness.control.mpc import MPC, MPCSettings
+from harness.config import ModelParams
+from harness.experiment import metrics
+from harness.experiment.runner import fly_scenario
+from harness.experiment.scenario import load_scenario
+from harness.reports import bench
+
+
+def _frame(**stages):
+    return [stages.get(k, 0.0) for k in bench.STAGES]
+
+
+def test_each_frame_comes_whole_from_its_fastest_repeat():
+    # frame 0: repeat 1 has the least compute (physics does not count); frame 1: repeat 0
+    r0 = np.array([_frame(render=2.0, estimate=5.0, physics=0.1), _frame(render=1.0, estimate=1.0, a_step=0.7)])
+    r1 = np.array([_frame(render=1.0, estimate=4.0, physics=9.0), _frame(render=1.0, estimate=3.0)])
+    best = bench.fastest_frames([r0, r1])
+    np.testing.assert_array_equal(best, np.array([r1[0], r0[1]]))
+    cols = bench.timing_columns(best)
+    assert set(cols) == set(bench.STAGES)
+    assert metrics.stage_sum(cols, metrics.COMPUTE_STAGES, 2).tolist() == [5.0, 2.0]
+
+
+def test_far_starts_engage_the_controller_500_m_out():
+    s = load_scenario("headwind5")
+    assert bench.case_overrides(s, 250.0) == ["start.distance_m=250", "stop.max_time_s=100"]
+    assert bench.case_overrides(s, 500.0) == ["start.distance_m=500", "stop.max_time_s=100"]
+    far = bench.case_overrides(s, 1500.0)
+    assert far[:2] == ["start.distance_m=1500", "stop.max_time_s=100"]
+    assert far[2] == f"controller.engage_s={3.0 + 1000.0 / 31.0:.1f}"
+
+
+@pytest.mark.parametrize("terminal", ["soft", "hard"])
+def test_osqp_form_is_the_problem_clarabel_gets(terminal):
+    p = ModelParams(t_f=8.1, C_v_to_v=1.45, C_v_to_q=13.7, C_theta_to_v=1.74, theta_0=0.037,
+                    C_theta_to_q=-16.8, C_q_to_q=-3.94, C_de_to_q=-9.26, delta_0=0.0246, C_w=719.0)
+    m = MPC(MPCSettings(terminal=terminal), 0.02, 12.0)
+    n = m.horizon_at(150, p.t_f)
+    G, h = m.terminal_rows(p, 150, np.array([0.01, 0.002, 0.011, 0.001]), 0.01, n)
+    P, q, rows = m.qp_problem(n, G, h, 0.01)
+    Ps, qs, A, lo, up, scale = bench._osqp_data(P, q, rows)
+    n_eq = 5 if terminal == "hard" else 0
+    np.testing.assert_array_equal(lo[:n_eq], up[:n_eq])             # the terminal equalities
+    assert np.all(np.isneginf(lo[n_eq:])) and np.all(np.isfinite(up))
+    # the inputs scaled by the elevator limit, as the harness's solve sees them
+    assert A.shape == (up.size, qs.size) and Ps.shape == (qs.size, qs.size)
+    assert scale[:n].tolist() == [m.limit_rad] * n
+
+
+def test_recorded_mpc_inputs_replay_the_runs_commands():
+    s = load_scenario("smoke", ["stop.max_time_s=3.4"])
+    rec = bench.MPCInputs(s.controller.settings.state_lag_frames)
+    fly_scenario(s, observers=[rec])
+    assert len(rec.calls) >= 15
+    mpc = MPC(s.controller.settings, s.frame_period_s, s.controller.elevator_limit_deg)
+    for k, params, theta_p, theta, u_prev, elevator_deg in rec.calls:
+        res = mpc.step(k, params, theta_p, theta, u_prev)
+        assert res.ok and res.elevator_deg == elevator_deg, k
+
+
+def _fake_run(wall_s, scale):
+    from types import SimpleNamespace
+
+    rows = [{"phase": p, "x": i} for i, p in enumerate(["open_loop", "estimating", "mpc", "mpc"])]
+    timings = [{"render": 1e-3 * scale, "detect": 1e-3, "measure": 1e-3, "estimate": (i + 1) * 1e-3,
+                "control": 0.0} for i in range(4)]
+    return SimpleNamespace(rows=rows, timings=timings, summary={"outcome": "landed", "wall_s": wall_s})
+
+
+def test_a_case_is_repeated_unless_its_first_run_is_too_long(monkeypatch):
+    runs = iter([_fake_run(1.0, 2.0), _fake_run(1.0, 1.0), _fake_run(1.0, 3.0)])
+    monkeypatch.setattr(bench, "fly_scenario", lambda s: next(runs))
+    res = bench.bench_one("smoke", [], repeats=3, once_after_s=10.0)
+    assert res["repeats"] == 3 and len(res["ratio_per_repeat"]) == 3
+    # the fastest repeat on every frame is the second (render 1 ms): on the estimating and MPC
+    # frames compute 5, 6, 7 ms over an image pipeline of 3 ms
+    assert res["frame_cost_ratio_p99"] == pytest.approx((6.0 + 0.98 * 1.0) / 3.0, rel=1e-9)
+    assert res["ratio_spread"] == pytest.approx(max(res["ratio_per_repeat"]) / min(res["ratio_per_repeat"]) - 1)
+    monkeypatch.setattr(bench, "fly_scenario", lambda s: _fake_run(500.0, 1.0))
+    assert bench.bench_one("smoke", [], repeats=3, once_after_s=120.0)["repeats"] == 1
+
+
+def test_repeats_that_differ_are_refused(monkeypatch):
+    a, b = _fake_run(1.0, 1.0), _fake_run(1.0, 1.0)
+    b.rows[1]["x"] = 99
+    runs = iter([a, b])
+    monkeypatch.setattr(bench, "fly_scenario", lambda s: next(runs))
+    with pytest.raises(RuntimeError, match="not deterministic"):
+        bench.bench_one("smoke", [], repeats=2)
+
+
+def test_markdown_table_has_a_row_per_case_and_the_flatness():
+    stage = {"p50": 1.0, "p99": 2.0, "max": 3.0}
+    case = {"frames": 400, "active_frames": 250, "outcome": "landed", "frame_cost_ratio_p99": 11.04,
+            "ratio_per_repeat": [11.04, 12.5], "stages_ms": {k: stage for k in ("image_pipeline", "total_compute",
+                                                                                "estimate", "control")}}
+    result = {"configs": {"100:3": {"by_distance": {"250": case, "500": case}, "ratio_largest_over_smallest": 1.0}}}
+    lines = bench.markdown_table(result).splitlines()
+    assert len(lines) == 2 + 2 + 1
+    assert lines[2].startswith("| `100:3` | 250 m | 400 (250) | landed | **11.0** (11.0, 12.5) | 1.00 |")
+    assert lines[-1].startswith("| `100:3` | largest / smallest | | | 1.00 |")
