@@ -199,7 +199,8 @@ def test_other_endings_word_for_word():
     sup = Supervisor(StopConfig(lost_frames=1), 2.0, 3.0, 1000.0)
     sup.phase_at(3.0, 150, state(), object())
     assert sup.should_stop(3.0, False, state())
-    assert sup.events["outcome_reason"] == "no detection for 1 frames while the MPC flew"
+    assert sup.events["outcome_reason"] == ("no detection for 1 frames while the MPC flew"
+                                            " (the runway was never detected: beyond the camera's range)")
     sup = Supervisor(StopConfig(), 2.0, 3.0, 1000.0)
     sup.should_stop(1.0, True, state(z=-1.5))
     assert (sup.outcome, sup.events["outcome_reason"]) == (Outcome.CRASH, "height -1.50 m without gear contact")

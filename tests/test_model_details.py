@@ -70,13 +70,14 @@ def test_offset_system_errors_say_which_row():
     a, Y, lay, u = _random_problem(2)
     S = M.OffsetSystem(lay, Y, u, TAU)
     b = M.to_offset_form(a)
+    r = S.residual(b)                     # a residual of the right length for the normal equations
     # t_f at the last frame: the modeling errors (up to frame k-1) are fine, the z row is not
     b[M.I_TF] = lay.frames[-1] * TAU
     with pytest.raises(M.ModelError, match=r"^a z residual involves a frame at or after t_f$"):
         S.residual(b)
     b[M.I_TF] = (lay.frames[lay.pos[-1]] - 1) * TAU
     with pytest.raises(M.ModelError, match=r"^a modeling error involves a frame at or after t_f$"):
-        S.jacobian(b)
+        S.normal_equations(b, r)
 
 
 def test_offset_system_jacobian_with_a_z_weight():
@@ -86,9 +87,12 @@ def test_offset_system_jacobian_with_a_z_weight():
     w = (1e-3, 9e-4, 2.0)
     S = M.OffsetSystem(lay, Y, u, TAU, w)
     J0 = M.jacobian_a(b, Y, lay, u, TAU, w, offsets=True)
-    np.testing.assert_allclose(S.jacobian(b), J0, rtol=1e-12, atol=1e-12 * np.abs(J0).max())
-    np.testing.assert_allclose(S.residual(b), M.residuals(b, Y, lay, u, TAU, w, offsets=True), rtol=1e-12,
-                               atol=1e-12)
+    r0 = M.residuals(b, Y, lay, u, TAU, w, offsets=True)
+    np.testing.assert_allclose(S.residual(b), r0, rtol=1e-12, atol=1e-12)
+    H, g = S.normal_equations(b, r0)
+    H0, g0 = J0.T @ J0, J0.T @ r0
+    np.testing.assert_allclose(H, H0, rtol=1e-10, atol=1e-12 * np.abs(H0).max())
+    np.testing.assert_allclose(g, g0, rtol=1e-10, atol=1e-12 * np.abs(g0).max())
 
 
 def test_linear_form_of_no_frames_is_empty():
