@@ -55,3 +55,20 @@ def test_envelope_flies_each_point_once_and_splits_the_rates(tmp_path, monkeypat
     lines = (tmp_path / "reference.csv").read_text().splitlines()
     assert lines[0].endswith("reference_outcome,reference_x_m,reference_sink_mps") and len(lines) == 3
     assert (tmp_path / "reference.md").read_text() == text
+
+
+def test_make_report_adds_the_reference_split_to_the_landing_envelope(tmp_path, monkeypatch):
+    from types import SimpleNamespace
+
+    from harness.experiment import sweep as sw
+    from harness.reports import make_report
+
+    assert "envelope-landing" in dict(make_report.SWEEPS)
+    plan = sw.plan_sweep(make_report.REPO / "scenarios" / "sweeps" / "envelope-landing.yaml")
+    rows = [{"run_id": p.run_id, "status": "ok", "outcome": "landed", "error": ""} for p in plan.points]
+    seen = []
+    monkeypatch.setattr(rf, "envelope", lambda out: seen.append(out) or "# title\n\n| reference | table |\n")
+    lines = make_report.envelope_landing_lines(SimpleNamespace(rows=rows), tmp_path)
+    assert seen == [tmp_path]
+    assert lines[-2:] == ["| reference | table |", ""] and "# title" not in lines
+    assert any(line.startswith("| estimator | runs | landed |") for line in lines)

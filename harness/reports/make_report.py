@@ -13,7 +13,8 @@ Sections
 4. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`, among them
    issue #18's ablation from paper mode (``scenarios/sweeps/ablation*.yaml``,
    :mod:`harness.reports.ablation_table`); the last,
-   ``scenarios/sweeps/envelope.yaml``, is the landing envelope: outcome rates
+   ``scenarios/sweeps/envelope.yaml``, is the landing envelope (and ``envelope-landing.yaml`` the
+   landing controller's, with the true-state reference split): outcome rates
    with Wilson 95 % intervals per estimator, the landing rate against each
    sampled key and the outcome scatter (:func:`envelope_lines`).
 
@@ -296,6 +297,8 @@ SWEEPS = (
     ("ablation-linear", "Ablation from paper mode, linear plant: one deviation at a time, 20 random excitations each"),
     ("ablation", "Ablation from paper mode, JSBSim headwind5: one deviation at a time, 20 random excitations each"),
     ("envelope", "The landing envelope: sampled conditions, quantized estimator against the oracle"),
+    ("envelope-landing", "The landing controller's envelope (landing_mpc and exp_sink): the same sampling, "
+                         "and the true-state reference at every point"),
 )
 
 
@@ -342,6 +345,8 @@ def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
             lines += [text, ""]
         elif name == "envelope":
             lines += envelope_lines(res, name)
+        elif name == "envelope-landing":
+            lines += envelope_landing_lines(res, out)
         elif name in ("window-linear", "window-jsbsim"):
             if name == "window-linear":
                 text = window_table.table(rows)
@@ -373,6 +378,16 @@ def envelope_lines(res, name: str = "envelope") -> list[str]:
     return (outcome_table_lines(plan, rows) + [""]
             + sampled_lines(plan, rows, prefix=f"report/sweeps/{name}/")
             + [f"Full sweep report: [report.md](report/sweeps/{name}/report.md).", ""])
+
+
+def envelope_landing_lines(res, out: Path, name: str = "envelope-landing") -> list[str]:
+    """:func:`envelope_lines` of the landing controller's envelope, then the true-state
+    reference flown at each of its points (``reference.md`` in ``out``), which tells the
+    misses where the physics or the camera leave no margin from the controller's."""
+    from harness.reports import reference_flight
+
+    text = reference_flight.envelope(out)
+    return envelope_lines(res, name) + text.split("\n", 2)[2].splitlines() + [""]
 
 
 # ------------------------------------------------------------------ main
