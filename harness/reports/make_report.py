@@ -12,7 +12,7 @@ Sections
 3. The estimator's convergence on recorded linear-plant runs (:func:`convergence_section`).
 4. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`, among them
    issue #18's ablation from paper mode (``scenarios/sweeps/ablation*.yaml``,
-   :mod:`harness.reports.ablation_table`); the last,
+   :mod:`harness.reports.ablation_table`);
    ``scenarios/sweeps/envelope.yaml``, is the landing envelope (and ``envelope-landing.yaml`` the
    landing controller's, with the true-state reference split): outcome rates
    with Wilson 95 % intervals per estimator, the landing rate against each
