@@ -138,7 +138,8 @@ def wilson_interval(k: int, n: int, z: float = Z95) -> tuple[float, float]:
     return (min(lo, p), max(hi, p))
 
 
-def _rate_text(k: int, n: int) -> str:
+def rate_text(k: int, n: int) -> str:
+    """``k/n = rate [lo, hi]`` with the Wilson 95 % interval, or "–" for no runs."""
     if n == 0:
         return "–"
     lo, hi = wilson_interval(k, n)
@@ -491,15 +492,21 @@ def sample_bins(plan: SweepPlan, rows: list[dict]) -> dict:
     return out
 
 
-def _groups(plan: SweepPlan, rows: list[dict]) -> tuple[list[str], dict]:
-    """(group keys, {group value tuple: [rows]}) in sorted group order."""
-    keys = group_keys(plan)
+def _rows_by(plan: SweepPlan, rows: list[dict], keys) -> dict:
+    """{the values of ``keys`` at a row's point: [rows]}, in the rows' order (rows of no planned point left out)."""
     by_id = {p.run_id: p for p in plan.points}
     out: dict = {}
     for r in rows:
         p = by_id.get(r["run_id"])
         if p is not None:
             out.setdefault(tuple(_value(p, k) for k in keys), []).append(r)
+    return out
+
+
+def _groups(plan: SweepPlan, rows: list[dict]) -> tuple[list[str], dict]:
+    """(group keys, {group value tuple: [rows]}) in sorted group order."""
+    keys = group_keys(plan)
+    out = _rows_by(plan, rows, keys)
     order = sorted(out, key=lambda g: tuple(_sorted_values(gg[i] for gg in out).index(g[i]) for i in range(len(g))))
     return keys, {g: out[g] for g in order}
 
@@ -669,12 +676,7 @@ def outcome_table_lines(plan: SweepPlan, rows: list[dict]) -> list[str]:
     """Markdown: per estimator (per group of the sweep's unsampled varying
     keys), every outcome's count, rate and Wilson 95 % interval."""
     keys = [DEFAULT_PANEL_KEY] if DEFAULT_PANEL_KEY in varying_keys(plan) else []
-    by_id = {p.run_id: p for p in plan.points}
-    groups: dict = {}
-    for r in rows:
-        p = by_id.get(r["run_id"])
-        if p is not None:
-            groups.setdefault(tuple(_value(p, k) for k in keys), []).append(r)
+    groups = _rows_by(plan, rows, keys)
     order = outcome_order(rows)
     pooled = [label(k) for k in varying_keys(plan) if k not in keys and k not in plan.sampled_keys]
     if plan.samples:
@@ -690,7 +692,7 @@ def outcome_table_lines(plan: SweepPlan, rows: list[dict]) -> list[str]:
         grows = groups[g]
         n = len(grows)
         cells = [fmt_value(v) for v in g] + [str(n)] if keys else [str(n)]
-        cells += [_rate_text(sum(outcome_of(r) == o for r in grows), n) for o in order]
+        cells += [rate_text(sum(outcome_of(r) == o for r in grows), n) for o in order]
         lines.append("| " + " | ".join(cells) + " |")
     return lines
 
@@ -730,7 +732,7 @@ def sampled_lines(plan: SweepPlan, rows: list[dict], prefix: str = "", bins=None
             cells = []
             for grows in groups.values():
                 inb = [r for r in grows if b["of"].get(r["run_id"]) == bi]
-                cells.append(_rate_text(sum(_landed(r) for r in inb), len(inb)))
+                cells.append(rate_text(sum(_landed(r) for r in inb), len(inb)))
             lines.append(f"| {label(k)} | {lab.replace(chr(10), ', ')} | " + " | ".join(cells) + " |")
     return lines + [""]
 

@@ -31,7 +31,7 @@ import numpy as np
 
 from harness.config import PARAM_KEYS
 from harness.experiment.storage import write_text_atomic
-from harness.experiment.sweep_figures import wilson_interval
+from harness.experiment.sweep_figures import rate_text
 
 #: paper mode's value of each deviation's key, and the deviation's name
 PAPER = {
@@ -83,13 +83,6 @@ def tracked(row: dict, max_gs_deg: float, max_height_m: float) -> bool:
         return False
     gs, h = _f(row.get("gs_error_max_deg")), _f(row.get("height_error_at_disengage_m"))
     return gs <= max_gs_deg and abs(h) <= max_height_m
-
-
-def _rate(k: int, n: int) -> str:
-    if n == 0:
-        return "–"
-    lo, hi = wilson_interval(k, n)
-    return f"{k}/{n} = {k / n:.2f} [{lo:.2f}, {hi:.2f}]"
 
 
 def _pct(values, q: float) -> float:
@@ -144,7 +137,7 @@ def table(rows: list[dict], max_gs_deg: float = 0.5, max_height_m: float = 0.5) 
     for e in entries:
         n = e["n"]
         cells = [e["configuration"], e["estimator"], f"{n}" + (f" ({e['failed']} failed)" if e["failed"] else ""),
-                 _rate(e["tracked"], n), _rate(e["landed"], n),
+                 rate_text(e["tracked"], n), rate_text(e["landed"], n),
                  f"{_num(e['gs_median_deg'], '.2f')} / {_num(e['gs_p90_deg'], '.2f')} ({e['gs_n']})"]
         if linear:
             cells += [_num(100 * e[f"err_{k}"], ".1f") + " %" for k in KEY_PARAMS]

@@ -40,7 +40,7 @@ from harness.experiment.runner import context_for
 from harness.experiment.scenario import load_scenario
 from harness.experiment.storage import write_text_atomic
 from harness.experiment.supervisor import Outcome, contact_outcome
-from harness.experiment.sweep_figures import wilson_interval
+from harness.experiment.sweep_figures import rate_text
 from harness.interfaces import Interval
 from harness.plants.jsbsim import JSBSimPlant
 
@@ -121,13 +121,6 @@ POINT_KEYS = ("wind.headwind_mps", "start.distance_m", "weight_lb", "wind.turbul
               "wind.turbulence.severity", "wind.turbulence.wind_at_20ft_mps")
 
 
-def _rate(k: int, n: int) -> str:
-    if n == 0:
-        return "–"
-    lo, hi = wilson_interval(k, n)
-    return f"{k}/{n} = {k / n:.2f} [{lo:.2f}, {hi:.2f}]"
-
-
 def _overrides(point: dict) -> list[str]:
     """``--set`` overrides of a summary.csv point (its booleans are written 1/0 there)."""
     out = []
@@ -171,12 +164,12 @@ def envelope(sweep_dir: Path) -> str:
     landed = str(Outcome.LANDED)
 
     def rate(rs) -> str:
-        return _rate(sum(r["outcome"] == landed for r in rs), len(rs))
+        return rate_text(sum(r["outcome"] == landed for r in rs), len(rs))
 
     md = [f"# True-state reference over `{sweep_dir.name}`", "",
           f"The TRUE-STATE slope tracker and flare (`scripts/reference_flight.py`, not vision) flown at each of "
           f"the sweep's {len(refs)} points (its {', '.join(f'`{k}`' for k in keys)}) lands at "
-          f"{_rate(len(reaches), len(refs))} of them. A run is *flyable* where the reference lands and the "
+          f"{rate_text(len(reaches), len(refs))} of them. A run is *flyable* where the reference lands and the "
           "run's camera detected the runway at all (0 detected frames: the start lies beyond the camera's "
           "range); a vision-only controller has no margin elsewhere.", "",
           "| estimator | landed, all runs | landed, flyable runs | landed, reference does not land "

@@ -322,6 +322,20 @@ def vanishing_row_bounds(v, w_lo, w_hi):
     return float(lower), float(upper)
 
 
+def side_slopes_and_border(t, Lr, Rr, e: float, width_px: int):
+    """Slope bounds ``(kl, kr)`` of the two side edges over rows ``t`` (see module docstring)
+    and the mask of rows far enough from the image's side borders.
+
+    The per-row error is at most ``_E`` below and ``_E + (k + 1) / 2`` above; the border
+    pad covers OpenCV clipping outline segments in integer arithmetic.
+    """
+    dv = t[-1] - t[0]
+    kl = (abs(Lr[-1] - Lr[0]) + 2 * (_E + e) + 0.5) / (dv - 0.5)
+    kr = (abs(Rr[-1] - Rr[0]) + 2 * (_E + e) + 0.5) / (dv - 0.5)
+    pad_l, pad_r = 2.0 + kl + e, 2.0 + kr + e
+    return kl, kr, (Lr > pad_l) & (Rr < width_px - 1 - pad_r)
+
+
 def side_line_bounds(t, Lr, Rr, kl, kr, e):
     """Bounds on both side lines and the width between them at rows ``t``, and on their slopes.
 
@@ -662,14 +676,7 @@ class Detector:
         if len(rows) < MIN_ROWS or rows[-1] - rows[0] < MIN_ROWS - 1:
             return NotSeen(Why.GEOMETRY_UNBOUNDED, "too few rows")
         t = rows.astype(float)
-        dv = t[-1] - t[0]
-        # slope bounds k of each side (see module docstring), then margins
-        # (per-row error at most _E below and _E + (k + 1) / 2 above)
-        kl = (abs(Lr[-1] - Lr[0]) + 2 * (_E + e) + 0.5) / (dv - 0.5)
-        kr = (abs(Rr[-1] - Rr[0]) + 2 * (_E + e) + 0.5) / (dv - 0.5)
-        # border proximity: OpenCV clips outline segments in integer arithmetic
-        pad_l, pad_r = 2.0 + kl + e, 2.0 + kr + e
-        ok = (Lr > pad_l) & (Rr < W - 1 - pad_r)
+        kl, kr, ok = side_slopes_and_border(t, Lr, Rr, e, W)
         rows, Lr, Rr, t = rows[ok], Lr[ok], Rr[ok], t[ok]
         if len(rows) < MIN_ROWS or t[-1] - t[0] < MIN_ROWS - 1:
             return NotSeen(Why.GEOMETRY_UNBOUNDED, "too few rows")

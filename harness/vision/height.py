@@ -40,7 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.vision.detector import _E, MIN_ROWS, _line_values, side_line_bounds, vanishing_row_bounds
+from harness.vision.detector import MIN_ROWS, _line_values, side_line_bounds, side_slopes_and_border, vanishing_row_bounds
 
 
 @dataclass(frozen=True)
@@ -105,11 +105,7 @@ class HeightBound:
         if len(rows) < MIN_ROWS:
             return None
         t = rows.astype(float)
-        dv = t[-1] - t[0]
-        kl = (abs(Lr[-1] - Lr[0]) + 2 * (_E + e) + 0.5) / (dv - 0.5)
-        kr = (abs(Rr[-1] - Rr[0]) + 2 * (_E + e) + 0.5) / (dv - 0.5)
-        pad_l, pad_r = 2.0 + kl + e, 2.0 + kr + e
-        ok = (Lr > pad_l) & (Rr < W - 1 - pad_r)
+        kl, kr, ok = side_slopes_and_border(t, Lr, Rr, e, W)
         rows, Lr, Rr, t = rows[ok], Lr[ok], Rr[ok], t[ok]
         if len(rows) < MIN_ROWS:
             return None
