@@ -52,5 +52,20 @@ def test_rates_percentiles_and_parameter_errors():
     assert q["gs_median_deg"] == pytest.approx(0.45) and q["gs_p90_deg"] == pytest.approx(0.81)
     assert b["gs_n"] == 0 and math.isnan(b["gs_median_deg"]) and b["err_C_v_to_v"] == 0.5
     text = at.table(rows)
-    assert "| paper | quantized | 4 | 2/4 = 0.50 [0.15, 0.85] | 1/4 = 0.25 [0.05, 0.70] | 0.45 / 0.81 (4) |" in text
+    assert "| paper | quantized | 4 | 2/4 = 0.50 [0.15, 0.85] | 1/4 = 0.25 [0.05, 0.70] | 0 | 0.45 / 0.81 (4) |" in text
     assert "median error C_v_to_v" in text and "| 50.0 % | 50.0 % | 50.0 % |" in text
+
+
+def test_grouping_by_named_columns_instead_of_the_ablation():
+    rows = [row(plant__kind=k, controller__theta0_guard_deg=g, gs_error_max_deg=str(v),
+                outcome="lost_runway" if v > 1 else "undershoot")
+            for k, g, v in (("linear", "0.0", 0.3), ("linear", "0.0", 1.5), ("linear", "20.0", 0.4),
+                            ("jsbsim", "0.0", 0.2))]
+    entries = at.summarize(rows, by=("plant.kind", "controller.theta0_guard_deg"))
+    assert [(e["configuration"], e["n"], e["tracked"], e["lost_runway"]) for e in entries] == [
+        ("plant.kind=linear, controller.theta0_guard_deg=0.0", 2, 1, 1),
+        ("plant.kind=linear, controller.theta0_guard_deg=20.0", 1, 1, 0),
+        ("plant.kind=jsbsim, controller.theta0_guard_deg=0.0", 1, 1, 0)]
+    assert at.configuration(rows[0], list(at.PAPER)) == "paper"   # without by: the ablation's names
+    text = at.table(rows, by=("plant.kind",))
+    assert "| plant.kind=linear | quantized | 3 | 2/3 = 0.67 [0.21, 0.94] | 0/3 = 0.00 [0.00, 0.56] | 1 |" in text

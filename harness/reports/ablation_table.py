@@ -18,6 +18,7 @@ and estimator:
   parameter.
 
 Usage: python scripts/ablation_table.py DIR [DIR ...] [--md FILE] [--max-gs-deg 0.5] [--max-height-m 0.5]
+       [--by COLUMN ...]
 """
 
 from __future__ import annotations
@@ -100,12 +101,23 @@ def _mean_param_error(row: dict) -> float:
     return sum(errs) / len(errs) if errs else float("nan")
 
 
-def summarize(rows: list[dict], max_gs_deg: float = 0.5, max_height_m: float = 0.5) -> list[dict]:
-    """One dict per (configuration, estimator), in the sweep's order of first appearance."""
+def by_configuration(row: dict, by: tuple[str, ...]) -> str:
+    """``key=value, ...`` of ``by`` for one summary.csv row (a sweep that is not an ablation)."""
+    return ", ".join(f"{k}={row.get(k, '')}" for k in by)
+
+
+def summarize(rows: list[dict], max_gs_deg: float = 0.5, max_height_m: float = 0.5,
+              by: tuple[str, ...] = ()) -> list[dict]:
+    """One dict per (configuration, estimator), in the sweep's order of first appearance.
+
+    The configuration is :func:`configuration` (what differs from paper mode), or, when
+    ``by`` names summary.csv columns, :func:`by_configuration` of them.
+    """
     keys = [k for k in PAPER if any(k in r for r in rows)]
     groups: dict[tuple[str, str], list[dict]] = {}
     for r in rows:
-        groups.setdefault((configuration(r, keys), r.get("estimator.kind") or r.get("estimator", "")), []).append(r)
+        config = by_configuration(r, by) if by else configuration(r, keys)
+        groups.setdefault((config, r.get("estimator.kind") or r.get("estimator", "")), []).append(r)
     out = []
     for (config, est), rs in groups.items():
         gs = [_f(r.get("gs_error_max_deg")) for r in rs]
@@ -114,6 +126,7 @@ def summarize(rows: list[dict], max_gs_deg: float = 0.5, max_height_m: float = 0
             "failed": sum(r.get("status") != "ok" for r in rs),
             "tracked": sum(tracked(r, max_gs_deg, max_height_m) for r in rs),
             "landed": sum(r.get("outcome") == "landed" for r in rs),
+            "lost_runway": sum(r.get("outcome") == "lost_runway" for r in rs),
             "gs_n": sum(math.isfinite(v) for v in gs),
             "gs_median_deg": _pct(gs, 50), "gs_p90_deg": _pct(gs, 90),
             "linear": any(r.get("plant") == "linear" for r in rs),
@@ -125,11 +138,11 @@ def summarize(rows: list[dict], max_gs_deg: float = 0.5, max_height_m: float = 0
     return out
 
 
-def table(rows: list[dict], max_gs_deg: float = 0.5, max_height_m: float = 0.5) -> str:
+def table(rows: list[dict], max_gs_deg: float = 0.5, max_height_m: float = 0.5, by: tuple[str, ...] = ()) -> str:
     """The markdown table of :func:`summarize`, with its criteria under it."""
-    entries = summarize(rows, max_gs_deg, max_height_m)
+    entries = summarize(rows, max_gs_deg, max_height_m, by)
     linear = any(e["linear"] for e in entries)
-    head = ["configuration", "estimator", "runs", "tracked [Wilson 95 %]", "landed [Wilson 95 %]",
+    head = ["configuration", "estimator", "runs", "tracked [Wilson 95 %]", "landed [Wilson 95 %]", "lost runway",
             "max glide-slope error median / p90 [deg] (runs)"]
     if linear:
         head += [f"median error {k}" for k in KEY_PARAMS] + ["median mean error (10 params)"]
@@ -137,7 +150,7 @@ def table(rows: list[dict], max_gs_deg: float = 0.5, max_height_m: float = 0.5) 
     for e in entries:
         n = e["n"]
         cells = [e["configuration"], e["estimator"], f"{n}" + (f" ({e['failed']} failed)" if e["failed"] else ""),
-                 rate_text(e["tracked"], n), rate_text(e["landed"], n),
+                 rate_text(e["tracked"], n), rate_text(e["landed"], n), str(e["lost_runway"]),
                  f"{_num(e['gs_median_deg'], '.2f')} / {_num(e['gs_p90_deg'], '.2f')} ({e['gs_n']})"]
         if linear:
             cells += [_num(100 * e[f"err_{k}"], ".1f") + " %" for k in KEY_PARAMS]
@@ -161,8 +174,11 @@ def main(argv=None) -> int:
     ap.add_argument("--md", help="also write the tables to this file")
     ap.add_argument("--max-gs-deg", type=float, default=0.5)
     ap.add_argument("--max-height-m", type=float, default=0.5)
+    ap.add_argument("--by", action="append", default=[], metavar="COLUMN",
+                    help="group by these summary.csv columns instead of the ablation's configurations "
+                         "(repeatable), e.g. --by plant.kind --by controller.theta0_guard_deg")
     args = ap.parse_args(argv)
-    text = "\n".join(f"{d}:\n\n" + table(read_rows(Path(d)), args.max_gs_deg, args.max_height_m)
+    text = "\n".join(f"{d}:\n\n" + table(read_rows(Path(d)), args.max_gs_deg, args.max_height_m, tuple(args.by))
                      for d in args.dirs)
     print(text)
     if args.md:

@@ -296,6 +296,7 @@ SWEEPS = (
     ("window-jsbsim", "Bounded per-frame cost: the windowed estimator against the full batch, JSBSim"),
     ("ablation-linear", "Ablation from paper mode, linear plant: one deviation at a time, 20 random excitations each"),
     ("ablation", "Ablation from paper mode, JSBSim headwind5: one deviation at a time, 20 random excitations each"),
+    ("theta0-guard", "The theta_0 guard: headwind5's settings with and without it, 20 random excitations each"),
     ("envelope", "The landing envelope: sampled conditions, quantized estimator against the oracle"),
     ("envelope-landing", "The landing controller's envelope (landing_mpc and exp_sink): the same sampling, "
                          "and the true-state reference at every point"),
@@ -339,8 +340,9 @@ def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
                   f"Table: [summary.csv](report/sweeps/{name}/summary.csv).", ""]
         if name == "estimators-linear":
             lines += [estimator_table.table(rows), ""]
-        elif name.startswith("ablation"):
-            text = ablation_table.table(rows)
+        elif name.startswith("ablation") or name == "theta0-guard":
+            by = ("plant.kind", "controller.theta0_guard_deg") if name == "theta0-guard" else ()
+            text = ablation_table.table(rows, by=by)
             storage.write_text_atomic(out / "ablation_table.md", text)
             lines += [text, ""]
         elif name == "envelope":
