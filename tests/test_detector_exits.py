@@ -5,10 +5,8 @@ beginning rows ambiguous", two "runway beginning is not a straight line"), and
 the pinned poses of test_vision_golden.py reach only some of them, so a mutant
 that changed one exit's reason or condition survived. Each frame here was found
 by a randomized search (rendered poses with yaw up to 35 deg and roll up to
-16 deg, optionally stretched horizontally or vertically with nearest-neighbour
-resampling, which keeps the three grey levels, or with a background rectangle
-painted over it) and checked, with a line tracer, to leave the detector through
-the exit its comment names. The test pins the reason and ``Why`` of each.
+16 deg, modified as :func:`vision_frames.frame` describes) and checked, with a
+line tracer, to leave the detector through the exit its comment names. The test pins the reason and ``Why`` of each.
 """
 
 from __future__ import annotations
@@ -16,15 +14,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.config import Pose, RunwayConfig
-from harness.vision.camera import Camera, CameraConfig
 from harness.vision.detector import Detector, NotSeen, Why
+from vision_frames import CAMERAS, RC, frame
 
-RC = RunwayConfig()
-CAMERAS = {"cc": CameraConfig(), "small": CameraConfig(width_px=320, height_px=240, hfov_deg=40.0, vfov_deg=24.0)}
-
-#: (reason, camera, pose (x, y, h [m], roll, pitch, yaw [rad]), modification); the line of
-#: harness/vision/detector.py each leaves by, at the commit that added this file, in the comment
+#: (reason, camera, pose (x, y, h [m], roll, pitch, yaw [rad]), modification); the comment
+#: names the stage and the exit the frame leaves by (each a different line of detector.py)
 EXITS = [
     ('runway out of view', 'cc', (-828.894594633, -37.795270941, 145.606597899, 0.021303245, -0.117738205, 0.352382137), ('vstretch', 0.954792244)),  # _lit_band: nothing lit
     ('runway beginning below the image', 'cc', (-576.832162131, 18.023515046, 90.471139443, -0.038410229, 0.088681072, 0.1614335), ('occlude', (53, 518, 128, 164))),  # _lit_band: bottom row lit
@@ -60,23 +54,6 @@ WHY = {
     "marker not found": Why.MARKER_NOT_VISIBLE,
     "marker not fully within image": Why.MARKER_NOT_VISIBLE,
 }
-
-
-def frame(camera: str, pose: tuple, modification) -> np.ndarray:
-    """The rendered image of ``pose``, modified as the search did."""
-    image = Camera(CAMERAS[camera], RC).render(Pose(*pose))
-    if modification is None:
-        return image
-    kind, arg = modification
-    H, W = image.shape
-    if kind == "stretch":   # horizontally about the image centre, nearest neighbour
-        return image[:, np.clip(((np.arange(W) - W / 2) / arg + W / 2).round().astype(int), 0, W - 1)]
-    if kind == "vstretch":
-        return image[np.clip(((np.arange(H) - H / 2) / arg + H / 2).round().astype(int), 0, H - 1), :]
-    x0, x1, y0, y1 = arg    # a background rectangle
-    image = image.copy()
-    image[y0:y1, x0:x1] = RC.background_level
-    return image
 
 
 @pytest.mark.parametrize("reason, camera, pose, modification", EXITS, ids=lambda v: v if isinstance(v, str) else "")

@@ -140,3 +140,16 @@ def test_implausible_path_coefficients_are_clipped_replaced_or_held():
     wild = dataclasses.replace(P, theta_0=0.5)              # coefficients fine, theta_0 off the band
     (kept, held2), _ = guard("hold", good, wild)
     assert held2.theta_0 == 0.02
+
+
+@pytest.mark.parametrize("end", ["low", "high"])
+def test_the_plausible_band_includes_its_ends(end):
+    """An estimate exactly on the band's ends (coefficients and theta_0) is plausible: it is
+    used and becomes the held triple."""
+    s = LandingMPCSettings(path_fallback="hold")
+    coeff = s.path_coeff_min if end == "low" else s.path_coeff_max
+    theta_0 = (s.theta0_min_deg if end == "low" else s.theta0_max_deg) * DEG
+    edge = dataclasses.replace(P, C_v_to_v=coeff, C_theta_to_v=coeff, theta_0=theta_0)
+    mpc = LandingMPC(s, TAU, 12.0, 24.0, GAMMA, prior=P)
+    assert mpc._plausible(edge) == edge
+    assert mpc.held_path == (coeff, coeff, theta_0) and mpc.counters["param_clipped"] == 0

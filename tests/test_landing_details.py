@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from types import SimpleNamespace
 
 import numpy as np
@@ -101,7 +102,9 @@ def test_field_of_view_slack_is_reported_in_degrees():
 def test_held_exits_word_for_word(form, change, status, reason, horizon):
     mpc = LandingMPC(LandingMPCSettings(formulation=form, path_coeff_max=0.0), TAU, 12.0, 24.0, GAMMA)
     for u_prev, held in ((0.05, 0.05), (1.0, 12.0 * DEG), (-1.0, -12.0 * DEG), (float("nan"), 0.0)):
+        t_call = time.perf_counter()
         r = mpc.step(100, dataclasses.replace(P, **change), (0.0, 0.0), (P.theta_0, P.theta_0), u_prev)
+        call_ms = (time.perf_counter() - t_call) * 1e3
         if math.isnan(u_prev) and status != "InvalidInput":
             continue
         assert (r.ok, r.status, r.fallback) == (False, status if not math.isnan(u_prev) else "InvalidInput",
@@ -109,7 +112,8 @@ def test_held_exits_word_for_word(form, change, status, reason, horizon):
                                                 "non-finite params, measurements or u_prev")
         assert r.u_rad == held and r.elevator_deg == held / DEG
         assert r.solve_ms == 0.0 and math.isnan(r.terminal_violation) and r.planned_u_rad.shape == (0,)
-        assert r.horizon == (horizon if not math.isnan(u_prev) else 0) and r.step_ms >= 0.0
+        assert r.horizon == (horizon if not math.isnan(u_prev) else 0)
+        assert 0.0 < r.step_ms <= call_ms     # the held exit still times the step
     n = mpc.counters["steps"]
     assert mpc.counters["invalid_inputs"] == mpc.counters["fallbacks"] == n
     assert mpc.counters["solved"] == 0 and mpc.counters["solver_failures"] == 0

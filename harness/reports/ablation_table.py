@@ -95,6 +95,11 @@ def _num(v: float, spec: str) -> str:
     return format(v, spec) if math.isfinite(v) else "–"
 
 
+def _pct_text(v: float) -> str:
+    """A relative error as a percentage, ``–`` when there is none (a JSBSim run)."""
+    return f"{100 * v:.1f} %" if math.isfinite(v) else "–"
+
+
 def _mean_param_error(row: dict) -> float:
     errs = [_f(row.get(f"param_error.{k}")) for k in PARAM_KEYS]
     errs = [e for e in errs if math.isfinite(e)]
@@ -153,8 +158,7 @@ def table(rows: list[dict], max_gs_deg: float = 0.5, max_height_m: float = 0.5, 
                  rate_text(e["tracked"], n), rate_text(e["landed"], n), str(e["lost_runway"]),
                  f"{_num(e['gs_median_deg'], '.2f')} / {_num(e['gs_p90_deg'], '.2f')} ({e['gs_n']})"]
         if linear:
-            cells += [_num(100 * e[f"err_{k}"], ".1f") + " %" for k in KEY_PARAMS]
-            cells += [_num(100 * e["err_mean"], ".1f") + " %"]
+            cells += [_pct_text(e[f"err_{k}"]) for k in KEY_PARAMS] + [_pct_text(e["err_mean"])]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", f"tracked: max |theta_p| <= {max_gs_deg:g} deg from engagement + 2 s to disengagement and "
               f"|height error| <= {max_height_m:g} m at disengagement (a run that never disengages does not "
