@@ -137,9 +137,16 @@ def reference(settings: ExpSinkSettings, frames):
         vz_ref = -(max(h, 0.0) / settings.tau_s) - settings.touchdown_sink_mps
         vz_ref = max(vz_ref, min(vz0, -settings.touchdown_sink_mps))    # never below vz at the start
         err_v = vz_ref - vz
-        int_v += err_v * DT
+        lo, hi = math.radians(settings.theta_min_deg), math.radians(settings.theta_max_deg)
+        if settings.hold_off_height_m > 0 and h < settings.hold_off_height_m:   # the floor rises near the ground
+            floor_deg = settings.theta_min_deg + (1 - max(h, 0.0) / settings.hold_off_height_m) * (
+                settings.hold_off_pitch_deg - settings.theta_min_deg)
+            lo = min(max(lo, math.radians(floor_deg)), hi)
+        trial = th0 + math.radians(settings.k_v * err_v + settings.k_i * (int_v + err_v * DT))
+        if not (trial > hi and err_v > 0 or trial < lo and err_v < 0):   # no wind-up past a limit
+            int_v += err_v * DT
         th_c = th0 + math.radians(settings.k_v * err_v + settings.k_i * int_v)
-        th_c = min(max(th_c, math.radians(settings.theta_min_deg)), math.radians(settings.theta_max_deg))
+        th_c = min(max(th_c, lo), hi)
         err_th = math.degrees(th - th_c)
         int_th += err_th * DT
         elev = e0 + settings.k_th * err_th + settings.k_q * math.degrees(q) + settings.k_ith * int_th
@@ -162,6 +169,9 @@ def _descent(n=250, h0=9.0, sink=1.8, theta0=0.02, pitch_rate=0.004):
     ExpSinkSettings(height_m=5.0, tau_s=1.3, touchdown_sink_mps=0.5, k_v=4.0, k_i=2.0, k_th=3.0, k_q=0.5,
                     k_ith=1.0, theta_min_deg=-1.0, theta_max_deg=4.0, alpha=0.5, beta=0.1,
                     alpha_theta=0.8, beta_theta=0.3),
+    ExpSinkSettings(hold_off_height_m=0.0),                               # no hold-off
+    ExpSinkSettings(hold_off_height_m=3.0, hold_off_pitch_deg=6.0),
+    ExpSinkSettings(hold_off_height_m=2.0, hold_off_pitch_deg=12.0, theta_max_deg=8.0),   # floor capped at the max
 ])
 def test_commands_follow_the_documented_laws(settings):
     frames = _descent()
@@ -206,3 +216,33 @@ def test_schedule_starts_from_the_sink_at_take_over():
     assert f.started
     assert f.log()["flare_vz_ref_mps"] == pytest.approx(-0.3, abs=1e-12)
     assert f.vz_start == 0.0 and f.theta_start == 0.0 and f.e_start == -1.5
+
+
+def test_no_wind_up_while_the_pitch_command_is_held_at_a_limit():
+    """Sinking slower than the schedule with the command at the floor: the integral stops, so
+    when the sink later exceeds the schedule the command rises at once (conditional integration)."""
+    f = _flare(height_m=6.0, theta_min_deg=-2.0)
+    h = 5.0
+    f.step(_obs(h + 1.55, 0.0))                 # take-over, pitch 0
+    f.h_filter.v = 0.0                          # level: far slower than the schedule's sink
+    ints, cmds = [], []
+    for _ in range(200):                        # hold the height: err_v < 0, the command runs to the floor
+        f.step(_obs(h + 1.55, 0.0))
+        ints.append(f.int_v)
+        cmds.append(f.log()["flare_theta_c_deg"])
+    assert min(cmds) >= -2.0 and cmds[-1] < -1.95          # at the floor ...
+    assert ints[-100:] == [ints[-100]] * 100 and ints[-100] > -0.1   # ... and the integral stopped there
+    for k in range(30):                         # now a fast sink: err_v > 0
+        f.step(_obs(h + 1.55 - 0.2 * (k + 1), 0.0))
+    assert f.log()["flare_theta_c_deg"] > 0.0
+
+
+def test_hold_off_raises_the_lowest_pitch_near_the_ground():
+    f = _flare(height_m=6.0, hold_off_height_m=2.0, hold_off_pitch_deg=5.0, theta_min_deg=-2.0)
+    f.step(_obs(4.0 + 1.55, 0.0))
+    for k in range(200):                        # a slow level pass down to 0.5 m: the loop wants pitch down
+        f.step(_obs(max(4.0 - 0.02 * k, 0.5) + 1.55, 0.0))
+    log = f.log()
+    h = log["flare_h_gear_m"]
+    assert h < 2.0
+    assert log["flare_theta_c_deg"] >= -2.0 + (1 - h / 2.0) * 7.0 - 1e-9

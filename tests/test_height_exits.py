@@ -9,6 +9,9 @@ conditions true each, and must give no bound; the others reach each earlier exit
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import pytest
 
 from harness.vision.height import HeightBound
@@ -46,3 +49,23 @@ def test_each_exit_gives_no_bound(camera, pose, modification):
 @pytest.mark.parametrize("condition, camera, pose, modification", GUARD, ids=lambda v: v if isinstance(v, str) else "")
 def test_an_empty_slope_interval_alone_gives_no_bound(condition, camera, pose, modification):
     assert HeightBound(CAMERAS[camera], RC).bound(frame(camera, pose, modification)) is None
+
+
+def test_a_beginning_one_row_above_the_bottom_is_in_the_image():
+    """The lit band ends on row H - 2: the runway's beginning is inside the image (its bottom
+    row is unlit), so the rows it may cross, ceil(tan(3 deg) (w_max + 2)) + 4 above the band's
+    end, are skipped; with the band on row H - 1 (beginning below the image) they are not."""
+    hb = HeightBound(CAMERAS["cc"], RC)
+    image = frame("cc", (-10.0, 0.0, 8.0, 0.0, 0.03490658503988659, 0.0), None)
+    H = image.shape[0]
+    assert (image[H - 1] != RC.background_level).any()
+    cut = hb.bound(image)
+    image = image.copy()
+    image[H - 1] = RC.background_level
+    lit = np.flatnonzero((image != RC.background_level).any(axis=1))
+    mask = image != RC.background_level
+    w_max = max(int(np.flatnonzero(r)[-1] - np.flatnonzero(r)[0] + 1) for r in mask[lit])
+    assert lit[-1] == H - 2
+    last_row = lit[-1] - math.ceil(hb.far_slope * (w_max + 2)) - 4
+    inside = hb.bound(image)
+    assert inside.rows <= last_row - lit[0] + 1 < cut.rows

@@ -154,3 +154,84 @@ def test_sparse_and_condensed_agree_without_any_soft_row():
         assert r.ok and r.terminal_violation == 0.0
         plans.append(r.planned_u_rad)
     assert np.abs(plans[0] - plans[1]).max() < 1e-4 * DEG
+
+
+def test_stage_rows_read_the_documented_quantities_in_degrees():
+    """Each stage row against its meaning in the state z = [P(m), theta(m) - theta_0, P(m-1),
+    theta(m-1) - theta_0] (P(m) = P(m-1) - tau theta_v(m-1)): P / p_time_s, theta_v(m-1),
+    the pitch rate and the pitch off theta_0, all in degrees; weights below 1 still count."""
+    s = LandingMPCSettings(q_p=0.7, q_v=0.6, q_q=0.4, q_th=0.5, p_time_s=1.6)
+    mpc = LandingMPC(s, TAU, 12.0, 24.0, GAMMA)
+    theta_v, th_prev, th, p_prev = 0.02, 0.01, 0.013, 0.3
+    z = np.array([p_prev - TAU * theta_v, th, p_prev, th_prev])
+    rows = mpc._stage_rows(TAU)
+    assert [w for w, _ in rows] == [0.7, 0.6, 0.4, 0.5]
+    values = [float(a @ z) for _, a in rows]
+    want = [(p_prev - TAU * theta_v) / 1.6 / DEG, theta_v / DEG, (th - th_prev) / TAU / DEG, th / DEG]
+    assert values == pytest.approx(want, rel=1e-12)
+    off = LandingMPC(LandingMPCSettings(q_p=0.0, q_v=0.0, q_q=0.0, q_th=0.0), TAU, 12.0, 24.0, GAMMA)
+    assert off._stage_rows(TAU) == []
+
+
+def test_counters_and_solver_settings_are_the_documented_ones():
+    mpc = LandingMPC(LandingMPCSettings(), TAU, 12.0, 24.0, GAMMA)
+    assert set(mpc.counters) == {"steps", "solved", "fallbacks", "solver_failures", "invalid_inputs",
+                                 "terminal_violations", "fov_active", "fov_violations", "param_clipped"}
+    assert all(v == 0 for v in mpc.counters.values())
+    assert mpc.settings is not None and mpc.settings.verbose is False   # qp.default_settings()
+
+
+def test_equal_pitch_band_ends_are_rejected():
+    from harness.errors import SettingsError
+
+    with pytest.raises(SettingsError, match="pitch_min_deg: 3.0 must be below pitch_max_deg 3.0"):
+        LandingMPCSettings(pitch_min_deg=3.0, pitch_max_deg=3.0)
+
+
+@pytest.mark.parametrize("form", ["sparse", "condensed"])
+def test_a_solved_step_word_for_word(form):
+    mpc = LandingMPC(LandingMPCSettings(formulation=form), TAU, 12.0, 24.0, GAMMA)
+    r = mpc.step(100, P, (0.0, 0.0), (P.theta_0, P.theta_0), 0.02)
+    assert (r.ok, r.fallback, r.horizon) == (True, None, mpc.N)
+    assert r.status in ("Solved", "AlmostSolved")
+    assert r.u_rad == r.planned_u_rad[0] and r.elevator_deg == r.u_rad / DEG and r.planned_u_rad.shape == (mpc.N,)
+    assert r.solve_ms > 0.0 and r.step_ms >= r.solve_ms
+    assert mpc.counters["solved"] == 1 and mpc.counters["fallbacks"] == 0
+
+
+@pytest.mark.parametrize("form, change", [
+    ("sparse", {"C_de_to_q": 1e-300, "C_theta_to_q": 1e10}),   # overflows in the one-step prediction
+    ("condensed", {"C_q_to_q": 1e5}),                          # overflows within the plan's predictions
+])
+def test_an_overflowing_exit_raises_no_floating_point_warning(form, change):
+    """The overflows of the 'prediction not finite' exits happen under np.errstate: no warning."""
+    import warnings
+
+    mpc = LandingMPC(LandingMPCSettings(formulation=form), TAU, 12.0, 24.0, GAMMA)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = mpc.step(100, dataclasses.replace(P, **change), (0.0, 0.0), (P.theta_0, P.theta_0), 0.02)
+    assert r.status == "NonFiniteInput"
+
+
+def test_condensed_predictions_that_overflow_over_the_plan_are_held():
+    """z(k+1) is finite but the free response overflows within the plan (a violently unstable
+    pitch mode): the condensed form's own exit, with the horizon."""
+    mpc = LandingMPC(LandingMPCSettings(formulation="condensed"), TAU, 12.0, 24.0, GAMMA)
+    r = mpc.step(100, dataclasses.replace(P, C_q_to_q=1e5), (0.0, 0.0), (P.theta_0, P.theta_0), 0.02)
+    assert (r.ok, r.status, r.fallback, r.horizon) == (False, "NonFiniteInput", "prediction not finite", 100)
+    assert r.u_rad == 0.02 and mpc.counters["invalid_inputs"] == mpc.counters["fallbacks"] == 1
+
+
+@pytest.mark.parametrize("form", ["sparse", "condensed"])
+def test_a_solved_but_non_finite_plan_is_held(monkeypatch, form):
+    from harness.control import landing_mpc as L
+
+    n = LandingMPCSettings().horizon
+    monkeypatch.setattr(L.qp, "solve_qp", lambda P_, q, **kw: qp.QPResult(np.full(q.size, np.nan), "Solved", True,
+                                                                           0.0, 7, 0.003))
+    mpc = LandingMPC(LandingMPCSettings(formulation=form), TAU, 12.0, 24.0, GAMMA)
+    r = mpc.step(100, P, (0.0, 0.0), (P.theta_0, P.theta_0), -0.01)
+    assert (r.ok, r.status, r.fallback, r.horizon) == (False, "NonFiniteSolution", "non-finite plan", n)
+    assert r.solve_ms == 3.0 and r.u_rad == -0.01
+    assert mpc.counters["solver_failures"] == mpc.counters["fallbacks"] == 1

@@ -18,8 +18,15 @@ tracked through pitch, elevator positive = nose down, degrees from trim::
     vz_hat   sink-rate estimate: alpha-beta filter on h_g
     vz_ref   = -(max(h_g, 0) / tau_s) - touchdown_sink_mps, never below vz at the flare's start
     theta_c  = theta_start + k_v (vz_ref - vz_hat) + k_i int (vz_ref - vz_hat) dt,
-               clipped to [theta_min_deg, theta_max_deg]
+               clipped to [theta_min_deg, theta_max_deg]; the integral is not taken in a frame
+               whose unclipped command lies beyond a limit in the direction of the error
+               (conditional integration, no wind-up at the limits)
     elevator = e_start + k_th (theta - theta_c) + k_q q + k_ith int (theta - theta_c) dt
+
+Below ``hold_off_height_m`` of gear height the lowest pitch commanded rises linearly
+from ``theta_min_deg`` to ``hold_off_pitch_deg`` at the ground (the hold-off): a fast
+arrival (tailwind, light, from far out) floats at a main-gear attitude instead of being
+put down nose first by the sink-rate loop.
 
 Above about 10 deg of pitch the c172p's tail skid touches first, and below
 about 3.5 deg its nose gear does (its gear geometry): hence the pitch limits.
@@ -85,6 +92,11 @@ class ExpSinkSettings(Settings):
     theta_min_deg: float = setting(-2.0, unit="deg", lo=-20, hi=20, doc="lowest pitch commanded")
     theta_max_deg: float = setting(9.5, unit="deg", lo=-20, hi=20,
                                    doc="highest pitch commanded (the tail skid touches above about 10 deg)")
+    hold_off_height_m: float = setting(1.5, unit="m", lo=0, hi=10, doc=(
+        "below this main-gear height the lowest pitch commanded rises linearly to hold_off_pitch_deg "
+        "at the ground (0: no hold-off)"))
+    hold_off_pitch_deg: float = setting(5.0, unit="deg", lo=-20, hi=20,
+                                        doc="lowest pitch commanded at the ground when hold_off_height_m > 0")
     alpha: float = setting(0.3, lo=0, lo_open=True, hi=1, doc="height filter gain")
     beta: float = setting(0.03, lo=0, hi=1, doc="height filter rate gain")
     alpha_theta: float = setting(0.5, lo=0, lo_open=True, hi=1, doc="pitch filter gain")
@@ -143,9 +155,20 @@ class ExpSinkFlare:
             self.theta_start, self.e_start, self.vz_start = th, obs.elevator_deg, vz
         vz_ref = max(-(max(h, 0.0) / c.tau_s) - c.touchdown_sink_mps, min(self.vz_start, -c.touchdown_sink_mps))
         err_v = vz_ref - vz                  # > 0: sinking faster than wanted: pitch up
-        self.int_v += err_v * self.dt
+        lo, hi = c.theta_min_deg * DEG, c.theta_max_deg * DEG
+        if c.hold_off_height_m > 0 and h < c.hold_off_height_m:
+            # hold-off: near the ground the pitch may not fall below a touchdown attitude, so a
+            # fast arrival floats on its main gear's attitude instead of landing nose first
+            share = 1.0 - max(h, 0.0) / c.hold_off_height_m
+            lo = min(max(lo, (c.theta_min_deg + share * (c.hold_off_pitch_deg - c.theta_min_deg)) * DEG), hi)
+        int_v = self.int_v + err_v * self.dt
+        th_c = self.theta_start + (c.k_v * err_v + c.k_i * int_v) * DEG
+        # conditional integration: a command held at a pitch limit does not wind the integral
+        # further past it (else, after a float at the floor, the final flare never comes)
+        if not ((th_c > hi and err_v > 0) or (th_c < lo and err_v < 0)):
+            self.int_v = int_v
         th_c = self.theta_start + (c.k_v * err_v + c.k_i * self.int_v) * DEG
-        th_c = min(max(th_c, c.theta_min_deg * DEG), c.theta_max_deg * DEG)
+        th_c = min(max(th_c, lo), hi)
         err_th = (th - th_c) / DEG
         self.int_th += err_th * self.dt
         self._log = {"flare_h_gear_m": h, "flare_vz_mps": vz, "flare_vz_ref_mps": vz_ref,
