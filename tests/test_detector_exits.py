@@ -73,3 +73,18 @@ def test_a_marker_cut_by_one_side_border_only_is_not_seen():
     assert (cols[0] < 1) != (cols[-1] > W - 2)
     assert isinstance(Detector(CAMERAS[camera], RC).detect(image), NotSeen)
 
+
+
+def test_foreign_grey_levels_without_level_classification_are_corrupt():
+    """A tolerant detector that does not classify levels (salt filter only) rejects a frame with
+    a grey level the renderer never draws before any stage runs."""
+    from harness.vision.detector import ImageTolerance
+
+    image = frame("cc", (-300.0, 0.0, 33.0, 0.0, 0.0, 0.0), None).copy()
+    image[10, 10] = 77
+    det = Detector(CAMERAS["cc"], RC, ImageTolerance(level_classification=False, salt_filter=True))
+    result = det.detect(image)
+    assert isinstance(result, NotSeen)
+    assert (result.why, result.reason) == (Why.IMAGE_CORRUPT, "unexpected grey levels (noise or blur)")
+    image[10, 10] = RC.background_level
+    assert not isinstance(det.detect(image), NotSeen)

@@ -81,6 +81,21 @@ def high_poses():
     return poses
 
 
+#: frames on which a surviving mutant's output differed from the original's (a differential
+#: search over rendered, stretched and occluded frames, tests/MUTANTS.md, session 5); with the
+#: exit frames of test_detector_exits.py they make the "constructed" key:
+#: (camera, pose (x, y, h, roll, pitch, yaw), modification) as in vision_frames.frame
+DISCRIMINATING = [
+    ("cc", (-212.896947793, 22.075311854, 9.199382109, 0.027117404, 0.067076043, -0.263047081), ("vstretch", 1.203833361)),
+    ("cc", (-392.628400961, 28.395291598, 32.81820269, -0.029774142, -0.083100757, -0.256211323), ("vstretch", 0.861437361)),
+    ("cc", (-288.639592199, -38.067277026, 43.157293623, 0.189961024, -0.054502396, 0.34757219), None),
+    ("small", (-274.960417515, 10.155839886, 19.383614393, -0.143260695, -0.054661502, 0.027146885), None),
+    ("cc", (-842.306403916, -36.207410623, 163.946266463, 0.079625604, -0.185935545, -0.005139447), None),
+    ("cc", (-1188.601707407, 39.884711252, 146.419643546, -0.113598091, -0.021832694, -0.156684423), ("vstretch", 1.836690931)),
+    ("small", (-537.315902346, 6.119410073, 30.740820704, 0.016907572, -0.129498090, -0.104597292), ("vstretch", 1.761912459)),
+    ("small", (-196.898371565, -34.023574809, 29.068740947, -0.169770030, -0.228823356, 0.400935715), ("occlude", (203, 207, 103, 121))),
+]
+
 FAULTS = {
     "salt 1e-3": FaultsConfig(salt_prob=1e-3),
     "noise 20": FaultsConfig(noise_sigma=20.0),
@@ -161,6 +176,15 @@ def snapshot() -> dict:
     out["height roll 1"] = [digest_height(HeightBound(CC, RC, max_roll_deg=1.0).bound(img)) for img in flare_imgs[::2]]
     out["height high"] = [digest_height(HeightBound(CC, RC).bound(cam.render(p))) for p in high_poses()]
     out["height small"] = [digest_height(HeightBound(SMALL, RC).bound(small.render(p))) for p in flare]
+    from test_detector_exits import EXITS
+    from vision_frames import CAMERAS, frame
+
+    constructed = [(c, pose, m) for _, c, pose, m in EXITS] + DISCRIMINATING
+    tolerant = ImageTolerance(level_classification=True, salt_filter=True, extra_margin_px=1.0)
+    out["constructed"] = [[digest_detection(Detector(CAMERAS[c], RC).detect(frame(c, pose, m))),
+                           digest_detection(Detector(CAMERAS[c], RC, tolerant).detect(frame(c, pose, m))),
+                           digest_height(HeightBound(CAMERAS[c], RC).bound(frame(c, pose, m)))]
+                          for c, pose, m in constructed]
     return out
 
 
@@ -192,7 +216,7 @@ def current():
                                  "strict_small", *(f"robust {n}" for n in FAULTS), "strict occlusion 0.35",
                                  "strict blur 1.5",
                                  "robust no salt filter", "height", "height margin 1", "height roll 1",
-                                 "height high", "height small"])
+                                 "height high", "height small", "constructed"])
 def test_vision_output_is_pinned(current, key):
     want = json.loads(GOLDEN.read_text())
     assert set(want) == set(current)
