@@ -392,3 +392,16 @@ def test_every_shipped_sweep_plans(path):
     """Every point of every shipped sweep file is a valid scenario (plan_sweep validates all)."""
     plan = sw.plan_sweep(path)
     assert plan.points and len({p.run_id for p in plan.points}) == len(plan.points)
+
+
+def test_ctrl_c_during_runs_is_noted_by_a_handler_and_raised_by_the_loop():
+    """While runs are in flight SIGINT only sets a flag (a KeyboardInterrupt raised inside
+    concurrent.futures.wait can leave a future's lock held and hang the shutdown); the old
+    handler is back afterwards."""
+    before = signal.getsignal(signal.SIGINT)
+    with sw._Interrupt() as interrupt:
+        assert not interrupt.hit
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)                       # the handler runs at the next bytecode
+        assert interrupt.hit
+    assert signal.getsignal(signal.SIGINT) is before

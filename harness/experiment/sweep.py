@@ -707,6 +707,36 @@ class SweepProgress:
 # ------------------------------------------------------------------ executors
 
 
+class _Interrupt:
+    """Ctrl-C while runs are in flight, noted by a SIGINT handler and acted on by the loop.
+
+    A KeyboardInterrupt raised at an arbitrary bytecode of the main thread can land inside
+    ``concurrent.futures.wait`` after it acquired some futures' locks and before it released
+    them; a worker finishing one of those futures then blocks for ever, and so does the
+    executor's shutdown (a sweep that never exits on Ctrl-C). The handler only sets a flag (no
+    lock: it runs between the main thread's bytecodes), and the loop raises KeyboardInterrupt
+    at a point where it holds nothing. Outside the main thread (no handler can be installed
+    there) the default behaviour stays.
+    """
+
+    def __init__(self):
+        self.hit = False
+        self._old = None
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            self._old = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def _handler(self, signum, frame):
+        self.hit = True
+
+    def __exit__(self, *exc):
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+        return False
+
+
 def _run_local(tasks, ref, timeout_s, workers, on_result, on_start, bar):
     cancel = threading.Event()
 
@@ -717,13 +747,16 @@ def _run_local(tasks, ref, timeout_s, workers, on_result, on_start, bar):
     ex = cf.ThreadPoolExecutor(max_workers=workers, thread_name_prefix="sweep-run")
     futures = [ex.submit(one, t) for t in tasks]
     try:
-        pending = set(futures)
-        while pending:
-            done, pending = cf.wait(pending, timeout=1.0, return_when=cf.FIRST_COMPLETED)
-            # report in submission order among those done together, for tidy logs
-            for fut in sorted(done, key=futures.index):
-                on_result(fut.result())
-            bar.show()
+        with _Interrupt() as interrupt:
+            pending = set(futures)
+            while pending:
+                done, pending = cf.wait(pending, timeout=0.2, return_when=cf.FIRST_COMPLETED)
+                # report in submission order among those done together, for tidy logs
+                for fut in sorted(done, key=futures.index):
+                    on_result(fut.result())
+                bar.show()
+                if interrupt.hit:
+                    raise KeyboardInterrupt
     except BaseException:
         cancel.set()  # kills the running processes within 0.2 s
         for fut in futures:
