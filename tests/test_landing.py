@@ -153,3 +153,16 @@ def test_the_plausible_band_includes_its_ends(end):
     mpc = LandingMPC(s, TAU, 12.0, 24.0, GAMMA, prior=P)
     assert mpc._plausible(edge) == edge
     assert mpc.held_path == (coeff, coeff, theta_0) and mpc.counters["param_clipped"] == 0
+
+
+def test_hold_all_keeps_the_whole_latest_plausible_estimate():
+    """``path_fallback: hold_all``: an implausible path triple replaces every parameter but t_f
+    by the latest plausible estimate's (the airframe's model until one was plausible)."""
+    airframe = dataclasses.replace(P, C_v_to_v=1.3, C_theta_to_v=1.7, C_de_to_q=-8.0)
+    mpc = LandingMPC(LandingMPCSettings(path_fallback="hold_all"), TAU, 12.0, 24.0, GAMMA, prior=airframe)
+    bad = dataclasses.replace(P, C_v_to_v=-2.8, C_theta_to_v=-2.6, C_de_to_q=-30.0, delta_0=0.2, t_f=7.5)
+    assert mpc._plausible(bad) == dataclasses.replace(airframe, t_f=7.5)
+    good = dataclasses.replace(P, C_v_to_v=1.5, C_theta_to_v=1.9, C_de_to_q=-10.0)
+    assert mpc._plausible(good) == good and mpc.held_params == good
+    assert mpc._plausible(bad) == dataclasses.replace(good, t_f=7.5)
+    assert mpc.counters["param_clipped"] == 2

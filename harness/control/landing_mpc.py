@@ -63,7 +63,7 @@ from harness.control.mpc import DEG, ControlResult, EstimateController, lti_matr
 from harness.settings import Settings, setting
 
 #: how the plan's flight-path coefficients are kept plausible
-PATH_FALLBACKS = ("clip", "airframe", "hold")
+PATH_FALLBACKS = ("clip", "airframe", "hold", "hold_all")
 
 
 @dataclass(frozen=True)
@@ -91,7 +91,8 @@ class LandingMPCSettings(Settings):
     path_coeff_min: float = setting(0.3, unit="1/s", lo=0, doc="plausible C_v_to_v and C_theta_to_v, lower")
     path_coeff_max: float = setting(6.0, unit="1/s", lo=0, doc="plausible C_v_to_v and C_theta_to_v, upper (0: no guard)")
     path_fallback: str = setting("hold", choices=PATH_FALLBACKS,
-                                 doc="implausible path coefficients: clip, the airframe's offline model, or hold the last plausible")
+                                 doc=("implausible path coefficients: clip, the airframe's offline model, hold the last "
+                                      "plausible triple, or hold_all: the last plausible estimate's every parameter but t_f"))
     theta0_min_deg: float = setting(-5.0, unit="deg", lo=-30, hi=30, doc="plausible theta_0, lower")
     theta0_max_deg: float = setting(10.0, unit="deg", lo=-30, hi=30, doc="plausible theta_0, upper")
     formulation: str = setting("sparse", choices=("condensed", "sparse"), doc=(
@@ -124,9 +125,11 @@ class LandingMPC:
                  vfov_deg: float, gamma_r_rad: float, settings=None, prior: ModelParams | None = None):
         self.cfg = cfg
         #: airframe model used for implausible path coefficients (cfg.path_fallback "airframe")
-        self.prior = prior if cfg.path_fallback in ("airframe", "hold") else None
+        self.prior = prior if cfg.path_fallback in ("airframe", "hold", "hold_all") else None
         #: (C_v_to_v, C_theta_to_v, theta_0) of the latest plausible estimate (cfg.path_fallback "hold")
         self.held_path: tuple[float, float, float] | None = None
+        #: the latest plausible estimate (cfg.path_fallback "hold_all")
+        self.held_params: ModelParams | None = None
         self.tau = float(frame_period_s)
         self.N = int(cfg.horizon)
         self.limit_rad = elevator_limit_deg * DEG
@@ -218,6 +221,16 @@ class LandingMPC:
         cvv = min(max(params.C_v_to_v, lo), hi)
         ctv = min(max(params.C_theta_to_v, lo), hi)
         inside = cvv == params.C_v_to_v and ctv == params.C_theta_to_v and th_lo <= params.theta_0 <= th_hi
+        if c.path_fallback == "hold_all":
+            # an implausible path triple comes from a fit whose other parameters (pitch
+            # dynamics, elevator trim) are as suspect: hold the whole latest plausible estimate
+            if inside:
+                self.held_params = params
+                return params
+            held_all = self.held_params if self.held_params is not None else self.prior
+            if held_all is not None:
+                self.counters["param_clipped"] += 1
+                return dataclasses.replace(held_all, t_f=params.t_f)
         if c.path_fallback == "hold":
             if inside:
                 self.held_path = (params.C_v_to_v, params.C_theta_to_v, params.theta_0)
