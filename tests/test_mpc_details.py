@@ -70,27 +70,31 @@ def test_cost_hessian_is_twice_the_difference_operator_gram():
         assert ctrl._soft_hessian(n) is S
 
 
-def test_cost_linear_term_ties_the_plan_to_u_prev():
-    # the QP's objective (1/2 u'Pu + q'u) plus the constant u_prev^2/limit^2 is the
-    # documented cost sum_j (u(j) - u(j-1))^2 / limit^2 with u(k-1) = u_prev
+def spy_on_solver(monkeypatch) -> dict:
+    """Replace the MPC's QP solve by a failing stub that records what it was handed
+    (P, q and every keyword argument)."""
     seen = {}
 
     def spy(P, q, **kw):
-        seen.update(P=P.toarray(), q=np.asarray(q))
+        seen.update(kw, P=P, q=q)
         return qp.QPResult(None, "MaxIterations", False, float("nan"), 1, 0.0)
 
+    monkeypatch.setattr(mpc_mod.qp, "solve_qp", spy)
+    return seen
+
+
+def test_cost_linear_term_ties_the_plan_to_u_prev(monkeypatch):
+    # the QP's objective (1/2 u'Pu + q'u) plus the constant u_prev^2/limit^2 is the
+    # documented cost sum_j (u(j) - u(j-1))^2 / limit^2 with u(k-1) = u_prev
     ctrl = MPC(MPCSettings(terminal="hard"), TAU, LIMIT_DEG)
     x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
-    mp = pytest.MonkeyPatch()
-    mp.setattr(mpc_mod.qp, "solve_qp", spy)
-    try:
-        ctrl.step(K, PARAMS, tp, th, U_PREV)
-    finally:
-        mp.undo()
+    seen = spy_on_solver(monkeypatch)
+    ctrl.step(K, PARAMS, tp, th, U_PREV)
     u = np.random.default_rng(3).normal(0.0, 0.05, 150)
     lim2 = ctrl.limit_rad**2
     want = np.sum(np.diff(np.concatenate([[U_PREV], u])) ** 2) / lim2
-    got = 0.5 * u @ seen["P"] @ u + seen["q"] @ u + U_PREV**2 / lim2
+    P, q = seen["P"].toarray(), np.asarray(seen["q"])
+    got = 0.5 * u @ P @ u + q @ u + U_PREV**2 / lim2
     assert got == pytest.approx(want, rel=1e-12)
 
 
@@ -249,13 +253,7 @@ def test_plans_are_clipped_to_the_limits(monkeypatch):
 
 
 def test_soft_problem_handed_to_the_solver(monkeypatch):
-    seen = {}
-
-    def spy(P, q, **kw):
-        seen.update(kw, P=P, q=q)
-        return qp.QPResult(None, "MaxIterations", False, float("nan"), 1, 0.0)
-
-    monkeypatch.setattr(mpc_mod.qp, "solve_qp", spy)
+    seen = spy_on_solver(monkeypatch)
     ctrl = MPC(MPCSettings(terminal="soft", terminal_penalty=321.0), TAU, LIMIT_DEG)
     x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)
     ctrl.step(K, PARAMS, tp, th, U_PREV)
@@ -271,13 +269,7 @@ def test_soft_problem_handed_to_the_solver(monkeypatch):
 
 
 def test_hard_problem_handed_to_the_solver(monkeypatch):
-    seen = {}
-
-    def spy(P, q, **kw):
-        seen.update(kw, P=P, q=q)
-        return qp.QPResult(None, "MaxIterations", False, float("nan"), 1, 0.0)
-
-    monkeypatch.setattr(mpc_mod.qp, "solve_qp", spy)
+    seen = spy_on_solver(monkeypatch)
     settings = qp.default_settings()
     ctrl = MPC(MPCSettings(terminal="hard"), TAU, LIMIT_DEG, settings=settings)
     x_k, tp, th = history(PARAMS, X_PERTURBED, U_PREV, K)

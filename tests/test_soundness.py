@@ -101,38 +101,27 @@ def _report(n_poses, n_det, failures, reasons, widths):
         print("  FAIL", f)
 
 
-def test_soundness_default():
-    n = 2500
-    n_det, failures, reasons, widths = run_soundness(n)
+def assert_sound(n, **kw):
+    """n random poses: more than 30 % detected, and every interval of every detection holds the truth."""
+    n_det, failures, reasons, widths = run_soundness(n, **kw)
     _report(n, n_det, failures, reasons, widths)
     assert n_det > 0.3 * n
     assert not failures
+    return widths
+
+
+def test_soundness_default():
+    assert_sound(2500)
 
 
 def test_soundness_two_row_theta():
     """theta_rows: two (eq. 13 from w_b' and w_e): y2 and everything built on it stay sound."""
-    n = 2500
-    n_det, failures, reasons, widths = run_soundness(n, seed=31, theta_rows="two")
-    _report(n, n_det, failures, reasons, widths)
-    assert n_det > 0.3 * n
-    assert not failures
+    widths = assert_sound(2500, seed=31, theta_rows="two")
     # the two-row comparison bound is the y2 bound itself in this mode
     assert np.allclose([w for w, _ in widths["theta2"]], [w for w, _ in widths["theta"]], rtol=1e-6, atol=1e-8)
 
 
 @pytest.mark.slow
-def test_soundness_full():
-    n = 20000
-    n_det, failures, reasons, widths = run_soundness(n, seed=7)
-    _report(n, n_det, failures, reasons, widths)
-    assert n_det > 0.3 * n
-    assert not failures
-
-
-@pytest.mark.slow
-def test_soundness_full_two_row_theta():
-    n = 20000
-    n_det, failures, reasons, widths = run_soundness(n, seed=7, theta_rows="two")
-    _report(n, n_det, failures, reasons, widths)
-    assert n_det > 0.3 * n
-    assert not failures
+@pytest.mark.parametrize("theta_rows", ["all", "two"])
+def test_soundness_full(theta_rows):
+    assert_sound(20000, seed=7, theta_rows=theta_rows)
