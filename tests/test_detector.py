@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from harness.vision.camera import Camera
 from harness.vision.camera import CameraConfig
@@ -94,13 +95,16 @@ def test_slope_bounds_exact_against_brute_force():
             assert _brute_slope(t, lo, hi, q) == inside or abs(q - q_lo) < 1e-6 or abs(q - q_hi) < 1e-6
 
 
-def test_vanishing_row_bounds_exact_against_brute_force():
+@pytest.mark.parametrize("k, err_px, n_rows", [(0.8, 3.0, 10), (0.02, 0.3, 3)])
+def test_vanishing_row_bounds_exact_against_brute_force(k, err_px, n_rows):
+    # a nearly constant width over three rows: pairs with 0 < hi_j - lo_i <= 1 px
+    # set the upper bound (8 of the 30 draws), as any other pair may
     rng = np.random.default_rng(4)
     for _ in range(30):
-        v = np.sort(rng.choice(np.arange(60, 200), 10, replace=False)).astype(float)
-        v0, k = 40.0, 0.8
+        v = np.sort(rng.choice(np.arange(60, 200), n_rows, replace=False)).astype(float)
+        v0 = 40.0
         w = k * (v - v0)
-        lo, hi = w - rng.uniform(0, 3, 10), w + rng.uniform(0, 3, 10)
+        lo, hi = w - rng.uniform(0, err_px, n_rows), w + rng.uniform(0, err_px, n_rows)
         a, b = vanishing_row_bounds(v, lo, hi)
         assert a <= v0 <= b
         for c in np.linspace(a - 10, min(b + 10, v.min() - 1e-3), 100):

@@ -5,7 +5,8 @@ beginning rows ambiguous", two "runway beginning is not a straight line"), and
 the pinned poses of test_vision_golden.py reach only some of them, so a mutant
 that changed one exit's reason or condition survived. Each frame here was found
 by a randomized search (rendered poses with yaw up to 35 deg and roll up to
-16 deg, modified as :func:`vision_frames.frame` describes) and checked, with a
+16 deg, modified as :func:`vision_frames.frame` describes; the roll exit's frame by a
+search over pitches down to -75 deg, 30 of 3,000 frames) and checked, with a
 line tracer, to leave the detector through the exit its comment names. The test pins the reason and ``Why`` of each.
 """
 
@@ -41,6 +42,7 @@ EXITS = [
     ('marker not found', 'cc', (-328.875609098, 34.571442934, 49.441679562, -0.031254225, -0.220286821, -0.15684405), ('occlude', (94, 552, 80, 145))),  # _marker_and_roll: no marker
     ('marker not fully within image', 'cc', (-267.566130835, 23.179696904, 45.614374471, -0.004997915, -0.004237014, -0.319018962), None),  # _marker_and_roll: marker cut by one side border
     ('runway narrower or wider than its known size allows (occluded?)', 'cc', (-657.05137981, -12.303955388, 92.545367284, -0.103064961, -0.132052568, 0.192473735), ('occlude', (10, 599, 257, 322))),  # _marker_and_roll: known size
+    ('roll cannot be bounded', 'cc', (-302.332509769, 8.117551313, 659.685329248, -0.20272036579, -1.048524336338, -0.056751749259), None),  # _marker_and_roll: roll (a steep look down: the vanishing point lies far above the image)
     ('side edge bends into a vertical image line (occluder?)', 'cc', (-952.981440583, 4.556818933, 86.047461391, -0.152665033, -0.037045055, 0.015259615), None),  # _marker_and_roll: occluder kink
 ]
 

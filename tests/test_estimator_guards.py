@@ -219,6 +219,36 @@ def test_gauss_newton_only_takes_steps_that_lower_the_cost():
     assert f < 1e-12 and np.max(np.abs(b)) < 1e-6
 
 
+class _Scripted:
+    """Unit normal equations (so a trial step is ``1 / (1 + mu)`` in every coordinate) and
+    costs read from a script, one per residual call; records every point evaluated."""
+
+    def __init__(self, costs):
+        self.costs, self.points = list(costs), []
+
+    def residual(self, b):
+        self.points.append(np.array(b, dtype=float))
+        return np.array([math.sqrt(self.costs[len(self.points) - 1])])
+
+    def normal_equations(self, b, r):
+        return np.eye(M.N_PARAMS), -np.ones(M.N_PARAMS)
+
+
+@pytest.mark.parametrize("rejected, next_mu", [(5, 1e-5), (1, 0.0)], ids=["kept", "released"])
+def test_gauss_newton_damping_schedule(rejected, next_mu):
+    # Levenberg-Marquardt's damping: 0, then 1e-8 and x10 per rejected trial; after an
+    # accepted step 0.1 of it, or 0 once at or below 1e-6 (5 rejections: accepted at
+    # 1e-4, the next iteration starts at 1e-5; 1 rejection: at 1e-8, released)
+    S = _Scripted([10.0] + [20.0] * rejected + [5.0, 4.0])
+    E.gauss_newton(S, np.zeros(M.N_PARAMS), -1e9, max_iter=2)
+    steps = [p - S.points[0] for p in S.points[1 : rejected + 2]]
+    mus = [0.0] + [1e-8 * 10.0**i for i in range(rejected)]
+    for step, mu in zip(steps, mus):
+        assert step == pytest.approx(np.full(M.N_PARAMS, 1.0 / (1.0 + mu)), rel=1e-12)
+    second = S.points[rejected + 2] - S.points[rejected + 1]
+    assert second == pytest.approx(np.full(M.N_PARAMS, 1.0 / (1.0 + next_mu)), rel=1e-12)
+
+
 def test_gauss_newton_keeps_t_f_on_its_bound():
     S = _Atan(np.zeros(M.N_PARAMS))
     b0 = np.full(M.N_PARAMS, 2.0)

@@ -79,3 +79,15 @@ def test_two_row_theta_needs_the_marker_above_w_b_prime():
     assert MM.two_row_theta(d, x_v, roll) is not None
     assert MM.two_row_theta(replace(d, we_lo=d.wbp_hi, we_hi=d.wbp_hi + 1.0), x_v, roll) is None  # ratio <= 1
     assert MM.two_row_theta(replace(d, wbp_row=0), x_v, roll) is None                            # row above the marker
+
+
+def test_every_output_end_is_padded_outward_by_the_documented_margin(monkeypatch):
+    # the centre's bounds, padded by the module's relative/absolute 1e-9 for the
+    # rounding of ~100 interval operations: z's lower end moves down, its upper end up
+    d, _ = _measured(Pose(-150, 0.5, 17, 0.0, 0.01, 0.0))
+    raw = (-0.03, -0.02, 40.0, 41.0, (0.1, 0.11))
+    monkeypatch.setattr(MeasurementModel, "_centre", lambda self, *args: raw)
+    out = MM.measure(d).outputs
+    assert (out.y1_lo, out.y1_hi) == (raw[0] - 1e-9, raw[1] + 1e-9)
+    assert (out.z_lo, out.z_hi) == (40.0 * (1 - 1e-9), 41.0 * (1 + 1e-9))
+    assert out.z_lo < 40.0 and out.z_hi > 41.0
