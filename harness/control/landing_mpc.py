@@ -42,6 +42,13 @@ airframe are positive; estimates outside ``[path_coeff_min, path_coeff_max]`` ar
 C_theta_to_v, theta_0) of the latest estimate that was plausible is used instead (the
 airframe's triple while none has been), so the plan never mixes coefficients of two fits.
 
+Smoothing (both off by default): ``param_smoothing_s`` plans on a first-order low-pass of
+the guarded parameters instead of the latest fit (each frame's refit moves the model, the
+plan and its first input); ``state_smoothing_frames`` builds the state from a local quadratic
+through the last M frames' output estimates (:class:`OutputHistory`) instead of the latest
+two, whose difference carries each estimate's error times ``sqrt(2) / tau`` into the
+pitch rate.
+
 Failure handling is the paper MPC's: no command from non-finite inputs or a failed solve;
 ``u_prev`` is held and counted.
 """
@@ -100,6 +107,12 @@ class LandingMPCSettings(Settings):
         "as equality rows (sparse: the same minimizer to solver tolerance, about 4x faster)"))
     state_lag_frames: int = setting(0, unit="frames", lo=0, hi=500, doc=(
         "0: the state from the latest two output estimates; L: recovered at k - L and predicted"))
+    param_smoothing_s: float = setting(0.0, unit="s", lo=0, hi=60, doc=(
+        "0: off; T: the plan's model is a first-order low-pass (time constant T) of the "
+        "identified parameters after the plausibility guard (t_f is the latest estimate's)"))
+    state_smoothing_frames: int = setting(0, unit="frames", lo=0, hi=200, doc=(
+        "0: off; M >= 4: the state's outputs at k - 1 and k from a least-squares quadratic "
+        "through the last M frames' output estimates (the pitch rate is their difference / tau)"))
 
     def problems(self) -> list[str]:
         out = []
@@ -109,6 +122,9 @@ class LandingMPCSettings(Settings):
             out.append(f"path_coeff_min: {self.path_coeff_min!r} is above path_coeff_max {self.path_coeff_max!r}")
         if self.theta0_min_deg >= self.theta0_max_deg:
             out.append(f"theta0_min_deg: {self.theta0_min_deg!r} must be below theta0_max_deg")
+        if 0 < self.state_smoothing_frames < 4:
+            out.append(f"state_smoothing_frames: {self.state_smoothing_frames!r} must be 0 (off) or at least 4 "
+                       "(a quadratic through 3 frames is no smoothing)")
         return out
 
 
@@ -130,6 +146,8 @@ class LandingMPC:
         self.held_path: tuple[float, float, float] | None = None
         #: the latest plausible estimate (cfg.path_fallback "hold_all")
         self.held_params: ModelParams | None = None
+        #: the low-passed parameter vector (cfg.param_smoothing_s)
+        self.filtered: np.ndarray | None = None
         self.tau = float(frame_period_s)
         self.N = int(cfg.horizon)
         self.limit_rad = elevator_limit_deg * DEG
@@ -176,6 +194,8 @@ class LandingMPC:
             return self._hold(u_prev, "InvalidInput", "C_de_to_q == 0", "invalid_inputs", t0)
         if c.path_coeff_max > 0:
             params = self._plausible(params)
+        if c.param_smoothing_s > 0:
+            params = self._smoothed(params)
         tau, N = self.tau, self.N
         T_k = params.t_f - k * tau
         if T_k <= 0.0:
@@ -252,6 +272,20 @@ class LandingMPC:
             self.counters["param_clipped"] += 1
             params = dataclasses.replace(params, C_v_to_v=cvv, C_theta_to_v=ctv, theta_0=th0)
         return params
+
+    def _smoothed(self, params: ModelParams) -> ModelParams:
+        """``param_smoothing_s``: the low-passed parameters, with ``params``' own t_f.
+
+        The identified parameters move from frame to frame by more than the airframe does
+        (the estimator refits every frame on intervals tenths of a degree wide); each move
+        re-plans, and the plan's first input jumps with it.
+        """
+        a = params.as_array()
+        if self.filtered is None:
+            self.filtered = a
+        else:
+            self.filtered = self.filtered + self.tau / (self.cfg.param_smoothing_s + self.tau) * (a - self.filtered)
+        return dataclasses.replace(ModelParams.from_array(self.filtered), t_f=params.t_f)
 
     def _stage_rows(self, tau: float):
         """(weight, a) of every stage row: value = a . z_j in degrees."""
@@ -474,7 +508,67 @@ class LandingMPCController(EstimateController):
     log_columns = MappingProxyType({"mpc_ok": "", "mpc_fov_slack_deg": float("nan")})
     violation_column = "mpc_fov_slack_deg"
 
+    def __init__(self, **settings):
+        super().__init__(**settings)
+        self._history = OutputHistory(self.settings.state_smoothing_frames)
+
     def _solver(self, context) -> LandingMPC:
+        self._history = OutputHistory(self.settings.state_smoothing_frames)
         return LandingMPC(self.settings, context.frame_period_s, context.elevator_limit_deg,
                           context.camera.vfov_deg, context.glide_slope.gamma_r_rad,
                           prior=context.aircraft.linear_model)
+
+    def _state(self, k: int, theta_p, theta, how: str):
+        """``state_smoothing_frames``: the outputs at ``k - 1`` and ``k`` from
+        :class:`OutputHistory` once it holds M consecutive estimated frames."""
+        if self.settings.state_smoothing_frames == 0:
+            return theta_p, theta
+        if how != "estimated":
+            self._history.clear()      # a propagated state: not an estimate of frame k
+            return theta_p, theta
+        self._history.add(k, theta_p[1], theta[1])
+        smoothed = self._history.smoothed(k)
+        if smoothed is None:
+            self._count("mpc_state_unsmoothed")
+            return theta_p, theta
+        return smoothed
+
+
+class OutputHistory:
+    """The last ``M`` frames' estimates of ``theta_p`` and ``theta`` [rad], and a local quadratic.
+
+    Each frame's estimate of its own outputs sits anywhere in its measured interval (tenths of a
+    degree wide), so the pitch rate the state carries, a difference over one frame period, is
+    that error times ``sqrt(2) / tau``: several deg/s at 50 fps, which the plan answers with the
+    elevator. A least-squares quadratic in the frame index through the last ``M`` estimates,
+    evaluated at ``k - 1`` and ``k``, keeps a signal's value and slope (no lag for a quadratic)
+    and averages the frame-to-frame error.
+    """
+
+    def __init__(self, frames: int):
+        self.M = int(frames)
+        self.k: list[int] = []
+        self.y: list[tuple[float, float]] = []
+
+    def clear(self) -> None:
+        self.k.clear()
+        self.y.clear()
+
+    def add(self, k: int, theta_p: float, theta: float) -> None:
+        if self.k and k != self.k[-1] + 1:
+            self.clear()                # a frame not measured: start over
+        self.k.append(int(k))
+        self.y.append((float(theta_p), float(theta)))
+        if len(self.k) > self.M:
+            del self.k[0], self.y[0]
+
+    def smoothed(self, k: int):
+        """``((theta_p(k-1), theta_p(k)), (theta(k-1), theta(k)))`` from the fit, or None
+        until ``M`` consecutive frames ending at ``k`` are held."""
+        if len(self.k) < self.M or self.k[-1] != k:
+            return None
+        j = np.arange(-self.M + 1, 1, dtype=float)            # frame index relative to k
+        V = np.vander(j, 3)                                      # [j^2, j, 1]
+        coef, *_ = np.linalg.lstsq(V, np.asarray(self.y), rcond=None)
+        at = np.array([[1.0, -1.0, 1.0], [0.0, 0.0, 1.0]]) @ coef   # rows: k - 1, k
+        return (float(at[0, 0]), float(at[1, 0])), (float(at[0, 1]), float(at[1, 1]))

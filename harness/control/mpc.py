@@ -574,12 +574,17 @@ class EstimateController:
         theta_p, theta, how = outputs
         if how == "propagated":
             self._count("mpc_state_propagated")
+        theta_p, theta = self._state(obs.k, theta_p, theta, how)
         res = self._mpc.step(obs.k, obs.estimate.params, theta_p, theta, math.radians(obs.elevator_deg))
         self._result = res
         if not res.ok:
             self._count(f"mpc_{res.fallback or res.status}")
             return None
         return float(res.elevator_deg)
+
+    def _state(self, k: int, theta_p, theta, how: str):
+        """The outputs the solver's state is built from (a hook: these as they are)."""
+        return theta_p, theta
 
     def log(self) -> dict:
         """This frame's :attr:`log_columns` (empty when the solver was not called)."""
