@@ -513,7 +513,7 @@ class LandingMPCController(EstimateController):
         self._history = OutputHistory(self.settings.state_smoothing_frames)
 
     def _solver(self, context) -> LandingMPC:
-        self._history = OutputHistory(self.settings.state_smoothing_frames)
+        self._history.clear()
         return LandingMPC(self.settings, context.frame_period_s, context.elevator_limit_deg,
                           context.camera.vfov_deg, context.glide_slope.gamma_r_rad,
                           prior=context.aircraft.linear_model)
@@ -549,6 +549,10 @@ class OutputHistory:
         self.M = int(frames)
         self.k: list[int] = []
         self.y: list[tuple[float, float]] = []
+        # the fit's values at k - 1 and k are fixed linear maps of the M estimates (2 x M)
+        j = np.arange(-self.M + 1, 1, dtype=float)            # frame index relative to k
+        at = np.array([[1.0, -1.0, 1.0], [0.0, 0.0, 1.0]])    # [j^2, j, 1] at j = -1, 0
+        self._weights = at @ np.linalg.pinv(np.vander(j, 3)) if self.M else np.zeros((2, 0))
 
     def clear(self) -> None:
         self.k.clear()
@@ -565,10 +569,7 @@ class OutputHistory:
     def smoothed(self, k: int):
         """``((theta_p(k-1), theta_p(k)), (theta(k-1), theta(k)))`` from the fit, or None
         until ``M`` consecutive frames ending at ``k`` are held."""
-        if len(self.k) < self.M or self.k[-1] != k:
+        if not self.k or len(self.k) < self.M or self.k[-1] != k:
             return None
-        j = np.arange(-self.M + 1, 1, dtype=float)            # frame index relative to k
-        V = np.vander(j, 3)                                      # [j^2, j, 1]
-        coef, *_ = np.linalg.lstsq(V, np.asarray(self.y), rcond=None)
-        at = np.array([[1.0, -1.0, 1.0], [0.0, 0.0, 1.0]]) @ coef   # rows: k - 1, k
+        at = self._weights @ np.asarray(self.y)                  # rows: k - 1, k
         return (float(at[0, 0]), float(at[1, 0])), (float(at[0, 1]), float(at[1, 1]))
