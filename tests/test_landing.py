@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from harness.config import ModelParams
-from harness.control.landing_mpc import LandingMPC, LandingMPCSettings
+from harness.control.landing_mpc import PITCH_SET, LandingMPC, LandingMPCSettings
 from harness.control.mpc import transformed_state
 from harness.estimation import estimator as E
 from harness.estimation import model as M
@@ -166,3 +166,45 @@ def test_hold_all_keeps_the_whole_latest_plausible_estimate():
     assert mpc._plausible(good) == good and mpc.held_params == good
     assert mpc._plausible(bad) == dataclasses.replace(good, t_f=7.5)
     assert mpc.counters["param_clipped"] == 2
+
+
+@pytest.mark.parametrize("name", ["C_theta_to_q", "C_q_to_q", "C_de_to_q"])
+def test_pitch_guard_holds_the_pitch_set_of_the_latest_fit_with_negative_coefficients(name):
+    """``pitch_guard``: a fit with a pitch coefficient >= 0 plans on the pitch set
+    (C_v_to_q, C_theta_to_q, C_q_to_q, C_de_to_q, delta_0) of the latest fit that had all three
+    negative, the airframe's until one had; its path parameters and t_f stay its own; 0 counts
+    as implausible; off, nothing is replaced."""
+    airframe = dataclasses.replace(P, C_v_to_q=11.0, C_theta_to_q=-15.0, C_q_to_q=-4.0, C_de_to_q=-8.0,
+                                   delta_0=0.01)
+    mpc = LandingMPC(LandingMPCSettings(pitch_guard=True), TAU, 12.0, 24.0, GAMMA, prior=airframe)
+    bad = dataclasses.replace(P, C_v_to_q=3.0, C_theta_to_q=-9.0, C_q_to_q=-2.0, C_de_to_q=-7.0,
+                              delta_0=0.05, C_v_to_v=1.1, t_f=7.5)
+    bad = dataclasses.replace(bad, **{name: 0.0})
+    first = mpc._pitch_plausible(bad)
+    assert first == dataclasses.replace(bad, **{n: getattr(airframe, n) for n in PITCH_SET})
+    good = dataclasses.replace(P, C_v_to_q=14.0, C_theta_to_q=-1e-9, C_q_to_q=-3.0, C_de_to_q=-9.0, delta_0=0.02)
+    assert mpc._pitch_plausible(good) == good and mpc.held_pitch == good
+    again = mpc._pitch_plausible(dataclasses.replace(bad, **{name: 2.0}))
+    assert again == dataclasses.replace(bad, **{n: getattr(good, n) for n in PITCH_SET})   # name is in the set
+    assert again.C_v_to_v == 1.1 and again.t_f == 7.5
+    assert mpc.counters["pitch_held"] == 2
+    off = LandingMPC(LandingMPCSettings(), TAU, 12.0, 24.0, GAMMA, prior=airframe)
+    assert off.pitch_prior is None
+    r = off.step(200, dataclasses.replace(bad, **{name: 2.0}), (0.5 * DEG, 0.4 * DEG), (P.theta_0, P.theta_0), 0.03)
+    assert off.counters["pitch_held"] == 0 and r.ok
+
+
+def test_pitch_guard_in_step_plans_on_the_held_set():
+    """Through :meth:`LandingMPC.step`: a fit with the wrong elevator sign plans exactly as the
+    same fit with the airframe's pitch set does."""
+    airframe = dataclasses.replace(P, C_de_to_q=-8.0, C_theta_to_q=-15.0)
+    wrong = dataclasses.replace(P, C_de_to_q=9.0)
+    args = (200, (0.5 * DEG, 0.4 * DEG), (P.theta_0, P.theta_0 + 0.1 * DEG), 0.03)
+    guarded = LandingMPC(LandingMPCSettings(pitch_guard=True), TAU, 12.0, 24.0, GAMMA, prior=airframe)
+    fixed = LandingMPC(LandingMPCSettings(), TAU, 12.0, 24.0, GAMMA, prior=airframe)
+    r = guarded.step(*args[:1], wrong, *args[1:])
+    want = fixed.step(*args[:1], dataclasses.replace(wrong, **{n: getattr(airframe, n) for n in PITCH_SET}),
+                      *args[1:])
+    assert r.ok and np.array_equal(r.planned_u_rad, want.planned_u_rad)
+    raw = LandingMPC(LandingMPCSettings(), TAU, 12.0, 24.0, GAMMA, prior=airframe).step(*args[:1], wrong, *args[1:])
+    assert np.abs(raw.planned_u_rad - r.planned_u_rad).max() > 0.1 * DEG

@@ -32,6 +32,8 @@ TIGHT = qp.default_settings(tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12
 CASES = {
     "input offset and terminal weights": dict(r_u=5.0, q_term=3.0),
     "rate limit": dict(du_max_deg=0.05),
+    # t_f 8.1 s at k 200: T runs 4.1-2.1 s over the plan, so f T crosses p_time_s inside it
+    "time-to-go scheduled P row": dict(p_time_tgo_frac=0.4, p_time_s=1.2),
     "active pitch band": dict(pitch_min_deg=2.5, pitch_max_deg=3.0),
     "active field of view": dict(q_p=20.0, r_du=1.0, pitch_band=False, theta_v_band_deg=0.0, fov_penalty=1e4,
                                  path_coeff_max=0.0),
@@ -40,6 +42,7 @@ STATE = {  # (k, theta_p at k-1, k, theta at k-1, k, u_prev)
     "input offset and terminal weights": (200, (0.5 * DEG, 0.4 * DEG), (P.theta_0, P.theta_0 + 0.2 * DEG), 0.03),
     # u_prev != 0: the first row's limit is about u_prev on both sides
     "rate limit": (200, (1.0 * DEG, 1.0 * DEG), (P.theta_0, P.theta_0), 0.01),
+    "time-to-go scheduled P row": (200, (0.5 * DEG, 0.4 * DEG), (P.theta_0, P.theta_0 + 0.1 * DEG), 0.03),
     "active pitch band": (200, (0.5 * DEG, 0.5 * DEG), (P.theta_0, P.theta_0), P.delta_0),
     "active field of view": (100, (2.0 * DEG, 2.0 * DEG), (P.theta_0, P.theta_0), P.delta_0),
 }
@@ -63,7 +66,7 @@ def test_sparse_and_condensed_agree_with_every_term(case):
     assert mpcs[0].counters == mpcs[1].counters
     # the term changed the plan (else the agreement says nothing about it)
     plain = LandingMPC(LandingMPCSettings(formulation="condensed", **{
-        key: val for key, val in CASES[case].items() if key in ("q_p", "r_du", "pitch_band", "theta_v_band_deg",
+        key: val for key, val in CASES[case].items() if key in ("q_p", "r_du", "p_time_s", "pitch_band", "theta_v_band_deg",
                                                                 "fov_penalty", "path_coeff_max")}
         | ({"fov": False} if case == "active field of view" else {})), TAU, 12.0, 24.0, GAMMA, settings=TIGHT)
     r0 = plain.step(k, P, tp, th, u)
@@ -176,7 +179,7 @@ def test_stage_rows_read_the_documented_quantities_in_degrees():
 def test_counters_and_solver_settings_are_the_documented_ones():
     mpc = LandingMPC(LandingMPCSettings(), TAU, 12.0, 24.0, GAMMA)
     assert set(mpc.counters) == {"steps", "solved", "fallbacks", "solver_failures", "invalid_inputs",
-                                 "terminal_violations", "fov_active", "fov_violations", "param_clipped"}
+                                 "terminal_violations", "fov_active", "fov_violations", "param_clipped", "pitch_held"}
     assert all(v == 0 for v in mpc.counters.values())
     assert mpc.settings is not None and mpc.settings.verbose is False   # qp.default_settings()
 
@@ -235,3 +238,18 @@ def test_a_solved_but_non_finite_plan_is_held(monkeypatch, form):
     assert (r.ok, r.status, r.fallback, r.horizon) == (False, "NonFiniteSolution", "non-finite plan", n)
     assert r.solve_ms == 3.0 and r.u_rad == -0.01
     assert mpc.counters["solver_failures"] == mpc.counters["fallbacks"] == 1
+
+
+def test_time_to_go_schedule_weighs_theta_p_far_out_and_P_near_the_end():
+    """``p_time_tgo_frac`` f: the P row's weight per plan frame is q_p / max(p_time_s, f T)^2
+    on the row value P [deg s], i.e. q_p (theta_p / f)^2 where f T > p_time_s."""
+    s = LandingMPCSettings(q_p=2.0, p_time_s=1.5, p_time_tgo_frac=0.25)
+    mpc = LandingMPC(s, TAU, 12.0, 24.0, GAMMA)
+    T = np.array([20.0, 6.0, 5.0, 1.0, -0.5])
+    (w, a), *_ = mpc._stage_rows(TAU, T)
+    assert np.allclose(w, 2.0 / np.array([5.0, 1.5, 1.5, 1.5, 1.5]) ** 2, rtol=1e-15)
+    assert np.array_equal(a, np.array([1.0, 0, 0, 0]) / DEG)
+    theta_p = 0.3 * DEG
+    assert w[0] * (a[0] * T[0] * theta_p) ** 2 == pytest.approx(2.0 * (0.3 / 0.25) ** 2, rel=1e-12)
+    times = mpc._times_to_go(P, 200)
+    assert times[0] == pytest.approx(P.t_f - 201 * TAU) and np.allclose(np.diff(times), -TAU)

@@ -42,6 +42,14 @@ airframe are positive; estimates outside ``[path_coeff_min, path_coeff_max]`` ar
 C_theta_to_v, theta_0) of the latest estimate that was plausible is used instead (the
 airframe's triple while none has been), so the plan never mixes coefficients of two fits.
 
+Pitch guard (``pitch_guard``, off by default): the pitch equation of a statically stable
+airframe with a conventional elevator has ``C_theta_to_q, C_q_to_q, C_de_to_q < 0``; a fit
+with any of them ``>= 0`` plans on the pitch set (:data:`PITCH_SET`) of the latest fit that
+had all three negative (the airframe's offline model while none has), counted ``pitch_held``.
+
+Time-to-go schedule (``p_time_tgo_frac``, off by default): the P row's time constant is
+``max(p_time_s, f T)`` at each plan frame, so far out the row weighs ``theta_p / f``.
+
 Smoothing (both off by default): ``param_smoothing_s`` plans on a first-order low-pass of
 the guarded parameters instead of the latest fit (each frame's refit moves the model, the
 plan and its first input); ``state_smoothing_frames`` builds the state from a local quadratic
@@ -71,6 +79,8 @@ from harness.settings import Settings, setting
 
 #: how the plan's flight-path coefficients are kept plausible
 PATH_FALLBACKS = ("clip", "airframe", "hold", "hold_all")
+#: the pitch equation's parameters, held together by ``pitch_guard``
+PITCH_SET = ("C_v_to_q", "C_theta_to_q", "C_q_to_q", "C_de_to_q", "delta_0")
 
 
 @dataclass(frozen=True)
@@ -87,6 +97,9 @@ class LandingMPCSettings(Settings):
     q_term: float = setting(0.0, lo=0, doc="extra weight (multiple of a stage) on the last state")
     du_max_deg: float = setting(0.0, unit="deg", lo=0, doc="hard elevator change limit per frame (0: none)")
     p_time_s: float = setting(1.0, unit="s", lo=0, lo_open=True, doc="time constant of the P row")
+    p_time_tgo_frac: float = setting(0.0, lo=0, hi=1, doc=(
+        "0: off; f: the P row's time constant at each plan frame is max(p_time_s, f T), T its "
+        "time to go (far out the row weighs theta_p / f, whose vision error does not grow with T)"))
     fov: bool = setting(True, doc="keep the runway's beginning in the image (soft rows)")
     fov_margin_deg: float = setting(1.5, unit="deg", lo=0, hi=10, doc="margin inside the vertical field of view")
     fov_penalty: float = setting(1.0e3, lo=0, lo_open=True, doc="exact L1 penalty of every soft row, per deg")
@@ -100,6 +113,10 @@ class LandingMPCSettings(Settings):
     path_fallback: str = setting("hold", choices=PATH_FALLBACKS,
                                  doc=("implausible path coefficients: clip, the airframe's offline model, hold the last "
                                       "plausible triple, or hold_all: the last plausible estimate's every parameter but t_f"))
+    pitch_guard: bool = setting(False, doc=(
+        "the plan's pitch coefficients C_theta_to_q, C_q_to_q, C_de_to_q must be negative; an estimate "
+        "with any of them >= 0 plans on the pitch set of the latest estimate that had them negative "
+        "(the airframe's offline model while none has)"))
     theta0_min_deg: float = setting(-5.0, unit="deg", lo=-30, hi=30, doc="plausible theta_0, lower")
     theta0_max_deg: float = setting(10.0, unit="deg", lo=-30, hi=30, doc="plausible theta_0, upper")
     formulation: str = setting("sparse", choices=("condensed", "sparse"), doc=(
@@ -131,7 +148,7 @@ class LandingMPCSettings(Settings):
 def _counters():
     return {"steps": 0, "solved": 0, "fallbacks": 0, "solver_failures": 0,
             "invalid_inputs": 0, "terminal_violations": 0, "fov_active": 0,
-            "fov_violations": 0, "param_clipped": 0}
+            "fov_violations": 0, "param_clipped": 0, "pitch_held": 0}
 
 
 class LandingMPC:
@@ -146,6 +163,9 @@ class LandingMPC:
         self.held_path: tuple[float, float, float] | None = None
         #: the latest plausible estimate (cfg.path_fallback "hold_all")
         self.held_params: ModelParams | None = None
+        #: the airframe's model and the latest estimate with negative pitch coefficients (cfg.pitch_guard)
+        self.pitch_prior = prior if cfg.pitch_guard else None
+        self.held_pitch: ModelParams | None = None
         #: the low-passed parameter vector (cfg.param_smoothing_s)
         self.filtered: np.ndarray | None = None
         self.tau = float(frame_period_s)
@@ -192,6 +212,8 @@ class LandingMPC:
             return self._hold(u_prev, "InvalidInput", "non-finite params, measurements or u_prev", "invalid_inputs", t0)
         if params.C_de_to_q == 0.0:
             return self._hold(u_prev, "InvalidInput", "C_de_to_q == 0", "invalid_inputs", t0)
+        if c.pitch_guard:
+            params = self._pitch_plausible(params)
         if c.path_coeff_max > 0:
             params = self._plausible(params)
         if c.param_smoothing_s > 0:
@@ -232,6 +254,26 @@ class LandingMPC:
         u = float(plan[0])
         return ControlResult(u, u / DEG, True, res.status, solve_ms, viol, plan, None, N,
                              (time.perf_counter() - t0) * 1e3)
+
+    def _pitch_plausible(self, params: ModelParams) -> ModelParams:
+        """``pitch_guard``: ``params`` with a pitch equation of the right signs.
+
+        A statically stable airframe with a conventional elevator has a restoring pitch
+        stiffness, pitch damping and a nose-down elevator (``C_theta_to_q``, ``C_q_to_q``,
+        ``C_de_to_q`` all negative; the oracle's fits always have them). A fit of a few seconds'
+        quantized outputs can come out with any of them positive; planned on, a positive
+        ``C_de_to_q`` drives the elevator to its limit the wrong way and a positive stiffness
+        asks for active stabilisation. The pitch set (:data:`PITCH_SET`) is held together, so
+        the trim term ``C_de_to_q delta_0`` stays one fit's.
+        """
+        if params.C_theta_to_q < 0 and params.C_q_to_q < 0 and params.C_de_to_q < 0:
+            self.held_pitch = params
+            return params
+        src = self.held_pitch if self.held_pitch is not None else self.pitch_prior
+        if src is None:
+            return params
+        self.counters["pitch_held"] += 1
+        return dataclasses.replace(params, **{name: getattr(src, name) for name in PITCH_SET})
 
     def _plausible(self, params: ModelParams) -> ModelParams:
         """``params`` with flight-path coefficients the plan can trust (module docstring)."""
@@ -287,11 +329,18 @@ class LandingMPC:
             self.filtered = self.filtered + self.tau / (self.cfg.param_smoothing_s + self.tau) * (a - self.filtered)
         return dataclasses.replace(ModelParams.from_array(self.filtered), t_f=params.t_f)
 
-    def _stage_rows(self, tau: float):
-        """(weight, a) of every stage row: value = a . z_j in degrees."""
+    def _stage_rows(self, tau: float, T_prev=None):
+        """(weight, a) of every stage row: value = a . z_j in degrees.
+
+        With ``p_time_tgo_frac`` the P row's weight is a vector over the plan frames
+        (``T_prev``: their times to go T_{m_j - 1}, as in :meth:`_fov_rows`).
+        """
         c = self.cfg
         rows = []
-        if c.q_p > 0:
+        if c.q_p > 0 and c.p_time_tgo_frac > 0:
+            p_eff = np.maximum(c.p_time_s, c.p_time_tgo_frac * np.asarray(T_prev, dtype=float))
+            rows.append((c.q_p / p_eff**2, np.array([1.0, 0, 0, 0]) / DEG))
+        elif c.q_p > 0:
             rows.append((c.q_p, np.array([1.0 / c.p_time_s, 0, 0, 0]) / DEG))
         if c.q_v > 0:
             rows.append((c.q_v, np.array([-1.0 / tau, 0, 1.0 / tau, 0]) / DEG))
@@ -301,9 +350,13 @@ class LandingMPC:
             rows.append((c.q_th, np.array([0, 1.0, 0, 0]) / DEG))
         return rows
 
+    def _times_to_go(self, params: ModelParams, k: int):
+        """T_{m_j - 1} of the plan frames j = 1..N [s] (P(m) = T_{m-1} theta_p(m))."""
+        return params.t_f - (k + np.arange(1, self.N + 1)) * self.tau
+
     def _fov_rows(self, params: ModelParams, k: int):
         """Frames of the plan with field-of-view rows, and each row's a (y1 = a . z_j - theta_0)."""
-        T_prev = params.t_f - (k + np.arange(1, self.N + 1)) * self.tau
+        T_prev = self._times_to_go(params, k)
         use = np.nonzero(T_prev >= self.cfg.fov_min_tgo_s)[0]
         a1 = np.zeros((use.size, 4))
         a1[:, 0] = 1.0 / T_prev[use]
@@ -322,9 +375,17 @@ class LandingMPC:
         wj[-1] += c.q_term
         # stage costs: one 4x4 block per plan frame
         Q4 = np.zeros((4, 4))
-        for w, a in self._stage_rows(tau):
-            Q4 += w * np.outer(a, a)
+        w_p = None
+        for w, a in self._stage_rows(tau, self._times_to_go(params, k)):
+            if np.ndim(w):
+                w_p = w              # the scheduled P row: its own weight per plan frame
+            else:
+                Q4 += w * np.outer(a, a)
         P_z = sp.kron(sp.diags(2.0 * wj), sp.csc_matrix(Q4), format="csc")
+        if w_p is not None:
+            e_p = np.zeros(4)
+            e_p[0] = 1.0
+            P_z = P_z + sp.kron(sp.diags(2.0 * wj * w_p / DEG**2), sp.csc_matrix(np.diag(e_p)), format="csc")
         D = sp.eye(N, format="csc") - sp.eye(N, k=-1, format="csc")
         d = np.zeros(N)
         d[0] = u_prev
@@ -399,7 +460,7 @@ class LandingMPC:
         f, S, e0 = self.predictions(params, x0, u_prev)
         if not (np.all(np.isfinite(f)) and np.all(np.isfinite(S))):
             return None, None
-        row_defs = self._stage_rows(tau)
+        row_defs = self._stage_rows(tau, self._times_to_go(params, k))
         # L U + l over all stage rows (U in rad, deviation form U - e0 folded into l)
         fz = f[1:]                     # (N, 4)
         Sz = S[1:]                     # (N, 4, N)
