@@ -21,13 +21,13 @@ def _sweep(tmp_path):
 def test_merge_replaces_the_reflown_rows_and_keeps_the_rest(tmp_path):
     d = _sweep(tmp_path)
     new = {"outcome": "landed", "touchdown_x_m": 23.4, "controller_stats": {"pitch_held": 12},
-           "flare": None, "final_params": [1, 2], "wind": {"headwind_mps": 9.0}}
+           "flare": None, "final_params": [1, 2]}
     rows = list(csv.DictReader(refly.merge(d, {"p0000-a": new}).splitlines()))
     assert [r["reflown"] for r in rows] == ["1", "0"]
     first, second = rows
     assert (first["outcome"], first["touchdown_x_m"], first["controller_stats.pitch_held"]) == ("landed", "23.4", "12")
     assert first["flare"] == ""                     # None is written empty
-    assert first["wind.headwind_mps"] == "9.0"      # a summary value of a column replaces it
+    assert first["wind.headwind_mps"] == "2.5"      # the sampled point's columns are not summary keys
     assert (second["outcome"], second["touchdown_x_m"], second["controller_stats.pitch_held"]) == ("landed", "49.0", "")
 
 

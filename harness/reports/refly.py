@@ -29,17 +29,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from harness.experiment.storage import write_text_atomic
-
-
-def _flatten(d: dict, prefix: str = "") -> dict:
-    out = {}
-    for k, v in d.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out.update(_flatten(v, key + "."))
-        else:
-            out[key] = v
-    return out
+from harness.experiment.sweep import flatten_metrics
 
 
 def fly(sweep_dir: Path, out_dir: Path, run_id: str, overrides: list[str]) -> tuple[str, dict | None, str]:
@@ -69,9 +59,9 @@ def merge(sweep_dir: Path, summaries: dict[str, dict]) -> str:
         r["reflown"] = "1" if new is not None else "0"
         if new is None:
             continue
-        flat = _flatten(new)
+        flat = flatten_metrics(new)
         for k in fields:
-            if k in flat and not isinstance(flat[k], list):
+            if k in flat:
                 v = flat[k]
                 r[k] = "" if v is None else (int(v) if isinstance(v, bool) else v)
     buf = io.StringIO()
