@@ -20,13 +20,15 @@ def _sweep(tmp_path):
 
 def test_merge_replaces_the_reflown_rows_and_keeps_the_rest(tmp_path):
     d = _sweep(tmp_path)
-    new = {"outcome": "landed", "touchdown_x_m": 23.4, "controller_stats": {"pitch_held": 12},
+    new = {"outcome": "landed", "touchdown_x_m": 23.4, "controller_stats": {"pitch_held": 12, "new_counter": 3},
            "flare": None, "final_params": [1, 2]}
     rows = list(csv.DictReader(refly.merge(d, {"p0000-a": new}).splitlines()))
     assert [r["reflown"] for r in rows] == ["1", "0"]
     first, second = rows
     assert (first["outcome"], first["touchdown_x_m"], first["controller_stats.pitch_held"]) == ("landed", "23.4", "12")
     assert first["flare"] == ""                     # None is written empty
+    assert (first["controller_stats.new_counter"], second["controller_stats.new_counter"]) == ("3", "")
+    assert "final_params" not in first               # lists are not columns
     assert first["wind.headwind_mps"] == "2.5"      # the sampled point's columns are not summary keys
     assert (second["outcome"], second["touchdown_x_m"], second["controller_stats.pitch_held"]) == ("landed", "49.0", "")
 
@@ -55,3 +57,8 @@ def test_a_run_is_flown_again_from_its_scenario_with_the_overrides(tmp_path):
     rows = list(csv.DictReader((out / "summary.csv").read_text().splitlines()))
     assert rows[0]["reflown"] == "1" and rows[0]["outcome"] == "timeout"
     assert '"reflown": [\n  "p0000-a"\n ]' in (out / "refly.json").read_text()
+    # into the same folder again: the run folder exists, the run fails, the old summary is not read
+    assert refly.main([str(d), str(out), "p0000-a", "--set", "stop.max_time_s=0.1"]) == 1
+    assert '"failed": [\n  "p0000-a"\n ]' in (out / "refly.json").read_text()
+    rows = list(csv.DictReader((out / "summary.csv").read_text().splitlines()))
+    assert rows[0]["reflown"] == "0"

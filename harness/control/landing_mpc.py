@@ -383,9 +383,8 @@ class LandingMPC:
                 Q4 += w * np.outer(a, a)
         P_z = sp.kron(sp.diags(2.0 * wj), sp.csc_matrix(Q4), format="csc")
         if w_p is not None:
-            e_p = np.zeros(4)
-            e_p[0] = 1.0
-            P_z = P_z + sp.kron(sp.diags(2.0 * wj * w_p / DEG**2), sp.csc_matrix(np.diag(e_p)), format="csc")
+            # on the P entry (index 0) of each plan frame's block
+            P_z = P_z + sp.diags(np.kron(2.0 * wj * w_p / DEG**2, [1.0, 0.0, 0.0, 0.0]), format="csc")
         D = sp.eye(N, format="csc") - sp.eye(N, k=-1, format="csc")
         d = np.zeros(N)
         d[0] = u_prev

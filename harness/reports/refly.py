@@ -5,8 +5,9 @@ flying the whole sweep again, each chosen run is flown again from its own ``scen
 (``harness run RUN/scenario.yaml --set KEY=VALUE ...``, in its own process, so one crash costs
 one run) into ``OUT/runs/RUN_ID``. ``OUT/summary.csv`` is the sweep's ``summary.csv`` with
 each re-flown row replaced by the new run's values (the sampled point's columns kept) and a
-``reflown`` column (1 or 0); ``OUT/refly.json`` records the command, the overrides and the
-run ids. ``reference.csv`` is copied when the sweep has one, so
+``reflown`` column (1 or 0); ``OUT/refly.json`` records the sweep, the overrides, the run
+ids and which of them failed (a run folder that already exists is refused, so a second
+call into the same ``OUT`` fails those runs rather than reading the old ones). ``reference.csv`` is copied when the sweep has one, so
 ``python scripts/reference_flight.py envelope OUT`` (or the rates below) apply to the merge.
 
 A run that is not re-flown keeps its old row: the merge is the sweep at the new setting only
@@ -40,6 +41,9 @@ def fly(sweep_dir: Path, out_dir: Path, run_id: str, overrides: list[str]) -> tu
     for kv in overrides:
         cmd += ["--set", kv]
     p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        # e.g. OUT/runs/RUN_ID already holds a run: its summary.json is not this flight's
+        return run_id, None, p.stderr[-400:]
     try:
         summary = json.loads((dst / "summary.json").read_text())
     except (OSError, ValueError):
@@ -48,22 +52,20 @@ def fly(sweep_dir: Path, out_dir: Path, run_id: str, overrides: list[str]) -> tu
 
 
 def merge(sweep_dir: Path, summaries: dict[str, dict]) -> str:
-    """The sweep's summary.csv with the re-flown rows' summary values replaced."""
+    """The sweep's summary.csv with the re-flown rows' summary values replaced; a metric only
+    the re-flown runs have (a new counter) becomes a column, empty in the other rows."""
     with open(sweep_dir / "summary.csv", newline="") as fh:
         reader = csv.DictReader(fh)
         fields = list(reader.fieldnames or [])
         rows = list(reader)
-    fields = fields + [k for k in ("reflown",) if k not in fields]
+    flat = {run_id: flatten_metrics(s) for run_id, s in summaries.items()}
+    fields += sorted({k for f in flat.values() for k in f} - set(fields) - {"reflown"})
+    fields += [] if "reflown" in fields else ["reflown"]
     for r in rows:
-        new = summaries.get(r["run_id"])
-        r["reflown"] = "1" if new is not None else "0"
-        if new is None:
-            continue
-        flat = flatten_metrics(new)
-        for k in fields:
-            if k in flat:
-                v = flat[k]
-                r[k] = "" if v is None else (int(v) if isinstance(v, bool) else v)
+        new = flat.get(r["run_id"])
+        r["reflown"] = "0" if new is None else "1"
+        for k, v in (new or {}).items():
+            r[k] = "" if v is None else (int(v) if isinstance(v, bool) else v)
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=fields, extrasaction="ignore", lineterminator="\n")
     w.writeheader()
