@@ -179,7 +179,8 @@ def test_stage_rows_read_the_documented_quantities_in_degrees():
 def test_counters_and_solver_settings_are_the_documented_ones():
     mpc = LandingMPC(LandingMPCSettings(), TAU, 12.0, 24.0, GAMMA)
     assert set(mpc.counters) == {"steps", "solved", "fallbacks", "solver_failures", "invalid_inputs",
-                                 "terminal_violations", "fov_active", "fov_violations", "param_clipped", "pitch_held"}
+                                 "terminal_violations", "fov_active", "fov_violations", "param_clipped", "pitch_held",
+                                 "kalman_restarts"}
     assert all(v == 0 for v in mpc.counters.values())
     assert mpc.settings is not None and mpc.settings.verbose is False   # qp.default_settings()
 

@@ -57,6 +57,13 @@ through the last M frames' output estimates (:class:`OutputHistory`) instead of 
 two, whose difference carries each estimate's error times ``sqrt(2) / tau`` into the
 pitch rate.
 
+Kalman state filter (``kalman_theta_noise_deg``, off by default; :class:`OutputKalman`): the
+state's outputs are filtered on the plan's own guarded model, the elevator's effect
+predicted, with each frame's interval widths as the measurement noise. Besides the pitch
+rate it quiets ``theta_v = (P(k-1) - P(k)) / tau``, whose error is the time to go times the
+frame-to-frame error of ``theta_p`` over ``tau``: tens of degrees rms far out (session 8,
+from logged runs).
+
 Failure handling is the paper MPC's: no command from non-finite inputs or a failed solve;
 ``u_prev`` is held and counted.
 """
@@ -130,6 +137,11 @@ class LandingMPCSettings(Settings):
     state_smoothing_frames: int = setting(0, unit="frames", lo=0, hi=200, doc=(
         "0: off; M >= 4: the state's outputs at k - 1 and k from a least-squares quadratic "
         "through the last M frames' output estimates (the pitch rate is their difference / tau)"))
+    kalman_theta_noise_deg: float = setting(0.0, unit="deg", lo=0, hi=5, doc=(
+        "0: off; s > 0: the state's outputs from a Kalman filter on the plan's own (guarded) model "
+        "with process noise s on theta per frame and each frame's interval widths as its measurement noise"))
+    kalman_theta_p_noise_deg: float = setting(5e-4, unit="deg", lo=0, hi=5, doc=(
+        "the Kalman filter's process noise on theta_p per frame (with kalman_theta_noise_deg > 0)"))
 
     def problems(self) -> list[str]:
         out = []
@@ -142,13 +154,16 @@ class LandingMPCSettings(Settings):
         if 0 < self.state_smoothing_frames < 4:
             out.append(f"state_smoothing_frames: {self.state_smoothing_frames!r} must be 0 (off) or at least 4 "
                        "(a quadratic through 3 frames is no smoothing)")
+        if self.state_smoothing_frames and self.kalman_theta_noise_deg > 0:
+            out.append(f"kalman_theta_noise_deg: {self.kalman_theta_noise_deg!r} and state_smoothing_frames "
+                       f"{self.state_smoothing_frames!r} are two state filters: set one of them to 0")
         return out
 
 
 def _counters():
     return {"steps": 0, "solved": 0, "fallbacks": 0, "solver_failures": 0,
             "invalid_inputs": 0, "terminal_violations": 0, "fov_active": 0,
-            "fov_violations": 0, "param_clipped": 0, "pitch_held": 0}
+            "fov_violations": 0, "param_clipped": 0, "pitch_held": 0, "kalman_restarts": 0}
 
 
 class LandingMPC:
@@ -169,6 +184,9 @@ class LandingMPC:
         #: the low-passed parameter vector (cfg.param_smoothing_s)
         self.filtered: np.ndarray | None = None
         self.tau = float(frame_period_s)
+        #: the state's Kalman filter (cfg.kalman_theta_noise_deg)
+        self.kalman = (OutputKalman(self.tau, cfg.kalman_theta_p_noise_deg * DEG, cfg.kalman_theta_noise_deg * DEG)
+                       if cfg.kalman_theta_noise_deg > 0 else None)
         self.N = int(cfg.horizon)
         self.limit_rad = elevator_limit_deg * DEG
         half = 0.5 * vfov_deg * DEG
@@ -200,7 +218,11 @@ class LandingMPC:
             S[j, :, j - 1] += B
         return f, S, e0
 
-    def step(self, k: int, params: ModelParams, theta_p, theta, u_prev_rad: float) -> ControlResult:
+    def step(self, k: int, params: ModelParams, theta_p, theta, u_prev_rad: float,
+             meas_sd=None) -> ControlResult:
+        """:meth:`harness.control.mpc.MPC.step`; ``meas_sd``: the standard deviations [rad] of
+        this frame's ``theta_p`` and ``theta`` estimates for the Kalman filter (None: not
+        measured this frame, the filter predicts)."""
         t0 = time.perf_counter()
         c = self.cfg
         self.counters["steps"] += 1
@@ -222,9 +244,12 @@ class LandingMPC:
         T_k = params.t_f - k * tau
         if T_k <= 0.0:
             return self._hold(u_prev, "InvalidInput", "t_f is not in the future", "invalid_inputs", t0)
-        x0 = transformed_state(params, tau, k, tp, th)
         with np.errstate(all="ignore"):
             A, B, e0 = lti_matrices(params, tau)
+        if self.kalman is not None:
+            tp, th = self._filtered(k, params, A, B, e0, u_prev, tp, th, meas_sd)
+        x0 = transformed_state(params, tau, k, tp, th)
+        with np.errstate(all="ignore"):
             z0 = A @ x0 + B * (u_prev - e0)          # x~(k+1): fixed by the previous command
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(z0)) and math.isfinite(e0)):
             return self._hold(u_prev, "NonFiniteInput", "prediction not finite", "invalid_inputs", t0, N)
@@ -254,6 +279,14 @@ class LandingMPC:
         u = float(plan[0])
         return ControlResult(u, u / DEG, True, res.status, solve_ms, viol, plan, None, N,
                              (time.perf_counter() - t0) * 1e3)
+
+    def _filtered(self, k, params, A, B, e0, u_prev, tp, th, meas_sd):
+        """The Kalman filter's outputs at ``k - 1`` and ``k`` (the estimate's, on a restart)."""
+        out = self.kalman.update(k, params, A, B, e0, u_prev, tp, th, meas_sd)
+        if out is None:
+            self.counters["kalman_restarts"] += 1
+            return tp, th
+        return out
 
     def _pitch_plausible(self, params: ModelParams) -> ModelParams:
         """``pitch_guard``: ``params`` with a pitch equation of the right signs.
@@ -578,6 +611,17 @@ class LandingMPCController(EstimateController):
                           context.camera.vfov_deg, context.glide_slope.gamma_r_rad,
                           prior=context.aircraft.linear_model)
 
+    def _step_options(self, obs) -> dict:
+        """``meas_sd`` for the Kalman filter: a uniform error over each interval, theta_p = y1 + y2
+        (the sum's interval) and theta = y2; None when the frame was not measured."""
+        if self._mpc.kalman is None:
+            return {}
+        m = obs.measurement
+        if m is None:
+            return {"meas_sd": None}
+        w1, w2 = m["y1"].hi - m["y1"].lo, m["y2"].hi - m["y2"].lo
+        return {"meas_sd": ((w1 + w2) / math.sqrt(12.0), w2 / math.sqrt(12.0))}
+
     def _state(self, k: int, theta_p, theta, how: str):
         """``state_smoothing_frames``: the outputs at ``k - 1`` and ``k`` from
         :class:`OutputHistory` once it holds M consecutive estimated frames."""
@@ -633,3 +677,75 @@ class OutputHistory:
             return None
         at = self._weights @ np.asarray(self.y)                  # rows: k - 1, k
         return (float(at[0, 0]), float(at[1, 0])), (float(at[0, 1]), float(at[1, 1]))
+
+
+class OutputKalman:
+    """A Kalman filter of ``s = (theta_p(k-1), theta_p(k), theta(k-1), theta(k))`` [rad] on the plan's model.
+
+    The transformed model (:func:`~harness.control.mpc.lti_matrices`) is exact for the
+    identified parameters: ``x~(k) = A x~(k-1) + B (u(k-2) - e0)``, ``u(k-2)`` the elevator
+    held over frame ``k-2 -> k-1``, and ``x~(k) = D_k s(k) + d`` is affine in ``s``
+    (:func:`~harness.control.mpc.transformed_state`), so ``s`` propagates as
+    ``s(k) = D_k^-1 (A (D_{k-1} s(k-1) + d) + B (u(k-2) - e0) - d)`` with every frame's
+    (guarded) parameters. Process noise on the new ``theta_p(k)`` and ``theta(k)``
+    covers the fit's model error; the measurement is the estimate of frame ``k``'s
+    ``(theta_p, theta)`` with the frame's interval widths as its noise. The pitch rate
+    the plan sees is the difference of the filtered ``theta`` (model-consistent, with the
+    elevator's effect predicted) instead of the difference of two estimates, each
+    anywhere in an interval tenths of a degree wide.
+    """
+
+    #: the measured components of s
+    H = np.array([[0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+
+    def __init__(self, frame_period_s: float, theta_p_noise_rad: float, theta_noise_rad: float):
+        self.tau = float(frame_period_s)
+        self.Q = np.diag([0.0, theta_p_noise_rad ** 2, 0.0, theta_noise_rad ** 2])
+        self.clear()
+
+    def clear(self) -> None:
+        self.k: int | None = None
+        self.s = self.S = None
+        self.u_prev = 0.0
+
+    def _D(self, params: ModelParams, k: int):
+        tau = self.tau
+        D = np.zeros((4, 4))
+        D[0, 1] = params.t_f - (k - 1) * tau
+        D[1, 3] = 1.0
+        D[2, 0] = params.t_f - (k - 2) * tau
+        D[3, 2] = 1.0
+        return D, np.array([0.0, -params.theta_0, 0.0, -params.theta_0])
+
+    def update(self, k: int, params: ModelParams, A, B, e0: float, u_prev: float, theta_p, theta, meas_sd):
+        """Filtered ``((theta_p(k-1), theta_p(k)), (theta(k-1), theta(k)))``, or None when the
+        filter (re)starts here from the estimate (the first frame, a frame not stepped, a
+        non-finite result)."""
+        restart = self.k is None or k != self.k + 1
+        if not restart:
+            with np.errstate(all="ignore"):
+                D0, d = self._D(params, k - 1)
+                D1, _ = self._D(params, k)
+                F = np.linalg.solve(D1, A @ D0)
+                g = np.linalg.solve(D1, A @ d + B * (self.u_prev - e0) - d)
+                s = F @ self.s + g
+                S = F @ self.S @ F.T + self.Q
+                if meas_sd is not None:
+                    R = np.diag(np.maximum(np.asarray(meas_sd, dtype=float), 1e-9) ** 2)
+                    innovation = np.array([theta_p[1], theta[1]]) - self.H @ s
+                    K = np.linalg.solve(self.H @ S @ self.H.T + R, self.H @ S).T
+                    s = s + K @ innovation
+                    S = (np.eye(4) - K @ self.H) @ S
+                    S = 0.5 * (S + S.T)
+            restart = not (np.all(np.isfinite(s)) and np.all(np.isfinite(S)))
+        if restart:
+            if meas_sd is None:
+                self.clear()
+                return None
+            sd_p, sd_t = (max(float(x), 1e-9) for x in meas_sd)
+            s = np.array([theta_p[0], theta_p[1], theta[0], theta[1]], dtype=float)
+            S = np.diag([sd_p ** 2, sd_p ** 2, sd_t ** 2, sd_t ** 2])
+        self.k, self.s, self.S, self.u_prev = k, s, S, float(u_prev)
+        if restart:
+            return None
+        return (float(s[0]), float(s[1])), (float(s[2]), float(s[3]))

@@ -575,7 +575,8 @@ class EstimateController:
         if how == "propagated":
             self._count("mpc_state_propagated")
         theta_p, theta = self._state(obs.k, theta_p, theta, how)
-        res = self._mpc.step(obs.k, obs.estimate.params, theta_p, theta, math.radians(obs.elevator_deg))
+        res = self._mpc.step(obs.k, obs.estimate.params, theta_p, theta, math.radians(obs.elevator_deg),
+                             **self._step_options(obs))
         self._result = res
         if not res.ok:
             self._count(f"mpc_{res.fallback or res.status}")
@@ -585,6 +586,10 @@ class EstimateController:
     def _state(self, k: int, theta_p, theta, how: str):
         """The outputs the solver's state is built from (a hook: these as they are)."""
         return theta_p, theta
+
+    def _step_options(self, obs) -> dict:
+        """Extra keyword arguments of the solver's ``step`` (a hook: none)."""
+        return {}
 
     def log(self) -> dict:
         """This frame's :attr:`log_columns` (empty when the solver was not called)."""

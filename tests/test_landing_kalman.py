@@ -1,0 +1,111 @@
+"""The landing MPC's Kalman state filter (``kalman_theta_noise_deg``, issue #16), against
+stepping the paper's model itself (:func:`harness.estimation.model.step_state`)."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from harness.control.landing_mpc import LandingMPC, LandingMPCController, LandingMPCSettings, OutputKalman
+from harness.control.mpc import lti_matrices
+from harness.errors import ConfigError
+from harness.estimation import model as M
+from harness.interfaces import Interval
+
+from test_landing import DEG, GAMMA, P, TAU  # noqa: F401  (the shared model and frame period)
+
+
+def _flight(n: int, k0: int = 100, seed: int = 0):
+    """Frames k0 .. k0 + n - 1 of the model under a varying elevator: (theta_p, theta, u),
+    ``u[i]`` held over frame ``k0 + i -> k0 + i + 1``."""
+    rng = np.random.default_rng(seed)
+    u = P.delta_0 + 0.02 * np.sin(np.arange(n) / 9.0) + 0.01 * rng.standard_normal(n)
+    x = np.array([0.004, 0.002, P.theta_0 + 0.01, 0.0])
+    xs = [x]
+    for i in range(n - 1):
+        xs.append(M.step_state(xs[-1], u[i], P, k0 + i, TAU))
+    xs = np.array(xs)
+    return xs[:, 0], xs[:, 2], u
+
+
+def _filter(kf, k, tp, th, u_prev, sd):
+    A, B, e0 = lti_matrices(P, TAU)
+    return kf.update(k, P, A, B, e0, u_prev, tp, th, sd)
+
+
+def test_prediction_alone_follows_the_model_exactly():
+    """Started on the true outputs, with no measurement after that, the filter's outputs are
+    the model's own trajectory: the propagation and its input timing (u(k-2)) are right."""
+    k0, n = 100, 120
+    tp, th, u = _flight(n, k0)
+    kf = OutputKalman(TAU, 1e-5 * DEG, 0.05 * DEG)
+    assert _filter(kf, k0 + 1, tp[0:2], th[0:2], u[0], (1e-4, 1e-4)) is None     # the start
+    for i in range(2, n):
+        out = _filter(kf, k0 + i, (np.nan, np.nan), (np.nan, np.nan), u[i - 1], None)
+        assert out[0] == pytest.approx((tp[i - 1], tp[i]), abs=1e-11)
+        assert out[1] == pytest.approx((th[i - 1], th[i]), abs=1e-11)
+
+
+def test_filter_cuts_the_pitch_rate_noise_of_interval_estimates():
+    """Estimates anywhere in 0.15-deg intervals: the filtered pitch rate's error is well below
+    a one-frame difference's (the raw difference's error is 0.15 deg sqrt(2/12) / tau, 3.1 deg/s)."""
+    k0, n, w = 20, 370, 0.15 * DEG
+    tp, th, u = _flight(n, k0, seed=1)
+    rng = np.random.default_rng(2)
+    tp_m = tp + w * (rng.random(n) - 0.5)
+    th_m = th + w * (rng.random(n) - 0.5)
+    kf = OutputKalman(TAU, 5e-4 * DEG, 0.02 * DEG)
+    sd = (2 * w / math.sqrt(12), w / math.sqrt(12))
+    raw, filt = [], []
+    for i in range(1, n):
+        out = _filter(kf, k0 + i, tp_m[i - 1:i + 1], th_m[i - 1:i + 1], u[i - 1], sd)
+        if out is None or i < 60:       # after the start's transient
+            continue
+        q_true = (th[i] - th[i - 1]) / TAU
+        raw.append((th_m[i] - th_m[i - 1]) / TAU - q_true)
+        filt.append((out[1][1] - out[1][0]) / TAU - q_true)
+    rms = lambda e: math.sqrt(np.mean(np.square(e))) / DEG    # noqa: E731
+    assert 2.8 < rms(raw) < 3.4
+    assert rms(filt) < 0.3 * rms(raw)
+
+
+def test_a_frame_not_stepped_restarts_the_filter_and_is_counted():
+    mpc = LandingMPC(LandingMPCSettings(kalman_theta_noise_deg=0.05), TAU, 12.0, 24.0, GAMMA)
+    tp, th = (0.5 * DEG, 0.4 * DEG), (P.theta_0, P.theta_0 + 0.1 * DEG)
+    sd = (0.05 * DEG, 0.03 * DEG)
+    for k in (200, 201, 202, 205):                  # 203 and 204 not stepped
+        assert mpc.step(k, P, tp, th, P.delta_0, meas_sd=sd).ok
+    assert mpc.counters["kalman_restarts"] == 2      # the first frame and frame 205
+    assert mpc.kalman.k == 205
+
+
+def test_filter_off_plans_on_the_estimate_and_on_restarts_too():
+    """On a (re)start the plan is the unfiltered one's, bit for bit."""
+    on = LandingMPC(LandingMPCSettings(kalman_theta_noise_deg=0.05), TAU, 12.0, 24.0, GAMMA)
+    off = LandingMPC(LandingMPCSettings(), TAU, 12.0, 24.0, GAMMA)
+    args = (200, P, (0.5 * DEG, 0.4 * DEG), (P.theta_0, P.theta_0 + 0.2 * DEG), 0.03)
+    r_on, r_off = on.step(*args, meas_sd=(1e-3, 1e-3)), off.step(*args)
+    assert np.array_equal(r_on.planned_u_rad, r_off.planned_u_rad)
+    assert off.kalman is None and off.counters["kalman_restarts"] == 0
+
+
+def test_controller_passes_the_interval_widths_as_measurement_noise():
+    ctx = SimpleNamespace(frame_period_s=TAU, elevator_limit_deg=12.0, camera=SimpleNamespace(vfov_deg=24.0),
+                          glide_slope=SimpleNamespace(gamma_r_rad=GAMMA), aircraft=SimpleNamespace(linear_model=P))
+    c = LandingMPCController(kalman_theta_noise_deg=0.05)
+    c.reset(ctx)
+    m = {"y1": Interval(-0.010, -0.007), "y2": Interval(0.020, 0.024), "z": Interval(10.0, 11.0)}
+    sd = c._step_options(SimpleNamespace(measurement=m))["meas_sd"]
+    assert sd == pytest.approx((0.007 / math.sqrt(12), 0.004 / math.sqrt(12)), rel=1e-12)
+    assert c._step_options(SimpleNamespace(measurement=None)) == {"meas_sd": None}
+    plain = LandingMPCController()
+    plain.reset(ctx)
+    assert plain._step_options(SimpleNamespace(measurement=m)) == {}
+
+
+def test_one_state_filter_at_a_time():
+    with pytest.raises(ConfigError, match="kalman_theta_noise_deg"):
+        LandingMPCSettings(kalman_theta_noise_deg=0.05, state_smoothing_frames=8)
