@@ -32,8 +32,9 @@ def _flight(n: int, k0: int = 100, seed: int = 0):
 
 
 def _filter(kf, k, tp, th, u_prev, sd):
+    """One update with frame k's measurement (tp[1], th[1]) of noise sd (None: predict)."""
     A, B, e0 = lti_matrices(P, TAU)
-    return kf.update(k, P, A, B, e0, u_prev, tp, th, sd)
+    return kf.update(k, P, A, B, e0, u_prev, tp, th, None if sd is None else ((tp[1], th[1]), sd))
 
 
 def test_prediction_alone_follows_the_model_exactly():
@@ -77,7 +78,7 @@ def test_a_frame_not_stepped_restarts_the_filter_and_is_counted():
     tp, th = (0.5 * DEG, 0.4 * DEG), (P.theta_0, P.theta_0 + 0.1 * DEG)
     sd = (0.05 * DEG, 0.03 * DEG)
     for k in (200, 201, 202, 205):                  # 203 and 204 not stepped
-        assert mpc.step(k, P, tp, th, P.delta_0, meas_sd=sd).ok
+        assert mpc.step(k, P, tp, th, P.delta_0, measured=((tp[1], th[1]), sd)).ok
     assert mpc.counters["kalman_restarts"] == 2      # the first frame and frame 205
     assert mpc.kalman.k == 205
 
@@ -87,20 +88,39 @@ def test_filter_off_plans_on_the_estimate_and_on_restarts_too():
     on = LandingMPC(LandingMPCSettings(kalman_theta_noise_deg=0.05), TAU, 12.0, 24.0, GAMMA)
     off = LandingMPC(LandingMPCSettings(), TAU, 12.0, 24.0, GAMMA)
     args = (200, P, (0.5 * DEG, 0.4 * DEG), (P.theta_0, P.theta_0 + 0.2 * DEG), 0.03)
-    r_on, r_off = on.step(*args, meas_sd=(1e-3, 1e-3)), off.step(*args)
+    r_on, r_off = on.step(*args, measured=((0.4 * DEG, P.theta_0), (1e-3, 1e-3))), off.step(*args)
     assert np.array_equal(r_on.planned_u_rad, r_off.planned_u_rad)
     assert off.kalman is None and off.counters["kalman_restarts"] == 0
 
 
-def test_controller_passes_the_interval_widths_as_measurement_noise():
+def test_the_measurement_is_the_intervals_centre_not_the_estimate():
+    """Two filters on the same estimates but different measured centres part ways; equal
+    centres give equal outputs whatever the estimates after the start."""
+    k0, n = 100, 40
+    tp, th, u = _flight(n, k0)
+    A, B, e0 = lti_matrices(P, TAU)
+    a, b, c = (OutputKalman(TAU, 5e-4 * DEG, 0.05 * DEG) for _ in range(3))
+    sd = (0.05 * DEG, 0.03 * DEG)
+    for i in range(1, n):
+        est = (tp[i - 1:i + 1], th[i - 1:i + 1])
+        wrong = (tp[i - 1:i + 1] + 0.3 * DEG, th[i - 1:i + 1] - 0.3 * DEG)   # a poor estimate
+        ra = a.update(k0 + i, P, A, B, e0, u[i - 1], *est, ((tp[i], th[i]), sd))
+        rb = b.update(k0 + i, P, A, B, e0, u[i - 1], *(est if i == 1 else wrong), ((tp[i], th[i]), sd))
+        rc = c.update(k0 + i, P, A, B, e0, u[i - 1], *est, ((tp[i] + 0.2 * DEG, th[i]), sd))
+    assert ra == rb
+    assert abs(rc[0][1] - ra[0][1]) > 0.05 * DEG
+
+
+def test_controller_passes_the_interval_centres_and_widths():
     ctx = SimpleNamespace(frame_period_s=TAU, elevator_limit_deg=12.0, camera=SimpleNamespace(vfov_deg=24.0),
                           glide_slope=SimpleNamespace(gamma_r_rad=GAMMA), aircraft=SimpleNamespace(linear_model=P))
     c = LandingMPCController(kalman_theta_noise_deg=0.05)
     c.reset(ctx)
     m = {"y1": Interval(-0.010, -0.007), "y2": Interval(0.020, 0.024), "z": Interval(10.0, 11.0)}
-    sd = c._step_options(SimpleNamespace(measurement=m))["meas_sd"]
+    centre, sd = c._step_options(SimpleNamespace(measurement=m))["measured"]
+    assert centre == pytest.approx((-0.0085 + 0.022, 0.022), rel=1e-12)
     assert sd == pytest.approx((0.007 / math.sqrt(12), 0.004 / math.sqrt(12)), rel=1e-12)
-    assert c._step_options(SimpleNamespace(measurement=None)) == {"meas_sd": None}
+    assert c._step_options(SimpleNamespace(measurement=None)) == {"measured": None}
     plain = LandingMPCController()
     plain.reset(ctx)
     assert plain._step_options(SimpleNamespace(measurement=m)) == {}

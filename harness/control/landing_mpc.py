@@ -59,7 +59,8 @@ pitch rate.
 
 Kalman state filter (``kalman_theta_noise_deg``, off by default; :class:`OutputKalman`): the
 state's outputs are filtered on the plan's own guarded model, the elevator's effect
-predicted, with each frame's interval widths as the measurement noise. Besides the pitch
+predicted, on the centres of each frame's intervals (their widths as the measurement noise),
+not the estimator's outputs. Besides the pitch
 rate it quiets ``theta_v = (P(k-1) - P(k)) / tau``, whose error is the time to go times the
 frame-to-frame error of ``theta_p`` over ``tau``: tens of degrees rms far out (session 8,
 from logged runs).
@@ -138,8 +139,8 @@ class LandingMPCSettings(Settings):
         "0: off; M >= 4: the state's outputs at k - 1 and k from a least-squares quadratic "
         "through the last M frames' output estimates (the pitch rate is their difference / tau)"))
     kalman_theta_noise_deg: float = setting(0.0, unit="deg", lo=0, hi=5, doc=(
-        "0: off; s > 0: the state's outputs from a Kalman filter on the plan's own (guarded) model "
-        "with process noise s on theta per frame and each frame's interval widths as its measurement noise"))
+        "0: off; s > 0: the state's outputs from a Kalman filter on the plan's own (guarded) model, "
+        "process noise s on theta per frame, measuring the intervals' centres (their widths as the noise)"))
     kalman_theta_p_noise_deg: float = setting(5e-4, unit="deg", lo=0, hi=5, doc=(
         "the Kalman filter's process noise on theta_p per frame (with kalman_theta_noise_deg > 0)"))
 
@@ -219,9 +220,9 @@ class LandingMPC:
         return f, S, e0
 
     def step(self, k: int, params: ModelParams, theta_p, theta, u_prev_rad: float,
-             meas_sd=None) -> ControlResult:
-        """:meth:`harness.control.mpc.MPC.step`; ``meas_sd``: the standard deviations [rad] of
-        this frame's ``theta_p`` and ``theta`` estimates for the Kalman filter (None: not
+             measured=None) -> ControlResult:
+        """:meth:`harness.control.mpc.MPC.step`; ``measured``: for the Kalman filter, frame
+        ``k``'s measured ``((theta_p, theta), (sd_theta_p, sd_theta))`` [rad] (None: not
         measured this frame, the filter predicts)."""
         t0 = time.perf_counter()
         c = self.cfg
@@ -247,7 +248,7 @@ class LandingMPC:
         with np.errstate(all="ignore"):
             A, B, e0 = lti_matrices(params, tau)
         if self.kalman is not None:
-            tp, th = self._filtered(k, params, A, B, e0, u_prev, tp, th, meas_sd)
+            tp, th = self._filtered(k, params, A, B, e0, u_prev, tp, th, measured)
         x0 = transformed_state(params, tau, k, tp, th)
         with np.errstate(all="ignore"):
             z0 = A @ x0 + B * (u_prev - e0)          # x~(k+1): fixed by the previous command
@@ -280,9 +281,9 @@ class LandingMPC:
         return ControlResult(u, u / DEG, True, res.status, solve_ms, viol, plan, None, N,
                              (time.perf_counter() - t0) * 1e3)
 
-    def _filtered(self, k, params, A, B, e0, u_prev, tp, th, meas_sd):
+    def _filtered(self, k, params, A, B, e0, u_prev, tp, th, measured):
         """The Kalman filter's outputs at ``k - 1`` and ``k`` (the estimate's, on a restart)."""
-        out = self.kalman.update(k, params, A, B, e0, u_prev, tp, th, meas_sd)
+        out = self.kalman.update(k, params, A, B, e0, u_prev, tp, th, measured)
         if out is None:
             self.counters["kalman_restarts"] += 1
             return tp, th
@@ -612,15 +613,22 @@ class LandingMPCController(EstimateController):
                           prior=context.aircraft.linear_model)
 
     def _step_options(self, obs) -> dict:
-        """``meas_sd`` for the Kalman filter: a uniform error over each interval, theta_p = y1 + y2
-        (the sum's interval) and theta = y2; None when the frame was not measured."""
+        """``measured`` for the Kalman filter: the centres of frame ``k``'s intervals,
+        ``theta_p = y1 + y2`` (the sum's interval) and ``theta = y2``, each with a uniform
+        error over its interval; None when the frame was not measured.
+
+        The centres, not the estimator's outputs: on the envelope's runs the estimate of
+        theta_p, a point the Y-step places anywhere in its intervals to fit the model, was
+        1.5-4x further from the truth (rms) than the intervals' centres (session 8)."""
         if self._mpc.kalman is None:
             return {}
         m = obs.measurement
         if m is None:
-            return {"meas_sd": None}
-        w1, w2 = m["y1"].hi - m["y1"].lo, m["y2"].hi - m["y2"].lo
-        return {"meas_sd": ((w1 + w2) / math.sqrt(12.0), w2 / math.sqrt(12.0))}
+            return {"measured": None}
+        (lo1, hi1), (lo2, hi2) = m["y1"], m["y2"]
+        centre = (0.5 * (lo1 + hi1 + lo2 + hi2), 0.5 * (lo2 + hi2))
+        sd = ((hi1 - lo1 + hi2 - lo2) / math.sqrt(12.0), (hi2 - lo2) / math.sqrt(12.0))
+        return {"measured": (centre, sd)}
 
     def _state(self, k: int, theta_p, theta, how: str):
         """``state_smoothing_frames``: the outputs at ``k - 1`` and ``k`` from
@@ -688,8 +696,8 @@ class OutputKalman:
     (:func:`~harness.control.mpc.transformed_state`), so ``s`` propagates as
     ``s(k) = D_k^-1 (A (D_{k-1} s(k-1) + d) + B (u(k-2) - e0) - d)`` with every frame's
     (guarded) parameters. Process noise on the new ``theta_p(k)`` and ``theta(k)``
-    covers the fit's model error; the measurement is the estimate of frame ``k``'s
-    ``(theta_p, theta)`` with the frame's interval widths as its noise. The pitch rate
+    covers the fit's model error; the measurement is frame ``k``'s
+    ``(theta_p, theta)`` from its intervals' centres, the widths as its noise. The pitch rate
     the plan sees is the difference of the filtered ``theta`` (model-consistent, with the
     elevator's effect predicted) instead of the difference of two estimates, each
     anywhere in an interval tenths of a degree wide.
@@ -717,10 +725,12 @@ class OutputKalman:
         D[3, 2] = 1.0
         return D, np.array([0.0, -params.theta_0, 0.0, -params.theta_0])
 
-    def update(self, k: int, params: ModelParams, A, B, e0: float, u_prev: float, theta_p, theta, meas_sd):
+    def update(self, k: int, params: ModelParams, A, B, e0: float, u_prev: float, theta_p, theta, measured):
         """Filtered ``((theta_p(k-1), theta_p(k)), (theta(k-1), theta(k)))``, or None when the
-        filter (re)starts here from the estimate (the first frame, a frame not stepped, a
-        non-finite result)."""
+        filter (re)starts here from the estimate ``theta_p``, ``theta`` (the first frame, a
+        frame not stepped, a non-finite result). ``measured``: frame ``k``'s
+        ``((theta_p, theta), (sd_theta_p, sd_theta))``, or None (predict only)."""
+        meas_sd = None if measured is None else measured[1]
         restart = self.k is None or k != self.k + 1
         if not restart:
             with np.errstate(all="ignore"):
@@ -732,7 +742,7 @@ class OutputKalman:
                 S = F @ self.S @ F.T + self.Q
                 if meas_sd is not None:
                     R = np.diag(np.maximum(np.asarray(meas_sd, dtype=float), 1e-9) ** 2)
-                    innovation = np.array([theta_p[1], theta[1]]) - self.H @ s
+                    innovation = np.asarray(measured[0], dtype=float) - self.H @ s
                     K = np.linalg.solve(self.H @ S @ self.H.T + R, self.H @ S).T
                     s = s + K @ innovation
                     S = (np.eye(4) - K @ self.H) @ S
