@@ -129,3 +129,42 @@ def test_controller_passes_the_interval_centres_and_widths():
 def test_one_state_filter_at_a_time():
     with pytest.raises(ConfigError, match="kalman_theta_noise_deg"):
         LandingMPCSettings(kalman_theta_noise_deg=0.05, state_smoothing_frames=8)
+
+
+def test_a_path_bias_state_removes_the_drift_of_a_wrong_path_model():
+    """The filter's model has the wrong flight-path offset (theta_0 off by 0.5 deg: theta_v's
+    equilibrium off, as with held path coefficients in another wind). The four-state filter
+    trusts its theta_p model and its theta_p and theta_v drift off; with the bias state
+    (``kalman_path_bias_deg``) both stay close."""
+    import dataclasses
+
+    k0, n, w = 20, 370, 0.1 * DEG
+    tp, th, u = _flight(n, k0, seed=4)
+    rng = np.random.default_rng(5)
+    tp_m = tp + w * (rng.random(n) - 0.5)
+    th_m = th + w * (rng.random(n) - 0.5)
+    wrong = dataclasses.replace(P, theta_0=P.theta_0 + 0.5 * DEG)
+    A, B, e0 = lti_matrices(wrong, TAU)
+    sd = (2 * w / math.sqrt(12), w / math.sqrt(12))
+    errs = {}
+    for bias_deg in (0.0, 0.5):
+        kf = OutputKalman(TAU, 5e-4 * DEG, 0.05 * DEG, bias_deg * DEG)
+        e_tp, e_tv = [], []
+        for i in range(1, n):
+            out = kf.update(k0 + i, wrong, A, B, e0, u[i - 1], tp_m[i - 1:i + 1], th_m[i - 1:i + 1],
+                            ((tp_m[i], th_m[i]), sd))
+            if out is None or i < 150:
+                continue
+            T1, T2 = wrong.t_f - (k0 + i - 1) * TAU, wrong.t_f - (k0 + i - 2) * TAU
+            tv = lambda a, b: (T2 * a - T1 * b) / TAU          # noqa: E731  theta_v(k-1) from P
+            e_tp.append(out[0][1] - tp[i])
+            e_tv.append(tv(*out[0]) - tv(tp[i - 1], tp[i]))
+        errs[bias_deg] = (abs(np.mean(e_tp)) / DEG, math.sqrt(np.mean(np.square(e_tv))) / DEG)
+    assert errs[0.0][0] > 0.01                                    # a real drift without the state
+    assert errs[0.5][0] < 0.3 * errs[0.0][0] and errs[0.5][1] < 0.5 * errs[0.0][1]
+
+
+def test_the_bias_state_is_off_by_default():
+    assert OutputKalman(TAU, 1e-5, 1e-4).n == 4 and OutputKalman(TAU, 1e-5, 1e-4, 1e-3).n == 5
+    mpc = LandingMPC(LandingMPCSettings(kalman_theta_noise_deg=0.05), TAU, 12.0, 24.0, GAMMA)
+    assert mpc.kalman.n == 4

@@ -143,6 +143,9 @@ class LandingMPCSettings(Settings):
         "process noise s on theta per frame, measuring the intervals' centres (their widths as the noise)"))
     kalman_theta_p_noise_deg: float = setting(5e-4, unit="deg", lo=0, hi=5, doc=(
         "the Kalman filter's process noise on theta_p per frame (with kalman_theta_noise_deg > 0)"))
+    kalman_path_bias_deg: float = setting(0.0, unit="deg", lo=0, hi=10, doc=(
+        "0: none; b > 0: the Kalman filter also estimates a constant error of the plan model's "
+        "flight-path angle theta_v (prior standard deviation b), so a wrong path model does not bias theta_p"))
 
     def problems(self) -> list[str]:
         out = []
@@ -186,7 +189,8 @@ class LandingMPC:
         self.filtered: np.ndarray | None = None
         self.tau = float(frame_period_s)
         #: the state's Kalman filter (cfg.kalman_theta_noise_deg)
-        self.kalman = (OutputKalman(self.tau, cfg.kalman_theta_p_noise_deg * DEG, cfg.kalman_theta_noise_deg * DEG)
+        self.kalman = (OutputKalman(self.tau, cfg.kalman_theta_p_noise_deg * DEG, cfg.kalman_theta_noise_deg * DEG,
+                                    cfg.kalman_path_bias_deg * DEG)
                        if cfg.kalman_theta_noise_deg > 0 else None)
         self.N = int(cfg.horizon)
         self.limit_rad = elevator_limit_deg * DEG
@@ -701,14 +705,24 @@ class OutputKalman:
     the plan sees is the difference of the filtered ``theta`` (model-consistent, with the
     elevator's effect predicted) instead of the difference of two estimates, each
     anywhere in an interval tenths of a degree wide.
+
+    With ``path_bias_rad > 0`` a fifth state ``beta`` (constant, prior standard deviation
+    ``path_bias_rad``) is the plan model's error in the flight-path angle: since
+    ``P(k) - P(k-1) = -tau theta_v(k-1)``, it enters the prediction of ``P(k)`` as
+    ``-tau beta``. Where the path coefficients are wrong (held, or the airframe's in another
+    wind) the four-state filter, trusting its ``theta_p`` model, drifts off the centres.
     """
 
-    #: the measured components of s
-    H = np.array([[0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
-
-    def __init__(self, frame_period_s: float, theta_p_noise_rad: float, theta_noise_rad: float):
+    def __init__(self, frame_period_s: float, theta_p_noise_rad: float, theta_noise_rad: float,
+                 path_bias_rad: float = 0.0):
         self.tau = float(frame_period_s)
-        self.Q = np.diag([0.0, theta_p_noise_rad ** 2, 0.0, theta_noise_rad ** 2])
+        self.n = 5 if path_bias_rad > 0 else 4
+        self.Q = np.zeros((self.n, self.n))
+        self.Q[1, 1], self.Q[3, 3] = theta_p_noise_rad ** 2, theta_noise_rad ** 2
+        self.bias_var = float(path_bias_rad) ** 2
+        #: the measured components of s
+        self.H = np.zeros((2, self.n))
+        self.H[0, 1] = self.H[1, 3] = 1.0
         self.clear()
 
     def clear(self) -> None:
@@ -736,8 +750,12 @@ class OutputKalman:
             with np.errstate(all="ignore"):
                 D0, d = self._D(params, k - 1)
                 D1, _ = self._D(params, k)
-                F = np.linalg.solve(D1, A @ D0)
-                g = np.linalg.solve(D1, A @ d + B * (self.u_prev - e0) - d)
+                F = np.eye(self.n)
+                F[:4, :4] = np.linalg.solve(D1, A @ D0)
+                g = np.zeros(self.n)
+                g[:4] = np.linalg.solve(D1, A @ d + B * (self.u_prev - e0) - d)
+                if self.n == 5:
+                    F[:4, 4] = np.linalg.solve(D1, np.array([-self.tau, 0.0, 0.0, 0.0]))
                 s = F @ self.s + g
                 S = F @ self.S @ F.T + self.Q
                 if meas_sd is not None:
@@ -745,7 +763,7 @@ class OutputKalman:
                     innovation = np.asarray(measured[0], dtype=float) - self.H @ s
                     K = np.linalg.solve(self.H @ S @ self.H.T + R, self.H @ S).T
                     s = s + K @ innovation
-                    S = (np.eye(4) - K @ self.H) @ S
+                    S = (np.eye(self.n) - K @ self.H) @ S
                     S = 0.5 * (S + S.T)
             restart = not (np.all(np.isfinite(s)) and np.all(np.isfinite(S)))
         if restart:
@@ -753,8 +771,8 @@ class OutputKalman:
                 self.clear()
                 return None
             sd_p, sd_t = (max(float(x), 1e-9) for x in meas_sd)
-            s = np.array([theta_p[0], theta_p[1], theta[0], theta[1]], dtype=float)
-            S = np.diag([sd_p ** 2, sd_p ** 2, sd_t ** 2, sd_t ** 2])
+            s = np.array([theta_p[0], theta_p[1], theta[0], theta[1], 0.0][:self.n], dtype=float)
+            S = np.diag([sd_p ** 2, sd_p ** 2, sd_t ** 2, sd_t ** 2, self.bias_var][:self.n])
         self.k, self.s, self.S, self.u_prev = k, s, S, float(u_prev)
         if restart:
             return None
