@@ -62,8 +62,8 @@ state's outputs are filtered on the plan's own guarded model, the elevator's eff
 predicted, on the centres of each frame's intervals (their widths as the measurement noise),
 not the estimator's outputs. Besides the pitch
 rate it quiets ``theta_v = (P(k-1) - P(k)) / tau``, whose error is the time to go times the
-frame-to-frame error of ``theta_p`` over ``tau``: tens of degrees rms far out (session 8,
-from logged runs).
+frame-to-frame error of ``theta_p`` over ``tau``: tens of degrees rms far out (replays of
+logged envelope runs).
 
 Failure handling is the paper MPC's: no command from non-finite inputs or a failed solve;
 ``u_prev`` is held and counted.
@@ -623,7 +623,7 @@ class LandingMPCController(EstimateController):
 
         The centres, not the estimator's outputs: on the envelope's runs the estimate of
         theta_p, a point the Y-step places anywhere in its intervals to fit the model, was
-        1.5-4x further from the truth (rms) than the intervals' centres (session 8)."""
+        1.5-4x further from the truth (rms) than the intervals' centres (``scripts/state_error.py``)."""
         if self._mpc.kalman is None:
             return {}
         m = obs.measurement
