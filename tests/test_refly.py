@@ -39,6 +39,9 @@ def test_main_refuses_unknown_run_ids(tmp_path, capsys):
     assert "p0009-zz" in capsys.readouterr().err
     assert refly.main([str(d), str(tmp_path / "out")]) == 2
     assert not (tmp_path / "out").exists()
+    # run ids after the options, as in the usage line
+    assert refly.main([str(d), str(tmp_path / "out"), "--set", "a.b=1", "--workers", "2", "p0009-zz"]) == 2
+    assert "p0009-zz" in capsys.readouterr().err
 
 
 def test_a_run_is_flown_again_from_its_scenario_with_the_overrides(tmp_path):

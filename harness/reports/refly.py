@@ -193,7 +193,8 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--report", action="store_true",
                     help="fly nothing: rebuild the tables from the run folders already in OUT")
-    args = ap.parse_args(argv)
+    # intermixed: run ids may follow --set KEY=VALUE (the usage above)
+    args = ap.parse_intermixed_args(argv)
     ids = list(args.run_ids) + (args.ids_file.read_text().split() if args.ids_file else [])
     if args.report:
         meta = json.loads((args.out / "refly.json").read_text()) if (args.out / "refly.json").is_file() else {}
