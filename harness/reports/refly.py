@@ -40,10 +40,10 @@ from pathlib import Path
 
 from harness.experiment.storage import write_text_atomic
 from harness.experiment.sweep import flatten_metrics
+from harness.experiment.supervisor import Outcome
 from harness.experiment.sweep_figures import rate_text
 
-#: the outcome counted as a success
-LANDED = "landed"
+LANDED = str(Outcome.LANDED)
 
 
 def fly(sweep_dir: Path, out_dir: Path, run_id: str, overrides: list[str]) -> tuple[str, dict | None, str]:
@@ -90,30 +90,27 @@ def elevator_tv_dps(run_dir: Path) -> float | None:
     """Total variation of the elevator over the MPC frames per second of them [deg/s]."""
     try:
         with open(run_dir / "timeseries.csv", newline="") as fh:
-            el = [float(r["elevator_deg"]) for r in csv.DictReader(fh) if r.get("phase") == "mpc"]
+            rows = [(float(r["t"]), r.get("phase"), float(r["elevator_deg"])) for r in csv.DictReader(fh)]
     except (OSError, KeyError, ValueError):
         return None
+    el = [e for _, phase, e in rows if phase == "mpc"]
     if len(el) < 2:
         return None
-    return sum(abs(b - a) for a, b in zip(el, el[1:])) / (len(el) * _frame_period_s(run_dir))
+    frame_period_s = rows[1][0] - rows[0][0]
+    return sum(abs(b - a) for a, b in zip(el, el[1:])) / (len(el) * frame_period_s)
 
 
-def _frame_period_s(run_dir: Path) -> float:
-    try:
-        with open(run_dir / "timeseries.csv", newline="") as fh:
-            reader = csv.DictReader(fh)
-            t0, t1 = float(next(reader)["t"]), float(next(reader)["t"])
-        return t1 - t0
-    except (OSError, StopIteration, KeyError, ValueError):
-        return 0.02
+def _detected(r) -> bool:
+    # a run that never detected the runway started beyond its camera's range
+    return r.get("detected_frames", "1") not in ("0", "0.0")
 
 
 def _flyable(sweep_dir: Path):
-    """A predicate on summary rows: the reference lands at the row's point and the runway was
-    detected (None when the sweep has no reference.csv)."""
+    """A predicate on summary rows: the reference lands at the row's point (``reference.csv``;
+    every point when the sweep has none) and the runway was detected."""
     path = sweep_dir / "reference.csv"
     if not path.is_file():
-        return None
+        return _detected
     with open(path, newline="") as fh:
         ref = list(csv.DictReader(fh))
     keys = [k for k in (ref[0] if ref else {}) if not k.startswith("reference_")]
@@ -122,7 +119,7 @@ def _flyable(sweep_dir: Path):
         return tuple(float(r[k]) if r[k] not in ("", "True", "False") else r[k] for k in keys)
 
     lands = {point(r) for r in ref if r["reference_outcome"] == LANDED}
-    return lambda r: point(r) in lands and r.get("detected_frames", "1") not in ("0", "0.0")
+    return lambda r: point(r) in lands and _detected(r)
 
 
 def compare(sweep_dir: Path, out_dir: Path) -> str:
@@ -132,7 +129,7 @@ def compare(sweep_dir: Path, out_dir: Path) -> str:
         old = {r["run_id"]: r for r in csv.DictReader(fh)}
     with open(out_dir / "summary.csv", newline="") as fh:
         new = list(csv.DictReader(fh))
-    flyable = _flyable(sweep_dir) or (lambda r: r.get("detected_frames", "1") not in ("0", "0.0"))
+    flyable = _flyable(sweep_dir)
     sets = ", ".join(f"`{o}`" for o in meta["overrides"]) or "no overrides"
     md = [f"# Re-fly of `{Path(meta['sweep']).name}` with {sets}", "",
           f"{len(meta['reflown'])} of the {len(meta['run_ids'])} chosen runs re-flown"
