@@ -132,6 +132,10 @@ class Observation:
         when a flare is configured: the camera's height above the runway ``h`` [m]
         and its pitch ``theta`` [rad], bounded from the runway's side edges
         (:mod:`harness.vision.height`); None when they cannot be bounded.
+    height_level : Mapping[str, float] or None
+        point estimates of the same ``h`` and ``theta`` if the roll were zero (the
+        centres of their zero-roll bounds, inside ``height``'s intervals; not bounds);
+        None when ``height`` is or when the zero-roll bounds are empty.
     """
 
     t: float
@@ -142,6 +146,7 @@ class Observation:
     measurement: Mapping[str, Interval] | None
     frame_period_s: float
     height: Mapping[str, Interval] | None = None
+    height_level: Mapping[str, float] | None = None
 
 
 @runtime_checkable

@@ -16,19 +16,21 @@ import pytest
 
 from harness.control.flare import DEG, AlphaBeta, ExpSinkFlare, ExpSinkSettings, NoFlare
 from harness.errors import SettingsError
+from harness.interfaces import Interval
 
 DT = 0.02
 AIRCRAFT = SimpleNamespace(main_gear_x_m=-0.6, camera_offset_x_m=0.9, cg_height_on_ground_m=1.3,
                            camera_offset_z_m=0.25)
 
 
-def _iv(mid):
-    return SimpleNamespace(mid=mid)
-
-
 def _obs(h_cam=None, theta=None, phase="approach", elevator_deg=-1.5):
-    height = None if h_cam is None else {"h": _iv(h_cam), "theta": _iv(theta)}
-    return SimpleNamespace(height=height, phase=phase, elevator_deg=elevator_deg)
+    """The flare flies the zero-roll estimates (``height_level``), not the sound intervals'
+    centres: the intervals here are lopsided around them, so every test below checks that."""
+    if h_cam is None:
+        return SimpleNamespace(height=None, height_level=None, phase=phase, elevator_deg=elevator_deg)
+    height = {"h": Interval(0.8 * h_cam, 1.05 * h_cam), "theta": Interval(theta - 0.05, theta + 0.01)}
+    return SimpleNamespace(height=height, height_level={"h": h_cam, "theta": theta},
+                           phase=phase, elevator_deg=elevator_deg)
 
 
 def _flare(**settings):

@@ -3,7 +3,8 @@ r"""The flare: from the slope to touchdown, main gear first, on the camera alone
 A flare component (section ``flare``, its own ``kind``) is stepped every frame
 from the controller's engagement on, with the same :class:`~harness.interfaces.Observation`
 plus ``obs.height``: sound bounds on the camera's height above the runway and on
-its pitch from the runway's side edges (:mod:`harness.vision.height`). While
+its pitch from the runway's side edges (:mod:`harness.vision.height`), and
+``obs.height_level``: their point estimates at zero roll. While
 the controller flies, ``step`` returns None until the flare takes over; its
 first command starts the ``flare`` phase (so does the runway's beginning leaving
 the image width, §VII's disengagement). In the flare phase its commands fly.
@@ -14,7 +15,7 @@ disengagement, for the reproduction.
 ``exp_sink`` (:class:`ExpSinkFlare`): an exponential height-versus-time schedule
 tracked through pitch, elevator positive = nose down, degrees from trim::
 
-    h_g      main-gear height [m]: camera height and pitch (interval centres) through the gear geometry
+    h_g      main-gear height [m]: camera height and pitch (zero-roll estimates) through the gear geometry
     vz_hat   sink-rate estimate: alpha-beta filter on h_g
     vz_ref   = -(max(h_g, 0) / tau_s) - touchdown_sink_mps, never below vz at the flare's start
     theta_c  = theta_start + k_v (vz_ref - vz_hat) + k_i int (vz_ref - vz_hat) dt,
@@ -140,9 +141,11 @@ class ExpSinkFlare:
     def step(self, obs) -> float | None:
         c = self.settings
         h_g = th_meas = None
-        if obs.height is not None:
-            th_meas = obs.height["theta"].mid
-            h_g = self.gear_height_m(obs.height["h"].mid, th_meas)
+        if obs.height_level is not None:
+            # the zero-roll estimates: the sound intervals hold for any roll within a few
+            # degrees and are wide near the ground, where the wing leveler holds the roll near 0
+            th_meas = obs.height_level["theta"]
+            h_g = self.gear_height_m(obs.height_level["h"], th_meas)
         h, vz = self.h_filter.update(h_g)
         th, q = self.th_filter.update(th_meas)
         self._log = {}

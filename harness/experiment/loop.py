@@ -87,6 +87,12 @@ def _height_intervals(bound) -> dict | None:
     return {"h": Interval(bound.h_lo, bound.h_hi), "theta": Interval(bound.theta_lo, bound.theta_hi)}
 
 
+def _height_level(bound) -> dict | None:
+    if bound is None or bound.h_level is None:
+        return None
+    return {"h": bound.h_level, "theta": bound.theta_level}
+
+
 def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, observers=()) -> Counters:
     """Fly from the plant's reset ``state`` until the supervisor stops the run.
 
@@ -134,7 +140,8 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
         elif phase in (Phase.MPC, Phase.FLARE):
             obs = Observation(t=t, k=k, phase=phase.value, elevator_deg=u_deg,
                               estimate=est if est.ok else None, measurement=_observation_intervals(outputs),
-                              frame_period_s=tau, height=_height_intervals(height))
+                              frame_period_s=tau, height=_height_intervals(height),
+                              height_level=_height_level(height))
             command = c.flare.step(obs) if c.flare is not None else None
             if command is not None and phase is Phase.MPC:
                 phase = sup.start_flare(t, k, state)

@@ -103,7 +103,8 @@ def track(overrides) -> dict:
                 flaring, flare_at = True, {"x_m": st.px_m, "height_error_m": -below_m, "airspeed_mps": st.airspeed_mps}
         if flaring:
             obs = SimpleNamespace(phase="flare", elevator_deg=u, height={
-                "h": Interval(st.camera.z_m, st.camera.z_m), "theta": Interval(st.theta_rad, st.theta_rad)})
+                "h": Interval(st.camera.z_m, st.camera.z_m), "theta": Interval(st.theta_rad, st.theta_rad)},
+                height_level={"h": st.camera.z_m, "theta": st.theta_rad})
             u = float(np.clip(flare.step(obs), -s.flare.elevator_limit_deg, s.flare.elevator_limit_deg))
         st = plant.step(u)
         if st.on_ground:

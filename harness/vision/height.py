@@ -6,7 +6,7 @@ detector's own per-row margins (:func:`harness.vision.detector.side_margins`,
 OpenCV's fill rule), so every row's width interval ``[w_lo, w_hi]`` contains
 the true width along that row.
 
-Geometry (runway level, camera roll zero, pitch theta nose up, yaw psi from the
+Geometry at zero roll (runway level, pitch theta nose up, yaw psi from the
 runway's direction): a row ``v`` sees the ground at the depth
 ``Z = h / (tan(phi) cos(theta) - sin(theta))``, ``tan(phi) = (v - c_y)/f_y`` (angle
 below the optical axis); the ground line seen by the row is parallel to the image
@@ -15,22 +15,32 @@ plane, and the runway crosses it over ``W / cos(psi)``, so the width along the r
     w(v) = f_x W (tan(phi) cos(theta) - sin(theta)) / (h cos(psi))
          = f_x W cos(theta) (v - v_0) / (f_y h cos(psi)),     v_0 = c_y + f_y tan(theta)
 
-``v_0`` is the vanishing row of the runway direction (the horizon): the
-detector's :func:`~harness.detector.vanishing_row_bounds` bounds it from the
-width intervals (widths linear in ``v``, vanishing at ``v_0``), which bounds
-``theta = atan((v_0 - c_y)/f_y)``. ``psi`` is bounded by the vanishing point's
-column ``u_0`` (the side lines' intersection): ``|tan psi| = |u_0 - c_x| cos(theta) / f_x
-<= |u_0 - c_x| / f_x``. Hence every row bounds ``h``::
+``v_0`` is the vanishing row of the runway direction: the detector's
+:func:`~harness.detector.vanishing_row_bounds` bounds it from the width intervals
+(widths linear in ``v``, vanishing at ``v_0``). ``psi`` is bounded by the vanishing
+point's column ``u_0`` (the side lines' intersection): ``|tan psi| = |x_0| cos(theta)``,
+``x_0 = (u_0 - c_x) / f_x``. Every row, and the width line's slope ``q_w = dw/dv``, bound
+``h_0 = f_x W cos(theta) (v - v_0) / (f_y w cos(psi))``, the height at zero roll.
 
-    h in [ f_x W cos(theta)_lo (v - v_0,hi) / (f_y w_hi),
-           f_x W cos(theta)_hi (v - v_0,lo) / (f_y w_lo cos(psi)_lo) ]
+Roll. The camera rolls about its optical axis, so the image is the zero-roll image
+turned by the roll ``r`` about the principal point (normalized coordinates
+``(x, y) = (cos r x' + sin r y', -sin r x' + cos r y')``). The width along an image row
+is still linear in ``v`` and vanishes at the vanishing point's row, so ``v_0``'s bound
+holds; the de-rolled vanishing point gives ``theta = atan(sin r x_0 + cos r y_0)`` and
+``|x'_0| <= |x_0| + sin|r| |y_0|``; and a side line of image slope ``p = dx/dy`` has the
+de-rolled slope ``(p - t)/(1 + p t)``, ``t = tan r``, so that::
 
-and so does the width line's slope ``q_w = dw/dv`` (``h = f_x W cos(theta) / (f_y q_w cos(psi))``).
-The bound returned is the intersection over every row and the slope.
+    h = h_0 (1 + p_r t)(1 + p_l t) / (1 + t^2)
 
-Soundness caveat (prototype): roll is taken as zero (the wing leveler holds it
-within about 1 deg; a roll rho tilts the rows and is not yet in the margins);
-containment is measured in every run (``flare.h_violations``), not yet proven.
+(:func:`roll_factor_range` bounds the factor over the slopes' and the roll's ranges).
+The side lines alone cannot tell the roll (two slopes and the vanishing point, five
+unknowns with the height), so the bounds hold for any roll within ``max_roll_deg``
+(default 3 deg; the wing leveler holds the c172p within 2 deg over the envelope sweep):
+an assumption of the bound, checked every frame with the other intervals (a roll beyond
+it would show as an ``h`` or ``htheta`` violation). Near the ground the lines flatten
+(``|p|`` large) and the roll's share of the width grows: measured median 6-9 % of the
+height over the flare's poses at 320-1280 px, 14 % at 2 m. ``h_level``,
+``theta_level`` are the zero-roll bounds' centres, the point estimates the flare flies on.
 """
 
 from __future__ import annotations
@@ -45,25 +55,46 @@ from harness.vision.detector import MIN_ROWS, _line_values, side_line_bounds, si
 
 @dataclass(frozen=True)
 class HeightInterval:
+    """Bounds on the camera's height [m] and pitch [rad] from one image, the rows they
+    came from, and the zero-roll point estimates."""
+
     h_lo: float
     h_hi: float
     theta_lo: float
     theta_hi: float
     rows: int
+    #: the centres of the bounds at zero roll (None when that bound is empty): point
+    #: estimates for a controller, not bounds
+    h_level: float | None = None
+    theta_level: float | None = None
 
 
 class HeightBound:
+    """The flare's height and pitch bound (module docstring).
+
+    Parameters
+    ----------
+    camera, runway : CameraConfig, RunwayConfig
+        the pinhole geometry and the runway (its width ``W``).
+    extra_margin_px : float
+        widens every edge's pixel margin (faults that blur the image).
+    max_roll_deg : float
+        the roll the bounds hold for, ``|roll| <= max_roll_deg`` [deg].
+    """
+
     def __init__(self, camera, runway, extra_margin_px: float = 0.0, max_roll_deg: float = 3.0):
         self.W, self.H = int(camera.width_px), int(camera.height_px)
         self.fx, self.fy, self.cx, self.cy = camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px
         self.width_m = float(runway.width_m)
         self.background = int(runway.background_level)
         self.e = float(extra_margin_px)
-        #: far-end / near-edge tilt bound |dv/du| (roll below max_roll_deg; PROTOTYPE
-        #: assumption, the detector allows 14 deg and bounds roll from the image)
-        self.far_slope = math.tan(math.radians(max_roll_deg))
+        #: the roll bound the intervals hold under [rad] (module docstring)
+        self.max_roll = math.radians(max_roll_deg)
+        #: far-end / near-edge tilt bound |dv/du| for the rows skipped at either end
+        self.far_slope = math.tan(self.max_roll)
 
     def bound(self, image) -> HeightInterval | None:
+        """The bounds from ``image``, or None where too few clean side-edge rows are seen."""
         H, W, e = self.H, self.W, self.e
         mask = image != self.background
         row_any = mask.any(axis=1)
@@ -115,10 +146,6 @@ class HeightBound:
         v0 = vanishing_row_bounds(t, w_lo, w_hi)
         if not (v0[0] <= v0[1]) or not np.isfinite(v0[0]):
             return None
-        th_lo = math.atan((v0[0] - self.cy) / self.fy)
-        th_hi = math.atan((v0[1] - self.cy) / self.fy)
-        cth_lo = min(math.cos(th_lo), math.cos(th_hi))
-        cth_hi = 1.0 if th_lo <= 0.0 <= th_hi else max(math.cos(th_lo), math.cos(th_hi))
         # vanishing column: both side lines at rows v0
         x_lo, x_hi = np.stack((xl_lo, xr_lo)), np.stack((xl_hi, xr_hi))
         a, c = _line_values(t, x_lo, x_hi, np.array((ql[0], qr[0])), np.array((ql[1], qr[1])),
@@ -126,7 +153,38 @@ class HeightBound:
         u_lo, u_hi = max(a[0], a[1]), min(c[0], c[1])
         if u_lo > u_hi:
             return None
-        tpsi = max(abs(u_lo - self.cx), abs(u_hi - self.cx)) / self.fx
+        xv = ((u_lo - self.cx) / self.fx, (u_hi - self.cx) / self.fx)
+        yv = ((v0[0] - self.cy) / self.fy, (v0[1] - self.cy) / self.fy)
+        level = self._level(t, w_lo, w_hi, qw, v0, xv, yv)
+        # the same with the roll anywhere in [-max_roll, max_roll]
+        sr, cr = math.sin(self.max_roll), math.cos(self.max_roll)
+        xv_abs, yv_abs = max(abs(xv[0]), abs(xv[1])), max(abs(yv[0]), abs(yv[1]))
+        # theta = atan(sin(roll) x_v + cos(roll) y_v), interval arithmetic
+        g_lo = -sr * xv_abs + min(cr * yv[0], yv[0])
+        g_hi = sr * xv_abs + max(cr * yv[1], yv[1])
+        th_lo, th_hi = math.atan(g_lo), math.atan(g_hi)
+        # |tan psi| = |x'_v| cos(theta) <= |cos(roll) x_v - sin(roll) y_v|
+        h0 = self._rows_and_slope(t, w_lo, w_hi, qw, v0, th_lo, th_hi, xv_abs + sr * yv_abs)
+        if not (h0[0] <= h0[1]) or not math.isfinite(h0[0]):
+            return None
+        k_px = self.fy / self.fx
+        f_lo, f_hi = roll_factor_range((ql[0] * k_px, ql[1] * k_px), (qr[0] * k_px, qr[1] * k_px),
+                                       -math.tan(self.max_roll), math.tan(self.max_roll))
+        lo = h0[0] * f_lo if f_lo > 0.0 else 0.0
+        hi = h0[1] * f_hi
+        lo, hi = lo * (1 - 1e-9), hi * (1 + 1e-9)
+        th_lo, th_hi = th_lo - 1e-12, th_hi + 1e-12
+        h_level, th_level = level if level is not None else (None, None)
+        return HeightInterval(lo, hi, th_lo, th_hi, len(rows), h_level, th_level)
+
+    def _rows_and_slope(self, t, w_lo, w_hi, qw, v0, th_lo, th_hi, tpsi):
+        """Bound on ``W cos(theta) / (dp cos(psi))`` from every row and the width line's slope.
+
+        ``dp`` is the side lines' slope difference (normalized image), ``theta`` in
+        ``[th_lo, th_hi]``, ``|tan psi| <= tpsi``; at zero roll this is the height.
+        """
+        cth_lo = min(math.cos(th_lo), math.cos(th_hi))
+        cth_hi = 1.0 if th_lo <= 0.0 <= th_hi else max(math.cos(th_lo), math.cos(th_hi))
         cpsi_lo = 1.0 / math.sqrt(1.0 + tpsi * tpsi)
         k = self.fx * self.width_m / self.fy
         good = w_lo > 0
@@ -138,7 +196,41 @@ class HeightBound:
         lo = max(lo, k * cth_lo / qw[1])
         if qw[0] > 0:
             hi = min(hi, k * cth_hi / (qw[0] * cpsi_lo))
+        return lo, hi
+
+    def _level(self, t, w_lo, w_hi, qw, v0, xv, yv):
+        """The centres of the height and pitch bounds if the roll were zero, or None
+        (the flare's point estimates: the wing leveler holds the roll near zero)."""
+        th_lo, th_hi = math.atan(yv[0]), math.atan(yv[1])
+        lo, hi = self._rows_and_slope(t, w_lo, w_hi, qw, v0, th_lo, th_hi, max(abs(xv[0]), abs(xv[1])))
         lo, hi = lo * (1 - 1e-9), hi * (1 + 1e-9)
         if not (lo <= hi) or not math.isfinite(lo):
             return None
-        return HeightInterval(lo, hi, th_lo, th_hi, len(rows))
+        return 0.5 * (lo + hi), 0.5 * (th_lo + th_hi)
+
+
+def roll_factor_range(p_l, p_r, t_lo: float, t_hi: float) -> tuple[float, float]:
+    """Range of ``(1 + a t)(1 + b t) / (1 + t^2)`` over ``a`` in ``p_r``, ``b`` in ``p_l``,
+    ``t`` in ``[t_lo, t_hi]``.
+
+    The height is this factor (``t = tan(roll)``, ``a``, ``b`` the right and left side
+    lines' slopes ``dx/dy`` in the normalized image) times its zero-roll formula. Bilinear
+    in ``(a, b)`` for fixed ``t``, so the extremes are at the box's corners; for fixed
+    corners at ``t``'s ends or where the derivative's numerator
+    ``(a + b) + 2 (a b - 1) t - (a + b) t^2`` vanishes.
+    """
+    lo, hi = math.inf, -math.inf
+    for a in p_r:
+        for b in p_l:
+            s, m = a + b, a * b - 1.0
+            ts = [t_lo, t_hi]
+            if s != 0.0:
+                d = math.hypot(m, s)
+                ts += [(m + d) / s, (m - d) / s]
+            elif m != 0.0:
+                ts.append(0.0)
+            for x in ts:
+                if t_lo <= x <= t_hi:
+                    f = (1.0 + a * x) * (1.0 + b * x) / (1.0 + x * x)
+                    lo, hi = min(lo, f), max(hi, f)
+    return lo, hi
