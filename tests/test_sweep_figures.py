@@ -152,6 +152,8 @@ def test_sampled_figures_and_report_give_rates_with_intervals_per_estimator(tmp_
 
     rows = made_up_rows(plan, outcome)
     rows[0].update(status="failed", outcome="", error="RuntimeError: boom")
+    rows[1]["interval_violations"], rows[2]["interval_violations"] = 7, 0
+    rows[3]["interval_violations"] = 5
     scores = sf.influence(plan, rows)
     assert max(scores, key=scores.get) == "wind.headwind_mps"
     out = tmp_path / "out"
@@ -169,6 +171,7 @@ def test_sampled_figures_and_report_give_rates_with_intervals_per_estimator(tmp_
         in report
     assert "| oracle | 24 | 24/24 = 1.00 [0.86, 1.00] |" in report
     assert "failed (run error)" in report and "RuntimeError: boom" in report
+    assert "must be 0): 12 frames in 2 runs" in report
     assert "![landing rate against each sampled key](rate_by_key.png)" in report
     assert "| headwind [m/s] | [-2.5, 0.8333) | 8/8 = 1.00 [0.68, 1.00] | 0/8 = 0.00 [0.00, 0.32] |" in report
     assert "| headwind [m/s] | [4.167, 7.5] |" in report  # bins of the range, the last one closed

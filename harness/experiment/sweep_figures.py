@@ -755,9 +755,12 @@ def write_report(plan: SweepPlan, rows: list[dict], out_dir: Path, heatmap_axes=
     """``out_dir/report.md``: the outcome rates per estimator, the heatmaps and
     their per-cell table, a sampled sweep's figures and bins, the failed runs."""
     n_failed = sum(r.get("status") == FAILED for r in rows)
+    violations = [int(v) for v in (r.get("interval_violations") for r in rows) if _is_number(v) and v > 0]
     lines = [f"# Sweep `{plan.name}`", "",
              f"- sweep file: `{plan.path}`", f"- base scenario: `{plan.base}`",
-             f"- runs: {len(plan.points)} planned, {len(rows)} finished, {n_failed} failed"]
+             f"- runs: {len(plan.points)} planned, {len(rows)} finished, {n_failed} failed",
+             f"- interval violations (frames where a truth fell outside its interval; must be 0): "
+             f"{sum(violations)} frames in {len(violations)} runs"]
     if result is not None:
         lines.append(f"- this invocation: {result.n_ok + result.n_failed - result.n_resumed} runs in "
                      f"{result.elapsed_s:.1f} s ({result.runs_per_min:.2f} runs/min), "
