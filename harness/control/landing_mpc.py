@@ -47,6 +47,13 @@ airframe with a conventional elevator has ``C_theta_to_q, C_q_to_q, C_de_to_q < 
 with any of them ``>= 0`` plans on the pitch set (:data:`PITCH_SET`) of the latest fit that
 had all three negative (the airframe's offline model while none has), counted ``pitch_held``.
 
+View guard (``view_guard_gain``, off by default): a model-free limit on the plan's first
+input. Where the measured runway beginning (the ``y1`` interval's centre) lies ``d`` past the
+FOV rows' bounds, or the measured pitch (``y2``) ``d`` past the pitch band, the command is at
+least ``g d`` from trim in the direction that brings it back (the elevator's sign is
+physics, not the fit), counted ``view_guard``. On a wrong fit the plan drives the elevator
+to a limit and the soft rows, which hold on that fit's model, do not keep the runway in view.
+
 Time-to-go schedule (``p_time_tgo_frac``, off by default): the P row's time constant is
 ``max(p_time_s, f T)`` at each plan frame, so far out the row weighs ``theta_p / f``.
 
@@ -112,6 +119,11 @@ class LandingMPCSettings(Settings):
     fov_margin_deg: float = setting(1.5, unit="deg", lo=0, hi=10, doc="margin inside the vertical field of view")
     fov_penalty: float = setting(1.0e3, lo=0, lo_open=True, doc="exact L1 penalty of every soft row, per deg")
     fov_min_tgo_s: float = setting(0.3, unit="s", lo=0, doc="field-of-view rows only where the time to go is larger")
+    view_guard_gain: float = setting(0.0, unit="deg/deg", lo=0, hi=100, doc=(
+        "0: off; g > 0: while the measured runway beginning (its y1 interval's centre) lies d deg inside "
+        "the field-of-view margin at the image's bottom (top) edge, or the measured pitch d deg above "
+        "(below) the pitch band, the command is at least g d nose-down (nose-up) of trim, whatever the "
+        "plan: a model-free guard for fits that pitch the runway out of view"))
     pitch_band: bool = setting(True, doc="soft pitch band over the plan")
     pitch_min_deg: float = setting(-4.0, unit="deg", lo=-30, hi=30, doc="pitch band, lower edge")
     pitch_max_deg: float = setting(10.0, unit="deg", lo=-30, hi=30, doc="pitch band, upper edge")
@@ -615,6 +627,40 @@ class LandingMPCController(EstimateController):
         return LandingMPC(self.settings, context.frame_period_s, context.elevator_limit_deg,
                           context.camera.vfov_deg, context.glide_slope.gamma_r_rad,
                           prior=context.aircraft.linear_model)
+
+    def step(self, obs) -> float | None:
+        """The plan's first input (:meth:`EstimateController.step`), then the view guard."""
+        command = super().step(obs)
+        if self.settings.view_guard_gain > 0 and obs.measurement is not None:
+            return self._view_guarded(obs, command)
+        return command
+
+    def _view_guarded(self, obs, command):
+        """``view_guard_gain``: the command kept from pitching the runway out of view.
+
+        The field-of-view and pitch-band rows hold the runway's beginning in the image and the
+        pitch in its band on the plan's model; where the fit is wrong (a wrong-signed elevator
+        or pitch stiffness, far out) the plan drives the elevator to a limit and the beginning
+        leaves the image. The guard reads the measured intervals' centres (``y1``, and
+        ``y2 = theta``), not the model, and only the elevator's sign (positive: nose down):
+        ``d`` deg past an edge (the FOV rows' margin included) the command is at least ``g d``
+        from trim in the direction that brings it back."""
+        g = self.settings.view_guard_gain
+        lo_y1, hi_y1 = obs.measurement["y1"]
+        lo_th, hi_th = obs.measurement["y2"]
+        y1, th = 0.5 * (lo_y1 + hi_y1), 0.5 * (lo_th + hi_th)
+        cfg = self.settings
+        # nose-up past an edge: the beginning low in the image, or the pitch above the band
+        up = max(self._mpc.y1_min - y1, th - cfg.pitch_max_deg * DEG)
+        down = max(y1 - self._mpc.y1_max, cfg.pitch_min_deg * DEG - th)
+        u = obs.elevator_deg if command is None else command
+        if up > 0 and u < g * up / DEG:
+            self._count("view_guard")
+            return g * up / DEG
+        if down > 0 and u > -g * down / DEG:
+            self._count("view_guard")
+            return -g * down / DEG
+        return command
 
     def _step_options(self, obs) -> dict:
         """``measured`` for the Kalman filter: the centres of frame ``k``'s intervals,
