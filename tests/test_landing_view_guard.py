@@ -1,0 +1,74 @@
+"""The landing MPC's view guard (``controller.view_guard_gain``): a model-free limit on the
+plan's first input from the measured intervals (harness.control.landing_mpc).
+
+The command is written down here from the setting's text: past an edge by ``d`` (the measured
+``y1`` centre beyond the FOV rows' bounds, or the measured pitch ``y2`` beyond the pitch band)
+the command is at least ``g d`` from trim toward the inside, else the plan's own.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import pytest
+
+from harness.control.landing_mpc import LandingMPCController
+from harness.control.mpc import EstimateController
+from harness.interfaces import Interval
+
+from test_landing import DEG, GAMMA, P, TAU  # noqa: F401  (the shared model and frame period)
+
+CTX = SimpleNamespace(frame_period_s=TAU, elevator_limit_deg=12.0, camera=SimpleNamespace(vfov_deg=24.0),
+                      glide_slope=SimpleNamespace(gamma_r_rad=GAMMA), aircraft=SimpleNamespace(linear_model=P))
+# the FOV rows' bounds on y1 with the default 1.5 deg margin, and the default pitch band
+Y1_MIN, Y1_MAX = -12.0 * DEG - GAMMA + 1.5 * DEG, 12.0 * DEG - GAMMA - 1.5 * DEG
+PITCH_MIN, PITCH_MAX = -4.0 * DEG, 10.0 * DEG
+
+
+def _guarded(plan_deg, y1, theta, gain=3.0, monkeypatch=None):
+    """The controller's command when its plan gives ``plan_deg`` (None: hold) and the
+    measured intervals are centred on ``y1``, ``theta`` [rad]."""
+    c = LandingMPCController(view_guard_gain=gain)
+    c.reset(CTX)
+    monkeypatch.setattr(EstimateController, "step", lambda self, obs: plan_deg)
+    m = {"y1": Interval(y1 - 1e-3, y1 + 1e-3), "y2": Interval(theta - 2e-3, theta + 2e-3), "z": Interval(9.0, 11.0)}
+    obs = SimpleNamespace(measurement=m, elevator_deg=-5.0)
+    return c.step(obs), c.counters().get("view_guard", 0)
+
+
+@pytest.mark.parametrize("y1, theta, want", [
+    (Y1_MIN - 1.0 * DEG, 0.0, 3.0),                    # beginning 1 deg low in the image: 3 deg nose down
+    (Y1_MIN + 0.1 * DEG, PITCH_MAX + 0.5 * DEG, 1.5),  # pitch 0.5 deg above the band
+    (Y1_MIN - 0.5 * DEG, PITCH_MAX + 1.0 * DEG, 3.0),  # both: the larger
+    (Y1_MAX + 2.0 * DEG, 0.0, -6.0),                   # beginning 2 deg high: 6 deg nose up
+    (0.0, PITCH_MIN - 1.0 * DEG, -3.0),                # pitch 1 deg below the band
+])
+def test_past_an_edge_the_command_turns_back(y1, theta, want, monkeypatch):
+    got, n = _guarded(-12.0 if want > 0 else 12.0, y1, theta, monkeypatch=monkeypatch)
+    assert got == pytest.approx(want, rel=1e-12) and n == 1
+
+
+@pytest.mark.parametrize("plan", [4.0, -12.0, None])
+def test_inside_the_edges_the_plan_flies(plan, monkeypatch):
+    assert _guarded(plan, 0.0, 2.0 * DEG, monkeypatch=monkeypatch) == (plan, 0)
+
+
+def test_a_plan_already_turning_back_is_kept(monkeypatch):
+    assert _guarded(5.0, Y1_MIN - 1.0 * DEG, 0.0, monkeypatch=monkeypatch) == (5.0, 0)
+    assert _guarded(-7.0, Y1_MAX + 2.0 * DEG, 0.0, monkeypatch=monkeypatch) == (-7.0, 0)
+
+
+def test_a_held_command_is_guarded_too(monkeypatch):
+    # the plan failed (None: hold the last command, -5 deg here): past the bottom edge the guard flies
+    assert _guarded(None, Y1_MIN - 1.0 * DEG, 0.0, monkeypatch=monkeypatch) == (pytest.approx(3.0), 1)
+
+
+def test_off_by_default(monkeypatch):
+    assert _guarded(-12.0, Y1_MIN - 1.0 * DEG, PITCH_MAX + 1.0 * DEG, gain=0.0, monkeypatch=monkeypatch) == (-12.0, 0)
+
+
+def test_without_a_measurement_the_plan_flies(monkeypatch):
+    c = LandingMPCController(view_guard_gain=3.0)
+    c.reset(CTX)
+    monkeypatch.setattr(EstimateController, "step", lambda self, obs: -12.0)
+    assert c.step(SimpleNamespace(measurement=None, elevator_deg=0.0)) == -12.0
