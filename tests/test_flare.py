@@ -27,11 +27,10 @@ def _obs(h_cam=None, theta=None, phase="approach", elevator_deg=-1.5):
     """The flare flies the zero-roll estimates (``height_level``), not the sound intervals'
     centres: the intervals here are lopsided around them, so every test below checks that."""
     if h_cam is None:
-        return SimpleNamespace(height=None, height_level=None, phase=phase, elevator_deg=elevator_deg,
-                               measurement=None)
+        return SimpleNamespace(height=None, height_level=None, phase=phase, elevator_deg=elevator_deg)
     height = {"h": Interval(0.8 * h_cam, 1.05 * h_cam), "theta": Interval(theta - 0.05, theta + 0.01)}
     return SimpleNamespace(height=height, height_level={"h": h_cam, "theta": theta},
-                           phase=phase, elevator_deg=elevator_deg, measurement=None)
+                           phase=phase, elevator_deg=elevator_deg)
 
 
 def _flare(**settings):
@@ -249,27 +248,3 @@ def test_hold_off_raises_the_lowest_pitch_near_the_ground():
     h = log["flare_h_gear_m"]
     assert h < 2.0
     assert log["flare_theta_c_deg"] >= -2.0 + (1 - h / 2.0) * 7.0 - 1e-9
-
-
-def test_threshold_hold_levels_off_while_the_beginning_is_seen():
-    """``threshold_hold_m``: while the runway's beginning is measured the sink-rate reference is
-    no steeper than -(h_g - h_hold) / tau_s; 5 frames without it release the hold."""
-    hold = _flare(threshold_hold_m=1.0, tau_s=2.0, touchdown_sink_mps=0.3)
-    plain = _flare(tau_s=2.0, touchdown_sink_mps=0.3)
-    seen = {"y1": Interval(-0.02, -0.01)}
-    for f in (hold, plain):
-        f.step(_obs(1.55 + 5.0, 0.0, phase="flare"))          # take over at gear height 5 m
-    refs = []
-    for k in range(12):
-        measured = seen if k < 6 else None                     # the beginning leaves the image at k = 6
-        for f in (hold, plain):
-            obs = _obs(1.55 + 1.5, 0.0, phase="flare")
-            obs.measurement = measured
-            f.step(obs)
-        refs.append((hold.log()["flare_vz_ref_mps"], plain.log()["flare_vz_ref_mps"], hold.log()["flare_h_gear_m"]))
-    for k, (r_hold, r_plain, h) in enumerate(refs):
-        if k < 6 + 4:      # seen, or fewer than 5 frames unseen
-            assert r_hold == pytest.approx(max(r_plain, -max(h - 1.0, 0.0) / 2.0), rel=1e-12)
-        else:
-            assert r_hold == pytest.approx(r_plain, rel=1e-12)
-    assert any(r_hold > r_plain + 0.01 for r_hold, r_plain, _ in refs[:10])

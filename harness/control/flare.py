@@ -24,11 +24,6 @@ tracked through pitch, elevator positive = nose down, degrees from trim::
                (conditional integration, no wind-up at the limits)
     elevator = e_start + k_th (theta - theta_c) + k_q q + k_ith int (theta - theta_c) dt
 
-Threshold hold (``threshold_hold_m``, off by default): the paper's slope ends at the
-runway's beginning, so a flare that starts low touches down short of it. While the
-beginning is still in the image (``obs.measurement`` present: it is seen only while it
-lies ahead) the schedule aims at this gear height, ``vz_ref >= -(h_g - h_hold) / tau_s``.
-
 Below ``hold_off_height_m`` of gear height the lowest pitch commanded rises linearly
 from ``theta_min_deg`` to ``hold_off_pitch_deg`` at the ground (the hold-off): a fast
 arrival (tailwind, light, from far out) floats at a main-gear attitude instead of being
@@ -73,10 +68,6 @@ class AlphaBeta:
         return self.x, self.v
 
 
-#: frames without the runway's beginning after which the threshold counts as passed
-THRESHOLD_UNSEEN_FRAMES = 5
-
-
 class NoFlare:
     """The ``none`` flare: never takes over (after disengagement the elevator is held)."""
 
@@ -107,10 +98,6 @@ class ExpSinkSettings(Settings):
         "at the ground (0: no hold-off)"))
     hold_off_pitch_deg: float = setting(5.0, unit="deg", lo=-20, hi=20,
                                         doc="lowest pitch commanded at the ground when hold_off_height_m > 0")
-    threshold_hold_m: float = setting(0.0, unit="m", lo=0, hi=5, doc=(
-        "0: off; h > 0: while the runway's beginning is in the image (the threshold still ahead; released "
-        "after 5 frames without it) the schedule aims at this main-gear height instead of the ground, "
-        "without the touchdown sink: it levels off there instead of sinking short of the runway"))
     alpha: float = setting(0.3, lo=0, lo_open=True, hi=1, doc="height filter gain")
     beta: float = setting(0.03, lo=0, hi=1, doc="height filter rate gain")
     alpha_theta: float = setting(0.5, lo=0, lo_open=True, hi=1, doc="pitch filter gain")
@@ -145,7 +132,6 @@ class ExpSinkFlare:
         self.th_filter = AlphaBeta(self.dt, c.alpha_theta, c.beta_theta)
         self.started = False
         self.int_v = self.int_th = 0.0
-        self.unseen = 0
         self._log: dict = {}
 
     def gear_height_m(self, h_cam_m: float, theta_rad: float) -> float:
@@ -171,12 +157,6 @@ class ExpSinkFlare:
             self.started = True
             self.theta_start, self.e_start, self.vz_start = th, obs.elevator_deg, vz
         vz_ref = max(-(max(h, 0.0) / c.tau_s) - c.touchdown_sink_mps, min(self.vz_start, -c.touchdown_sink_mps))
-        if c.threshold_hold_m > 0:
-            # the beginning is seen only while it is ahead: the slope ends at the threshold, so a
-            # flare begun low would otherwise touch down short of it
-            self.unseen = 0 if obs.measurement is not None else self.unseen + 1
-            if self.unseen < THRESHOLD_UNSEEN_FRAMES:
-                vz_ref = max(vz_ref, -max(h - c.threshold_hold_m, 0.0) / c.tau_s)
         err_v = vz_ref - vz                  # > 0: sinking faster than wanted: pitch up
         lo, hi = c.theta_min_deg * DEG, c.theta_max_deg * DEG
         if c.hold_off_height_m > 0 and h < c.hold_off_height_m:
