@@ -63,7 +63,8 @@ def test_a_held_command_is_guarded_too(monkeypatch):
     assert _guarded(None, Y1_MIN - 1.0 * DEG, 0.0, monkeypatch=monkeypatch) == (pytest.approx(3.0), 1)
 
 
-def test_off_by_default(monkeypatch):
+def test_on_by_default_and_off_at_zero(monkeypatch):
+    assert LandingMPCController().settings.view_guard_gain == 3.0
     assert _guarded(-12.0, Y1_MIN - 1.0 * DEG, PITCH_MAX + 1.0 * DEG, gain=0.0, monkeypatch=monkeypatch) == (-12.0, 0)
 
 

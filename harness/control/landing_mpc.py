@@ -47,7 +47,7 @@ airframe with a conventional elevator has ``C_theta_to_q, C_q_to_q, C_de_to_q < 
 with any of them ``>= 0`` plans on the pitch set (:data:`PITCH_SET`) of the latest fit that
 had all three negative (the airframe's offline model while none has), counted ``pitch_held``.
 
-View guard (``view_guard_gain``, off by default): a model-free limit on the plan's first
+View guard (``view_guard_gain``, 3 by default; 0: off): a model-free limit on the plan's first
 input. Where the measured runway beginning (the ``y1`` interval's centre) lies ``d`` past the
 FOV rows' bounds, or the measured pitch (``y2``) ``d`` past the pitch band, the command is at
 least ``g d`` from trim in the direction that brings it back (the elevator's sign is
@@ -119,7 +119,7 @@ class LandingMPCSettings(Settings):
     fov_margin_deg: float = setting(1.5, unit="deg", lo=0, hi=10, doc="margin inside the vertical field of view")
     fov_penalty: float = setting(1.0e3, lo=0, lo_open=True, doc="exact L1 penalty of every soft row, per deg")
     fov_min_tgo_s: float = setting(0.3, unit="s", lo=0, doc="field-of-view rows only where the time to go is larger")
-    view_guard_gain: float = setting(0.0, unit="deg/deg", lo=0, hi=100, doc=(
+    view_guard_gain: float = setting(3.0, unit="deg/deg", lo=0, hi=100, doc=(
         "0: off; g > 0: while the measured runway beginning (its y1 interval's centre) lies d deg inside "
         "the field-of-view margin at the image's bottom (top) edge, or the measured pitch d deg above "
         "(below) the pitch band, the command is at least g d nose-down (nose-up) of trim, whatever the "
