@@ -645,11 +645,9 @@ class LandingMPCController(EstimateController):
         ``y2 = theta``), not the model, and only the elevator's sign (positive: nose down):
         ``d`` deg past an edge (the FOV rows' margin included) the command is at least ``g d``
         from trim in the direction that brings it back."""
-        g = self.settings.view_guard_gain
-        lo_y1, hi_y1 = obs.measurement["y1"]
-        lo_th, hi_th = obs.measurement["y2"]
-        y1, th = 0.5 * (lo_y1 + hi_y1), 0.5 * (lo_th + hi_th)
         cfg = self.settings
+        g = cfg.view_guard_gain
+        y1, th = obs.measurement["y1"].mid, obs.measurement["y2"].mid
         # nose-up past an edge: the beginning low in the image, or the pitch above the band
         up = max(self._mpc.y1_min - y1, th - cfg.pitch_max_deg * DEG)
         down = max(y1 - self._mpc.y1_max, cfg.pitch_min_deg * DEG - th)
