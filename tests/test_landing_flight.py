@@ -35,3 +35,15 @@ def test_true_state_reference_shows_where_the_slope_cannot_be_flown():
     assert track(["start.distance_m=1000", "wind.headwind_mps=0"])["x_m"] > 0
     (steady,) = glide(2405, 5.0, [36.0])
     assert steady["ground_ratio"] < 9.0 < steady["air_ratio"] + 1.0
+
+
+def test_true_state_reference_flies_the_scenarios_flare_with_warm_filters():
+    """The reference steps its flare every frame, as a run does: the schedule's time constant
+    matters (before, the flare's filters started cold at take-over, the schedule began at
+    zero sink and tau_s changed nothing) and ``flare.*`` overrides reach it in any order."""
+    from harness.reports.reference_flight import track
+
+    quick, slow = track(["flare.tau_s=1"]), track(["flare.tau_s=4"])
+    assert quick["flare_start"]["x_m"] == slow["flare_start"]["x_m"]      # the same approach
+    assert slow["x_m"] > quick["x_m"] + 20.0 and slow["sink_mps"] < quick["sink_mps"]
+    assert track(["flare.height_m=4", "flare.kind=exp_sink"])["flare_start"]["x_m"] > slow["flare_start"]["x_m"]

@@ -123,6 +123,21 @@ def test_extends_chain_and_override_order(tmp_path):
     assert s2.camera.width_px == 320 and s2.wind.headwind_mps == -2.5
 
 
+def test_a_kind_override_applies_first_so_no_setting_is_lost():
+    """A kind override rebuilds its section, so settings given before it on the command line
+    used to vanish without a word (``--set flare.tau_s=4 --set flare.kind=exp_sink``)."""
+    for order in (["flare.tau_s=4", "flare.kind=exp_sink"], ["flare.kind=exp_sink", "flare.tau_s=4"]):
+        assert load_scenario(HEADWIND5, order).flare.settings.tau_s == 4.0
+    # a setting the new kind does not have is an error in either order, never dropped
+    landing = ROOT / "scenarios" / "headwind5-landing.yaml"
+    for order in (["controller.q_p=5", "controller.kind=paper_mpc"], ["controller.kind=paper_mpc", "controller.q_p=5"]):
+        assert any(p.startswith("controller.q_p: unknown key") for p in problems_of(landing, order)), order
+    # two values of one key: the last wins, kinds included
+    s = load_scenario(HEADWIND5, ["flare.kind=exp_sink", "flare.tau_s=3", "flare.tau_s=5"])
+    assert s.flare.settings.tau_s == 5.0
+    assert load_scenario(HEADWIND5, ["flare.kind=exp_sink", "flare.kind=none"]).flare.kind == "none"
+
+
 def test_extends_cycle_and_missing(tmp_path):
     write(tmp_path, "x.yaml", "extends: y.yaml\nname: x\n")
     y = write(tmp_path, "y.yaml", "extends: x.yaml\nname: y\n")

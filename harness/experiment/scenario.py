@@ -263,6 +263,23 @@ def parse_override(text: str) -> tuple[list[str], object]:
     return key.split("."), value
 
 
+def _is_kind(path) -> bool:
+    return len(path) == 2 and path[0] in SECTION_CLASSES and path[1] == "kind"
+
+
+def apply_overrides(data: dict, items) -> dict:
+    """Apply ``(path_list, value)`` overrides, every section's ``kind`` first.
+
+    A ``kind`` override rebuilds its section for that kind (the old kind's settings go, as
+    they may mean nothing to the new one), so a setting of the new kind given before it
+    (``--set flare.tau_s=4 --set flare.kind=exp_sink``) would otherwise be lost without a
+    word. Otherwise the order is the given one (the last of two values wins)."""
+    items = [(list(k), v) for k, v in items]
+    for key, value in [kv for kv in items if _is_kind(kv[0])] + [kv for kv in items if not _is_kind(kv[0])]:
+        data = apply_override(data, key, value)
+    return data
+
+
 def apply_override(data: dict, path: list[str], value) -> dict:
     out = copy.deepcopy(data)
     node = out
@@ -610,10 +627,7 @@ def load_scenario_data(path, overrides=()) -> dict:
         if problems:
             raise ScenarioError(problems)
         data["aircraft"] = mapping
-    for item in overrides:
-        key, value = parse_override(item) if isinstance(item, str) else item
-        data = apply_override(data, key, value)
-    return data
+    return apply_overrides(data, [parse_override(item) if isinstance(item, str) else item for item in overrides])
 
 
 def scenario_path(name_or_path) -> Path:
@@ -671,9 +685,7 @@ def scenario_to_yaml(s: Scenario) -> str:
 def with_overrides(s: Scenario, overrides) -> Scenario:
     """Re-validate a Scenario with extra ``(path_list, value)`` overrides."""
     data = scenario_to_dict(s)
-    for key, value in overrides:
-        data = apply_override(data, list(key), value)
-    return build_scenario(data)
+    return build_scenario(apply_overrides(data, overrides))
 
 
 # ----------------------------------------------------------------- key reference

@@ -217,8 +217,8 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS) -> SweepPlan:
         problem, prefixed with the point's run id and overrides; a sampled key
         whose values fail validation gives one line for all its points.
     """
-    from harness.experiment.scenario import (apply_override, build_scenario, load_scenario_data, load_sweep_file,
-                           scenario_to_dict)
+    from harness.experiment.scenario import (apply_override, apply_overrides, build_scenario, load_scenario_data,
+                                             load_sweep_file, scenario_to_dict)
 
     doc = load_sweep_file(path)
     name, base = doc["name"], doc["base"]
@@ -274,8 +274,7 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS) -> SweepPlan:
                 data = apply_override(base_data, ["name"], f"{name}-{run_id}")
                 if "seed" not in overrides:
                     data = apply_override(data, ["seed"], seed)
-                for k, v in overrides.items():
-                    data = apply_override(data, k.split("."), v)
+                data = apply_overrides(data, [(k.split("."), v) for k, v in overrides.items()])
                 try:
                     scenario = build_scenario(data, base.parent)
                 except ScenarioError as exc:

@@ -10,8 +10,9 @@ run; it flies the harness's JSBSim plant directly.
     A 1:9 slope can be held in steady flight only if some ground ratio reaches 9.
 ``track KEY=VALUE ...``
     a true-state glide-path tracker (height and flight-path errors -> pitch -> elevator, the
-    same +-12 deg limit, no field of view) to 6 m main-gear height, then the ``exp_sink`` flare
-    on the true height and pitch; scenario overrides apply to headwind5.
+    same +-12 deg limit, no field of view) until the ``exp_sink`` flare takes over (at its
+    ``height_m``, 6 m of main-gear height by default), on the true height and pitch; the flare
+    is stepped every frame, as in a run, and scenario overrides (``flare.*`` too) apply to headwind5.
 
 ``envelope SWEEP_DIR``
     the tracker flown at every point of a sampled sweep (its wind, start distance, weight and
@@ -35,8 +36,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from harness.control.flare import ExpSinkFlare
-from harness.experiment.runner import context_for
+from harness.experiment.runner import context_for, make_component
 from harness.experiment.scenario import load_scenario
 from harness.experiment.storage import write_text_atomic
 from harness.experiment.supervisor import Outcome, contact_outcome
@@ -83,29 +83,34 @@ def glide(weight_lb: float, headwind_mps: float, airspeeds) -> list[dict]:
 
 
 def track(overrides) -> dict:
-    """Fly headwind5 (with ``overrides``) down the slope and flare on the true state."""
+    """Fly headwind5 (with ``overrides``) down the slope and flare on the true state.
+
+    The scenario's ``flare`` section (``flare.kind`` forced to ``exp_sink``; its settings apply)
+    is stepped every frame, as the run loop steps it from the controller's engagement on, so its
+    height and pitch filters are warm when it takes over (its own height test) and its schedule
+    starts from the sink rate flown."""
     s = load_scenario("headwind5", list(overrides) + ["flare.kind=exp_sink"])
     ctx = context_for(s)
     plant, hold = JSBSimPlant(), PitchHold(s.frame_period_s)
     st = plant.reset(ctx)
-    flare = ExpSinkFlare()
+    flare = make_component(s.flare)
     flare.reset(ctx)
     gamma = math.atan(1.0 / s.glide_slope.ratio)
-    u, flaring, flare_at = 0.0, False, None
+    u, flare_at = 0.0, None
     for _ in range(int(120 / s.frame_period_s)):
-        h_gear = flare.gear_height_m(st.camera.z_m, st.theta_rad)
-        if not flaring:
-            below_m = -st.px_m * math.tan(gamma) - st.pz_m
+        below_m = -st.px_m * math.tan(gamma) - st.pz_m
+        obs = SimpleNamespace(phase="approach" if flare_at is None else "flare", elevator_deg=u, height={
+            "h": Interval(st.camera.z_m, st.camera.z_m), "theta": Interval(st.theta_rad, st.theta_rad)},
+            height_level={"h": st.camera.z_m, "theta": st.theta_rad})
+        command = flare.step(obs)
+        if command is None:
             shallow = math.atan2(st.vz_mps, st.vx_mps) + gamma
             theta_c = min(max(math.radians(2.0) + 0.02 * below_m - shallow, math.radians(-6)), math.radians(12))
             u = hold.command(st, theta_c)
-            if h_gear <= flare.settings.height_m:
-                flaring, flare_at = True, {"x_m": st.px_m, "height_error_m": -below_m, "airspeed_mps": st.airspeed_mps}
-        if flaring:
-            obs = SimpleNamespace(phase="flare", elevator_deg=u, height={
-                "h": Interval(st.camera.z_m, st.camera.z_m), "theta": Interval(st.theta_rad, st.theta_rad)},
-                height_level={"h": st.camera.z_m, "theta": st.theta_rad})
-            u = float(np.clip(flare.step(obs), -s.flare.elevator_limit_deg, s.flare.elevator_limit_deg))
+        else:
+            if flare_at is None:
+                flare_at = {"x_m": st.px_m, "height_error_m": -below_m, "airspeed_mps": st.airspeed_mps}
+            u = float(np.clip(command, -s.flare.elevator_limit_deg, s.flare.elevator_limit_deg))
         st = plant.step(u)
         if st.on_ground:
             outcome, why = contact_outcome({"parts": st.contact_parts, "vz_mps": st.vz_mps, "px_m": st.px_m},
