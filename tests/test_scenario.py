@@ -136,6 +136,11 @@ def test_a_kind_override_applies_first_so_no_setting_is_lost():
     s = load_scenario(HEADWIND5, ["flare.kind=exp_sink", "flare.tau_s=3", "flare.tau_s=5"])
     assert s.flare.settings.tau_s == 5.0
     assert load_scenario(HEADWIND5, ["flare.kind=exp_sink", "flare.kind=none"]).flare.kind == "none"
+    # a mapping value is its leaves: its kind rebuilds the section as the dotted key does
+    as_dict = load_scenario(HEADWIND5, [(["controller"], {"kind": "landing_mpc"})])
+    assert as_dict.controller == load_scenario(HEADWIND5, ["controller.kind=landing_mpc"]).controller
+    assert as_dict.controller.settings.horizon == 100              # not paper_mpc's 150 carried over
+    assert load_scenario(HEADWIND5, [(["flare"], {"tau_s": 4, "kind": "exp_sink"})]).flare.settings.tau_s == 4.0
 
 
 def test_extends_cycle_and_missing(tmp_path):

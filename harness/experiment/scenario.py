@@ -267,14 +267,25 @@ def _is_kind(path) -> bool:
     return len(path) == 2 and path[0] in SECTION_CLASSES and path[1] == "kind"
 
 
+def _leaves(path: list, value):
+    """``(path, value)`` pairs of every non-mapping value under ``value`` (``value`` itself if
+    it is not a non-empty mapping)."""
+    if isinstance(value, dict) and value:
+        for key, sub in value.items():
+            yield from _leaves(path + [key], sub)
+    else:
+        yield path, value
+
+
 def apply_overrides(data: dict, items) -> dict:
     """Apply ``(path_list, value)`` overrides, every section's ``kind`` first.
 
     A ``kind`` override rebuilds its section for that kind (the old kind's settings go, as
     they may mean nothing to the new one), so a setting of the new kind given before it
     (``--set flare.tau_s=4 --set flare.kind=exp_sink``) would otherwise be lost without a
-    word. Otherwise the order is the given one (the last of two values wins)."""
-    items = [(list(k), v) for k, v in items]
+    word. A mapping value counts as its leaves (``flare={kind: exp_sink}`` is
+    ``flare.kind=exp_sink``). Otherwise the order is the given one (the last of two values wins)."""
+    items = [leaf for k, v in items for leaf in _leaves(list(k), v)]
     for key, value in [kv for kv in items if _is_kind(kv[0])] + [kv for kv in items if not _is_kind(kv[0])]:
         data = apply_override(data, key, value)
     return data

@@ -86,9 +86,9 @@ def track(overrides) -> dict:
     """Fly headwind5 (with ``overrides``) down the slope and flare on the true state.
 
     The scenario's ``flare`` section (``flare.kind`` forced to ``exp_sink``; its settings apply)
-    is stepped every frame, as the run loop steps it from the controller's engagement on, so its
+    is stepped every frame from ``controller.engage_s`` on, as the run loop steps it, so its
     height and pitch filters are warm when it takes over (its own height test) and its schedule
-    starts from the sink rate flown."""
+    starts from the sink rate flown. The run's flare gets the vision bounds; this one the truth."""
     s = load_scenario("headwind5", list(overrides) + ["flare.kind=exp_sink"])
     ctx = context_for(s)
     plant, hold = JSBSimPlant(), PitchHold(s.frame_period_s)
@@ -97,12 +97,12 @@ def track(overrides) -> dict:
     flare.reset(ctx)
     gamma = math.atan(1.0 / s.glide_slope.ratio)
     u, flare_at = 0.0, None
-    for _ in range(int(120 / s.frame_period_s)):
+    for k in range(int(120 / s.frame_period_s)):
         below_m = -st.px_m * math.tan(gamma) - st.pz_m
-        obs = SimpleNamespace(phase="approach" if flare_at is None else "flare", elevator_deg=u, height={
+        obs = SimpleNamespace(phase="mpc" if flare_at is None else "flare", elevator_deg=u, height={
             "h": Interval(st.camera.z_m, st.camera.z_m), "theta": Interval(st.theta_rad, st.theta_rad)},
             height_level={"h": st.camera.z_m, "theta": st.theta_rad})
-        command = flare.step(obs)
+        command = flare.step(obs) if k * s.frame_period_s >= s.controller.engage_s else None
         if command is None:
             shallow = math.atan2(st.vz_mps, st.vx_mps) + gamma
             theta_c = min(max(math.radians(2.0) + 0.02 * below_m - shallow, math.radians(-6)), math.radians(12))
