@@ -285,8 +285,8 @@ def apply_overrides(data: dict, items) -> dict:
     (``--set flare.tau_s=4 --set flare.kind=exp_sink``) would otherwise be lost without a
     word. A mapping value counts as its leaves (``flare={kind: exp_sink}`` is
     ``flare.kind=exp_sink``). Otherwise the order is the given one (the last of two values wins)."""
-    items = [leaf for k, v in items for leaf in _leaves(list(k), v)]
-    for key, value in [kv for kv in items if _is_kind(kv[0])] + [kv for kv in items if not _is_kind(kv[0])]:
+    leaves = [leaf for k, v in items for leaf in _leaves(list(k), v)]
+    for key, value in sorted(leaves, key=lambda kv: not _is_kind(kv[0])):     # stable: kinds first
         data = apply_override(data, key, value)
     return data
 
