@@ -33,9 +33,12 @@ def _obs(h_cam=None, theta=None, phase="approach", elevator_deg=-1.5):
                            phase=phase, elevator_deg=elevator_deg)
 
 
-def _flare(**settings):
+def _flare(limit_deg=None, **settings):
     f = ExpSinkFlare(**settings)
-    f.reset(SimpleNamespace(aircraft=AIRCRAFT, frame_period_s=DT))
+    ctx = SimpleNamespace(aircraft=AIRCRAFT, frame_period_s=DT)
+    if limit_deg is not None:
+        ctx.flare_elevator_limit_deg = limit_deg
+    f.reset(ctx)
     return f
 
 
@@ -121,8 +124,9 @@ def test_holds_until_the_gear_is_below_the_flare_height():
     assert f4.step(_obs(30.0, 0.0, phase="flare")) is not None and f4.started
 
 
-def reference(settings: ExpSinkSettings, frames):
-    """Elevator commands and logs from the docstring's formulas, frames of (h_cam, theta, phase, e)."""
+def reference(settings: ExpSinkSettings, frames, limit_deg=math.inf):
+    """Elevator commands and logs from the docstring's formulas, frames of (h_cam, theta, phase, e);
+    ``limit_deg`` the loop's flare elevator limit."""
     hf = AlphaBeta(DT, settings.alpha, settings.beta)
     tf = AlphaBeta(DT, settings.alpha_theta, settings.beta_theta)
     started, int_v, int_th = False, 0.0, 0.0
@@ -150,7 +154,9 @@ def reference(settings: ExpSinkSettings, frames):
         th_c = th0 + math.radians(settings.k_v * err_v + settings.k_i * int_v)
         th_c = min(max(th_c, lo), hi)
         err_th = math.degrees(th - th_c)
-        int_th += err_th * DT
+        trial = e0 + settings.k_th * err_th + settings.k_q * math.degrees(q) + settings.k_ith * (int_th + err_th * DT)
+        if not (trial > limit_deg and err_th > 0 or trial < -limit_deg and err_th < 0):   # nor past the elevator's
+            int_th += err_th * DT
         elev = e0 + settings.k_th * err_th + settings.k_q * math.degrees(q) + settings.k_ith * int_th
         out.append((elev, {"flare_h_gear_m": h, "flare_vz_mps": vz, "flare_vz_ref_mps": vz_ref,
                            "flare_theta_c_deg": math.degrees(th_c)}))
@@ -175,12 +181,12 @@ def _descent(n=250, h0=9.0, sink=1.8, theta0=0.02, pitch_rate=0.004):
     ExpSinkSettings(hold_off_height_m=3.0, hold_off_pitch_deg=6.0),
     ExpSinkSettings(hold_off_height_m=2.0, hold_off_pitch_deg=12.0, theta_max_deg=8.0),   # floor capped at the max
 ])
-def test_commands_follow_the_documented_laws(settings):
+@pytest.mark.parametrize("limit_deg", [None, 2.0])
+def test_commands_follow_the_documented_laws(settings, limit_deg):
     frames = _descent()
-    f = ExpSinkFlare(**{k: getattr(settings, k) for k in settings.__dataclass_fields__})
-    f.reset(SimpleNamespace(aircraft=AIRCRAFT, frame_period_s=DT))
-    want = reference(settings, frames)
-    clipped_lo = clipped_hi = started = 0
+    f = _flare(limit_deg, **{k: getattr(settings, k) for k in settings.__dataclass_fields__})
+    want = reference(settings, frames, math.inf if limit_deg is None else limit_deg)
+    clipped_lo = clipped_hi = started = beyond = 0
     for (h_cam, theta, phase, e), (w_elev, w_log) in zip(frames, want):
         got = f.step(_obs(h_cam, theta, phase, e))
         log = f.log()
@@ -194,8 +200,11 @@ def test_commands_follow_the_documented_laws(settings):
             assert log[key] == pytest.approx(w_log[key], rel=1e-12, abs=1e-12), key
         clipped_lo += log["flare_theta_c_deg"] == pytest.approx(settings.theta_min_deg)
         clipped_hi += log["flare_theta_c_deg"] == pytest.approx(settings.theta_max_deg)
-    # the descent exercised the flare (and at least one of the pitch limits)
+        beyond += limit_deg is not None and abs(got) > limit_deg
+    # the descent exercised the flare (and at least one of the pitch limits, and the
+    # elevator limit where there is one)
     assert started > 100 and clipped_lo + clipped_hi > 0
+    assert limit_deg is None or beyond > 10
     assert f.log() is not f._log
 
 
@@ -248,3 +257,26 @@ def test_hold_off_raises_the_lowest_pitch_near_the_ground():
     h = log["flare_h_gear_m"]
     assert h < 2.0
     assert log["flare_theta_c_deg"] >= -2.0 + (1 - h / 2.0) * 7.0 - 1e-9
+
+
+def test_no_elevator_wind_up_while_the_loop_clips_the_flare():
+    """Pitch held far above the command: the elevator runs past the loop's limit and the pitch
+    integral stops there, so once the pitch falls below the command the elevator leaves the
+    limit within a frame (without the limit the integral winds on, and the elevator stays)."""
+    runs = {}
+    for limit in (20.0, None):
+        f = _flare(limit, height_m=6.0)
+        f.step(_obs(5.0 + 1.55, 0.0))                # take-over at pitch 0
+        ints, cmds = [], []
+        for _ in range(150):                          # nose 20 deg up: err_th ~ +10 deg or more
+            cmds.append(f.step(_obs(5.0 + 1.55, 20 * DEG)))
+            ints.append(f.int_th)
+        for _ in range(10):                           # then 10 deg below the command's floor
+            cmds.append(f.step(_obs(5.0 + 1.55, -12 * DEG)))
+        runs[limit] = ints, cmds
+    ints, cmds = runs[20.0]
+    assert max(cmds[:150]) > 20.0                     # beyond the limit: the loop clips it
+    assert ints[-100:] == [ints[-100]] * 100          # the integral stopped
+    assert cmds[-1] < 0.0                             # nose-up elevator once the pitch is low
+    free_ints, free_cmds = runs[None]
+    assert free_ints[-1] > ints[-1] + 20.0 and free_cmds[-1] > 20.0

@@ -22,7 +22,9 @@ tracked through pitch, elevator positive = nose down, degrees from trim::
                clipped to [theta_min_deg, theta_max_deg]; the integral is not taken in a frame
                whose unclipped command lies beyond a limit in the direction of the error
                (conditional integration, no wind-up at the limits)
-    elevator = e_start + k_th (theta - theta_c) + k_q q + k_ith int (theta - theta_c) dt
+    elevator = e_start + k_th (theta - theta_c) + k_q q + k_ith int (theta - theta_c) dt,
+               the integral not taken in a frame whose command lies beyond the loop's flare
+               elevator limit (``flare.elevator_limit_deg``) in the direction of the error
 
 Below ``hold_off_height_m`` of gear height the lowest pitch commanded rises linearly
 from ``theta_min_deg`` to ``hold_off_pitch_deg`` at the ground (the hold-off): a fast
@@ -130,6 +132,8 @@ class ExpSinkFlare:
         self.gear_dz_m = -ac.cg_height_on_ground_m - ac.camera_offset_z_m
         self.h_filter = AlphaBeta(self.dt, c.alpha, c.beta)
         self.th_filter = AlphaBeta(self.dt, c.alpha_theta, c.beta_theta)
+        # the loop clips the flare's commands here; unknown (nan): the integral is always taken
+        self.elevator_limit_deg = float(getattr(context, "flare_elevator_limit_deg", float("nan")))
         self.started = False
         self.int_v = self.int_th = 0.0
         self._log: dict = {}
@@ -173,10 +177,18 @@ class ExpSinkFlare:
         th_c = self.theta_start + (c.k_v * err_v + c.k_i * self.int_v) * DEG
         th_c = min(max(th_c, lo), hi)
         err_th = (th - th_c) / DEG
-        self.int_th += err_th * self.dt
+        e_fixed = self.e_start + c.k_th * err_th + c.k_q * q / DEG
+        int_th = self.int_th + err_th * self.dt
+        # conditional integration again: while the loop clips the elevator at its limit the
+        # integral would wind on (to +-20 deg in about half the envelope's flares) and hold
+        # the elevator there after the pitch error has turned
+        trial = e_fixed + c.k_ith * int_th
+        lim = self.elevator_limit_deg
+        if not ((trial > lim and err_th > 0) or (trial < -lim and err_th < 0)):
+            self.int_th = int_th
         self._log = {"flare_h_gear_m": h, "flare_vz_mps": vz, "flare_vz_ref_mps": vz_ref,
                      "flare_theta_c_deg": th_c / DEG}
-        return self.e_start + c.k_th * err_th + c.k_q * q / DEG + c.k_ith * self.int_th
+        return e_fixed + c.k_ith * self.int_th
 
     def log(self) -> dict:
         return dict(self._log)
