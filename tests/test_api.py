@@ -147,6 +147,7 @@ def test_provenance_names_the_code_and_stays_equal_across_reruns():
     p = a["provenance"]
     assert p["harness"] == harness.__version__ and p["libraries"]["jsbsim"] and p["python"]
     assert p["git_commit"] is None or re.fullmatch(r"[0-9a-f]{40}", p["git_commit"])
+    assert isinstance(p["cpu"], str) and p["cpu"]
 
 
 #: sha256 of timeseries.csv of shipped scenarios on this machine's kind (jsbsim 1.3.3, numpy 2.4,

@@ -32,10 +32,41 @@ def _git(*args: str) -> str | None:
     return out.stdout.strip() if out.returncode == 0 else None
 
 
+#: processor features that decide which kernels the libraries run
+CPU_FEATURES = ("sse4_2", "avx", "avx2", "fma", "avx512f")
+
+
+def _cpu() -> str:
+    """The processor's model name and which of :data:`CPU_FEATURES` it has (Linux:
+    /proc/cpuinfo), else ``platform.processor()``.
+
+    The libraries' vectorized kernels (OpenBLAS picks one per processor at start-up) round
+    differently on different processors, and a closed loop amplifies a last-bit difference:
+    the same scenario, code and library versions gave other envelope runs on an AMD EPYC
+    than on the machine of the committed sweeps (session 12), so a run folder names it."""
+    model = flags = None
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as f:
+            for line in f:
+                key, _, value = line.partition(":")
+                if key.strip() == "model name" and model is None:
+                    model = value.strip()
+                elif key.strip() == "flags" and flags is None:
+                    flags = set(value.split())
+                if model is not None and flags is not None:
+                    break
+    except OSError:
+        pass
+    if model is None:
+        return platform.processor() or "unknown"
+    have = [name for name in CPU_FEATURES if name in (flags or ())]
+    return f"{model} ({' '.join(have) or 'none of ' + ' '.join(CPU_FEATURES)})"
+
+
 @functools.lru_cache(maxsize=1)
 def provenance() -> dict:
     """``harness`` version, git commit and dirty flag (None outside a checkout),
-    Python, the libraries' versions and the platform. Equal across reruns on one
+    Python, the libraries' versions, the platform and the processor. Equal across reruns on one
     machine and checkout state (cached per process)."""
     from harness import __version__
 
@@ -49,4 +80,5 @@ def provenance() -> dict:
         "python": platform.python_version(),
         "libraries": {name: _version(name) for name in LIBRARIES},
         "platform": f"{platform.system()}-{platform.machine()}",
+        "cpu": _cpu(),
     }
