@@ -150,16 +150,35 @@ def test_provenance_names_the_code_and_stays_equal_across_reruns():
     assert isinstance(p["cpu"], str) and p["cpu"]
 
 
-#: sha256 of timeseries.csv of shipped scenarios on this machine's kind (jsbsim 1.3.3, numpy 2.4,
-#: clarabel 0.11): a refactor must keep them; a change of results must update them, saying why
+#: the machines the golden digests below come from (jsbsim 1.3.3, numpy 2.4, clarabel 0.11,
+#: opencv 5.1 on each): the libraries' kernels round differently per processor, so the same code
+#: writes other bytes on another processor (numpy 2.4.0-2.4.6, scipy 1.16.3 / 1.17.1, clarabel
+#: 0.11.0 / 0.11.1 and opencv 5.0 / 5.1 all give the second machine's digests there)
+MACHINES = {
+    "sessions 1-11": "the machine of sessions 1-11 and their CI (processor not recorded)",
+    "epyc-avx2": "AMD EPYC (sse4_2 avx avx2 fma), session 12",
+}
+#: sha256 of timeseries.csv of shipped scenarios, per machine: a refactor must keep them; a change
+#: of results must update them (on every machine it can be run on), saying why
 GOLDEN = {
-    "smoke": "d79e8d459cc0fb00d4595c7418013e7f7dae59ee5f1744f44a454986cf42bea7",
-    "linear-headwind5": "750b25c14753f19b3166e260ee6799ca5ce148c7a8330d408d7ffdfe67517493",
+    "smoke": {"sessions 1-11": "d79e8d459cc0fb00d4595c7418013e7f7dae59ee5f1744f44a454986cf42bea7",
+              "epyc-avx2": "bc3ee9bdb4ef2596f7080d8d9697b4fcd866a03d97aaf94a06267119936930e7"},
+    "linear-headwind5": {"sessions 1-11": "750b25c14753f19b3166e260ee6799ca5ce148c7a8330d408d7ffdfe67517493",
+                         "epyc-avx2": "893d215bf039e99a03787bede2fe112f59a7ad03ec41a005e280cca8abb556a6"},
 }
 
 
 @pytest.mark.parametrize("name", sorted(GOLDEN))
 def test_timeseries_is_byte_identical_to_the_golden_run(name, tmp_path):
+    """A run's bytes equal one known machine's: code that changes any cell matches neither."""
     harness.run(harness.load_scenario(name), out=tmp_path / name, figures=False)
     digest = hashlib.sha256((tmp_path / name / "timeseries.csv").read_bytes()).hexdigest()
-    assert digest == GOLDEN[name]
+    known = {d: machine for machine, d in GOLDEN[name].items()}
+    assert digest in known, (f"{name}: timeseries.csv sha256 {digest} is none of the golden runs' "
+                             f"({', '.join(MACHINES[m] for m in GOLDEN[name])}); this processor: "
+                             f"{_processor()}")
+
+
+def _processor() -> str:
+    from harness.experiment.provenance import provenance
+    return provenance()["cpu"]
