@@ -73,3 +73,51 @@ def test_without_a_measurement_the_plan_flies(monkeypatch):
     c.reset(CTX)
     monkeypatch.setattr(EstimateController, "step", lambda self, obs: -12.0)
     assert c.step(SimpleNamespace(measurement=None, elevator_deg=0.0)) == -12.0
+
+
+# ------------------------------------------------------------------ slope guard
+
+def _slope_guarded(plan_deg, thp_lo_deg, thp_hi_deg, gain=10.0, d0=0.5, view_gain=0.0, monkeypatch=None):
+    """The command when the plan gives ``plan_deg`` and the measured slope error
+    theta_p = y1 + y2 spans [thp_lo_deg, thp_hi_deg] (y2 = 1 deg +- 0.1 deg)."""
+    c = LandingMPCController(slope_guard_gain=gain, slope_guard_deg=d0, view_guard_gain=view_gain)
+    c.reset(CTX)
+    monkeypatch.setattr(EstimateController, "step", lambda self, obs: plan_deg)
+    th = Interval(0.9 * DEG, 1.1 * DEG)
+    y1 = Interval(thp_lo_deg * DEG - th.lo, thp_hi_deg * DEG - th.hi)
+    obs = SimpleNamespace(measurement={"y1": y1, "y2": th, "z": Interval(9.0, 11.0)}, elevator_deg=-5.0)
+    return c.step(obs), c.counters().get("slope_guard", 0)
+
+
+@pytest.mark.parametrize("lo, hi, want", [
+    (0.8, 0.9, -3.0),      # wholly 0.3 deg past 0.5 below the slope: 3 deg nose up
+    (1.5, 2.5, -10.0),     # the interval's near end counts: 1 deg past
+    (-2.0, -1.1, 6.0),     # above the slope, 0.6 deg past: 6 deg nose down
+])
+def test_off_the_slope_the_command_turns_back(lo, hi, want, monkeypatch):
+    got, n = _slope_guarded(12.0 if want < 0 else -12.0, lo, hi, monkeypatch=monkeypatch)
+    assert got == pytest.approx(want, rel=1e-9) and n == 1
+
+
+@pytest.mark.parametrize("lo, hi", [(0.3, 0.9), (-0.9, -0.2), (-0.4, 0.4)])
+def test_an_interval_that_reaches_the_allowed_band_leaves_the_plan(lo, hi, monkeypatch):
+    assert _slope_guarded(12.0, lo, hi, monkeypatch=monkeypatch) == (12.0, 0)
+    assert _slope_guarded(-12.0, lo, hi, monkeypatch=monkeypatch) == (-12.0, 0)
+
+
+def test_the_slope_guard_keeps_a_plan_already_turning_back_and_is_off_by_default(monkeypatch):
+    assert _slope_guarded(-12.0, 1.5, 2.5, monkeypatch=monkeypatch) == (-12.0, 0)   # more than -10
+    assert LandingMPCController().settings.slope_guard_gain == 0.0
+    assert _slope_guarded(12.0, 1.5, 2.5, gain=0.0, monkeypatch=monkeypatch) == (12.0, 0)
+
+
+def test_the_view_guard_acts_after_the_slope_guard(monkeypatch):
+    # above the slope the slope guard asks for nose down (+6 deg); a pitch 1 deg below the band
+    # asks the view guard for nose up (-3 deg), and the view guard wins
+    c = LandingMPCController(slope_guard_gain=10.0, view_guard_gain=3.0)
+    c.reset(CTX)
+    monkeypatch.setattr(EstimateController, "step", lambda self, obs: -12.0)
+    th = Interval(PITCH_MIN - 1.1 * DEG, PITCH_MIN - 0.9 * DEG)
+    y1 = Interval(-1.5 * DEG - th.lo, -1.1 * DEG - th.hi)
+    got = c.step(SimpleNamespace(measurement={"y1": y1, "y2": th, "z": Interval(9.0, 11.0)}, elevator_deg=0.0))
+    assert got == pytest.approx(-3.0) and c.counters()["slope_guard"] == 1 and c.counters()["view_guard"] == 1

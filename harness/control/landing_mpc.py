@@ -54,6 +54,11 @@ least ``g d`` from trim in the direction that brings it back (the elevator's sig
 physics, not the fit), counted ``view_guard``. On a wrong fit the plan drives the elevator
 to a limit and the soft rows, which hold on that fit's model, do not keep the runway in view.
 
+Slope guard (``slope_guard_gain``, off by default): the same kind of limit on the measured
+slope error ``theta_p = y1 + y2``: where its interval lies wholly ``d`` beyond
+``slope_guard_deg`` below (above) the slope, the command is at least ``g d`` nose-up
+(nose-down) of trim, counted ``slope_guard``; the view guard acts after it.
+
 Time-to-go schedule (``p_time_tgo_frac``, off by default): the P row's time constant is
 ``max(p_time_s, f T)`` at each plan frame, so far out the row weighs ``theta_p / f``.
 
@@ -124,6 +129,12 @@ class LandingMPCSettings(Settings):
         "the field-of-view margin at the image's bottom (top) edge, or the measured pitch d deg above "
         "(below) the pitch band, the command is at least g d nose-down (nose-up) of trim, whatever the "
         "plan: a model-free guard for fits that pitch the runway out of view"))
+    slope_guard_gain: float = setting(0.0, unit="deg/deg", lo=0, hi=100, doc=(
+        "0: off; g > 0: while the measured slope error theta_p = y1 + y2 (its interval) lies wholly "
+        "d deg beyond slope_guard_deg below (above) the slope, the command is at least g d nose-up "
+        "(nose-down) of trim, whatever the plan: a model-free guard for fits that fly away from the slope"))
+    slope_guard_deg: float = setting(0.5, unit="deg", lo=0, hi=10, doc=(
+        "slope error the slope guard allows (the paper's criterion is 0.5 deg)"))
     pitch_band: bool = setting(True, doc="soft pitch band over the plan")
     pitch_min_deg: float = setting(-4.0, unit="deg", lo=-30, hi=30, doc="pitch band, lower edge")
     pitch_max_deg: float = setting(10.0, unit="deg", lo=-30, hi=30, doc="pitch band, upper edge")
@@ -631,8 +642,35 @@ class LandingMPCController(EstimateController):
     def step(self, obs) -> float | None:
         """The plan's first input (:meth:`EstimateController.step`), then the view guard."""
         command = super().step(obs)
-        if self.settings.view_guard_gain > 0 and obs.measurement is not None:
-            return self._view_guarded(obs, command)
+        if obs.measurement is None:
+            return command
+        if self.settings.slope_guard_gain > 0:
+            command = self._slope_guarded(obs, command)
+        if self.settings.view_guard_gain > 0:
+            # last: keeping the runway in view comes before the slope
+            command = self._view_guarded(obs, command)
+        return command
+
+    def _slope_guarded(self, obs, command):
+        """``slope_guard_gain``: the command kept from flying away from the slope.
+
+        On a wrong fit (a wrong-signed pitch stiffness, say) the plan can hold the elevator
+        nose-down for seconds while the measured slope error grows below the slope. The guard
+        reads the measured intervals, not the model: where ``theta_p = y1 + y2`` lies wholly
+        ``d`` beyond ``slope_guard_deg`` below (above) the slope, the command is at least
+        ``g d`` nose-up (nose-down) of trim (positive elevator: nose down)."""
+        cfg = self.settings
+        g, d0 = cfg.slope_guard_gain, cfg.slope_guard_deg * DEG
+        m = obs.measurement
+        below = m["y1"].lo + m["y2"].lo - d0      # theta_p > 0: below the slope
+        above = -d0 - (m["y1"].hi + m["y2"].hi)
+        u = obs.elevator_deg if command is None else command
+        if below > 0 and u > -g * below / DEG:
+            self._count("slope_guard")
+            return -g * below / DEG
+        if above > 0 and u < g * above / DEG:
+            self._count("slope_guard")
+            return g * above / DEG
         return command
 
     def _view_guarded(self, obs, command):
