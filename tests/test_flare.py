@@ -181,11 +181,12 @@ def _descent(n=250, h0=9.0, sink=1.8, theta0=0.02, pitch_rate=0.004):
     ExpSinkSettings(hold_off_height_m=3.0, hold_off_pitch_deg=6.0),
     ExpSinkSettings(hold_off_height_m=2.0, hold_off_pitch_deg=12.0, theta_max_deg=8.0),   # floor capped at the max
 ])
-@pytest.mark.parametrize("limit_deg", [None, 2.0])
-def test_commands_follow_the_documented_laws(settings, limit_deg):
+@pytest.mark.parametrize("limit_deg, anti_windup", [(None, False), (2.0, False), (2.0, True)])
+def test_commands_follow_the_documented_laws(settings, limit_deg, anti_windup):
     frames = _descent()
-    f = _flare(limit_deg, **{k: getattr(settings, k) for k in settings.__dataclass_fields__})
-    want = reference(settings, frames, math.inf if limit_deg is None else limit_deg)
+    kw = {k: getattr(settings, k) for k in settings.__dataclass_fields__}
+    f = _flare(limit_deg, **{**kw, "elevator_anti_windup": anti_windup})
+    want = reference(settings, frames, limit_deg if anti_windup else math.inf)
     clipped_lo = clipped_hi = started = beyond = 0
     for (h_cam, theta, phase, e), (w_elev, w_log) in zip(frames, want):
         got = f.step(_obs(h_cam, theta, phase, e))
@@ -259,13 +260,14 @@ def test_hold_off_raises_the_lowest_pitch_near_the_ground():
     assert log["flare_theta_c_deg"] >= -2.0 + (1 - h / 2.0) * 7.0 - 1e-9
 
 
-def test_no_elevator_wind_up_while_the_loop_clips_the_flare():
-    """Pitch held far above the command: the elevator runs past the loop's limit and the pitch
-    integral stops there, so once the pitch falls below the command the elevator leaves the
-    limit within a frame (without the limit the integral winds on, and the elevator stays)."""
+def test_elevator_anti_windup_stops_the_pitch_integral_at_the_loops_limit():
+    """Pitch held far above the command: the elevator runs past the loop's limit. With
+    ``elevator_anti_windup`` the pitch integral stops there, so once the pitch falls below the
+    command the elevator leaves the limit within a frame; by default (and without a known
+    limit) the integral winds on, and the elevator stays."""
     runs = {}
-    for limit in (20.0, None):
-        f = _flare(limit, height_m=6.0)
+    for limit, on in ((20.0, True), (20.0, False), (None, True)):
+        f = _flare(limit, height_m=6.0, elevator_anti_windup=on)
         f.step(_obs(5.0 + 1.55, 0.0))                # take-over at pitch 0
         ints, cmds = [], []
         for _ in range(150):                          # nose 20 deg up: err_th ~ +10 deg or more
@@ -273,10 +275,12 @@ def test_no_elevator_wind_up_while_the_loop_clips_the_flare():
             ints.append(f.int_th)
         for _ in range(10):                           # then 10 deg below the command's floor
             cmds.append(f.step(_obs(5.0 + 1.55, -12 * DEG)))
-        runs[limit] = ints, cmds
-    ints, cmds = runs[20.0]
+        runs[limit, on] = ints, cmds
+    ints, cmds = runs[20.0, True]
     assert max(cmds[:150]) > 20.0                     # beyond the limit: the loop clips it
     assert ints[-100:] == [ints[-100]] * 100          # the integral stopped
     assert cmds[-1] < 0.0                             # nose-up elevator once the pitch is low
-    free_ints, free_cmds = runs[None]
-    assert free_ints[-1] > ints[-1] + 20.0 and free_cmds[-1] > 20.0
+    for free in ((20.0, False), (None, True)):
+        free_ints, free_cmds = runs[free]
+        assert free_ints[-1] > ints[-1] + 20.0 and free_cmds[-1] > 20.0, free
+    assert ExpSinkSettings().elevator_anti_windup is False

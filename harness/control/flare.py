@@ -22,9 +22,16 @@ tracked through pitch, elevator positive = nose down, degrees from trim::
                clipped to [theta_min_deg, theta_max_deg]; the integral is not taken in a frame
                whose unclipped command lies beyond a limit in the direction of the error
                (conditional integration, no wind-up at the limits)
-    elevator = e_start + k_th (theta - theta_c) + k_q q + k_ith int (theta - theta_c) dt,
-               the integral not taken in a frame whose command lies beyond the loop's flare
-               elevator limit (``flare.elevator_limit_deg``) in the direction of the error
+    elevator = e_start + k_th (theta - theta_c) + k_q q + k_ith int (theta - theta_c) dt;
+               with ``elevator_anti_windup`` (off by default) the integral is not taken in a
+               frame whose command lies beyond the loop's flare elevator limit
+               (``flare.elevator_limit_deg``) in the direction of the error
+
+The pitch loop's integral winds on while the loop clips the elevator at its limit (in about
+half of the envelope's flares, all of them steep arrivals that need full nose-up). Stopping it
+there (``elevator_anti_windup``, session 12) landed the same runs and touched down harder
+where the flare needs its full effort: the wound integral holds the elevator at full nose-up
+while the pitch is still rising to its command (an oracle run: 2.18 against 0.95 m/s).
 
 Below ``hold_off_height_m`` of gear height the lowest pitch commanded rises linearly
 from ``theta_min_deg`` to ``hold_off_pitch_deg`` at the ground (the hold-off): a fast
@@ -100,6 +107,9 @@ class ExpSinkSettings(Settings):
         "at the ground (0: no hold-off)"))
     hold_off_pitch_deg: float = setting(5.0, unit="deg", lo=-20, hi=20,
                                         doc="lowest pitch commanded at the ground when hold_off_height_m > 0")
+    elevator_anti_windup: bool = setting(False, doc=(
+        "stop the pitch loop's integral in a frame whose elevator command lies beyond the loop's "
+        "flare elevator limit in the error's direction (off: it winds on, module docstring)"))
     alpha: float = setting(0.3, lo=0, lo_open=True, hi=1, doc="height filter gain")
     beta: float = setting(0.03, lo=0, hi=1, doc="height filter rate gain")
     alpha_theta: float = setting(0.5, lo=0, lo_open=True, hi=1, doc="pitch filter gain")
@@ -132,7 +142,8 @@ class ExpSinkFlare:
         self.gear_dz_m = -ac.cg_height_on_ground_m - ac.camera_offset_z_m
         self.h_filter = AlphaBeta(self.dt, c.alpha, c.beta)
         self.th_filter = AlphaBeta(self.dt, c.alpha_theta, c.beta_theta)
-        # the loop clips the flare's commands here; unknown (nan): the integral is always taken
+        # the loop clips the flare's commands here (elevator_anti_windup); unknown: nan, so the
+        # integral is always taken
         self.elevator_limit_deg = float(getattr(context, "flare_elevator_limit_deg", float("nan")))
         self.started = False
         self.int_v = self.int_th = 0.0
@@ -179,11 +190,8 @@ class ExpSinkFlare:
         err_th = (th - th_c) / DEG
         e_fixed = self.e_start + c.k_th * err_th + c.k_q * q / DEG
         int_th = self.int_th + err_th * self.dt
-        # conditional integration again: while the loop clips the elevator at its limit the
-        # integral would wind on (to +-20 deg in about half the envelope's flares) and hold
-        # the elevator there after the pitch error has turned
         trial = e_fixed + c.k_ith * int_th
-        lim = self.elevator_limit_deg
+        lim = self.elevator_limit_deg if c.elevator_anti_windup else math.inf
         if not ((trial > lim and err_th > 0) or (trial < -lim and err_th < 0)):
             self.int_th = int_th
         self._log = {"flare_h_gear_m": h, "flare_vz_mps": vz, "flare_vz_ref_mps": vz_ref,
