@@ -640,7 +640,8 @@ class LandingMPCController(EstimateController):
                           prior=context.aircraft.linear_model)
 
     def step(self, obs) -> float | None:
-        """The plan's first input (:meth:`EstimateController.step`), then the view guard."""
+        """The plan's first input (:meth:`EstimateController.step`), then the slope guard
+        and the view guard."""
         command = super().step(obs)
         if obs.measurement is None:
             return command

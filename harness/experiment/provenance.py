@@ -42,8 +42,9 @@ def _cpu() -> str:
 
     The libraries' vectorized kernels (OpenBLAS picks one per processor at start-up) round
     differently on different processors, and a closed loop amplifies a last-bit difference:
-    the same scenario, code and library versions gave other envelope runs on an AMD EPYC
-    than on the machine of the committed sweeps (session 12), so a run folder names it."""
+    the same scenario and code gave other envelope runs on an AMD EPYC than on the machine of
+    the committed sweeps, with every numpy 2.4, scipy, clarabel and opencv release tried
+    (session 12), so a run folder names it."""
     model = flags = None
     try:
         with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as f:
