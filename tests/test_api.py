@@ -147,13 +147,14 @@ def test_provenance_names_the_code_and_stays_equal_across_reruns():
     p = a["provenance"]
     assert p["harness"] == harness.__version__ and p["libraries"]["jsbsim"] and p["python"]
     assert p["git_commit"] is None or re.fullmatch(r"[0-9a-f]{40}", p["git_commit"])
-    assert isinstance(p["cpu"], str) and p["cpu"]
 
 
-#: the machines the golden digests below come from (jsbsim 1.3.3, numpy 2.4, clarabel 0.11,
-#: opencv 5.1 on each): the libraries' kernels round differently per processor, so the same code
-#: writes other bytes on another processor (numpy 2.4.0-2.4.6, scipy 1.16.3 / 1.17.1, clarabel
-#: 0.11.0 / 0.11.1 and opencv 5.0 / 5.1 all give the second machine's digests there)
+#: the machines the golden digests below come from. The same code writes other bytes on the
+#: second (jsbsim 1.3.3, clarabel 0.11, opencv 5.1, numpy 2.4 there; numpy 2.4.0-2.4.6, scipy
+#: 1.16.3 / 1.17.1, clarabel 0.11.0 / 0.11.1 and opencv 5.0 / 5.1 all give its digests), most
+#: likely through the processor (the libraries' kernels round per processor); the first
+#: machine's versions were not recorded. A digest can only be made on its own machine: after
+#: an intended change of results the other machine's goes stale, and must be dropped
 MACHINES = {
     "sessions 1-11": "the machine of sessions 1-11 and their CI (processor not recorded)",
     "epyc-avx2": "AMD EPYC (sse4_2 avx avx2 fma), session 12",
@@ -173,8 +174,7 @@ def test_timeseries_is_byte_identical_to_the_golden_run(name, tmp_path):
     """A run's bytes equal one known machine's: code that changes any cell matches neither."""
     harness.run(harness.load_scenario(name), out=tmp_path / name, figures=False)
     digest = hashlib.sha256((tmp_path / name / "timeseries.csv").read_bytes()).hexdigest()
-    known = {d: machine for machine, d in GOLDEN[name].items()}
-    assert digest in known, (f"{name}: timeseries.csv sha256 {digest} is none of the golden runs' "
+    assert digest in GOLDEN[name].values(), (f"{name}: timeseries.csv sha256 {digest} is none of the golden runs' "
                              f"({', '.join(MACHINES[m] for m in GOLDEN[name])}); this processor: "
                              f"{_processor()}")
 

@@ -279,7 +279,7 @@ def test_elevator_anti_windup_stops_the_pitch_integral_at_the_loops_limit():
     ints, cmds = runs[20.0, True]
     assert max(cmds[:150]) > 20.0                     # beyond the limit: the loop clips it
     assert ints[-100:] == [ints[-100]] * 100          # the integral stopped
-    assert cmds[-1] < 0.0                             # nose-up elevator once the pitch is low
+    assert cmds[150] < 20.0 and cmds[-1] < 0.0        # off the limit at once, then nose-up
     for free in ((20.0, False), (None, True)):
         free_ints, free_cmds = runs[free]
         assert free_ints[-1] > ints[-1] + 20.0 and free_cmds[-1] > 20.0, free

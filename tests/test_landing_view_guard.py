@@ -77,20 +77,22 @@ def test_without_a_measurement_the_plan_flies(monkeypatch):
 
 # ------------------------------------------------------------------ slope guard
 
-def _slope_guarded(plan_deg, thp_lo_deg, thp_hi_deg, gain=10.0, d0=0.5, view_gain=0.0, monkeypatch=None):
-    """The command when the plan gives ``plan_deg`` and the measured slope error
-    theta_p = y1 + y2 spans [thp_lo_deg, thp_hi_deg] (y2 = 1 deg +- 0.1 deg)."""
+def _slope_guarded(plan_deg, thp_lo_deg, thp_hi_deg, gain=10.0, d0=0.5, view_gain=0.0, held_deg=-5.0,
+                   monkeypatch=None):
+    """The command when the plan gives ``plan_deg`` (None: hold ``held_deg``) and the measured
+    slope error theta_p = y1 + y2 spans [thp_lo_deg, thp_hi_deg] (y2 = 1 deg +- 0.1 deg)."""
     c = LandingMPCController(slope_guard_gain=gain, slope_guard_deg=d0, view_guard_gain=view_gain)
     c.reset(CTX)
     monkeypatch.setattr(EstimateController, "step", lambda self, obs: plan_deg)
     th = Interval(0.9 * DEG, 1.1 * DEG)
     y1 = Interval(thp_lo_deg * DEG - th.lo, thp_hi_deg * DEG - th.hi)
-    obs = SimpleNamespace(measurement={"y1": y1, "y2": th, "z": Interval(9.0, 11.0)}, elevator_deg=-5.0)
+    assert y1.lo < y1.hi
+    obs = SimpleNamespace(measurement={"y1": y1, "y2": th, "z": Interval(9.0, 11.0)}, elevator_deg=held_deg)
     return c.step(obs), c.counters().get("slope_guard", 0)
 
 
 @pytest.mark.parametrize("lo, hi, want", [
-    (0.8, 0.9, -3.0),      # wholly 0.3 deg past 0.5 below the slope: 3 deg nose up
+    (0.8, 1.2, -3.0),      # wholly 0.3 deg past 0.5 below the slope: 3 deg nose up
     (1.5, 2.5, -10.0),     # the interval's near end counts: 1 deg past
     (-2.0, -1.1, 6.0),     # above the slope, 0.6 deg past: 6 deg nose down
 ])
@@ -107,8 +109,16 @@ def test_an_interval_that_reaches_the_allowed_band_leaves_the_plan(lo, hi, monke
 
 def test_the_slope_guard_keeps_a_plan_already_turning_back_and_is_off_by_default(monkeypatch):
     assert _slope_guarded(-12.0, 1.5, 2.5, monkeypatch=monkeypatch) == (-12.0, 0)   # more than -10
+    assert _slope_guarded(12.0, -2.0, -1.1, monkeypatch=monkeypatch) == (12.0, 0)   # more than +6
     assert LandingMPCController().settings.slope_guard_gain == 0.0
     assert _slope_guarded(12.0, 1.5, 2.5, gain=0.0, monkeypatch=monkeypatch) == (12.0, 0)
+
+
+def test_a_held_command_is_slope_guarded_too(monkeypatch):
+    # the plan failed (None: hold the last command): held far enough nose-up, it stays held;
+    # held level, 1 deg past the band below the slope, the guard flies 10 deg nose up
+    assert _slope_guarded(None, 1.5, 2.5, held_deg=-12.0, monkeypatch=monkeypatch) == (None, 0)
+    assert _slope_guarded(None, 1.5, 2.5, held_deg=0.0, monkeypatch=monkeypatch) == (pytest.approx(-10.0), 1)
 
 
 def test_the_view_guard_acts_after_the_slope_guard(monkeypatch):

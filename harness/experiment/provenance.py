@@ -32,36 +32,54 @@ def _git(*args: str) -> str | None:
     return out.stdout.strip() if out.returncode == 0 else None
 
 
-#: processor features that decide which kernels the libraries run
-CPU_FEATURES = ("sse4_2", "avx", "avx2", "fma", "avx512f")
+#: processor features that decide which kernels the libraries run (x86 ``flags``; ARM
+#: ``Features``: asimd, sve)
+CPU_FEATURES = ("sse4_2", "avx", "avx2", "fma", "avx512f", "asimd", "sve")
+#: /proc/cpuinfo fields that name the processor (x86, then ARM)
+CPU_ID_KEYS = ("model name", "vendor_id", "cpu family", "model", "stepping",
+               "CPU implementer", "CPU part", "CPU variant")
 
 
-def _cpu() -> str:
-    """The processor's model name and which of :data:`CPU_FEATURES` it has (Linux:
-    /proc/cpuinfo), else ``platform.processor()``.
+def cpu_description(cpuinfo: str | None) -> str:
+    """The processor named from the text of /proc/cpuinfo (its first processor's block):
+    the fields of :data:`CPU_ID_KEYS` it has, then which of :data:`CPU_FEATURES` it has
+    ("features unknown" without a ``flags`` or ``Features`` line); "unknown" for None or a
+    text naming nothing.
 
     The libraries' vectorized kernels (OpenBLAS picks one per processor at start-up) round
     differently on different processors, and a closed loop amplifies a last-bit difference:
-    the same scenario and code gave other envelope runs on an AMD EPYC than on the machine of
-    the committed sweeps, with every numpy 2.4, scipy, clarabel and opencv release tried
-    (session 12), so a run folder names it."""
-    model = flags = None
+    the same scenario and code gave other envelope runs on session 12's AMD EPYC than on the
+    machine of the committed sweeps, with every numpy 2.4, scipy, clarabel and opencv release
+    tried, so a run folder names its processor."""
+    fields: dict[str, str] = {}
+    for line in (cpuinfo or "").splitlines():
+        key, sep, value = line.partition(":")
+        key = key.strip()
+        if not sep:
+            if fields and not key:
+                break                   # the first processor's block ends at a blank line
+            continue
+        fields.setdefault(key, value.strip())
+    ident = [f"{k}: {fields[k]}" if k != "model name" else fields[k] for k in CPU_ID_KEYS if fields.get(k)]
+    if not ident:
+        return "unknown"
+    flags = fields.get("flags", fields.get("Features"))
+    if flags is None:
+        return f"{', '.join(ident)} (features unknown)"
+    have = [name for name in CPU_FEATURES if name in flags.split()]
+    return f"{', '.join(ident)} ({' '.join(have) or 'none of ' + ' '.join(CPU_FEATURES)})"
+
+
+def _cpu() -> str:
     try:
         with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as f:
-            for line in f:
-                key, _, value = line.partition(":")
-                if key.strip() == "model name" and model is None:
-                    model = value.strip()
-                elif key.strip() == "flags" and flags is None:
-                    flags = set(value.split())
-                if model is not None and flags is not None:
-                    break
+            text = f.read(1_000_000)
     except OSError:
-        pass
-    if model is None:
-        return platform.processor() or "unknown"
-    have = [name for name in CPU_FEATURES if name in (flags or ())]
-    return f"{model} ({' '.join(have) or 'none of ' + ' '.join(CPU_FEATURES)})"
+        text = None
+    described = cpu_description(text)
+    if described == "unknown" and platform.processor():
+        return platform.processor()
+    return described
 
 
 @functools.lru_cache(maxsize=1)
