@@ -15,6 +15,7 @@ import pytest
 import harness
 from harness.cli import main
 from harness.config import AircraftConfig
+from harness.experiment.provenance import provenance
 from harness.experiment import metrics
 from harness.experiment.scenario import keys_markdown, load_scenario, load_yaml_mapping
 from harness.experiment.storage import read_csv
@@ -176,9 +177,4 @@ def test_timeseries_is_byte_identical_to_the_golden_run(name, tmp_path):
     digest = hashlib.sha256((tmp_path / name / "timeseries.csv").read_bytes()).hexdigest()
     assert digest in GOLDEN[name].values(), (f"{name}: timeseries.csv sha256 {digest} is none of the golden runs' "
                              f"({', '.join(MACHINES[m] for m in GOLDEN[name])}); this processor: "
-                             f"{_processor()}")
-
-
-def _processor() -> str:
-    from harness.experiment.provenance import provenance
-    return provenance()["cpu"]
+                             f"{provenance()['cpu']}")
