@@ -57,7 +57,8 @@ to a limit and the soft rows, which hold on that fit's model, do not keep the ru
 Slope guard (``slope_guard_gain``, off by default): the same kind of limit on the measured
 slope error ``theta_p = y1 + y2``: where its interval lies wholly ``d`` beyond
 ``slope_guard_deg`` below (above) the slope, the command is at least ``g d`` nose-up
-(nose-down) of trim, counted ``slope_guard``; the view guard acts after it.
+(nose-down) of trim, counted ``slope_guard``, from
+``slope_guard_after_s`` after the controller's first step; the view guard acts after it.
 
 Time-to-go schedule (``p_time_tgo_frac``, off by default): the P row's time constant is
 ``max(p_time_s, f T)`` at each plan frame, so far out the row weighs ``theta_p / f``.
@@ -135,6 +136,9 @@ class LandingMPCSettings(Settings):
         "(nose-down) of trim, whatever the plan: a model-free guard for fits that fly away from the slope"))
     slope_guard_deg: float = setting(0.5, unit="deg", lo=0, hi=10, doc=(
         "slope error the slope guard allows (the paper's criterion is 0.5 deg)"))
+    slope_guard_after_s: float = setting(0.0, unit="s", lo=0, hi=60, doc=(
+        "the slope guard waits this long after the controller's first step before it acts (the paper's "
+        "criterion allows 2 s to converge from the excitation's offset)"))
     pitch_band: bool = setting(True, doc="soft pitch band over the plan")
     pitch_min_deg: float = setting(-4.0, unit="deg", lo=-30, hi=30, doc="pitch band, lower edge")
     pitch_max_deg: float = setting(10.0, unit="deg", lo=-30, hi=30, doc="pitch band, upper edge")
@@ -632,9 +636,12 @@ class LandingMPCController(EstimateController):
     def __init__(self, **settings):
         super().__init__(**settings)
         self._history = OutputHistory(self.settings.state_smoothing_frames)
+        #: time [s] of the first step since reset (slope_guard_after_s)
+        self._first_t: float | None = None
 
     def _solver(self, context) -> LandingMPC:
         self._history.clear()
+        self._first_t = None
         return LandingMPC(self.settings, context.frame_period_s, context.elevator_limit_deg,
                           context.camera.vfov_deg, context.glide_slope.gamma_r_rad,
                           prior=context.aircraft.linear_model)
@@ -643,9 +650,12 @@ class LandingMPCController(EstimateController):
         """The plan's first input (:meth:`EstimateController.step`), then the slope guard
         and the view guard."""
         command = super().step(obs)
+        if self._first_t is None:
+            self._first_t = obs.t
         if obs.measurement is None:
             return command
-        if self.settings.slope_guard_gain > 0:
+        if (self.settings.slope_guard_gain > 0
+                and obs.t - self._first_t >= self.settings.slope_guard_after_s):
             command = self._slope_guarded(obs, command)
         if self.settings.view_guard_gain > 0:
             # last: keeping the runway in view comes before the slope
