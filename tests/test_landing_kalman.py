@@ -86,7 +86,7 @@ def test_a_frame_not_stepped_restarts_the_filter_and_is_counted():
 def test_filter_off_plans_on_the_estimate_and_on_restarts_too():
     """On a (re)start the plan is the unfiltered one's, bit for bit."""
     on = LandingMPC(LandingMPCSettings(kalman_theta_noise_deg=0.05), TAU, 12.0, 24.0, GAMMA)
-    off = LandingMPC(LandingMPCSettings(), TAU, 12.0, 24.0, GAMMA)
+    off = LandingMPC(LandingMPCSettings(kalman_theta_noise_deg=0.0), TAU, 12.0, 24.0, GAMMA)
     args = (200, P, (0.5 * DEG, 0.4 * DEG), (P.theta_0, P.theta_0 + 0.2 * DEG), 0.03)
     r_on, r_off = on.step(*args, measured=((0.4 * DEG, P.theta_0), (1e-3, 1e-3))), off.step(*args)
     assert np.array_equal(r_on.planned_u_rad, r_off.planned_u_rad)
@@ -121,7 +121,7 @@ def test_controller_passes_the_interval_centres_and_widths():
     assert centre == pytest.approx((-0.0085 + 0.022, 0.022), rel=1e-12)
     assert sd == pytest.approx((0.007 / math.sqrt(12), 0.004 / math.sqrt(12)), rel=1e-12)
     assert c._step_options(SimpleNamespace(measurement=None)) == {"measured": None}
-    plain = LandingMPCController()
+    plain = LandingMPCController(kalman_theta_noise_deg=0.0)
     plain.reset(ctx)
     assert plain._step_options(SimpleNamespace(measurement=m)) == {}
 
@@ -164,7 +164,10 @@ def test_a_path_bias_state_removes_the_drift_of_a_wrong_path_model():
     assert errs[0.5][0] < 0.3 * errs[0.0][0] and errs[0.5][1] < 0.5 * errs[0.0][1]
 
 
-def test_the_bias_state_is_off_by_default():
+def test_the_filter_and_its_bias_state_are_on_by_default_and_off_at_zero():
     assert OutputKalman(TAU, 1e-5, 1e-4).n == 4 and OutputKalman(TAU, 1e-5, 1e-4, 1e-3).n == 5
-    mpc = LandingMPC(LandingMPCSettings(kalman_theta_noise_deg=0.05), TAU, 12.0, 24.0, GAMMA)
-    assert mpc.kalman.n == 4
+    mpc = LandingMPC(LandingMPCSettings(), TAU, 12.0, 24.0, GAMMA)
+    assert mpc.kalman.n == 5 and mpc.kalman.bias_var == pytest.approx((1.0 * DEG) ** 2, rel=1e-12)
+    assert mpc.kalman.Q[3, 3] == pytest.approx((0.05 * DEG) ** 2, rel=1e-12)
+    assert LandingMPC(LandingMPCSettings(kalman_path_bias_deg=0.0), TAU, 12.0, 24.0, GAMMA).kalman.n == 4
+    assert LandingMPC(LandingMPCSettings(kalman_theta_noise_deg=0.0), TAU, 12.0, 24.0, GAMMA).kalman is None

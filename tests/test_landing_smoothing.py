@@ -88,7 +88,7 @@ def test_output_history_matches_polyfit_and_cuts_the_rate_noise():
 def test_controller_smooths_only_estimated_consecutive_states():
     ctx = SimpleNamespace(frame_period_s=TAU, elevator_limit_deg=12.0, camera=SimpleNamespace(vfov_deg=24.0),
                           glide_slope=SimpleNamespace(gamma_r_rad=GAMMA), aircraft=SimpleNamespace(linear_model=P))
-    c = LandingMPCController(state_smoothing_frames=4)
+    c = LandingMPCController(state_smoothing_frames=4, kalman_theta_noise_deg=0.0)
     c.reset(ctx)
     seen = []
     for j in range(10, 16):
@@ -102,5 +102,5 @@ def test_controller_smooths_only_estimated_consecutive_states():
 
 @pytest.mark.parametrize("frames", [1, 2, 3])
 def test_state_smoothing_needs_at_least_four_frames(frames):
-    with pytest.raises(ConfigError, match="state_smoothing_frames"):
-        LandingMPCSettings(state_smoothing_frames=frames)
+    with pytest.raises(ConfigError, match="must be 0 .off. or at least 4"):
+        LandingMPCSettings(state_smoothing_frames=frames, kalman_theta_noise_deg=0.0)

@@ -90,7 +90,8 @@ def _slope_guarded(plan_deg, thp_lo_deg, thp_hi_deg, gain=10.0, d0=0.5, view_gai
                    monkeypatch=None):
     """The command when the plan gives ``plan_deg`` (None: hold ``held_deg``) and the measured
     slope error spans [thp_lo_deg, thp_hi_deg] (:func:`_slope_obs`)."""
-    c = LandingMPCController(slope_guard_gain=gain, slope_guard_deg=d0, view_guard_gain=view_gain)
+    c = LandingMPCController(slope_guard_gain=gain, slope_guard_deg=d0, view_guard_gain=view_gain,
+                             slope_guard_after_s=0.0)
     c.reset(CTX)
     monkeypatch.setattr(EstimateController, "step", lambda self, obs: plan_deg)
     return c.step(_slope_obs(thp_lo_deg, thp_hi_deg, held_deg=held_deg)), c.counters().get("slope_guard", 0)
@@ -112,10 +113,11 @@ def test_an_interval_that_reaches_the_allowed_band_leaves_the_plan(lo, hi, monke
     assert _slope_guarded(-12.0, lo, hi, monkeypatch=monkeypatch) == (-12.0, 0)
 
 
-def test_the_slope_guard_keeps_a_plan_already_turning_back_and_is_off_by_default(monkeypatch):
+def test_the_slope_guard_keeps_a_plan_already_turning_back_and_is_on_by_default(monkeypatch):
     assert _slope_guarded(-12.0, 1.5, 2.5, monkeypatch=monkeypatch) == (-12.0, 0)   # more than -10
     assert _slope_guarded(12.0, -2.0, -1.1, monkeypatch=monkeypatch) == (12.0, 0)   # more than +6
-    assert LandingMPCController().settings.slope_guard_gain == 0.0
+    defaults = LandingMPCController().settings
+    assert (defaults.slope_guard_gain, defaults.slope_guard_deg, defaults.slope_guard_after_s) == (10.0, 0.5, 2.0)
     assert _slope_guarded(12.0, 1.5, 2.5, gain=0.0, monkeypatch=monkeypatch) == (12.0, 0)
 
 
@@ -129,7 +131,7 @@ def test_a_held_command_is_slope_guarded_too(monkeypatch):
 def test_the_view_guard_acts_after_the_slope_guard(monkeypatch):
     # above the slope the slope guard asks for nose down (+6 deg); a pitch 1 deg below the band
     # asks the view guard for nose up (-3 deg), and the view guard wins
-    c = LandingMPCController(slope_guard_gain=10.0, view_guard_gain=3.0)
+    c = LandingMPCController(slope_guard_gain=10.0, view_guard_gain=3.0, slope_guard_after_s=0.0)
     c.reset(CTX)
     monkeypatch.setattr(EstimateController, "step", lambda self, obs: -12.0)
     th = Interval(PITCH_MIN - 1.1 * DEG, PITCH_MIN - 0.9 * DEG)

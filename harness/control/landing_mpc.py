@@ -54,11 +54,12 @@ least ``g d`` from trim in the direction that brings it back (the elevator's sig
 physics, not the fit), counted ``view_guard``. On a wrong fit the plan drives the elevator
 to a limit and the soft rows, which hold on that fit's model, do not keep the runway in view.
 
-Slope guard (``slope_guard_gain``, off by default): the same kind of limit on the measured
-slope error ``theta_p = y1 + y2``: where its interval lies wholly ``d`` beyond
+Slope guard (``slope_guard_gain``, 10 by default; 0: off): the same kind of limit on the
+measured slope error ``theta_p = y1 + y2``: where its interval lies wholly ``d`` beyond
 ``slope_guard_deg`` below (above) the slope, the command is at least ``g d`` nose-up
-(nose-down) of trim, counted ``slope_guard``, from
-``slope_guard_after_s`` after the controller's first step; the view guard acts after it.
+(nose-down) of trim, counted ``slope_guard``, from ``slope_guard_after_s`` (2 s by default,
+the paper's criterion's own allowance) after the controller's first step; the view guard
+acts after it.
 
 Time-to-go schedule (``p_time_tgo_frac``, off by default): the P row's time constant is
 ``max(p_time_s, f T)`` at each plan frame, so far out the row weighs ``theta_p / f``.
@@ -70,7 +71,8 @@ through the last M frames' output estimates (:class:`OutputHistory`) instead of 
 two, whose difference carries each estimate's error times ``sqrt(2) / tau`` into the
 pitch rate.
 
-Kalman state filter (``kalman_theta_noise_deg``, off by default; :class:`OutputKalman`): the
+Kalman state filter (``kalman_theta_noise_deg``, 0.05 by default, with the path bias
+``kalman_path_bias_deg`` 1; 0: off; :class:`OutputKalman`): the
 state's outputs are filtered on the plan's own guarded model, the elevator's effect
 predicted, on the centres of each frame's intervals (their widths as the measurement noise),
 not the estimator's outputs. Besides the pitch
@@ -130,13 +132,13 @@ class LandingMPCSettings(Settings):
         "the field-of-view margin at the image's bottom (top) edge, or the measured pitch d deg above "
         "(below) the pitch band, the command is at least g d nose-down (nose-up) of trim, whatever the "
         "plan: a model-free guard for fits that pitch the runway out of view"))
-    slope_guard_gain: float = setting(0.0, unit="deg/deg", lo=0, hi=100, doc=(
+    slope_guard_gain: float = setting(10.0, unit="deg/deg", lo=0, hi=100, doc=(
         "0: off; g > 0: while the measured slope error theta_p = y1 + y2 (its interval) lies wholly "
         "d deg beyond slope_guard_deg below (above) the slope, the command is at least g d nose-up "
         "(nose-down) of trim, whatever the plan: a model-free guard for fits that fly away from the slope"))
     slope_guard_deg: float = setting(0.5, unit="deg", lo=0, hi=10, doc=(
         "slope error the slope guard allows (the paper's criterion is 0.5 deg)"))
-    slope_guard_after_s: float = setting(0.0, unit="s", lo=0, hi=60, doc=(
+    slope_guard_after_s: float = setting(2.0, unit="s", lo=0, hi=60, doc=(
         "the slope guard waits this long after the controller's first step before it acts (the paper's "
         "criterion allows 2 s to converge from the excitation's offset)"))
     pitch_band: bool = setting(True, doc="soft pitch band over the plan")
@@ -165,12 +167,12 @@ class LandingMPCSettings(Settings):
     state_smoothing_frames: int = setting(0, unit="frames", lo=0, hi=200, doc=(
         "0: off; M >= 4: the state's outputs at k - 1 and k from a least-squares quadratic "
         "through the last M frames' output estimates (the pitch rate is their difference / tau)"))
-    kalman_theta_noise_deg: float = setting(0.0, unit="deg", lo=0, hi=5, doc=(
+    kalman_theta_noise_deg: float = setting(0.05, unit="deg", lo=0, hi=5, doc=(
         "0: off; s > 0: the state's outputs from a Kalman filter on the plan's own (guarded) model, "
         "process noise s on theta per frame, measuring the intervals' centres (their widths as the noise)"))
     kalman_theta_p_noise_deg: float = setting(5e-4, unit="deg", lo=0, hi=5, doc=(
         "the Kalman filter's process noise on theta_p per frame (with kalman_theta_noise_deg > 0)"))
-    kalman_path_bias_deg: float = setting(0.0, unit="deg", lo=0, hi=10, doc=(
+    kalman_path_bias_deg: float = setting(1.0, unit="deg", lo=0, hi=10, doc=(
         "0: none; b > 0: the Kalman filter also estimates a constant error of the plan model's "
         "flight-path angle theta_v (prior standard deviation b), so a wrong path model does not bias theta_p"))
 
