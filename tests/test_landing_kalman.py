@@ -127,8 +127,10 @@ def test_controller_passes_the_interval_centres_and_widths():
 
 
 def test_one_state_filter_at_a_time():
-    with pytest.raises(ConfigError, match="kalman_theta_noise_deg"):
-        LandingMPCSettings(kalman_theta_noise_deg=0.05, state_smoothing_frames=8)
+    # the filter is on by default: smoothing alone names the key that turns it off
+    with pytest.raises(ConfigError, match=r"state_smoothing_frames: 8 needs kalman_theta_noise_deg: 0"):
+        LandingMPCSettings(state_smoothing_frames=8)
+    assert LandingMPCSettings(state_smoothing_frames=8, kalman_theta_noise_deg=0.0).state_smoothing_frames == 8
 
 
 def test_a_path_bias_state_removes_the_drift_of_a_wrong_path_model():

@@ -28,11 +28,11 @@ PITCH_MIN, PITCH_MAX = -4.0 * DEG, 10.0 * DEG
 def _guarded(plan_deg, y1, theta, gain=3.0, monkeypatch=None):
     """The controller's command when its plan gives ``plan_deg`` (None: hold) and the
     measured intervals are centred on ``y1``, ``theta`` [rad]."""
-    c = LandingMPCController(view_guard_gain=gain)
+    c = LandingMPCController(view_guard_gain=gain, slope_guard_gain=0.0)
     c.reset(CTX)
     monkeypatch.setattr(EstimateController, "step", lambda self, obs: plan_deg)
     m = {"y1": Interval(y1 - 1e-3, y1 + 1e-3), "y2": Interval(theta - 2e-3, theta + 2e-3), "z": Interval(9.0, 11.0)}
-    obs = SimpleNamespace(t=0.0, measurement=m, elevator_deg=-5.0)
+    obs = SimpleNamespace(k=0, measurement=m, elevator_deg=-5.0)
     return c.step(obs), c.counters().get("view_guard", 0)
 
 
@@ -69,21 +69,21 @@ def test_on_by_default_and_off_at_zero(monkeypatch):
 
 
 def test_without_a_measurement_the_plan_flies(monkeypatch):
-    c = LandingMPCController(view_guard_gain=3.0)
+    c = LandingMPCController(view_guard_gain=3.0, slope_guard_gain=0.0)
     c.reset(CTX)
     monkeypatch.setattr(EstimateController, "step", lambda self, obs: -12.0)
-    assert c.step(SimpleNamespace(t=0.0, measurement=None, elevator_deg=0.0)) == -12.0
+    assert c.step(SimpleNamespace(k=0, measurement=None, elevator_deg=0.0)) == -12.0
 
 
 # ------------------------------------------------------------------ slope guard
 
-def _slope_obs(thp_lo_deg, thp_hi_deg, t=0.0, held_deg=-5.0):
-    """An observation at ``t`` whose measured slope error theta_p = y1 + y2 spans
+def _slope_obs(thp_lo_deg, thp_hi_deg, k=0, held_deg=-5.0):
+    """An observation at frame ``k`` whose measured slope error theta_p = y1 + y2 spans
     [thp_lo_deg, thp_hi_deg] (y2 = 1 deg +- 0.1 deg), the last command ``held_deg``."""
     th = Interval(0.9 * DEG, 1.1 * DEG)
     y1 = Interval(thp_lo_deg * DEG - th.lo, thp_hi_deg * DEG - th.hi)
     assert y1.lo < y1.hi
-    return SimpleNamespace(t=t, measurement={"y1": y1, "y2": th, "z": Interval(9.0, 11.0)}, elevator_deg=held_deg)
+    return SimpleNamespace(k=k, measurement={"y1": y1, "y2": th, "z": Interval(9.0, 11.0)}, elevator_deg=held_deg)
 
 
 def _slope_guarded(plan_deg, thp_lo_deg, thp_hi_deg, gain=10.0, d0=0.5, view_gain=0.0, held_deg=-5.0,
@@ -136,18 +136,22 @@ def test_the_view_guard_acts_after_the_slope_guard(monkeypatch):
     monkeypatch.setattr(EstimateController, "step", lambda self, obs: -12.0)
     th = Interval(PITCH_MIN - 1.1 * DEG, PITCH_MIN - 0.9 * DEG)
     y1 = Interval(-1.5 * DEG - th.lo, -1.1 * DEG - th.hi)
-    got = c.step(SimpleNamespace(t=0.0, measurement={"y1": y1, "y2": th, "z": Interval(9.0, 11.0)}, elevator_deg=0.0))
+    got = c.step(SimpleNamespace(k=0, measurement={"y1": y1, "y2": th, "z": Interval(9.0, 11.0)}, elevator_deg=0.0))
     assert got == pytest.approx(-3.0) and c.counters()["slope_guard"] == 1 and c.counters()["view_guard"] == 1
 
 
 def test_the_slope_guard_waits_its_delay_after_the_first_step_and_again_after_a_reset(monkeypatch):
-    # slope_guard_after_s = 2: steps at t = 5.0 (the first), 6.9 and 7.0 s, 1 deg past the band
-    # below the slope; the guard flies only from 7.0 s, 2 s after the first step
+    # slope_guard_after_s = 2 s = 100 frames of TAU. The first step (frame 105) has no
+    # measurement and still starts the delay; 1 deg past the band below the slope, the guard
+    # flies from frame 205, not at 204. (205 - 105) * TAU in floating point is a rounding
+    # under 2 s: the delay is counted in frames.
+    assert 205 * TAU - 105 * TAU < 2.0
     c = LandingMPCController(slope_guard_gain=10.0, slope_guard_after_s=2.0, view_guard_gain=0.0)
     c.reset(CTX)
     monkeypatch.setattr(EstimateController, "step", lambda self, obs: 12.0)
-    got = [c.step(_slope_obs(1.5, 2.5, t=t)) for t in (5.0, 6.9, 7.0)]
-    assert got[:2] == [12.0, 12.0] and got[2] == pytest.approx(-10.0)
+    assert c.step(SimpleNamespace(k=105, measurement=None, elevator_deg=0.0)) == 12.0
+    got = [c.step(_slope_obs(1.5, 2.5, k=k)) for k in (204, 205)]
+    assert got[0] == 12.0 and got[1] == pytest.approx(-10.0)
     assert c.counters()["slope_guard"] == 1
     c.reset(CTX)   # a new run: its first step starts the delay again
-    assert [c.step(_slope_obs(1.5, 2.5, t=t)) for t in (7.0, 8.9)] == [12.0, 12.0]
+    assert [c.step(_slope_obs(1.5, 2.5, k=k)) for k in (205, 304)] == [12.0, 12.0]

@@ -166,7 +166,8 @@ class LandingMPCSettings(Settings):
         "identified parameters after the plausibility guard (t_f is the latest estimate's)"))
     state_smoothing_frames: int = setting(0, unit="frames", lo=0, hi=200, doc=(
         "0: off; M >= 4: the state's outputs at k - 1 and k from a least-squares quadratic "
-        "through the last M frames' output estimates (the pitch rate is their difference / tau)"))
+        "through the last M frames' output estimates (the pitch rate is their difference / tau); "
+        "needs kalman_theta_noise_deg: 0"))
     kalman_theta_noise_deg: float = setting(0.05, unit="deg", lo=0, hi=5, doc=(
         "0: off; s > 0: the state's outputs from a Kalman filter on the plan's own (guarded) model, "
         "process noise s on theta per frame, measuring the intervals' centres (their widths as the noise)"))
@@ -188,8 +189,9 @@ class LandingMPCSettings(Settings):
             out.append(f"state_smoothing_frames: {self.state_smoothing_frames!r} must be 0 (off) or at least 4 "
                        "(a quadratic through 3 frames is no smoothing)")
         if self.state_smoothing_frames and self.kalman_theta_noise_deg > 0:
-            out.append(f"kalman_theta_noise_deg: {self.kalman_theta_noise_deg!r} and state_smoothing_frames "
-                       f"{self.state_smoothing_frames!r} are two state filters: set one of them to 0")
+            out.append(f"state_smoothing_frames: {self.state_smoothing_frames!r} needs kalman_theta_noise_deg: 0 "
+                       f"(the Kalman state filter, on at {self.kalman_theta_noise_deg!r}, 0.05 by default, "
+                       "is the other state filter)")
         return out
 
 
@@ -638,12 +640,12 @@ class LandingMPCController(EstimateController):
     def __init__(self, **settings):
         super().__init__(**settings)
         self._history = OutputHistory(self.settings.state_smoothing_frames)
-        #: time [s] of the first step since reset (slope_guard_after_s)
-        self._first_t: float | None = None
+        #: frame of the first step since reset (slope_guard_after_s)
+        self._first_k: int | None = None
 
     def _solver(self, context) -> LandingMPC:
         self._history.clear()
-        self._first_t = None
+        self._first_k = None
         return LandingMPC(self.settings, context.frame_period_s, context.elevator_limit_deg,
                           context.camera.vfov_deg, context.glide_slope.gamma_r_rad,
                           prior=context.aircraft.linear_model)
@@ -652,12 +654,13 @@ class LandingMPCController(EstimateController):
         """The plan's first input (:meth:`EstimateController.step`), then the slope guard
         and the view guard."""
         command = super().step(obs)
-        if self._first_t is None:
-            self._first_t = obs.t
+        if self._first_k is None:
+            self._first_k = obs.k
         if obs.measurement is None:
             return command
-        if (self.settings.slope_guard_gain > 0
-                and obs.t - self._first_t >= self.settings.slope_guard_after_s):
+        # the delay in frames: a difference of two k * tau times can fall a rounding short
+        delay_frames = round(self.settings.slope_guard_after_s / self._mpc.tau)
+        if self.settings.slope_guard_gain > 0 and obs.k - self._first_k >= delay_frames:
             command = self._slope_guarded(obs, command)
         if self.settings.view_guard_gain > 0:
             # last: keeping the runway in view comes before the slope
