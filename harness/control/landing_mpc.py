@@ -640,12 +640,16 @@ class LandingMPCController(EstimateController):
     def __init__(self, **settings):
         super().__init__(**settings)
         self._history = OutputHistory(self.settings.state_smoothing_frames)
-        #: frame of the first step since reset (slope_guard_after_s)
+        #: frame of the first step since reset, and the slope guard's delay in frames
+        #: (slope_guard_after_s; in frames because a difference of two k * tau times can fall
+        #: a rounding short)
         self._first_k: int | None = None
+        self._slope_delay_frames = 0
 
     def _solver(self, context) -> LandingMPC:
         self._history.clear()
         self._first_k = None
+        self._slope_delay_frames = round(self.settings.slope_guard_after_s / context.frame_period_s)
         return LandingMPC(self.settings, context.frame_period_s, context.elevator_limit_deg,
                           context.camera.vfov_deg, context.glide_slope.gamma_r_rad,
                           prior=context.aircraft.linear_model)
@@ -658,9 +662,7 @@ class LandingMPCController(EstimateController):
             self._first_k = obs.k
         if obs.measurement is None:
             return command
-        # the delay in frames: a difference of two k * tau times can fall a rounding short
-        delay_frames = round(self.settings.slope_guard_after_s / self._mpc.tau)
-        if self.settings.slope_guard_gain > 0 and obs.k - self._first_k >= delay_frames:
+        if self.settings.slope_guard_gain > 0 and obs.k - self._first_k >= self._slope_delay_frames:
             command = self._slope_guarded(obs, command)
         if self.settings.view_guard_gain > 0:
             # last: keeping the runway in view comes before the slope
