@@ -811,6 +811,61 @@ def figure_trajectory(runs: list[RunData], path: Path, title: str) -> Path:
     return _save_fig(fig, path)
 
 
+def figure_landing(runs: list[RunData], path: Path, title: str) -> Path:
+    """The landing compared: the path's last part against the slope, pitch, elevator and sink.
+
+    One colour per run; contact marked on the path, the MPC's engagement (dotted),
+    disengagement (dash-dot) and the flare's start (dashed) on the time panels."""
+    fig = Figure(figsize=(16.0, 9.0), dpi=DPI, layout="constrained")
+    fig.suptitle(title, fontsize=14)
+    ax_path, ax_pitch, ax_el, ax_sink = fig.subplots(2, 2).ravel()
+    ratio = runs[0].scenario.glide_slope.ratio
+    ends = [r.summary.get("touchdown_x_m") for r in runs]
+    x_hi = max([0.0] + [float(x) for x in ends if x is not None]) + 50.0
+    x_lo = min([-150.0] + [float(r.summary["x_at_disengage_m"]) - 50.0 for r in runs
+                           if r.summary.get("x_at_disengage_m") is not None])
+    xs = np.linspace(x_lo, 0.0, 50)
+    ax_path.plot(xs, -xs / ratio, "k:", lw=1.6, label=f"glide slope 1:{ratio:g}")
+    ax_path.axhline(0.0, color="0.3", lw=1.0)
+    ax_path.axvline(0.0, color="0.4", lw=0.8)
+    t_end = max((float(np.nanmax(r.t)) for r in runs if len(r.t)), default=1.0)
+    for r in runs:
+        px, pz = r.col("px_m"), r.col("pz_m")
+        m = (px >= x_lo) & (px <= x_hi)
+        ax_path.plot(px[m], pz[m], lw=1.8, color=r.color, label=r.label)
+        td = r.summary.get("touchdown_x_m")
+        if td is not None:
+            ax_path.plot([td], [0.0], marker="v", ms=10, color=r.color, ls="none")
+        phase = r.cols.get("phase", np.array([""] * len(r.t), dtype=object))
+        flare_t = r.t[phase == "flare"]
+        marks = [(r.summary.get("engage_t_s"), ":"), (r.summary.get("disengage_t_s"), "-."),
+                 (float(flare_t[0]) if len(flare_t) else None, "--")]
+        for ax, y in ((ax_pitch, r.col("theta_rad") * 180.0 / math.pi), (ax_el, r.col("elevator_deg")),
+                      (ax_sink, -r.col("vz_mps"))):
+            ax.plot(r.t, y, lw=1.6, color=r.color, drawstyle=("steps-post" if ax is ax_el else "default"))
+            for tv, ls in marks:
+                if tv is not None:
+                    ax.axvline(tv, color=r.color, ls=ls, lw=1.0)
+    lim = runs[0].scenario.controller.elevator_limit_deg
+    for v in (lim, -lim):
+        ax_el.axhline(v, color="0.5", ls="--", lw=0.8)
+    ax_sink.axhline(runs[0].scenario.stop.hard_landing_sink_mps, color="0.5", ls="--", lw=0.8)
+    ax_path.set_xlim(x_lo, x_hi)
+    ax_path.set(xlabel="distance along the runway $p_x$ [m] (runway begins at 0)", ylabel="CG height $p_z$ [m]",
+                title="the path's last part (v: first contact)")
+    ax_path.legend(fontsize=10, loc="upper right")
+    ax_pitch.set(xlabel="time t [s]", ylabel="[deg]", title=r"pitch $\theta$")
+    ax_el.set(xlabel="time t [s]", ylabel="[deg]", title=r"elevator $\delta_e$ (dashed: $\pm$limit; + nose down)")
+    ax_sink.set(xlabel="time t [s]", ylabel="[m/s]", title="sink rate (dashed: the hard-landing limit)")
+    for ax in (ax_path, ax_pitch, ax_el, ax_sink):
+        ax.grid(True, alpha=0.3)
+    for ax in (ax_pitch, ax_el, ax_sink):
+        ax.set_xlim(0.0, t_end)
+    fig.legend([Line2D([], [], color="k", ls=ls) for ls in (":", "-.", "--")],
+               ["MPC engaged", "MPC disengaged", "flare"], loc="outside lower center", ncol=3, fontsize=10)
+    return _save_fig(fig, path)
+
+
 PHASES_ORDER = tuple(p.value for p in Phase)
 
 

@@ -9,8 +9,11 @@ Sections
    per estimator and the estimates overlaid (the paper's Fig. 1).
 2. JSBSim's c172p, ``scenarios/headwind5.yaml``, with the quantized estimator:
    landing metrics and the state, path and camera figures (the paper's Fig. 2).
-3. The estimator's convergence on recorded linear-plant runs (:func:`convergence_section`).
-4. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`, among them
+3. The landing at headwind5 before and after (:func:`landing_section`): the paper's MPC,
+   ``headwind5-landing`` (the landing MPC and the vision-only flare) and ``headwind5-paper``
+   against issue #16's goals (:mod:`harness.reports.landing_goals`), with a comparison figure.
+4. The estimator's convergence on recorded linear-plant runs (:func:`convergence_section`).
+5. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`, among them
    issue #18's ablation from paper mode (``scenarios/sweeps/ablation*.yaml``,
    :mod:`harness.reports.ablation_table`);
    ``scenarios/sweeps/envelope.yaml``, is the landing envelope (and ``envelope-landing.yaml`` the
@@ -130,6 +133,8 @@ class Runs:
     def __init__(self, staging: Path, quick: bool, video: bool, progress: bool, sets=(),
                  skip_sweeps: bool = False, workers: int = 2):
         self.skip_sweeps = skip_sweeps
+        #: --skip-sweeps: the previous report's sweep folders, kept (set by main)
+        self.kept_sweeps: Path | None = None
         self.workers = workers
         self.root = staging / "runs"
         self.sets = list(sets)
@@ -262,6 +267,45 @@ def jsbsim_section(runs: Runs, fig_dir: Path) -> list[str]:
     return lines
 
 
+#: the landing section's runs besides section 2's headwind5: (label, scenario, column name)
+LANDING_RUNS = (("headwind5-landing", "headwind5-landing", "after: landing MPC and flare"),
+                ("headwind5-paper", "headwind5-paper", "paper mode"))
+
+
+def landing_section(runs: Runs, fig_dir: Path) -> list[str]:
+    """Section 3: headwind5 before (the paper's MPC) and after (``landing_mpc`` and the
+    ``exp_sink`` flare), with paper mode alongside: issue #16's goals table and figure."""
+    from harness.experiment.artifacts import figure_landing, load_run
+    from harness.reports.landing_goals import goal_table
+
+    lines = ["## 3. The landing at headwind5: before and after", "",
+             "headwind5 flown by the paper's MPC with the elevator held after disengagement "
+             "(`scenarios/headwind5.yaml`, section 2's run), by the landing MPC with the vision-only "
+             "flare (`scenarios/headwind5-landing.yaml`) and in paper mode (`scenarios/headwind5-paper.yaml`: "
+             "every one of the paper's own choices). Quantized estimator, vision only. Each row is read from "
+             "the runs' `summary.json` and `timeseries.csv` (`harness.reports.landing_goals`); a goal a run "
+             "misses is marked.", ""]
+    dirs = [(runs.root / "headwind5", "before: the paper's MPC")]
+    for label, name, column in LANDING_RUNS:
+        dirs.append((runs.run(label, REPO / "scenarios" / f"{name}.yaml"), column))
+    have = [(d, c) for d, c in dirs if d is not None and (d / "summary.json").is_file()]
+    for d, c in dirs:
+        if (d, c) not in have:
+            lines += [f"**{c}: the run failed** (see Failures above).", ""]
+    if not have:
+        return lines
+    data = [load_run(d) for d, _ in have]
+    for i, (r, (_, c)) in enumerate(zip(data, have)):
+        r.label, r.color = c, f"C{i % 10}"
+    text, _ = goal_table([c for _, c in have], data)
+    lines += text.splitlines() + [""]
+    figure_landing(data, fig_dir / "landing_comparison.png", "headwind5: " + " vs ".join(c for _, c in have))
+    lines += ["![headwind5 before and after](report/landing_comparison.png)", "",
+              "*The path's last part against the slope (v: first contact), pitch, elevator and sink rate "
+              "against time; MPC engagement dotted, disengagement dash-dot, the flare's start dashed.*", ""]
+    return lines
+
+
 def convergence_section(runs: Runs, fig_dir: Path) -> list[str]:
     """The estimator's convergence on recorded linear-plant runs (shipped and paper mode),
     :mod:`harness.reports.convergence`."""
@@ -310,7 +354,7 @@ def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
     ``report/sweeps/<name>/`` (its run folders are not committed).
     """
     if runs.skip_sweeps:
-        return ["## Sweeps", "", "Skipped (`--skip-sweeps`).", ""]
+        return kept_sweeps_lines(runs.kept_sweeps)
     from harness.reports import ablation_table
     from harness.reports import criteria_table
     from harness.reports import estimator_table
@@ -395,13 +439,34 @@ def envelope_landing_lines(res, out: Path, name: str = "envelope-landing") -> li
 # ------------------------------------------------------------------ main
 
 
-def swap_in(staging: Path, report_dir: Path) -> None:
-    """Replace report_dir by staging; the old folder must be this script's."""
+def kept_sweeps_lines(kept: Path | None) -> list[str]:
+    """The sweep section of a ``--skip-sweeps`` report: the previous report's sweep folders,
+    kept as they are and linked, not re-flown."""
+    lines = ["## Sweeps", "", "Not re-flown (`--skip-sweeps`)."]
+    names = sorted(p.name for p in kept.iterdir() if p.is_dir()) if kept is not None and kept.is_dir() else []
+    if not names:
+        return lines + [""]
+    lines += [" The previous report's sweep folders are kept under `report/sweeps/`, each as its own "
+              "run made it (by the code and on the machine its files name; not this report's):", ""]
+    for name in names:
+        md = sorted((kept / name).rglob("report.md"))
+        links = ", ".join(f"[{p.relative_to(kept).as_posix()}](report/sweeps/{p.relative_to(kept).as_posix()})"
+                          for p in md)
+        lines.append(f"- `{name}`" + (f": {links}" if links else ""))
+    return lines + [""]
+
+
+def swap_in(staging: Path, report_dir: Path, keep: tuple[str, ...] = ()) -> None:
+    """Replace report_dir by staging; the old folder must be this script's. The old folder's
+    entries named in ``keep`` (``sweeps`` under ``--skip-sweeps``) move into the new one."""
     old = None
     if report_dir.exists():
         if not (report_dir / MARKER).exists():
             raise SystemExit(f"{report_dir} exists but was not made by this script (no {MARKER}); "
                              "move it away and rerun")
+        for name in keep:
+            if (report_dir / name).exists() and not (staging / name).exists():
+                os.replace(report_dir / name, staging / name)
         old = report_dir.with_name(f".{report_dir.name}-old-{os.getpid()}")
         os.replace(report_dir, old)
     os.replace(staging, report_dir)
@@ -418,7 +483,8 @@ def main(argv=None) -> int:
     ap.add_argument("--progress", action="store_true", help="progress bars of the runs")
     ap.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
                     help="scenario override applied to every run (repeatable; listed in the report)")
-    ap.add_argument("--skip-sweeps", action="store_true", help="leave out the sweep sections")
+    ap.add_argument("--skip-sweeps", action="store_true",
+                    help="do not fly the sweeps; keep the previous report's sweep folders and link them")
     ap.add_argument("--workers", type=int, default=2, help="sweep worker processes")
     args = ap.parse_args(argv)
 
@@ -430,10 +496,12 @@ def main(argv=None) -> int:
     storage.write_text_atomic(staging / MARKER, "results/report/ is regenerated by scripts/make_report.py\n")
     fig_dir = staging  # figures sit at the report folder's top level
     runs = Runs(staging, args.quick, args.video, args.progress, args.set, args.skip_sweeps, args.workers)
+    if args.skip_sweeps:
+        runs.kept_sweeps = report_dir / "sweeps"
     t0 = time.perf_counter()
 
     body: list[str] = []
-    for section in (linear_section, jsbsim_section, convergence_section, sweep_section):
+    for section in (linear_section, jsbsim_section, landing_section, convergence_section, sweep_section):
         try:
             body += section(runs, fig_dir)
         except Exception as exc:  # a broken section is reported, the rest still written
@@ -458,7 +526,7 @@ def main(argv=None) -> int:
         head += ["**Failures:**", ""] + [f"- `{k}`: `{v}`" for k, v in runs.errors.items()] + [""]
     text = "\n".join(head + body).rstrip() + "\n"
     # REPORT.md's links are relative to results/, so a copy inside report/ would break them
-    swap_in(staging, report_dir)
+    swap_in(staging, report_dir, keep=("sweeps",) if args.skip_sweeps else ())
     storage.write_text_atomic(out / "REPORT.md", text)
     print(f"[make_report] wrote {out / 'REPORT.md'} and {report_dir}/")
     return 1 if runs.errors else 0
