@@ -135,6 +135,7 @@ def test_skip_sweeps_keeps_and_links_the_previous_reports_sweeps(tmp_path):
     (report / "old.png").write_text("old")
     (report / make_report.MARKER).write_text("")
     lines = make_report.kept_sweeps_lines(report / "sweeps")
+    assert lines[2].startswith("Not re-flown (`--skip-sweeps`). The previous report's sweep folders are kept")
     assert "- `bare`" in lines
     assert ("- `envelope`: [envelope/report.md](report/sweeps/envelope/report.md), "
             "[envelope/sub/report.md](report/sweeps/envelope/sub/report.md)") in lines

@@ -442,12 +442,12 @@ def envelope_landing_lines(res, out: Path, name: str = "envelope-landing") -> li
 def kept_sweeps_lines(kept: Path | None) -> list[str]:
     """The sweep section of a ``--skip-sweeps`` report: the previous report's sweep folders,
     kept as they are and linked, not re-flown."""
-    lines = ["## Sweeps", "", "Not re-flown (`--skip-sweeps`)."]
     names = sorted(p.name for p in kept.iterdir() if p.is_dir()) if kept is not None and kept.is_dir() else []
     if not names:
-        return lines + [""]
-    lines += [" The previous report's sweep folders are kept under `report/sweeps/`, each as its own "
-              "run made it (by the code and on the machine its files name; not this report's):", ""]
+        return ["## Sweeps", "", "Not re-flown (`--skip-sweeps`).", ""]
+    lines = ["## Sweeps", "", "Not re-flown (`--skip-sweeps`). The previous report's sweep folders are kept "
+             "under `report/sweeps/`, each as its own run made it (by the code and on the machine its files "
+             "name, not this report's):", ""]
     for name in names:
         md = sorted((kept / name).rglob("report.md"))
         links = ", ".join(f"[{p.relative_to(kept).as_posix()}](report/sweeps/{p.relative_to(kept).as_posix()})"
