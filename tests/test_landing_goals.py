@@ -157,3 +157,8 @@ def test_without_keep_the_old_sweeps_go(tmp_path):
     staging.mkdir()
     make_report.swap_in(staging, report)
     assert not (report / "sweeps").exists()
+
+
+def test_the_landing_section_follows_the_headwind5_run_it_reads():
+    names = [f.__name__ for f in make_report.SECTIONS]
+    assert names.index("landing_section") == names.index("jsbsim_section") + 1

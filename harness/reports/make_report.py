@@ -474,6 +474,10 @@ def swap_in(staging: Path, report_dir: Path, keep: tuple[str, ...] = ()) -> None
         shutil.rmtree(old)
 
 
+#: the report's sections in order (the landing section reads section 2's headwind5 run)
+SECTIONS = (linear_section, jsbsim_section, landing_section, convergence_section, sweep_section)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default=str(REPO / "results"), help="results folder (default results/)")
@@ -501,7 +505,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
 
     body: list[str] = []
-    for section in (linear_section, jsbsim_section, landing_section, convergence_section, sweep_section):
+    for section in SECTIONS:
         try:
             body += section(runs, fig_dir)
         except Exception as exc:  # a broken section is reported, the rest still written
