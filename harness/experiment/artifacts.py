@@ -69,6 +69,7 @@ VIDEO_SCALE = 2
 VIDEO_CODECS = (("mp4v", ".mp4"), ("MJPG", ".avi"))
 
 PHASE_COLORS = {
+    "acquiring": "#f0f0f0",
     "open_loop": "#d9d9d9",
     "estimating": "#fff2b3",
     "mpc": "#c9ecc9",
@@ -78,6 +79,7 @@ PHASE_COLORS = {
 }
 #: saturated versions for the path's line segments
 PATH_COLORS = {
+    "acquiring": "#999999",
     "open_loop": "#555555",
     "estimating": "#c89600",
     "mpc": "#1a9641",
@@ -86,6 +88,7 @@ PATH_COLORS = {
     "ground": "#8c510a",
 }
 PHASE_LABELS = {
+    "acquiring": "acquiring",
     "open_loop": "open loop",
     "estimating": "estimating",
     "mpc": "MPC",

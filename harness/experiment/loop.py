@@ -16,6 +16,7 @@ import time
 from dataclasses import dataclass, field
 
 from harness.config import PlantState
+from harness.estimation.estimator import Estimate
 from harness.experiment.supervisor import Phase, Supervisor
 from harness.interfaces import Interval, Observation, RunContext
 from harness.vision.detector import NotSeen, Why
@@ -93,6 +94,12 @@ def _height_level(bound) -> dict | None:
     return {"h": bound.h_level, "theta": bound.theta_level}
 
 
+def _not_started(k: int) -> Estimate:
+    """The estimate of a frame before the components' clock starts (start.wait_for_runway)."""
+    return Estimate(k=k, ok=False, params=None, y_hat=None, y_hat_frames=(), cost=float("nan"), iterations=0,
+                    status=("acquiring",), a_step_ms=0.0, y_step_ms=0.0)
+
+
 def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, observers=()) -> Counters:
     """Fly from the plant's reset ``state`` until the supervisor stops the run.
 
@@ -103,6 +110,9 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
     tau = ctx.frame_period_s
     u_deg = c.excitation.elevator_deg_at(0.0)
     u_prev_rad = 0.0
+    #: the frame the components' clock starts at (start.wait_for_runway: the first measured
+    #: frame; until then the estimator is not stepped and the elevator holds trim)
+    k0 = 0 if sup.origin_s is not None else None
     for k in range(sup.max_frames(tau)):
         t = k * tau
         c0 = time.perf_counter()
@@ -127,18 +137,28 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
         truth_cg = c.reference.truth(state)   # logged beside the estimates, never used by them
         height = c.height.bound(image) if c.height is not None else None
         c3 = time.perf_counter()
-        if getattr(c.estimator, "needs_truth", False):
-            est = c.estimator.step(k, outputs, u_prev_rad, truth_cg)
+        if k0 is None and outputs is not None:
+            k0 = k
+            sup.acquire(t)
+        # the components' frame and time: k and t themselves unless the run waited for the runway
+        kc = None if k0 is None else k - k0
+        tc = None if kc is None else kc * tau
+        if kc is None:
+            est = _not_started(k)
+        elif getattr(c.estimator, "needs_truth", False):
+            est = c.estimator.step(kc, outputs, u_prev_rad, truth_cg)
         else:
-            est = c.estimator.step(k, outputs, u_prev_rad)
+            est = c.estimator.step(kc, outputs, u_prev_rad)
         c4 = time.perf_counter()
 
         phase = sup.phase_at(t, k, state, detection)
         log = {}
-        if phase in (Phase.OPEN_LOOP, Phase.ESTIMATING):
-            u_deg = c.excitation.elevator_deg_at(t)
+        if phase is Phase.ACQUIRING:
+            u_deg = 0.0
+        elif phase in (Phase.OPEN_LOOP, Phase.ESTIMATING):
+            u_deg = c.excitation.elevator_deg_at(tc)
         elif phase in (Phase.MPC, Phase.FLARE):
-            obs = Observation(t=t, k=k, phase=phase.value, elevator_deg=u_deg,
+            obs = Observation(t=tc, k=kc, phase=phase.value, elevator_deg=u_deg,
                               estimate=est if est.ok else None, measurement=_observation_intervals(outputs),
                               frame_period_s=tau, height=_height_intervals(height),
                               height_level=_height_level(height))

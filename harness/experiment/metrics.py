@@ -143,6 +143,8 @@ def run_metrics(columns: Mapping[str, Sequence], events: Mapping, *, engage_s: f
                  "outcome_reason": events["outcome_reason"],
                  "frames": int(t.size), "t_end_s": float(t[-1]) if t.size else 0.0,
                  "engage_t_s": events["engage_t_s"], "disengage_t_s": events["disengage_t_s"]}
+    if "acquired_t_s" in events:        # start.wait_for_runway: the first measured frame's time
+        out["acquired_t_s"] = events["acquired_t_s"]
     engage = events["engage_t_s"] if events["engage_t_s"] is not None else engage_s
     out["gs_error_rms_deg"], out["gs_error_max_deg"] = glide_slope_error(
         t, _array(columns, "theta_p_rad"), engage, events["disengage_t_s"])

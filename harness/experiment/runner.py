@@ -134,7 +134,7 @@ def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None) 
         faults=FaultInjector(s.faults, s.seed, s.runway) if s.faults.any_active else None,
         flare=flare, height=HeightBound(s.camera, s.runway) if flare is not None else None)
     supervisor = Supervisor(s.stop, s.estimator.start_s, s.controller.engage_s, s.runway.length_m,
-                            flare=flare is not None)
+                            flare=flare is not None, wait_for_runway=s.start.wait_for_runway)
     columns = {**getattr(controller, "log_columns", {}), **getattr(flare, "log_columns", {})}
     recorder = TimeseriesRecorder(gamma_r, columns, height=parts.height is not None)
     bar = Progress(_expected_time(s), s.name) if progress else None

@@ -2,6 +2,9 @@
 
 Phases (``phase`` column of ``timeseries.csv``):
 
+``acquiring``
+    (``start.wait_for_runway`` only) the elevator at trim until the first frame
+    with a measurement; the phases below are timed from that frame;
 ``open_loop``
     the scenario's elevator step sequence, from t = 0;
 ``estimating``
@@ -56,6 +59,7 @@ T_EPS = 1e-9
 
 
 class Phase(enum.StrEnum):
+    ACQUIRING = "acquiring"
     OPEN_LOOP = "open_loop"
     ESTIMATING = "estimating"
     MPC = "mpc"
@@ -226,8 +230,10 @@ class Supervisor:
     """
 
     def __init__(self, stop: StopConfig, estimator_start_s: float, engage_s: float,
-                 runway_length_m: float, flare: bool = False):
+                 runway_length_m: float, flare: bool = False, wait_for_runway: bool = False):
         self.stop = stop
+        #: time [s] the phases are timed from: 0, or None until :meth:`acquire` (wait_for_runway)
+        self.origin_s: float | None = None if wait_for_runway else 0.0
         #: a flare takes over at disengagement (else the elevator is held, §VII)
         self.flare = bool(flare)
         self.estimator_start_s = float(estimator_start_s)
@@ -240,6 +246,8 @@ class Supervisor:
         self.events = {"engage_t_s": None, "disengage_t_s": None, "disengage_k": None,
                        "disengage": None, "contact_t_s": None, "contact": None,
                        "outcome": None, "outcome_reason": ""}
+        if wait_for_runway:
+            self.events["acquired_t_s"] = None
 
     @property
     def outcome(self) -> Outcome | None:
@@ -248,22 +256,33 @@ class Supervisor:
     def _end(self, outcome: Outcome, reason: str) -> None:
         self.events["outcome"], self.events["outcome_reason"] = outcome, reason
 
+    def acquire(self, t: float) -> None:
+        """``start.wait_for_runway``: frame ``t`` is the first with a measurement; the
+        phases are timed from it."""
+        if self.origin_s is None:
+            self.origin_s = t
+            self.events["acquired_t_s"] = t
+
     def phase_at(self, t: float, k: int, state: PlantState, detection) -> Phase:
-        """The phase of frame ``k`` (and the events it starts)."""
+        """The phase of frame ``k`` (and the events it starts; their times are the run's)."""
         ev = self.events
+        # the phases' own clock (t itself unless wait_for_runway moved its origin)
+        tp = None if self.origin_s is None else t - self.origin_s
         if state.on_ground or ev["contact_t_s"] is not None:
             phase = Phase.GROUND
         elif self.phase in (Phase.DISENGAGED, Phase.FLARE):
             phase = self.phase
-        elif t + T_EPS >= self.engage_s and isinstance(detection, NotSeen) \
+        elif tp is None:
+            phase = Phase.ACQUIRING
+        elif tp + T_EPS >= self.engage_s and isinstance(detection, NotSeen) \
                 and detection.why is Why.BEGINNING_BEYOND_WIDTH:
             phase = Phase.FLARE if self.flare else Phase.DISENGAGED
             self._disengage(t, k, state)
-        elif t + T_EPS >= self.engage_s:
+        elif tp + T_EPS >= self.engage_s:
             phase = Phase.MPC
             if ev["engage_t_s"] is None:
                 ev["engage_t_s"] = t
-        elif t + T_EPS >= self.estimator_start_s:
+        elif tp + T_EPS >= self.estimator_start_s:
             phase = Phase.ESTIMATING
         else:
             phase = Phase.OPEN_LOOP
@@ -285,7 +304,8 @@ class Supervisor:
         """After frame ``t`` is logged: does the run end before the next physics step?"""
         ev, so = self.events, self.stop
         self.seen_frames += bool(seen)
-        if seen or self.phase in (Phase.DISENGAGED, Phase.FLARE, Phase.GROUND) or t < self.engage_s:
+        if seen or self.phase in (Phase.DISENGAGED, Phase.FLARE, Phase.GROUND) or self.origin_s is None \
+                or t - self.origin_s < self.engage_s:
             self.lost_streak = 0
         else:
             self.lost_streak += 1
