@@ -9,3 +9,7 @@ controller:
   kind: landing_mpc
 flare:
   kind: exp_sink
+# a start beyond the camera's range holds trim until the runway is first measured (the
+# envelope's 320x240 far starts); headwind5 itself measures it from the first frame
+start:
+  wait_for_runway: true
