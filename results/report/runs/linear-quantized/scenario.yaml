@@ -2,8 +2,7 @@ name: linear-headwind5
 seed: 0
 plant:
   kind: linear
-  linear:
-    params: null
+  params: null
 aircraft:
   name: c172p
   jsbsim_model: c172p
@@ -19,6 +18,7 @@ aircraft:
   min_weight_lb: 1880.0
   max_weight_lb: 2600.0
   cg_height_on_ground_m: 1.5
+  main_gear_x_m: -0.437
   wing_leveler:
     roll_p: 2.0
     roll_d: 0.5
@@ -48,6 +48,7 @@ start:
   height_offset_m: 0.0
   pitch_deg: 0.0
   pitch_rate_degps: 0.0
+  wait_for_runway: false
 glide_slope:
   ratio: 9.0
 weight_lb: 2405.0
@@ -57,6 +58,11 @@ camera:
   hfov_deg: 32.0
   vfov_deg: 24.0
   fps: 50.0
+  kind: pinhole
+detector:
+  kind: interval
+measurement:
+  theta_rows: all
 runway:
   width_m: 20.0
   length_m: 1000.0
@@ -74,12 +80,18 @@ estimator:
   weighting: interval
   initial: null
 controller:
-  horizon: 150
-  elevator_limit_deg: 12.0
+  kind: paper_mpc
   engage_s: 3.0
+  elevator_limit_deg: 12.0
+  horizon: 150
+  horizon_shrink: true
   terminal: soft
   terminal_penalty: 10000.0
   state_lag_frames: 0
+  theta0_guard_deg: 0.0
+flare:
+  kind: none
+  elevator_limit_deg: 20.0
 excitation:
   steps:
   - t_s: 0.0
@@ -93,6 +105,15 @@ excitation:
   - t_s: 2.4
     elevator_deg: 1.0
   amplitude_scale: 1.0
+  random:
+    enabled: false
+    n_steps: 5
+    duration_min_s: 0.4
+    duration_max_s: 0.8
+    first_min_deg: 3.0
+    first_max_deg: 5.0
+    elevator_min_deg: -2.0
+    elevator_max_deg: 4.0
 sim:
   dt_s: 0.01
 stop:

@@ -1,0 +1,134 @@
+name: headwind5-paper
+seed: 0
+plant:
+  kind: jsbsim
+  ground_effect: false
+aircraft:
+  name: c172p-cg
+  jsbsim_model: c172p
+  camera_offset_x_m: 0.0
+  camera_offset_z_m: 0.0
+  elevator_min_deg: -28.0
+  elevator_max_deg: 23.0
+  empty_weight_lb: 1500.0
+  fuel_lb: 200.0
+  load_stations:
+  - 0
+  - 1
+  min_weight_lb: 1880.0
+  max_weight_lb: 2600.0
+  cg_height_on_ground_m: 1.5
+  main_gear_x_m: -0.437
+  wing_leveler:
+    roll_p: 2.0
+    roll_d: 0.5
+    heading_p: 1.0
+    yaw_rate_d: 0.5
+  linear_model:
+    t_f: 8.11414
+    C_v_to_v: 1.46534
+    C_v_to_q: 15.4033
+    C_theta_to_v: 1.81655
+    theta_0: 0.0328818
+    C_theta_to_q: -18.0005
+    C_q_to_q: -3.47621
+    C_de_to_q: -9.53963
+    delta_0: 0.0272345
+    C_w: 719.982
+wind:
+  headwind_mps: 5.0
+  turbulence:
+    enabled: false
+    severity: 0
+    wind_at_20ft_mps: 0.0
+  gusts: []
+start:
+  distance_m: 250.0
+  airspeed_mps: 36.0
+  height_offset_m: 0.0
+  pitch_deg: 0.0
+  pitch_rate_degps: 0.0
+  wait_for_runway: false
+glide_slope:
+  ratio: 9.0
+weight_lb: 2405.0
+camera:
+  width_px: 640
+  height_px: 480
+  hfov_deg: 32.0
+  vfov_deg: 24.0
+  fps: 50.0
+  kind: pinhole
+detector:
+  kind: interval
+measurement:
+  theta_rows: two
+runway:
+  width_m: 20.0
+  length_m: 1000.0
+  marker_distance_m: 200.0
+  marker_depth_m: 4.0
+  background_level: 0
+  runway_level: 255
+  marker_level: 128
+estimator:
+  kind: quantized
+  start_s: 2.0
+  iterations: 2
+  observability_index: 2
+  window: all
+  weighting: none
+  initial: null
+controller:
+  kind: paper_mpc
+  engage_s: 3.0
+  elevator_limit_deg: 12.0
+  horizon: 150
+  horizon_shrink: false
+  terminal: hard
+  terminal_penalty: 10000.0
+  state_lag_frames: 0
+  theta0_guard_deg: 0.0
+flare:
+  kind: none
+  elevator_limit_deg: 20.0
+excitation:
+  steps:
+  - t_s: 0.0
+    elevator_deg: 4.0
+  - t_s: 0.6
+    elevator_deg: 0.0
+  - t_s: 1.2
+    elevator_deg: 3.0
+  - t_s: 1.8
+    elevator_deg: -1.0
+  - t_s: 2.4
+    elevator_deg: 1.0
+  amplitude_scale: 1.0
+  random:
+    enabled: false
+    n_steps: 5
+    duration_min_s: 0.4
+    duration_max_s: 0.8
+    first_min_deg: 3.0
+    first_max_deg: 5.0
+    elevator_min_deg: -2.0
+    elevator_max_deg: 4.0
+sim:
+  dt_s: 0.01
+stop:
+  max_time_s: 60.0
+  ground_time_s: 0.2
+  crash_sink_mps: 5.0
+  hard_landing_sink_mps: 2.6
+  lost_frames: 50
+  min_height_m: -1.0
+faults:
+  dropout_prob: 0.0
+  dropout_burst_frames: 1
+  salt_prob: 0.0
+  noise_sigma: 0.0
+  blur_px: 0.0
+  occlusion_fraction: 0.0
+  duplicate_prob: 0.0
+  robust_detector: false
