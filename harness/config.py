@@ -140,7 +140,8 @@ class StartConfig(Settings):
     wait_for_runway: bool = setting(False, doc=(
         "false: the phases are timed from t = 0 (the paper); true: the elevator holds trim (phase "
         "acquiring) until the first frame with a measurement, and the excitation, the estimator, the "
-        "controller and the flare are timed from that frame (for starts beyond the camera's range)"))
+        "controller and the flare are timed from that frame (for starts beyond the camera's range; a "
+        "runway never measured then ends the run by contact or timeout, not lost_runway)"))
 
     def problems(self) -> list[str]:
         if self.distance_m <= 0:

@@ -74,13 +74,26 @@ def test_a_run_seen_from_its_first_frame_flies_the_same_bytes():
 
 @pytest.fixture(scope="module")
 def far_run():
-    # 320x240 from 900 m: the linear plant's camera first measures the runway seconds later
-    return _fly(**{"camera.width_px": 320, "camera.height_px": 240, "start.distance_m": 900,
-                   "start.wait_for_runway": True, "stop.max_time_s": 9.5})
+    # 320x240 from 900 m: the linear plant's camera first measures the runway seconds later;
+    # every Observation the controller gets is recorded
+    from harness.experiment import loop
+
+    seen = []
+
+    class Recorded(loop.Observation):
+        def __init__(self, **kw):
+            super().__init__(**kw)
+            seen.append((kw["k"], kw["t"], kw["phase"]))
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(loop, "Observation", Recorded)
+        s, run = _fly(**{"camera.width_px": 320, "camera.height_px": 240, "start.distance_m": 900,
+                         "start.wait_for_runway": True, "stop.max_time_s": 9.5})
+    return s, run, seen
 
 
 def test_a_far_start_holds_trim_until_the_runway_is_measured(far_run):
-    s, run = far_run
+    s, run, _ = far_run
     ts = run.timeseries
     first = int(np.flatnonzero(ts["detected"].to_numpy() == 1)[0])
     t_acq = float(ts["t"][first])
@@ -100,3 +113,17 @@ def test_a_far_start_holds_trim_until_the_runway_is_measured(far_run):
     assert run.summary["engage_t_s"] == pytest.approx(t_acq + 3.0, abs=1e-9)
     assert np.isfinite(ts["est_C_w"].iloc[-1])
     assert run.summary["interval_violations"] == 0
+
+
+def test_the_controller_and_t_f_are_on_the_shifted_clock(far_run):
+    s, run, seen = far_run
+    ts = run.timeseries
+    first = int(np.flatnonzero(ts["detected"].to_numpy() == 1)[0])
+    mpc_k = ts["k"][ts["phase"] == "mpc"].to_numpy()
+    # the controller's frames and times count from the acquisition: engagement at its 3 s
+    assert [k for k, _, _ in seen] == list(mpc_k - first)
+    assert seen[0][0] == 150 and seen[0][1] == pytest.approx(3.0, abs=1e-12)
+    # the logged t_f is on the run's clock, as the true t_f (linear plant) is
+    true_tf = run.summary["true_params"]["t_f"]
+    assert run.summary["param_error"]["t_f"] < 0.1
+    assert abs(ts["est_t_f"].iloc[-1] - true_tf) < abs(ts["est_t_f"].iloc[-1] - run.summary["acquired_t_s"] - true_tf)

@@ -145,7 +145,9 @@ def run_metrics(columns: Mapping[str, Sequence], events: Mapping, *, engage_s: f
                  "engage_t_s": events["engage_t_s"], "disengage_t_s": events["disengage_t_s"]}
     if "acquired_t_s" in events:        # start.wait_for_runway: the first measured frame's time
         out["acquired_t_s"] = events["acquired_t_s"]
-    engage = events["engage_t_s"] if events["engage_t_s"] is not None else engage_s
+    # never engaged: the scenario's engagement time, on the phases' clock (start.wait_for_runway)
+    engage = events["engage_t_s"] if events["engage_t_s"] is not None else (
+        engage_s + (events.get("acquired_t_s") or 0.0))
     out["gs_error_rms_deg"], out["gs_error_max_deg"] = glide_slope_error(
         t, _array(columns, "theta_p_rad"), engage, events["disengage_t_s"])
     ds = events.get("disengage")

@@ -66,6 +66,9 @@ def timeseries_row(frame, gamma_r: float, log_columns, height: bool = False) -> 
     params = est.params
     for key in PARAM_KEYS:
         row[f"est_{key}"] = getattr(params, key) if params is not None else _NAN
+    if params is not None and frame.clock_s:
+        # the estimator's t_f is on its own clock (start.wait_for_runway); the column is the run's
+        row["est_t_f"] += frame.clock_s
     if est.y_hat is not None:
         row["y1_est"], row["y2_est"], row["z_est"] = est.y_hat[-1]
     else:
