@@ -27,7 +27,7 @@ samples:
       - {width_px: 320, height_px: 240}
       - {width_px: 640, height_px: 480}
       - {width_px: 1920, height_px: 1440}
-    # light turbulence on or off (JSBSim 1.3.3 gives the same gusts for every seed)
+    # light turbulence on or off (its gusts follow the run's seed: a point's two estimators fly different gusts)
     wind.turbulence:
       - {enabled: false}
       - {enabled: true, severity: 1, wind_at_20ft_mps: 2.0}
