@@ -267,9 +267,8 @@ def jsbsim_section(runs: Runs, fig_dir: Path) -> list[str]:
     return lines
 
 
-#: the landing section's runs besides section 2's headwind5: (label, scenario, column name)
-LANDING_RUNS = (("headwind5-landing", "headwind5-landing", "after: landing MPC and flare"),
-                ("headwind5-paper", "headwind5-paper", "paper mode"))
+#: the landing section's runs besides section 2's headwind5: (scenario, column name)
+LANDING_RUNS = (("headwind5-landing", "after: landing MPC and flare"), ("headwind5-paper", "paper mode"))
 
 
 def landing_section(runs: Runs, fig_dir: Path) -> list[str]:
@@ -286,8 +285,8 @@ def landing_section(runs: Runs, fig_dir: Path) -> list[str]:
              "the runs' `summary.json` and `timeseries.csv` (`harness.reports.landing_goals`); a goal a run "
              "misses is marked.", ""]
     dirs = [(runs.root / "headwind5", "before: the paper's MPC")]
-    for label, name, column in LANDING_RUNS:
-        dirs.append((runs.run(label, REPO / "scenarios" / f"{name}.yaml"), column))
+    for name, column in LANDING_RUNS:
+        dirs.append((runs.run(name, REPO / "scenarios" / f"{name}.yaml"), column))
     have = [(d, c) for d, c in dirs if d is not None and (d / "summary.json").is_file()]
     for d, c in dirs:
         if (d, c) not in have:
