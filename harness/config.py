@@ -137,7 +137,7 @@ class StartConfig(Settings):
     height_offset_m: float = setting(0.0, unit="m", doc="CG height above the glide slope at t = 0")
     pitch_deg: float = setting(0.0, unit="deg", lo=-30, hi=30, doc="initial pitch")
     pitch_rate_degps: float = setting(0.0, unit="deg/s", lo=-30, hi=30, doc="initial pitch rate")
-    wait_for_runway: bool = setting(False, doc=(
+    wait_for_runway: bool = setting(True, doc=(
         "false: the phases are timed from t = 0 (the paper); true: the elevator holds trim (phase "
         "acquiring) until the first frame with a measurement, and the excitation, the estimator, the "
         "controller and the flare are timed from that frame (for starts beyond the camera's range; a "

@@ -32,7 +32,6 @@ estimator:
   iterations: 2
   window: all
 controller:
-  horizon: 150
   elevator_limit_deg: 12.0
   engage_s: 3.0
 sim:

@@ -106,3 +106,9 @@ def test_markdown_table_has_a_row_per_case_and_the_flatness():
     assert len(lines) == 2 + 2 + 1
     assert lines[2].startswith("| `100:3` | 250 m | 400 (250) | landed | **11.0** (11.0, 12.5) | 1.00 |")
     assert lines[-1].startswith("| `100:3` | largest / smallest | | | 1.00 |")
+
+
+def test_the_osqp_comparison_refuses_a_controller_it_does_not_replay():
+    """It replays the paper's MPC; the default headwind5 flies the landing MPC."""
+    with pytest.raises(ValueError, match="controller.kind is 'landing_mpc'"):
+        bench.mpc_qp_bench("headwind5", [])

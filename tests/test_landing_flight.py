@@ -11,7 +11,7 @@ import harness
 
 def test_headwind5_lands_on_the_camera_alone():
     """The headline (issue #16 goals at the paper's point), on the quantized estimator."""
-    run = harness.run(harness.load_scenario("headwind5-landing"))
+    run = harness.run(harness.load_scenario("headwind5"))
     s, ts = run.summary, run.timeseries
     assert s["outcome"] == "landed" and s["first_contact"] == "main", s["outcome_reason"]
     assert s["touchdown_sink_mps"] <= 1.0

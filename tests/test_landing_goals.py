@@ -109,15 +109,16 @@ def test_landing_section_tables_every_run_and_names_a_failed_one(tmp_path, monke
         made[label] = scenario_path.name
         return tmp_path / "runs" / label
 
-    for label in ("headwind5", "headwind5-landing"):
+    for label in ("headwind5-paper-mpc", "headwind5"):
         (tmp_path / "runs" / label).mkdir(parents=True)
         (tmp_path / "runs" / label / "summary.json").write_text("{}")
-    loaded = {"headwind5": _run([0.0, 12.0], ["mpc"] * 2, outcome="hard_landing", touchdown_sink_mps=3.6),
-              "headwind5-landing": _run([0.0, 1.0], ["mpc"] * 2)}
+    loaded = {"headwind5-paper-mpc": _run([0.0, 12.0], ["mpc"] * 2, outcome="hard_landing", touchdown_sink_mps=3.6),
+              "headwind5": _run([0.0, 1.0], ["mpc"] * 2)}
     monkeypatch.setattr(artifacts, "load_run", lambda d: loaded[d.name])
     runs = SimpleNamespace(root=tmp_path / "runs", run=fake_run)
     lines = make_report.landing_section(runs, tmp_path)
-    assert made == {"headwind5-landing": "headwind5-landing.yaml"}
+    # section 2's headwind5 run is read, not flown again
+    assert made == {"headwind5-paper-mpc": "headwind5-paper-mpc.yaml"}
     header = next(line for line in lines if line.startswith("| metric |"))
     assert header == ("| metric | before: the paper's MPC | after: landing MPC and flare | goal (issue #16) |")
     assert "**paper mode: the run failed** (see Failures above)." in lines

@@ -20,7 +20,7 @@ def test_headwind5_paper_holds_every_paper_choice():
     assert (ctl.engage_s, ctl.elevator_limit_deg, s.flare.kind) == (3.0, 12.0, "none")
     assert (s.wind.headwind_mps, s.start.distance_m, s.start.airspeed_mps, s.weight_lb) == (5.0, 250.0, 36.0, 2405.0)
     # the harness's defaults stay as they were
-    d = harness.load_scenario("headwind5")
+    d = harness.load_scenario("headwind5-paper-mpc")
     assert (d.measurement.theta_rows, d.controller.settings.horizon_shrink, d.plant.settings.ground_effect,
             d.aircraft.camera_offset_x_m, d.estimator.settings.weighting) == ("all", True, True, 1.9, "interval")
 

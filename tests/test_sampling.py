@@ -218,7 +218,7 @@ def test_the_shipped_envelope_sweep_is_valid():
     kinds = {p.resolved["estimator"]["kind"] for p in plan.points}
     assert kinds == {"quantized", "oracle"}
     assert len(plan.points) == doc["samples"]["n"] * 2
-    assert plan.base == (ROOT / "scenarios" / "headwind5.yaml").resolve()
+    assert plan.base == (ROOT / "scenarios" / "headwind5-paper-mpc.yaml").resolve()
     r = doc["samples"]["ranges"]
     assert r["wind.headwind_mps"] == (-2.5, 7.5) and r["start.distance_m"] == (150, 1500)
     assert r["weight_lb"] == (1900, 2550) and r["excitation.amplitude_scale"] == (0.5, 1.5)

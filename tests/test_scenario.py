@@ -1,5 +1,6 @@
 """Scenario loading and validation: each class of bad input, exact messages."""
 
+import dataclasses
 import textwrap
 from pathlib import Path
 
@@ -7,9 +8,11 @@ import pytest
 
 from harness.errors import ScenarioError
 from harness.experiment.scenario import load_scenario, scenario_to_yaml
+from harness.experiment.sections import Scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 HEADWIND5 = ROOT / "scenarios" / "headwind5.yaml"
+PAPER_MPC = ROOT / "scenarios" / "headwind5-paper-mpc.yaml"
 
 
 def write(tmp_path, name, text):
@@ -24,9 +27,10 @@ def problems_of(path, overrides=()):
     return exc.value.problems
 
 
-def test_headwind5_is_the_papers_run():
-    s = load_scenario(HEADWIND5)
-    assert s.name == "headwind5"
+@pytest.mark.parametrize("path", [HEADWIND5, PAPER_MPC])
+def test_headwind5_is_the_papers_point(path):
+    s = load_scenario(path)
+    assert s.name == path.stem
     assert s.plant.kind == "jsbsim"
     assert s.wind.headwind_mps == 5.0
     assert s.start.distance_m == 250.0 and s.start.airspeed_mps == 36.0
@@ -35,10 +39,23 @@ def test_headwind5_is_the_papers_run():
         640, 480, 32.0, 24.0, 50.0)
     assert s.runway.width_m == 20.0 and s.runway.marker_distance_m == 200.0
     assert s.sim.dt_s == 0.01 and s.steps_per_frame == 2
-    assert s.controller.settings.horizon == 150 and s.controller.elevator_limit_deg == 12.0
+    assert s.controller.elevator_limit_deg == 12.0
 
 
-@pytest.mark.parametrize("name", ["base", "headwind5", "calm", "smoke", "linear-headwind5"])
+def test_headwind5_flies_the_default_landing_controller_and_paper_mpc_the_papers():
+    """headwind5 takes every default (the landing MPC, the exp_sink flare, trim until the
+    runway is measured); headwind5-paper-mpc is the same point under the paper's MPC and
+    held elevator, as headwind5 was before the landing controller became the default."""
+    s = load_scenario(HEADWIND5)
+    assert (s.controller.kind, s.flare.kind, s.start.wait_for_runway) == ("landing_mpc", "exp_sink", True)
+    assert s.controller.settings.horizon == 100
+    assert s == Scenario(name="headwind5", wind=dataclasses.replace(Scenario().wind, headwind_mps=5.0))
+    p = load_scenario(PAPER_MPC)
+    assert (p.controller.kind, p.flare.kind, p.start.wait_for_runway) == ("paper_mpc", "none", False)
+    assert p.controller.settings.horizon == 150 and p.controller.settings.horizon_shrink
+
+
+@pytest.mark.parametrize("name", ["base", "headwind5", "headwind5-paper-mpc", "calm", "smoke", "linear-headwind5"])
 def test_shipped_scenarios_validate(name):
     load_scenario(ROOT / "scenarios" / f"{name}.yaml")
 
@@ -127,20 +144,19 @@ def test_a_kind_override_applies_first_so_no_setting_is_lost():
     """A kind override rebuilds its section, so settings given before it on the command line
     used to vanish without a word (``--set flare.tau_s=4 --set flare.kind=exp_sink``)."""
     for order in (["flare.tau_s=4", "flare.kind=exp_sink"], ["flare.kind=exp_sink", "flare.tau_s=4"]):
-        assert load_scenario(HEADWIND5, order).flare.settings.tau_s == 4.0
+        assert load_scenario(PAPER_MPC, order).flare.settings.tau_s == 4.0
     # a setting the new kind does not have is an error in either order, never dropped
-    landing = ROOT / "scenarios" / "headwind5-landing.yaml"
     for order in (["controller.q_p=5", "controller.kind=paper_mpc"], ["controller.kind=paper_mpc", "controller.q_p=5"]):
-        assert any(p.startswith("controller.q_p: unknown key") for p in problems_of(landing, order)), order
+        assert any(p.startswith("controller.q_p: unknown key") for p in problems_of(HEADWIND5, order)), order
     # two values of one key: the last wins, kinds included
-    s = load_scenario(HEADWIND5, ["flare.kind=exp_sink", "flare.tau_s=3", "flare.tau_s=5"])
+    s = load_scenario(PAPER_MPC, ["flare.kind=exp_sink", "flare.tau_s=3", "flare.tau_s=5"])
     assert s.flare.settings.tau_s == 5.0
-    assert load_scenario(HEADWIND5, ["flare.kind=exp_sink", "flare.kind=none"]).flare.kind == "none"
+    assert load_scenario(PAPER_MPC, ["flare.kind=exp_sink", "flare.kind=none"]).flare.kind == "none"
     # a mapping value is its leaves: its kind rebuilds the section as the dotted key does
-    as_dict = load_scenario(HEADWIND5, [(["controller"], {"kind": "landing_mpc"})])
-    assert as_dict.controller == load_scenario(HEADWIND5, ["controller.kind=landing_mpc"]).controller
+    as_dict = load_scenario(PAPER_MPC, [(["controller"], {"kind": "landing_mpc"})])
+    assert as_dict.controller == load_scenario(PAPER_MPC, ["controller.kind=landing_mpc"]).controller
     assert as_dict.controller.settings.horizon == 100              # not paper_mpc's 150 carried over
-    assert load_scenario(HEADWIND5, [(["flare"], {"tau_s": 4, "kind": "exp_sink"})]).flare.settings.tau_s == 4.0
+    assert load_scenario(PAPER_MPC, [(["flare"], {"tau_s": 4, "kind": "exp_sink"})]).flare.settings.tau_s == 4.0
 
 
 def test_extends_cycle_and_missing(tmp_path):

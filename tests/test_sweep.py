@@ -64,7 +64,7 @@ grid:
 def test_shipped_sweeps_plan_and_validate():
     wr = sw.plan_sweep(ROOT / "scenarios" / "sweeps" / "wind-resolution.yaml")
     assert len(wr.points) == 5 * 4 * 2 * 2
-    assert wr.base == (ROOT / "scenarios" / "headwind5.yaml").resolve()
+    assert wr.base == (ROOT / "scenarios" / "headwind5-paper-mpc.yaml").resolve()
     first = wr.points[0]
     assert first.overrides == {"wind.headwind_mps": -5.0, "camera.width_px": 320, "camera.height_px": 240,
                                "estimator.kind": "quantized", "excitation.amplitude_scale": 1.0}

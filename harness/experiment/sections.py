@@ -94,7 +94,9 @@ class EstimatorSection(Settings):
 @dataclass(frozen=True)
 class ControllerSection(Settings):
     ROLE = "controller"
-    kind: str = setting("paper_mpc", doc="`paper_mpc` (§VI, the paper's), `landing_mpc` or 'module:Class'")
+    kind: str = setting("landing_mpc", doc=(
+        "`landing_mpc` (tracks the slope to the flare, issue #16), `paper_mpc` (§VI, the paper's) "
+        "or 'module:Class'"))
     engage_s: float = setting(3.0, unit="s", lo=0, doc="the controller takes over from the excitation")
     elevator_limit_deg: float = setting(12.0, unit="deg", lo=0, lo_open=True, hi=30,
                                         doc="limit about trim the loop applies to every command")
@@ -104,7 +106,9 @@ class ControllerSection(Settings):
 @dataclass(frozen=True)
 class FlareSection(Settings):
     ROLE = "flare"
-    kind: str = setting("none", doc="`none` (the paper: elevator held after disengagement), `exp_sink` or 'module:Class'")
+    kind: str = setting("exp_sink", doc=(
+        "`exp_sink` (an exponential sink-rate schedule on the vision height bound), `none` (the "
+        "paper: elevator held after disengagement) or 'module:Class'"))
     elevator_limit_deg: float = setting(20.0, unit="deg", lo=0, lo_open=True, hi=30,
                                         doc="limit about trim the loop applies in the flare")
     settings: Any = None
@@ -122,7 +126,7 @@ class Scenario(Settings):
     name: str = setting("base", doc="scenario name (run folder `results/<name>/`): letters, digits, `.`, `_`, `-`, "
                                      "at most 100 characters, not starting with `.`")
     seed: int = setting(0, lo=0, hi=2**31 - 1, doc=(
-        "seed of every random draw (faults; also JSBSim's random seeds, though 1.3.3's turbulence ignores them)"))
+        "seed of every random draw (faults; JSBSim's random seeds, which its turbulence follows)"))
     plant: PlantSection = setting(factory=PlantSection, doc="the flight dynamics")
     aircraft: AircraftConfig = setting(factory=AircraftConfig,
                                        doc="a file in `aircraft/` (name) or an inline mapping")

@@ -1,13 +1,14 @@
 """Per-frame cost benchmark (``make bench``).
 
-Flies the scenario (default headwind5, the paper's MPC) for every estimator
+Flies the scenario (default headwind5: the defaults, the landing MPC) for every estimator
 configuration and start distance, and writes ``bench.json`` with, per case,
 the figure of merit of issue #17, ``frame_cost_ratio_p99`` (per-frame compute
 p99 over the image pipeline's p50, :func:`harness.experiment.metrics.frame_cost_ratio_p99`:
 a ratio measured in one run, so that it does not depend on the machine's
 speed), the per-stage p50 / p99 / max [ms] and the repeats' spread; then the
-MPC's QP solved by the harness's Clarabel path against OSQP warm-started
-(:func:`mpc_qp_bench`).
+paper MPC's QP solved by the harness's Clarabel path against OSQP warm-started
+(:func:`mpc_qp_bench`, on ``--mpc-qp-scenario``, default headwind5-paper-mpc: the landing
+MPC's QP is not compared with OSQP yet).
 
 Each configuration is ``WINDOW[:ITERATIONS]`` (``estimator.window`` and, if
 given, ``estimator.iterations``). Each case is flown ``--repeats`` times; the
@@ -26,7 +27,8 @@ bench would time 200 frames instead of an approach. One process, BLAS pinned
 to one thread (the Makefile exports the variables), as in a sweep worker.
 
 Usage: python scripts/bench.py [--out bench.json] [--scenario scenarios/headwind5.yaml]
-       [--set key=value ...] [--configs all 100:3 ...] [--distances 250 500 1500]
+       [--mpc-qp-scenario scenarios/headwind5-paper-mpc.yaml] [--set key=value ...]
+       [--configs all 100:3 ...] [--distances 250 500 1500]
        [--repeats 2] [--quick]
 """
 
@@ -205,9 +207,12 @@ def mpc_qp_bench(path, overrides, repeats=2) -> dict:
     changes) are timed apart and counted; the ratio is of the p50s over the
     frames OSQP solved warm.
     """
+    s = load_scenario(path, overrides)
+    if s.controller.kind != "paper_mpc":
+        raise ValueError(f"mpc_qp_bench: {path}: controller.kind is {s.controller.kind!r}; the comparison "
+                         "replays the paper's MPC (controller.kind: paper_mpc)")
     import osqp                          # the optional extra `bench`: never a runtime import
 
-    s = load_scenario(path, overrides)
     rec = MPCInputs(getattr(s.controller.settings, "state_lag_frames", 0))
     fly_scenario(s, observers=[rec])
     if not rec.calls:
@@ -332,6 +337,8 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true",
                     help="one repeat, 250 and 500 m only, the full batch and 100:3 (a smoke test of the bench)")
     ap.add_argument("--no-mpc-qp", action="store_true", help="skip the MPC QP comparison with OSQP")
+    ap.add_argument("--mpc-qp-scenario", default=str(ROOT / "scenarios" / "headwind5-paper-mpc.yaml"),
+                    help="a paper_mpc scenario whose MPC QPs are compared with OSQP (default: %(default)s)")
     args = ap.parse_args(argv)
     if args.quick:
         args.repeats, args.distances, args.configs = 1, [250.0, 500.0], ["all", "100:3"]
@@ -364,7 +371,7 @@ def main(argv=None):
             print("\nMPC QP comparison skipped: pip install -e '.[bench]' for OSQP")
             result["mpc_qp"] = None
         else:
-            m = mpc_qp_bench(args.scenario, args.set, repeats=2)
+            m = mpc_qp_bench(args.mpc_qp_scenario, args.set, repeats=2)
             result["mpc_qp"] = m
             print(f"\nMPC QP ({m['qps']} QPs of {m['scenario']}): harness Clarabel step p50 "
                   f"{m['clarabel_step_ms']['p50']:.3f} ms (Clarabel set-up + solve "

@@ -11,8 +11,8 @@ issue #16's for headwind5 (vision only, power-off, elevator only):
   measured, and no stretch of MPC frames held at a limit longer than 0.2 s;
 - 0 interval violations.
 
-The runs compared are typically ``headwind5`` (the paper's MPC, "before"),
-``headwind5-landing`` (the landing MPC and the flare, "after") and ``headwind5-paper``
+The runs compared are typically ``headwind5-paper-mpc`` (the paper's MPC, "before"),
+``headwind5`` (the landing MPC and the flare, the defaults, "after") and ``headwind5-paper``
 (every one of the paper's own choices).
 
 Usage: ``python scripts/landing_goals.py RUN_DIR [RUN_DIR ...] [--md FILE] [--figure FILE]``

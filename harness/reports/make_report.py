@@ -7,11 +7,12 @@ Sections
 1. The reduced-order (linear) plant, ``scenarios/linear-headwind5.yaml``, flown
    with the quantized and the basic estimator: final relative parameter errors
    per estimator and the estimates overlaid (the paper's Fig. 1).
-2. JSBSim's c172p, ``scenarios/headwind5.yaml``, with the quantized estimator:
-   landing metrics and the state, path and camera figures (the paper's Fig. 2).
-3. The landing at headwind5 before and after (:func:`landing_section`): the paper's MPC,
-   ``headwind5-landing`` (the landing MPC and the vision-only flare) and ``headwind5-paper``
-   against issue #16's goals (:mod:`harness.reports.landing_goals`), with a comparison figure.
+2. JSBSim's c172p, ``scenarios/headwind5.yaml`` (the landing MPC and the vision-only flare,
+   the defaults), with the quantized estimator: landing metrics and the state, path and
+   camera figures (the paper's Fig. 2).
+3. The landing at headwind5 before and after (:func:`landing_section`): the paper's MPC
+   (``headwind5-paper-mpc``), section 2's ``headwind5`` and ``headwind5-paper`` against
+   issue #16's goals (:mod:`harness.reports.landing_goals`), with a comparison figure.
 4. The estimator's convergence on recorded linear-plant runs (:func:`convergence_section`).
 5. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`, among them
    issue #18's ablation from paper mode (``scenarios/sweeps/ablation*.yaml``,
@@ -267,26 +268,28 @@ def jsbsim_section(runs: Runs, fig_dir: Path) -> list[str]:
     return lines
 
 
-#: the landing section's runs besides section 2's headwind5: (scenario, column name)
-LANDING_RUNS = (("headwind5-landing", "after: landing MPC and flare"), ("headwind5-paper", "paper mode"))
+#: the landing section's columns: (scenario, column name); headwind5 is section 2's run
+LANDING_RUNS = (("headwind5-paper-mpc", "before: the paper's MPC"), ("headwind5", "after: landing MPC and flare"),
+                ("headwind5-paper", "paper mode"))
 
 
 def landing_section(runs: Runs, fig_dir: Path) -> list[str]:
     """Section 3: headwind5 before (the paper's MPC) and after (``landing_mpc`` and the
-    ``exp_sink`` flare), with paper mode alongside: issue #16's goals table and figure."""
+    ``exp_sink`` flare, section 2's run), with paper mode alongside: issue #16's goals table
+    and figure."""
     from harness.experiment.artifacts import figure_landing, load_run
     from harness.reports.landing_goals import goal_table
 
     lines = ["## 3. The landing at headwind5: before and after", "",
              "headwind5 flown by the paper's MPC with the elevator held after disengagement "
-             "(`scenarios/headwind5.yaml`, section 2's run), by the landing MPC with the vision-only "
-             "flare (`scenarios/headwind5-landing.yaml`) and in paper mode (`scenarios/headwind5-paper.yaml`: "
+             "(`scenarios/headwind5-paper-mpc.yaml`), by the landing MPC with the vision-only flare "
+             "(`scenarios/headwind5.yaml`, the defaults, section 2's run) and in paper mode "
+             "(`scenarios/headwind5-paper.yaml`: "
              "every one of the paper's own choices). Quantized estimator, vision only. Each row is read from "
              "the runs' `summary.json` and `timeseries.csv` (`harness.reports.landing_goals`); a goal a run "
              "misses is marked.", ""]
-    dirs = [(runs.root / "headwind5", "before: the paper's MPC")]
-    for name, column in LANDING_RUNS:
-        dirs.append((runs.run(name, REPO / "scenarios" / f"{name}.yaml"), column))
+    dirs = [(runs.root / name if name == "headwind5" else runs.run(name, REPO / "scenarios" / f"{name}.yaml"), column)
+            for name, column in LANDING_RUNS]
     have = [(d, c) for d, c in dirs if d is not None and (d / "summary.json").is_file()]
     for d, c in dirs:
         if (d, c) not in have:

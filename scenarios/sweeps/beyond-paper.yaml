@@ -1,9 +1,9 @@
-# headwind5 (the paper's §VII run on JSBSim) and the cases beyond the paper:
+# headwind5-paper-mpc (the paper's §VII run on JSBSim, the paper's MPC) and the cases beyond the paper:
 # other winds, start distances and weights, each with the quantized and the
 # basic estimator, and the oracle (true outputs) to tell estimation from
 # control limits. scripts/criteria_table.py checks the acceptance criteria.
 name: beyond-paper
-base: ../headwind5.yaml
+base: ../headwind5-paper-mpc.yaml
 grid:
   estimator.kind: [quantized, basic, oracle]
 points:

@@ -1,4 +1,5 @@
-# The landing envelope: where vision-only landing of the c172p works, sampled
+# The landing envelope of the paper's MPC (headwind5-paper-mpc; envelope-landing.yaml is the
+# landing controller's): where vision-only landing of the c172p works, sampled
 # rather than gridded. 100 points drawn by a Latin hypercube (each range cut
 # into 100 strata, one point in each; the choices split as evenly as the draw
 # allows), every point flown with the quantized estimator and with the oracle
@@ -7,7 +8,7 @@
 # results in results/sweeps/envelope/ (summary.csv with every sampled value,
 # rate_by_key.png, scatter_outcomes.png, report.md with the rate of each
 # outcome and its Wilson 95 % interval per estimator). `make report` runs it.
-base: ../headwind5.yaml
+base: ../headwind5-paper-mpc.yaml
 name: envelope
 grid:
   estimator.kind: [quantized, oracle]

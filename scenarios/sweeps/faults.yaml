@@ -1,8 +1,8 @@
-# headwind5 (quantized estimator) under each fault of the scenario's `faults:`
+# headwind5-paper-mpc (the paper's MPC, quantized estimator) under each fault of the scenario's `faults:`
 # section and JSBSim turbulence: interval containment (interval_violations,
 # detected_frames) and the landing outcome. README's fault table.
 name: faults
-base: ../headwind5.yaml
+base: ../headwind5-paper-mpc.yaml
 points:
   - {faults: {dropout_prob: 0.0}}
   - {faults: {dropout_prob: 0.02, dropout_burst_frames: 1}}

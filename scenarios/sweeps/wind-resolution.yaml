@@ -1,11 +1,10 @@
 # Headwind x camera resolution x estimator, with two excitation amplitudes as
-# replicates (80 runs). JSBSim 1.3.3's turbulence ignores both random-seed
-# properties (tested: identical gusts for every seed), and nothing else in a
-# clean JSBSim run is random, so seeds would only repeat the same run; the
-# excitation amplitude is what varies between replicates instead.
+# replicates (80 runs), on headwind5-paper-mpc (the paper's MPC). Without
+# turbulence nothing in a JSBSim run is random, so seeds would only repeat the
+# same run; the excitation amplitude is what varies between replicates instead.
 # `make sweep SWEEP=wind-resolution ARGS="--workers 2"`; results in
 # results/sweeps/wind-resolution/ (summary.csv, heatmap_*.png, report.md).
-base: ../headwind5.yaml
+base: ../headwind5-paper-mpc.yaml
 name: wind-resolution
 grid:
   wind.headwind_mps: [-5.0, 0.0, 5.0, 10.0, 15.0]

@@ -1,12 +1,12 @@
 # The bounded-cost estimator (estimator.window) against the paper's full batch
-# in the JSBSim closed loop: five headwinds, each at three excitation
+# in the JSBSim closed loop of the paper's MPC (headwind5-paper-mpc): five headwinds, each at three excitation
 # amplitudes (the closed loop is sensitive to any change, so single runs are
 # anecdotes), plus the beyond-paper start distances and weights. The full
 # batch at its shipped 2 iterations per frame; the 100-frame window at 3 and 4.
 # Seed 0 (the scenarios') for every run, so that runs differ only in the estimator.
 # scripts/window_table.py --jsbsim compares the closed-loop metrics.
 name: window-jsbsim
-base: ../headwind5.yaml
+base: ../headwind5-paper-mpc.yaml
 grid:
   estimator:
     - {window: all, iterations: 2}

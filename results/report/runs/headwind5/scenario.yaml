@@ -48,7 +48,7 @@ start:
   height_offset_m: 0.0
   pitch_deg: 0.0
   pitch_rate_degps: 0.0
-  wait_for_runway: false
+  wait_for_runway: true
 glide_slope:
   ratio: 9.0
 weight_lb: 2405.0
@@ -80,18 +80,65 @@ estimator:
   weighting: interval
   initial: null
 controller:
-  kind: paper_mpc
+  kind: landing_mpc
   engage_s: 3.0
   elevator_limit_deg: 12.0
-  horizon: 150
-  horizon_shrink: true
-  terminal: soft
-  terminal_penalty: 10000.0
+  horizon: 100
+  q_p: 32.0
+  q_v: 1.0
+  q_q: 0.1
+  q_th: 0.3
+  r_du: 200.0
+  r_u: 0.0
+  q_term: 0.0
+  du_max_deg: 0.0
+  p_time_s: 1.0
+  p_time_tgo_frac: 0.0
+  fov: true
+  fov_margin_deg: 1.5
+  fov_penalty: 1000.0
+  fov_min_tgo_s: 0.3
+  view_guard_gain: 3.0
+  slope_guard_gain: 10.0
+  slope_guard_deg: 0.5
+  slope_guard_after_s: 2.0
+  pitch_band: true
+  pitch_min_deg: -4.0
+  pitch_max_deg: 10.0
+  theta_v_band_deg: 3.0
+  path_coeff_min: 0.3
+  path_coeff_max: 6.0
+  path_fallback: hold
+  pitch_guard: false
+  theta0_min_deg: -5.0
+  theta0_max_deg: 10.0
+  formulation: sparse
   state_lag_frames: 0
-  theta0_guard_deg: 0.0
+  param_smoothing_s: 0.0
+  state_smoothing_frames: 0
+  kalman_theta_noise_deg: 0.05
+  kalman_theta_p_noise_deg: 0.0005
+  kalman_path_bias_deg: 1.0
 flare:
-  kind: none
+  kind: exp_sink
   elevator_limit_deg: 20.0
+  height_m: 6.0
+  tau_s: 2.0
+  touchdown_sink_mps: 0.3
+  k_v: 6.0
+  k_i: 3.0
+  k_th: 2.5
+  k_q: 0.3
+  k_ith: 2.0
+  theta_min_deg: -2.0
+  theta_max_deg: 9.5
+  hold_off_height_m: 1.5
+  hold_off_pitch_deg: 5.0
+  elevator_anti_windup: false
+  alpha: 0.3
+  beta: 0.03
+  alpha_theta: 0.5
+  beta_theta: 0.1
 excitation:
   steps:
   - t_s: 0.0
