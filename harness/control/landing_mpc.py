@@ -437,9 +437,14 @@ class LandingMPC:
 
         Variables ``[U (N), Z (4N), slacks]``; the same minimizer as the condensed
         problem (tested), with a banded, sparse structure Clarabel solves in a few ms.
+        The matrices are built from index triplets in one CSC conversion each (building
+        them from scipy.sparse blocks cost more than the solve): entry by entry the same
+        floating-point values as the block form (tests/test_landing_sparse.py compares
+        them bit for bit with it).
         """
         c, tau, N = self.cfg, self.tau, self.N
         nz = 4 * N
+        j = np.arange(N)
         wj = np.ones(N)
         wj[-1] += c.q_term
         # stage costs: one 4x4 block per plan frame
@@ -450,72 +455,97 @@ class LandingMPC:
                 w_p = w              # the scheduled P row: its own weight per plan frame
             else:
                 Q4 += w * np.outer(a, a)
-        P_z = sp.kron(sp.diags(2.0 * wj), sp.csc_matrix(Q4), format="csc")
-        if w_p is not None:
-            # on the P entry (index 0) of each plan frame's block
-            P_z = P_z + sp.diags(np.kron(2.0 * wj * w_p / DEG**2, [1.0, 0.0, 0.0, 0.0]), format="csc")
-        D = sp.eye(N, format="csc") - sp.eye(N, k=-1, format="csc")
+        r = c.r_du / DEG**2
+        # input change: 2 r D'D (D = I - shift), tridiagonal with diagonal 2 (1 at the end) and -1
+        dtd = np.full(N, 2.0)
+        dtd[-1] = 1.0
+        rows = [j, j[:-1], j[1:]]
+        cols = [j, j[1:], j[:-1]]
+        vals = [dtd * (2.0 * r), np.full(N - 1, -1.0 * (2.0 * r)), np.full(N - 1, -1.0 * (2.0 * r))]
         d = np.zeros(N)
         d[0] = u_prev
-        r = c.r_du / DEG**2
-        P_u = 2.0 * r * (D.T @ D)
-        q_u = -2.0 * r * (D.T @ d)
+        q_u = -2.0 * r * (d - np.concatenate([d[1:], [0.0]]))       # -2 r D'd
         if c.r_u > 0:
             ru = c.r_u / DEG**2
-            P_u = P_u + 2.0 * ru * sp.eye(N)
+            rows.append(j)
+            cols.append(j)
+            vals.append(np.full(N, 2.0 * ru))
             q_u = q_u - 2.0 * ru * e0
+        qa, qb = np.nonzero(Q4)
+        base = N + 4 * j[:, None]
+        rows.append((base + qa).ravel())
+        cols.append((base + qb).ravel())
+        vals.append(((2.0 * wj)[:, None] * Q4[qa, qb]).ravel())
+        if w_p is not None:
+            # on the P entry (index 0) of each plan frame's block
+            rows.append(N + 4 * j)
+            cols.append(N + 4 * j)
+            vals.append(2.0 * wj * w_p / DEG**2)
         # model: z_1 - B u_0 = A z_0 - B e0;  z_j - A z_{j-1} - B u_{j-1} = -B e0
-        Aeq_u = sp.kron(sp.eye(N), -B.reshape(4, 1), format="csc")
-        Aeq_z = sp.eye(nz, format="csc") - sp.kron(sp.eye(N, k=-1), A, format="csc")
+        ba = np.flatnonzero(B)
+        aa, ab = np.nonzero(A)
+        jj = j[1:, None]
+        er = [(4 * j[:, None] + ba).ravel(), np.arange(nz), (4 * jj + aa).ravel()]
+        ec = [np.repeat(j, ba.size), N + np.arange(nz), (N + 4 * (jj - 1) + ab).ravel()]
+        ev = [np.tile(-B[ba], N), np.ones(nz), np.tile(-A[aa, ab], N - 1)]
         b_eq = np.tile(-B * e0, N)
         b_eq[:4] += A @ z0
-        rows_u, rows_z, rows_s, b_rows = [], [], [], []
-        n_s = 0
+        # soft rows lo <= g . z <= hi (degrees), one slack each: [g z - s <= hi; -g z - s <= -lo]
+        ir, ic, iv, b_rows = [], [], [], []
+        n_s = m_in = 0
 
-        def soft(Gz, h_hi, h_lo):
-            """Rows lo <= Gz z <= hi (degrees) with one slack each."""
-            nonlocal n_s
-            m = Gz.shape[0]
+        def soft(frame, entry, value, h_hi, h_lo):
+            """Rows of the plan frames ``frame`` (m), each with the coefficients ``value``
+            (m, n) on the entries ``entry`` (n) of its state."""
+            nonlocal n_s, m_in
+            m = frame.size
+            zc = (N + 4 * frame[:, None] + entry).ravel()
+            rr = np.repeat(np.arange(m), entry.size)
             for sign, h in ((1.0, h_hi), (-1.0, -h_lo)):
-                rows_u.append(sp.csc_matrix((m, N)))
-                rows_z.append(sign * Gz)
-                rows_s.append((n_s, m))
+                ir.extend([m_in + rr, m_in + np.arange(m)])
+                ic.extend([zc, nz + N + n_s + np.arange(m)])
+                iv.extend([(sign * value).ravel(), np.full(m, -1.0)])
                 b_rows.append(np.broadcast_to(np.asarray(h, dtype=float), (m,)))
+                m_in += m
             n_s += m
 
         G_fov = None
         if c.fov:
             use, a1 = self._fov_rows(params, k)
             if use.size:
-                G_fov = sp.csc_matrix((a1.ravel() / DEG, (np.repeat(np.arange(use.size), 4),
-                                                          (4 * use[:, None] + np.arange(4)).ravel())),
+                g = a1.ravel() / DEG
+                G_fov = sp.csc_matrix((g, (np.repeat(np.arange(use.size), 4), (4 * use[:, None] + np.arange(4)).ravel())),
                                       shape=(use.size, nz))
-                soft(G_fov, self.y1_max / DEG + params.theta_0 / DEG, self.y1_min / DEG + params.theta_0 / DEG)
+                # a1's entries 2 and 3 are 0
+                soft(use, np.array([0, 1]), g.reshape(-1, 4)[:, :2],
+                     self.y1_max / DEG + params.theta_0 / DEG, self.y1_min / DEG + params.theta_0 / DEG)
         if c.pitch_band:
-            G = sp.csc_matrix((np.full(N, 1.0 / DEG), (np.arange(N), 4 * np.arange(N) + 1)), shape=(N, nz))
-            soft(G, np.full(N, c.pitch_max_deg - params.theta_0 / DEG), np.full(N, c.pitch_min_deg - params.theta_0 / DEG))
+            soft(j, np.array([1]), np.full((N, 1), 1.0 / DEG),
+                 np.full(N, c.pitch_max_deg - params.theta_0 / DEG), np.full(N, c.pitch_min_deg - params.theta_0 / DEG))
         if c.theta_v_band_deg > 0:
             ap = np.array([-1.0 / tau, 0.0, 1.0 / tau, 0.0]) / DEG
-            G = sp.kron(sp.eye(N), sp.csc_matrix(ap.reshape(1, 4)), format="csc")
-            soft(G, np.full(N, c.theta_v_band_deg), np.full(N, -c.theta_v_band_deg))
-        A_rows = []
-        for (s0, m), Gu, Gz in zip(rows_s, rows_u, rows_z):
-            Gs = sp.csc_matrix((-np.ones(m), (np.arange(m), s0 + np.arange(m))), shape=(m, n_s))
-            A_rows.append(sp.hstack([Gu, Gz, Gs], format="csc"))
+            soft(j, np.array([0, 2]), np.tile(ap[[0, 2]], (N, 1)),
+                 np.full(N, c.theta_v_band_deg), np.full(N, -c.theta_v_band_deg))
         if c.du_max_deg > 0:
             dm = c.du_max_deg * DEG
-            Dm = sp.hstack([D, sp.csc_matrix((N, nz + n_s))], format="csc")
-            A_rows += [Dm, -Dm]
+            for sign in (1.0, -1.0):
+                ir.extend([m_in + j, m_in + j[1:]])
+                ic.extend([j, j[:-1]])
+                iv.extend([np.full(N, sign * 1.0), np.full(N - 1, sign * -1.0)])
+                m_in += N
             b_rows += [dm + d, dm - d]
-        P = sp.block_diag([P_u, P_z, sp.csc_matrix((n_s, n_s))], format="csc")
+        n = N + nz + n_s
+        P = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
         q = np.concatenate([q_u, np.zeros(nz), np.full(n_s, c.fov_penalty)])
         lim = np.full(N, self.limit_rad)
         lb = np.concatenate([-lim, np.full(nz, -np.inf), np.zeros(n_s)])
         ub = np.concatenate([lim, np.full(nz, np.inf), np.full(n_s, np.inf)])
         scale = np.concatenate([lim, np.full(nz, DEG), np.ones(n_s)])
-        A_eq = sp.hstack([Aeq_u, Aeq_z, sp.csc_matrix((nz, n_s))], format="csc")
-        A_in = sp.vstack(A_rows, format="csc") if A_rows else None
-        b_in = np.concatenate(b_rows) if b_rows else None
+        A_eq = sp.csc_matrix((np.concatenate(ev), (np.concatenate(er), np.concatenate(ec))), shape=(nz, n))
+        A_in = b_in = None
+        if m_in:
+            A_in = sp.csc_matrix((np.concatenate(iv), (np.concatenate(ir), np.concatenate(ic))), shape=(m_in, n))
+            b_in = np.concatenate(b_rows)
         res = qp.solve_qp(P, q, A_eq=A_eq, b_eq=b_eq, A_in=A_in, b_in=b_in, lb=lb, ub=ub, scale=scale,
                           settings=self.settings)
         if G_fov is None:
