@@ -30,8 +30,10 @@ Optional members the loop uses when a component has them:
 ``structure_contact() -> bool``
     (plant) a part other than the gear touches the ground.
 ``needs_truth = True``
-    (estimator) the comparison ``oracle``: the loop passes it the true outputs.
-    No other component ever receives a true state.
+    (estimator) the comparison ``oracle``: the loop passes it the true outputs, and
+    the controller's :class:`Observation` carries them as its ``measurement`` (zero-width
+    intervals), so that an oracle run is flown on true outputs throughout. No other
+    component ever receives a true state.
 """
 
 from __future__ import annotations
@@ -126,6 +128,8 @@ class Observation:
     measurement : Mapping[str, Interval] or None
         the CG-referenced ``y1``, ``y2``, ``z`` intervals of frame ``k`` as
         ``(lo, hi)`` pairs (:class:`Interval`); None when the runway was not seen.
+        Under the ``oracle`` comparison (an estimator with ``needs_truth``) the
+        true outputs of the frames the camera measured, as zero-width intervals.
     frame_period_s : float
         tau [s].
     height : Mapping[str, Interval] or None

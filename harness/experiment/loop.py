@@ -84,6 +84,11 @@ def _observation_intervals(outputs) -> dict | None:
             "z": Interval(outputs.z_lo, outputs.z_hi)}
 
 
+def _truth_intervals(truth) -> dict:
+    """The true outputs as zero-width intervals: the oracle comparison's measurement."""
+    return {"y1": Interval(truth.y1, truth.y1), "y2": Interval(truth.y2, truth.y2), "z": Interval(truth.z, truth.z)}
+
+
 def _height_intervals(bound) -> dict | None:
     if bound is None:
         return None
@@ -112,6 +117,8 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
     tau = ctx.frame_period_s
     u_deg = c.excitation.elevator_deg_at(0.0)
     u_prev_rad = 0.0
+    #: the oracle comparison: the estimator (and the controller's measurement) get the true outputs
+    oracle = bool(getattr(c.estimator, "needs_truth", False))
     #: the frame the components' clock starts at (start.wait_for_runway: the first measured
     #: frame; until then the estimator is not stepped and the elevator holds trim)
     k0 = 0 if sup.origin_s is not None else None
@@ -136,7 +143,7 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
             counters.count("reference_point_unbounded")
             meas = None
         truth = c.measurement.truth(state.camera, wbp_row=getattr(detection, "wbp_row", None))
-        truth_cg = c.reference.truth(state)   # logged beside the estimates, never used by them
+        truth_cg = c.reference.truth(state)   # logged beside the estimates; used only by the oracle comparison
         height = c.height.bound(image) if c.height is not None else None
         c3 = time.perf_counter()
         if k0 is None and outputs is not None:
@@ -147,7 +154,7 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
         tc = None if kc is None else kc * tau
         if kc is None:
             est = _not_started(k)
-        elif getattr(c.estimator, "needs_truth", False):
+        elif oracle:
             est = c.estimator.step(kc, outputs, u_prev_rad, truth_cg)
         else:
             est = c.estimator.step(kc, outputs, u_prev_rad)
@@ -160,8 +167,11 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
         elif phase in (Phase.OPEN_LOOP, Phase.ESTIMATING):
             u_deg = c.excitation.elevator_deg_at(tc)
         elif phase in (Phase.MPC, Phase.FLARE):
+            # the oracle comparison flies on true outputs throughout: its controller's
+            # measurement (the landing MPC's state filter and guards read it) too
+            seen = _truth_intervals(truth_cg) if oracle and outputs is not None else _observation_intervals(outputs)
             obs = Observation(t=tc, k=kc, phase=phase.value, elevator_deg=u_deg,
-                              estimate=est if est.ok else None, measurement=_observation_intervals(outputs),
+                              estimate=est if est.ok else None, measurement=seen,
                               frame_period_s=tau, height=_height_intervals(height),
                               height_level=_height_level(height))
             command = c.flare.step(obs) if c.flare is not None else None
