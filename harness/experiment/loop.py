@@ -144,7 +144,8 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
             meas = None
         truth = c.measurement.truth(state.camera, wbp_row=getattr(detection, "wbp_row", None))
         truth_cg = c.reference.truth(state)   # logged beside the estimates; used only by the oracle comparison
-        height = c.height.bound(image) if c.height is not None else None
+        # a frame delivered again bounds the pose it was taken at, not this one
+        height = c.height.bound(image) if c.height is not None and taken_k == k else None
         c3 = time.perf_counter()
         if k0 is None and outputs is not None:
             k0 = k

@@ -26,6 +26,7 @@ from harness.experiment.scenario import resolved_settings, scenario_to_yaml, set
 from harness.experiment.sections import Scenario
 from harness.experiment.supervisor import Supervisor
 from harness.interfaces import RunContext
+from harness.vision.detector import ImageTolerance
 from harness.vision.faults import FaultInjector
 from harness.vision.height import HeightBound
 from harness.vision.measurement import MeasurementModel
@@ -124,6 +125,8 @@ def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None) 
         if component is not None:
             _reset(component, ctx)
     gamma_r = s.glide_slope.gamma_r_rad
+    # the flare's height bound reads the image as the detector's robust mode would (faults)
+    tolerance = ImageTolerance.for_faults(s.faults) if s.faults.robust_detector else None
     # the model describes the CG; the camera is ahead of it (see reference_point)
     lever_m = float(getattr(plant, "camera_lever_arm_m", s.aircraft.camera_offset_x_m))
     parts = Components(
@@ -132,7 +135,7 @@ def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None) 
         reference=ReferencePoint(s.camera, s.runway, gamma_r, lever_m),
         estimator=estimator, controller=controller, excitation=s.excitation.for_seed(s.seed),
         faults=FaultInjector(s.faults, s.seed, s.runway) if s.faults.any_active else None,
-        flare=flare, height=HeightBound(s.camera, s.runway) if flare is not None else None)
+        flare=flare, height=HeightBound(s.camera, s.runway, tolerance=tolerance) if flare is not None else None)
     supervisor = Supervisor(s.stop, s.estimator.start_s, s.controller.engage_s, s.runway.length_m,
                             flare=flare is not None, wait_for_runway=s.start.wait_for_runway)
     columns = {**getattr(controller, "log_columns", {}), **getattr(flare, "log_columns", {})}

@@ -50,7 +50,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.vision.detector import MIN_ROWS, _line_values, side_line_bounds, side_slopes_and_border, vanishing_row_bounds
+from harness.vision.detector import (MIN_ROWS, Detector, _line_values, side_line_bounds, side_slopes_and_border,
+                                     vanishing_row_bounds)
 
 
 @dataclass(frozen=True)
@@ -77,17 +78,25 @@ class HeightBound:
     camera, runway : CameraConfig, RunwayConfig
         the pinhole geometry and the runway (its width ``W``).
     extra_margin_px : float
-        widens every edge's pixel margin (faults that blur the image).
+        widens every edge's pixel margin, besides ``tolerance``'s.
     max_roll_deg : float
         the roll the bounds hold for, ``|roll| <= max_roll_deg`` [deg].
+    tolerance : ImageTolerance or None
+        the detector's image policy (``faults.robust_detector``), applied here too: None
+        (strict), an image with a grey level the rasterizer cannot produce gives no bound;
+        otherwise the detector's cleaning and its extra margin. Either way, a side edge
+        that is a vertical image line or bends into one (an occluder's boundary, the
+        detector's checks) gives no bound.
     """
 
-    def __init__(self, camera, runway, extra_margin_px: float = 0.0, max_roll_deg: float = 3.0):
+    def __init__(self, camera, runway, extra_margin_px: float = 0.0, max_roll_deg: float = 3.0, tolerance=None):
         self.W, self.H = int(camera.width_px), int(camera.height_px)
         self.fx, self.fy, self.cx, self.cy = camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px
         self.width_m = float(runway.width_m)
         self.background = int(runway.background_level)
-        self.e = float(extra_margin_px)
+        #: the detector whose image policy and occluder checks the bound shares
+        self._detector = Detector(camera, runway, tolerance)
+        self.e = float(extra_margin_px) + (float(tolerance.extra_margin_px) if tolerance is not None else 0.0)
         #: the roll bound the intervals hold under [rad] (module docstring)
         self.max_roll = math.radians(max_roll_deg)
         #: far-end / near-edge tilt bound |dv/du| for the rows skipped at either end
@@ -96,12 +105,22 @@ class HeightBound:
     def bound(self, image) -> HeightInterval | None:
         """The bounds from ``image``, or None where too few clean side-edge rows are seen."""
         H, W, e = self.H, self.W, self.e
+        d = self._detector
+        if image.shape != (H, W):
+            return None
+        if d.tolerance is not None:
+            image = d._clean(image)
+            if image is None:
+                return None
         mask = image != self.background
         row_any = mask.any(axis=1)
         if not row_any.any():
             return None
         lit = np.flatnonzero(row_any)
         v_top, v_bot = int(lit[0]), int(lit[-1])
+        # a foreign grey level is never the background, so it lies in the lit band
+        if d.tolerance is None and d._foreign_levels(image[v_top:v_bot + 1]):
+            return None
         L = np.argmax(mask, axis=1)
         R = W - 1 - np.argmax(mask[:, ::-1], axis=1)
         counts = mask.sum(axis=1)
@@ -139,6 +158,11 @@ class HeightBound:
         kl, kr, ok = side_slopes_and_border(t, Lr, Rr, e, W)
         rows, Lr, Rr, t = rows[ok], Lr[ok], Rr[ok], t[ok]
         if len(rows) < MIN_ROWS:
+            return None
+        # an occluder's boundary, not a side edge: the detector's two checks
+        if Lr.min() == Lr.max() or Rr.min() == Rr.max():
+            return None
+        if d._occluder_kink(mask, L, R, row_any, v_top, v_bot, int(rows[0]), int(rows[-1])):
             return None
         xl_lo, xl_hi, xr_lo, xr_hi, w_lo, w_hi, ql, qr, qw = side_line_bounds(t, Lr, Rr, kl, kr, e)
         if ql[0] > ql[1] or qr[0] > qr[1] or qw[0] > qw[1] or qw[1] <= 0.0:
