@@ -31,9 +31,9 @@ Optional members the loop uses when a component has them:
     (plant) a part other than the gear touches the ground.
 ``needs_truth = True``
     (estimator) the comparison ``oracle``: the loop passes it the true outputs, and
-    the controller's :class:`Observation` carries them as its ``measurement`` (zero-width
-    intervals), so that an oracle run is flown on true outputs throughout. No other
-    component ever receives a true state.
+    under it the controller's and the flare's :class:`Observation` carries them as its
+    ``measurement`` (zero-width intervals), so that an oracle run is flown on true outputs
+    throughout. Otherwise no component ever receives a true state.
 """
 
 from __future__ import annotations

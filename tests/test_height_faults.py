@@ -22,6 +22,9 @@ FAULTS = {
     "blur 0.7, robust": dict(blur_px=0.7, robust_detector=True),
     "noise 5, robust": dict(noise_sigma=5.0, robust_detector=True),
     "salt 1e-3, robust": dict(salt_prob=0.001, robust_detector=True),
+    "noise 20, robust": dict(noise_sigma=20.0, robust_detector=True),
+    "salt 1e-3, strict": dict(salt_prob=0.001),
+    "dropouts 30 %": dict(dropout_prob=0.3),
     "occlusion 0.2": dict(occlusion_fraction=0.2),
     "occlusion 0.35": dict(occlusion_fraction=0.35),
 }
@@ -55,6 +58,8 @@ def test_every_bound_under_a_fault_contains_the_truth(name):
 @pytest.mark.parametrize("faults", [dict(blur_px=0.7), dict(noise_sigma=5.0)])
 def test_a_strict_bound_refuses_grey_levels_the_rasterizer_cannot_produce(faults):
     assert all(b is None for _, b in _bounds(FaultsConfig(**faults), 100, 24))
+    # the same poses, clean, are bounded: the refusal is the fault's
+    assert sum(b is not None for _, b in _bounds(FaultsConfig(), 100, 24)) >= 50
 
 
 def test_without_the_blur_margin_the_bound_misses():

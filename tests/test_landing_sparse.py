@@ -103,6 +103,9 @@ CASES = {
     "time-to-go scheduled P row": dict(p_time_tgo_frac=0.4, p_time_s=1.2),
     "no soft rows": dict(fov=False, pitch_band=False, theta_v_band_deg=0.0),
     "field of view only": dict(pitch_band=False, theta_v_band_deg=0.0, horizon=37),
+    "pitch band only": dict(fov=False, theta_v_band_deg=0.0),
+    "flight-path band only": dict(fov=False, pitch_band=False),
+    "shortest plan, every option": dict(horizon=5, r_u=5.0, q_term=3.0, du_max_deg=0.05, p_time_tgo_frac=0.4),
 }
 
 

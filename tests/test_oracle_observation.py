@@ -32,7 +32,8 @@ def test_the_controller_sees_true_outputs_only_under_the_oracle(kind, monkeypatc
 
     monkeypatch.setattr(LandingMPCController, "step", record)
     s = harness.load_scenario("linear-headwind5", overrides={
-        "controller.kind": "landing_mpc", "estimator.kind": kind, "stop.max_time_s": 3.6})
+        "controller.kind": "landing_mpc", "estimator.kind": kind, "stop.max_time_s": 3.6,
+        "start.wait_for_runway": False})   # the loop's frame index is then the controller's
     truths = Truths()
     fly_scenario(s, observers=[truths])
     measured = [(k, m) for k, m in seen if m is not None]

@@ -27,7 +27,8 @@ bench would time 200 frames instead of an approach. One process, BLAS pinned
 to one thread (the Makefile exports the variables), as in a sweep worker.
 
 Usage: python scripts/bench.py [--out bench.json] [--scenario scenarios/headwind5.yaml]
-       [--mpc-qp-scenario scenarios/headwind5-paper-mpc.yaml] [--set key=value ...]
+       [--mpc-qp-scenario scenarios/headwind5-paper-mpc.yaml] [--mpc-qp-set key=value ...]
+       [--set key=value ...]
        [--configs all 100:3 ...] [--distances 250 500 1500]
        [--repeats 2] [--quick]
 """
@@ -339,6 +340,8 @@ def main(argv=None):
     ap.add_argument("--no-mpc-qp", action="store_true", help="skip the MPC QP comparison with OSQP")
     ap.add_argument("--mpc-qp-scenario", default=str(ROOT / "scenarios" / "headwind5-paper-mpc.yaml"),
                     help="a paper_mpc scenario whose MPC QPs are compared with OSQP (default: %(default)s)")
+    ap.add_argument("--mpc-qp-set", action="append", default=[],
+                    help="overrides of --mpc-qp-scenario (--set applies to the timed scenario only)")
     args = ap.parse_args(argv)
     if args.quick:
         args.repeats, args.distances, args.configs = 1, [250.0, 500.0], ["all", "100:3"]
@@ -371,7 +374,7 @@ def main(argv=None):
             print("\nMPC QP comparison skipped: pip install -e '.[bench]' for OSQP")
             result["mpc_qp"] = None
         else:
-            m = mpc_qp_bench(args.mpc_qp_scenario, args.set, repeats=2)
+            m = mpc_qp_bench(args.mpc_qp_scenario, args.mpc_qp_set, repeats=2)
             result["mpc_qp"] = m
             print(f"\nMPC QP ({m['qps']} QPs of {m['scenario']}): harness Clarabel step p50 "
                   f"{m['clarabel_step_ms']['p50']:.3f} ms (Clarabel set-up + solve "

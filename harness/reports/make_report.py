@@ -336,14 +336,16 @@ def convergence_section(runs: Runs, fig_dir: Path) -> list[str]:
 
 SWEEPS = (
     ("estimators-linear", "The paper's first experiment, five times: linear plant, quantized vs basic"),
-    ("beyond-paper", "headwind5 and the cases beyond the paper on JSBSim"),
+    ("beyond-paper", "headwind5-paper-mpc (the paper's MPC) and the cases beyond the paper on JSBSim"),
+    ("faults", "Image faults and turbulence under the paper's MPC (headwind5-paper-mpc), one run each"),
+    ("faults-landing", "The same faults under the landing controller (headwind5), one run each"),
     ("wind-resolution", "Where vision-only landing works: wind x camera resolution"),
     ("window-linear", "Bounded per-frame cost: the windowed estimator against the full batch, linear plant"),
     ("window-jsbsim", "Bounded per-frame cost: the windowed estimator against the full batch, JSBSim"),
     ("ablation-linear", "Ablation from paper mode, linear plant: one deviation at a time, 20 random excitations each"),
     ("ablation", "Ablation from paper mode, JSBSim headwind5: one deviation at a time, 20 random excitations each"),
-    ("theta0-guard", "The theta_0 guard: headwind5's settings with and without it, 20 random excitations each"),
-    ("envelope", "The landing envelope: sampled conditions, quantized estimator against the oracle"),
+    ("theta0-guard", "The theta_0 guard: headwind5-paper-mpc's settings with and without it, 20 random excitations each"),
+    ("envelope", "The paper's MPC's envelope: sampled conditions, quantized estimator against the oracle"),
     ("envelope-landing", "The landing controller's envelope (landing_mpc and exp_sink): the same sampling, "
                          "and the true-state reference at every point"),
 )
