@@ -80,6 +80,13 @@ rate it quiets ``theta_v = (P(k-1) - P(k)) / tau``, whose error is the time to g
 frame-to-frame error of ``theta_p`` over ``tau``: tens of degrees rms far out (replays of
 logged envelope runs).
 
+Cheaper QPs (issue #17; both off by default): ``move_block_frames`` L > 1 holds the plan's
+input over blocks of L frames after its first ``move_free_frames`` (the input-change cost is
+then from block to block, the input offset cost weighs each block by its length);
+``soft_row_frames`` S > 1 puts the soft rows on every S-th plan frame from the first (and the
+last), each slack weighed ``S * fov_penalty`` since it stands for S frames. With both, the
+condensed form has a few dozen variables instead of the sparse form's 800.
+
 Failure handling is the paper MPC's: no command from non-finite inputs or a failed solve;
 ``u_prev`` is held and counted.
 """
@@ -156,9 +163,19 @@ class LandingMPCSettings(Settings):
         "(the airframe's offline model while none has)"))
     theta0_min_deg: float = setting(-5.0, unit="deg", lo=-30, hi=30, doc="plausible theta_0, lower")
     theta0_max_deg: float = setting(10.0, unit="deg", lo=-30, hi=30, doc="plausible theta_0, upper")
+    move_block_frames: int = setting(1, unit="frames", lo=1, hi=100, doc=(
+        "1: every plan frame's input is a variable; L > 1: after the first move_free_frames, the "
+        "plan's input is held over blocks of L frames (move blocking: fewer variables per QP)"))
+    move_free_frames: int = setting(5, unit="frames", lo=1, hi=1000, doc=(
+        "with move_block_frames > 1: the plan's first frames whose inputs are each a variable"))
+    soft_row_frames: int = setting(1, unit="frames", lo=1, hi=100, doc=(
+        "1: the soft rows (field of view, pitch and flight-path bands) at every plan frame; "
+        "S > 1: at every S-th plan frame from the first, and the last, each slack weighed S * fov_penalty "
+        "(fewer slacks per QP)"))
     formulation: str = setting("sparse", choices=("condensed", "sparse"), doc=(
         "QP over the inputs alone (condensed, dense) or over inputs and states with the model "
-        "as equality rows (sparse: the same minimizer to solver tolerance, about 4x faster)"))
+        "as equality rows (sparse): the same minimizer to solver tolerance; sparse is about 4x "
+        "faster with every frame's input a variable, condensed 2-3x faster with move blocking"))
     state_lag_frames: int = setting(0, unit="frames", lo=0, hi=500, doc=(
         "0: the state from the latest two output estimates; L: recovered at k - L and predicted"))
     param_smoothing_s: float = setting(0.0, unit="s", lo=0, hi=60, doc=(
@@ -195,6 +212,20 @@ class LandingMPCSettings(Settings):
         return out
 
 
+def move_blocks(n: int, block_frames: int, free_frames: int) -> tuple[np.ndarray, np.ndarray]:
+    """The block of each of ``n`` plan frames' inputs, and each block's length.
+
+    The first ``free_frames`` frames are a block each; after them blocks of ``block_frames``
+    frames (the last one shorter). ``block_frames`` 1: every frame its own block.
+    """
+    j = np.arange(n)
+    if block_frames == 1:
+        block = j
+    else:
+        block = np.where(j < free_frames, j, free_frames + (j - free_frames) // block_frames)
+    return block, np.bincount(block).astype(float)
+
+
 def _counters():
     return {"steps": 0, "solved": 0, "fallbacks": 0, "solver_failures": 0,
             "invalid_inputs": 0, "terminal_violations": 0, "fov_active": 0,
@@ -224,6 +255,12 @@ class LandingMPC:
                                     cfg.kalman_path_bias_deg * DEG)
                        if cfg.kalman_theta_noise_deg > 0 else None)
         self.N = int(cfg.horizon)
+        #: the block of each plan frame's input (move blocking), and the blocks' lengths
+        self.block_of, self.block_len = move_blocks(self.N, cfg.move_block_frames, cfg.move_free_frames)
+        self.nu = int(self.block_len.size)
+        self.block_start = np.flatnonzero(np.r_[True, np.diff(self.block_of) > 0])
+        #: the plan frames with soft rows
+        self.soft_frames = np.unique(np.r_[np.arange(0, self.N, cfg.soft_row_frames), self.N - 1])
         self.limit_rad = elevator_limit_deg * DEG
         half = 0.5 * vfov_deg * DEG
         m = cfg.fov_margin_deg * DEG
@@ -241,17 +278,28 @@ class LandingMPC:
                              reason, n, (time.perf_counter() - t0) * 1e3)
 
     def predictions(self, params: ModelParams, x0, u_prev):
-        """Free response f (N+1, 4) and input map S (N+1, 4, N) of z_j = x~(k+1+j), j=0..N,
-        in ``z_j = f_j + S_j (U - e0)``."""
+        """Free response f (N+1, 4) and input map S (N+1, 4, n_u) of z_j = x~(k+1+j), j=0..N,
+        in ``z_j = f_j + S_j (V - e0)``, V the plan's n_u block inputs (n_u = N without
+        move blocking)."""
         A, B, e0 = lti_matrices(params, self.tau)
         N = self.N
-        f = np.zeros((N + 1, 4))
-        S = np.zeros((N + 1, 4, N))
-        f[0] = A @ x0 + B * (u_prev - e0)
-        for j in range(1, N + 1):
-            f[j] = A @ f[j - 1]
-            S[j] = A @ S[j - 1]
-            S[j, :, j - 1] += B
+        # powers A^i, i = 0..N, and the input's responses G_i = A^i B
+        Ap = np.empty((N + 1, 4, 4))
+        Ap[0] = np.eye(4)
+        for i in range(1, N + 1):
+            Ap[i] = A @ Ap[i - 1]
+        f = Ap @ (A @ x0 + B * (u_prev - e0))
+        # S_j's block b: the sum of G_{j-1-i} over the block's frames i < j, a difference of
+        # the cumulative sums C_t = G_0 + ... + G_t (C_{-1} = 0)
+        C = np.zeros((N + 1, 4))
+        np.cumsum(Ap[:N] @ B, axis=0, out=C[1:])
+        jj = np.arange(N + 1)[:, None]
+        start = self.block_start[None, :]
+        stop = np.minimum(start + self.block_len[None, :].astype(int), jj)
+        hi = np.maximum(jj - start, 0)                # C index + 1 of the block's first frame
+        lo = np.maximum(jj - stop, 0)
+        lo = np.minimum(lo, hi)
+        S = (C[hi] - C[lo]).transpose(0, 2, 1)
         return f, S, e0
 
     def step(self, k: int, params: ModelParams, theta_p, theta, u_prev_rad: float,
@@ -299,7 +347,7 @@ class LandingMPC:
         solve_ms = res.solve_time_s * 1e3
         if not res.ok:
             return self._hold(u_prev, res.status, f"solver status {res.status}", "solver_failures", t0, N, solve_ms)
-        plan = np.clip(res.x[:N], -self.limit_rad, self.limit_rad)
+        plan = np.clip(res.x[:self.nu][self.block_of], -self.limit_rad, self.limit_rad)
         if not np.all(np.isfinite(plan)):
             return self._hold(u_prev, "NonFiniteSolution", "non-finite plan", "solver_failures", t0, N, solve_ms)
         viol = 0.0
@@ -426,7 +474,7 @@ class LandingMPC:
     def _fov_rows(self, params: ModelParams, k: int):
         """Frames of the plan with field-of-view rows, and each row's a (y1 = a . z_j - theta_0)."""
         T_prev = self._times_to_go(params, k)
-        use = np.nonzero(T_prev >= self.cfg.fov_min_tgo_s)[0]
+        use = self.soft_frames[T_prev[self.soft_frames] >= self.cfg.fov_min_tgo_s]
         a1 = np.zeros((use.size, 4))
         a1[:, 0] = 1.0 / T_prev[use]
         a1[:, 1] = -1.0
@@ -435,16 +483,18 @@ class LandingMPC:
     def _solve_sparse(self, params: ModelParams, k: int, A, B, e0: float, z0, u_prev: float):
         """The QP over the inputs and the predicted states, the model as equality rows.
 
-        Variables ``[U (N), Z (4N), slacks]``; the same minimizer as the condensed
+        Variables ``[V (n_u), Z (4N), slacks]`` (V: the block inputs, U = V without move
+        blocking); the same minimizer as the condensed
         problem (tested), with a banded, sparse structure Clarabel solves in a few ms.
         The matrices are built from index triplets in one CSC conversion each (building
         them from scipy.sparse blocks cost more than the solve): entry by entry the same
         floating-point values as the block form (tests/test_landing_sparse.py compares
         them bit for bit with it).
         """
-        c, tau, N = self.cfg, self.tau, self.N
+        c, tau, N, nu = self.cfg, self.tau, self.N, self.nu
         nz = 4 * N
         j = np.arange(N)
+        ju = np.arange(nu)
         wj = np.ones(N)
         wj[-1] += c.q_term
         # stage costs: one 4x4 block per plan frame
@@ -456,37 +506,38 @@ class LandingMPC:
             else:
                 Q4 += w * np.outer(a, a)
         r = c.r_du / DEG**2
-        # input change: 2 r D'D (D = I - shift), tridiagonal with diagonal 2 (1 at the end) and -1
-        dtd = np.full(N, 2.0)
+        # input change: 2 r D'D (D = I - shift), tridiagonal with diagonal 2 (1 at the end) and -1;
+        # held inputs change only from block to block
+        dtd = np.full(nu, 2.0)
         dtd[-1] = 1.0
-        rows = [j, j[:-1], j[1:]]
-        cols = [j, j[1:], j[:-1]]
-        vals = [dtd * (2.0 * r), np.full(N - 1, -1.0 * (2.0 * r)), np.full(N - 1, -1.0 * (2.0 * r))]
-        d = np.zeros(N)
+        rows = [ju, ju[:-1], ju[1:]]
+        cols = [ju, ju[1:], ju[:-1]]
+        vals = [dtd * (2.0 * r), np.full(nu - 1, -1.0 * (2.0 * r)), np.full(nu - 1, -1.0 * (2.0 * r))]
+        d = np.zeros(nu)
         d[0] = u_prev
         q_u = -2.0 * r * (d - np.concatenate([d[1:], [0.0]]))       # -2 r D'd
         if c.r_u > 0:
             ru = c.r_u / DEG**2
-            rows.append(j)
-            cols.append(j)
-            vals.append(np.full(N, 2.0 * ru))
-            q_u = q_u - 2.0 * ru * e0
+            rows.append(ju)
+            cols.append(ju)
+            vals.append((2.0 * ru) * self.block_len)
+            q_u = q_u - (2.0 * ru * e0) * self.block_len
         qa, qb = np.nonzero(Q4)
-        base = N + 4 * j[:, None]
+        base = nu + 4 * j[:, None]
         rows.append((base + qa).ravel())
         cols.append((base + qb).ravel())
         vals.append(((2.0 * wj)[:, None] * Q4[qa, qb]).ravel())
         if w_p is not None:
             # on the P entry (index 0) of each plan frame's block
-            rows.append(N + 4 * j)
-            cols.append(N + 4 * j)
+            rows.append(nu + 4 * j)
+            cols.append(nu + 4 * j)
             vals.append(2.0 * wj * w_p / DEG**2)
         # model: z_1 - B u_0 = A z_0 - B e0;  z_j - A z_{j-1} - B u_{j-1} = -B e0
         ba = np.flatnonzero(B)
         aa, ab = np.nonzero(A)
         jj = j[1:, None]
         er = [(4 * j[:, None] + ba).ravel(), np.arange(nz), (4 * jj + aa).ravel()]
-        ec = [np.repeat(j, ba.size), N + np.arange(nz), (N + 4 * (jj - 1) + ab).ravel()]
+        ec = [np.repeat(self.block_of, ba.size), nu + np.arange(nz), (nu + 4 * (jj - 1) + ab).ravel()]
         ev = [np.tile(-B[ba], N), np.ones(nz), np.tile(-A[aa, ab], N - 1)]
         b_eq = np.tile(-B * e0, N)
         b_eq[:4] += A @ z0
@@ -499,17 +550,19 @@ class LandingMPC:
             (m, n) on the entries ``entry`` (n) of its state."""
             nonlocal n_s, m_in
             m = frame.size
-            zc = (N + 4 * frame[:, None] + entry).ravel()
+            zc = (nu + 4 * frame[:, None] + entry).ravel()
             rr = np.repeat(np.arange(m), entry.size)
             for sign, h in ((1.0, h_hi), (-1.0, -h_lo)):
                 ir.extend([m_in + rr, m_in + np.arange(m)])
-                ic.extend([zc, nz + N + n_s + np.arange(m)])
+                ic.extend([zc, nz + nu + n_s + np.arange(m)])
                 iv.extend([(sign * value).ravel(), np.full(m, -1.0)])
                 b_rows.append(np.broadcast_to(np.asarray(h, dtype=float), (m,)))
                 m_in += m
             n_s += m
 
         G_fov = None
+        sj = self.soft_frames
+        ns = sj.size
         if c.fov:
             use, a1 = self._fov_rows(params, k)
             if use.size:
@@ -520,24 +573,24 @@ class LandingMPC:
                 soft(use, np.array([0, 1]), g.reshape(-1, 4)[:, :2],
                      self.y1_max / DEG + params.theta_0 / DEG, self.y1_min / DEG + params.theta_0 / DEG)
         if c.pitch_band:
-            soft(j, np.array([1]), np.full((N, 1), 1.0 / DEG),
-                 np.full(N, c.pitch_max_deg - params.theta_0 / DEG), np.full(N, c.pitch_min_deg - params.theta_0 / DEG))
+            soft(sj, np.array([1]), np.full((ns, 1), 1.0 / DEG),
+                 np.full(ns, c.pitch_max_deg - params.theta_0 / DEG), np.full(ns, c.pitch_min_deg - params.theta_0 / DEG))
         if c.theta_v_band_deg > 0:
             ap = np.array([-1.0 / tau, 0.0, 1.0 / tau, 0.0]) / DEG
-            soft(j, np.array([0, 2]), np.tile(ap[[0, 2]], (N, 1)),
-                 np.full(N, c.theta_v_band_deg), np.full(N, -c.theta_v_band_deg))
+            soft(sj, np.array([0, 2]), np.tile(ap[[0, 2]], (ns, 1)),
+                 np.full(ns, c.theta_v_band_deg), np.full(ns, -c.theta_v_band_deg))
         if c.du_max_deg > 0:
             dm = c.du_max_deg * DEG
             for sign in (1.0, -1.0):
-                ir.extend([m_in + j, m_in + j[1:]])
-                ic.extend([j, j[:-1]])
-                iv.extend([np.full(N, sign * 1.0), np.full(N - 1, sign * -1.0)])
-                m_in += N
+                ir.extend([m_in + ju, m_in + ju[1:]])
+                ic.extend([ju, ju[:-1]])
+                iv.extend([np.full(nu, sign * 1.0), np.full(nu - 1, sign * -1.0)])
+                m_in += nu
             b_rows += [dm + d, dm - d]
-        n = N + nz + n_s
+        n = nu + nz + n_s
         P = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
-        q = np.concatenate([q_u, np.zeros(nz), np.full(n_s, c.fov_penalty)])
-        lim = np.full(N, self.limit_rad)
+        q = np.concatenate([q_u, np.zeros(nz), np.full(n_s, c.fov_penalty * c.soft_row_frames)])
+        lim = np.full(nu, self.limit_rad)
         lb = np.concatenate([-lim, np.full(nz, -np.inf), np.zeros(n_s)])
         ub = np.concatenate([lim, np.full(nz, np.inf), np.full(n_s, np.inf)])
         scale = np.concatenate([lim, np.full(nz, DEG), np.ones(n_s)])
@@ -550,46 +603,45 @@ class LandingMPC:
                           settings=self.settings)
         if G_fov is None:
             return res, None
-        return res, (lambda x: (G_fov @ x[N:N + nz]) * DEG - params.theta_0)
+        return res, (lambda x: (G_fov @ x[nu:nu + nz]) * DEG - params.theta_0)
 
     def _solve_condensed(self, params: ModelParams, k: int, x0, u_prev: float):
         """The QP over the inputs alone, the states eliminated (dense; the reference)."""
-        c, tau, N = self.cfg, self.tau, self.N
+        c, tau, N, nu = self.cfg, self.tau, self.N, self.nu
         f, S, e0 = self.predictions(params, x0, u_prev)
         if not (np.all(np.isfinite(f)) and np.all(np.isfinite(S))):
             return None, None
         row_defs = self._stage_rows(tau, self._times_to_go(params, k))
-        # L U + l over all stage rows (U in rad, deviation form U - e0 folded into l)
+        # L V + l over all stage rows (V in rad, deviation form V - e0 folded into l)
         fz = f[1:]                     # (N, 4)
-        Sz = S[1:]                     # (N, 4, N)
+        Sz = S[1:]                     # (N, 4, n_u)
         wj = np.ones(N)
         wj[-1] += c.q_term
-        H = np.zeros((N, N))
-        g = np.zeros(N)
-        ones = np.ones(N)
+        H = np.zeros((nu, nu))
+        g = np.zeros(nu)
+        ones = np.ones(nu)
         for w, a in row_defs:
-            Lr = np.einsum("c,jcn->jn", a, Sz)           # (N, N)
+            Lr = np.einsum("c,jcn->jn", a, Sz)           # (N, n_u)
             lr = fz @ a - Lr @ (ones * e0)              # value = Lr U + lr
             W = w * wj
             H += Lr.T @ (W[:, None] * Lr)
             g += Lr.T @ (W * lr)
-        # input change (deg per frame) and input offset
-        D = np.eye(N) - np.eye(N, k=-1)
-        d = np.zeros(N)
+        # input change (deg per frame; held inputs change from block to block) and input offset
+        D = np.eye(nu) - np.eye(nu, k=-1)
+        d = np.zeros(nu)
         d[0] = u_prev
         r = c.r_du / DEG**2
         H += r * D.T @ D
         g += -r * D.T @ d
         if c.r_u > 0:
             ru = c.r_u / DEG**2
-            H += ru * np.eye(N)
-            g += -ru * ones * e0
+            H += ru * np.diag(self.block_len)
+            g += -ru * self.block_len * e0
         P = 2.0 * H
         q = 2.0 * g
 
-        lim = np.full(N, self.limit_rad)
-        A_rows, b_rows = [], []
-        n_var = N
+        # soft rows lo <= L V + l <= hi (degrees), one slack each: [L V - s <= hi - l; -L V - s <= l - lo]
+        groups = []                    # (L (m, n_u), l (m,), lo, hi), values in degrees
         fov_idx = None
         if c.fov:
             # y1(m) = P(m)/T_{m-1} - vartheta(m) - theta_0, m = k+1+j, T_{m-1} = t_f - (k+j) tau
@@ -597,19 +649,9 @@ class LandingMPC:
             if use.size:
                 Ly = np.einsum("jc,jcn->jn", a1, Sz[use])
                 ly = np.einsum("jc,jc->j", a1, fz[use]) - Ly @ (ones * e0) - params.theta_0
-                m = use.size
-                fov_idx = (use, Ly, ly)
-                # in degrees: (Ly U + ly)/DEG - s <= y1_max/DEG ; -(..) - s <= -y1_min/DEG
-                Ld, ld = Ly / DEG, ly / DEG
-                Z = np.zeros((m, N))
-                I = np.eye(m)
-                A_rows.append(np.hstack([Ld, -I]))
-                b_rows.append(self.y1_max / DEG - ld)
-                A_rows.append(np.hstack([-Ld, -I]))
-                b_rows.append(ld - self.y1_min / DEG)
-                A_rows.append(np.hstack([Z, -I]))
-                b_rows.append(np.zeros(m))
-                n_var = N + m
+                fov_idx = (Ly, ly)
+                groups.append((Ly / DEG, ly / DEG, self.y1_min / DEG, self.y1_max / DEG))
+        sj = self.soft_frames
         bands = []
         if c.pitch_band:
             # soft pitch band: theta(m) = vartheta(m) + theta_0 in [pitch_min, pitch_max] (deg)
@@ -618,45 +660,50 @@ class LandingMPC:
             # soft flight-path band: theta_v(m-1) = (P(m-1) - P(m)) / tau within +-band (deg)
             bands.append((np.array([-1.0 / tau, 0.0, 1.0 / tau, 0.0]), 0.0, -c.theta_v_band_deg, c.theta_v_band_deg))
         for ap, off, lo_deg, hi_deg in bands:
-            Lp = np.einsum("c,jcn->jn", ap, Sz)
-            lp = fz @ ap - Lp @ (ones * e0) + off
-            Ld, ld = Lp / DEG, lp / DEG
-            m0 = n_var - N
-            # widen earlier blocks with zero columns for the new slacks
-            A_rows = [np.hstack([A, np.zeros((A.shape[0], N))]) for A in A_rows]
-            Zs = np.zeros((N, m0))
-            I = np.eye(N)
-            A_rows.append(np.hstack([Ld, Zs, -I]))
-            b_rows.append(hi_deg - ld)
-            A_rows.append(np.hstack([-Ld, Zs, -I]))
-            b_rows.append(ld - lo_deg)
-            A_rows.append(np.hstack([np.zeros((N, N)), Zs, -I]))
-            b_rows.append(np.zeros(N))
-            n_var += N
+            Lp = np.einsum("c,jcn->jn", ap, Sz[sj])
+            lp = fz[sj] @ ap - Lp @ (ones * e0) + off
+            groups.append((Lp / DEG, lp / DEG, lo_deg, hi_deg))
+        n_s = sum(L.shape[0] for L, *_ in groups)
+        n_var = nu + n_s
+        # the rows from index triplets in one CSC conversion (small scipy.sparse blocks cost
+        # more than the solve)
+        ir, ic, iv, b_rows = [], [], [], []
+        m_in = s0 = 0
+        cu = np.arange(nu)
+        for L, l, lo_deg, hi_deg in groups:
+            m = L.shape[0]
+            rm = np.arange(m)
+            for sign, h in ((1.0, hi_deg - l), (-1.0, l - lo_deg)):
+                ir += [m_in + np.repeat(rm, nu), m_in + rm]
+                ic += [np.tile(cu, m), nu + s0 + rm]
+                iv += [sign * L.ravel(), np.full(m, -1.0)]
+                b_rows.append(h)
+                m_in += m
+            s0 += m
         if c.du_max_deg > 0:
             dm = c.du_max_deg * DEG
-            Dm = np.hstack([D, np.zeros((N, n_var - N))])
-            A_rows.append(Dm)
-            b_rows.append(dm + d)
-            A_rows.append(-Dm)
-            b_rows.append(dm - d)
-        if n_var > N:
-            m = n_var - N
-            P = sp.block_diag([sp.csc_matrix(P), sp.csc_matrix((m, m))], format="csc")
-            q = np.concatenate([q, np.full(m, c.fov_penalty)])  # FOV and pitch-band slacks
-            lb = np.concatenate([-lim, np.full(m, -np.inf)])
-            ub = np.concatenate([lim, np.full(m, np.inf)])
-            scale = np.concatenate([lim, np.ones(m)])
-        else:
-            P = sp.csc_matrix(P)
-            lb, ub, scale = -lim, lim, lim
-        A_in = sp.csc_matrix(np.vstack(A_rows)) if A_rows else None
-        b_in = np.concatenate(b_rows) if b_rows else None
+            for sign in (1.0, -1.0):
+                ir += [m_in + cu, m_in + cu[1:]]
+                ic += [cu, cu[:-1]]
+                iv += [np.full(nu, sign), np.full(nu - 1, -sign)]
+                m_in += nu
+            b_rows += [dm + d, dm - d]
+        lim = np.full(nu, self.limit_rad)
+        A_in = b_in = None
+        if m_in:
+            A_in = sp.csc_matrix((np.concatenate(iv), (np.concatenate(ir), np.concatenate(ic))), shape=(m_in, n_var))
+            b_in = np.concatenate(b_rows)
+        pr, pc = np.divmod(np.arange(nu * nu), nu)
+        P = sp.csc_matrix((P.ravel(), (pr, pc)), shape=(n_var, n_var))
+        q = np.concatenate([q, np.full(n_s, c.fov_penalty * c.soft_row_frames)])
+        lb = np.concatenate([-lim, np.zeros(n_s)])
+        ub = np.concatenate([lim, np.full(n_s, np.inf)])
+        scale = np.concatenate([lim, np.ones(n_s)])
         res = qp.solve_qp(P, q, A_in=A_in, b_in=b_in, lb=lb, ub=ub, scale=scale, settings=self.settings)
         if fov_idx is None:
             return res, None
-        _, Ly, ly = fov_idx
-        return res, (lambda x: Ly @ x[:N] + ly)
+        Ly, ly = fov_idx
+        return res, (lambda x: Ly @ x[:nu] + ly)
 
 
 class LandingMPCController(EstimateController):
