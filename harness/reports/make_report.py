@@ -342,6 +342,7 @@ SWEEPS = (
     ("wind-resolution", "Where vision-only landing works: wind x camera resolution"),
     ("window-linear", "Bounded per-frame cost: the windowed estimator against the full batch, linear plant"),
     ("window-jsbsim", "Bounded per-frame cost: the windowed estimator against the full batch, JSBSim"),
+    ("window-landing", "The same under the real-time landing controller (headwind5-realtime), JSBSim"),
     ("ablation-linear", "Ablation from paper mode, linear plant: one deviation at a time, 20 random excitations each"),
     ("ablation", "Ablation from paper mode, JSBSim headwind5: one deviation at a time, 20 random excitations each"),
     ("theta0-guard", "The theta_0 guard: headwind5-paper-mpc's settings with and without it, 20 random excitations each"),
@@ -397,7 +398,7 @@ def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
             lines += envelope_lines(res, name)
         elif name == "envelope-landing":
             lines += envelope_landing_lines(res, out)
-        elif name in ("window-linear", "window-jsbsim"):
+        elif name in ("window-linear", "window-jsbsim", "window-landing"):
             if name == "window-linear":
                 text = window_table.table(rows)
             else:
