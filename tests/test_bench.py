@@ -112,3 +112,28 @@ def test_the_osqp_comparison_refuses_a_controller_it_does_not_replay():
     """It replays the paper's MPC; the default headwind5 flies the landing MPC."""
     with pytest.raises(ValueError, match="controller.kind is 'landing_mpc'"):
         bench.mpc_qp_bench("headwind5", [])
+
+
+def test_the_recording_landing_mpc_flies_the_same_run_and_keeps_its_qps():
+    """The landing QP comparison's recording plug-in: the same timeseries as the shipped
+    controller, and one recorded QP per solved plan whose replay by qp.solve_qp is the run's."""
+    from harness.control import qp
+
+    over = ["stop.max_time_s=4.5", "controller.formulation=condensed", "controller.move_block_frames=10",
+            "controller.soft_row_frames=3"]
+    plain = fly_scenario(load_scenario("headwind5", over))
+    bench.RecordingLandingMPC.problems = []
+    rec = fly_scenario(bench.recording_scenario("headwind5", over))
+    recorded, bench.RecordingLandingMPC.problems = bench.RecordingLandingMPC.problems, []
+    assert [r["elevator_deg"] for r in rec.rows] == [r["elevator_deg"] for r in plain.rows]
+    solved = rec.summary["controller_stats"]["solved"]
+    assert solved >= 20 and len(recorded) == solved + rec.summary["controller_stats"]["solver_failures"]
+    P, q, rows, res = recorded[-1]
+    again_res = qp.solve_qp(P, q, **rows)
+    assert res.ok and np.array_equal(again_res.x, res.x)
+    assert q.size < 150                  # the blocked, condensed QP (the sparse one has about 800)
+
+
+def test_the_landing_qp_comparison_refuses_another_controller():
+    with pytest.raises(ValueError, match="controller.kind is 'paper_mpc'"):
+        bench.landing_qp_bench("headwind5-paper-mpc", [])

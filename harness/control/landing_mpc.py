@@ -480,6 +480,11 @@ class LandingMPC:
         a1[:, 1] = -1.0
         return use, a1
 
+    def _solve(self, P, q, rows: dict):
+        """One QP (``rows``: :func:`harness.control.qp.solve_qp`'s keyword arguments) with
+        Clarabel; the one place the plan's QP meets the solver (``make bench`` records it here)."""
+        return qp.solve_qp(P, q, **rows, settings=self.settings)
+
     def _solve_sparse(self, params: ModelParams, k: int, A, B, e0: float, z0, u_prev: float):
         """The QP over the inputs and the predicted states, the model as equality rows.
 
@@ -599,8 +604,7 @@ class LandingMPC:
         if m_in:
             A_in = sp.csc_matrix((np.concatenate(iv), (np.concatenate(ir), np.concatenate(ic))), shape=(m_in, n))
             b_in = np.concatenate(b_rows)
-        res = qp.solve_qp(P, q, A_eq=A_eq, b_eq=b_eq, A_in=A_in, b_in=b_in, lb=lb, ub=ub, scale=scale,
-                          settings=self.settings)
+        res = self._solve(P, q, dict(A_eq=A_eq, b_eq=b_eq, A_in=A_in, b_in=b_in, lb=lb, ub=ub, scale=scale))
         if G_fov is None:
             return res, None
         return res, (lambda x: (G_fov @ x[nu:nu + nz]) * DEG - params.theta_0)
@@ -699,7 +703,7 @@ class LandingMPC:
         lb = np.concatenate([-lim, np.zeros(n_s)])
         ub = np.concatenate([lim, np.full(n_s, np.inf)])
         scale = np.concatenate([lim, np.ones(n_s)])
-        res = qp.solve_qp(P, q, A_in=A_in, b_in=b_in, lb=lb, ub=ub, scale=scale, settings=self.settings)
+        res = self._solve(P, q, dict(A_in=A_in, b_in=b_in, lb=lb, ub=ub, scale=scale))
         if fov_idx is None:
             return res, None
         Ly, ly = fov_idx

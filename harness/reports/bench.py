@@ -7,8 +7,9 @@ p99 over the image pipeline's p50, :func:`harness.experiment.metrics.frame_cost_
 a ratio measured in one run, so that it does not depend on the machine's
 speed), the per-stage p50 / p99 / max [ms] and the repeats' spread; then the
 paper MPC's QP solved by the harness's Clarabel path against OSQP warm-started
-(:func:`mpc_qp_bench`, on ``--mpc-qp-scenario``, default headwind5-paper-mpc: the landing
-MPC's QP is not compared with OSQP yet).
+(:func:`mpc_qp_bench`, on ``--mpc-qp-scenario``, default headwind5-paper-mpc) and, when the
+timed scenario flies the landing MPC, that MPC's QP of the timed scenario with ``--set`` at
+its own start (:func:`landing_qp_bench`, ``landing_qp`` in bench.json).
 
 Each configuration is ``WINDOW[:ITERATIONS]`` (``estimator.window`` and, if
 given, ``estimator.iterations``). Each case is flown ``--repeats`` times; the
@@ -36,6 +37,7 @@ Usage: python scripts/bench.py [--out bench.json] [--scenario scenarios/headwind
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -47,6 +49,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from harness.control import qp
+from harness.control.landing_mpc import LandingMPC, LandingMPCController
 from harness.control.mpc import MPC, transformed_state
 from harness.experiment import metrics, storage
 from harness.experiment.runner import fly_scenario
@@ -212,7 +215,7 @@ def mpc_qp_bench(path, overrides, repeats=2) -> dict:
     if s.controller.kind != "paper_mpc":
         raise ValueError(f"mpc_qp_bench: {path}: controller.kind is {s.controller.kind!r}; the comparison "
                          "replays the paper's MPC (controller.kind: paper_mpc)")
-    import osqp                          # the optional extra `bench`: never a runtime import
+    import osqp  # noqa: F401  (the optional extra `bench`: fail before flying without it)
 
     rec = MPCInputs(getattr(s.controller.settings, "state_lag_frames", 0))
     fly_scenario(s, observers=[rec])
@@ -242,21 +245,38 @@ def mpc_qp_bench(path, overrides, repeats=2) -> dict:
            "qps": len(rec.calls), "repeats": repeats, "run_command_mismatches": mismatch,
            "clarabel_step_ms": _stats(1e3 * clar.min(axis=0)),
            "clarabel_solve_ms": _stats([1e3 * p.solve_time_s for p in plans])}
+    out.update(osqp_comparison(problems, plans, 1e3 * clar.min(axis=0), repeats))
+    return out
+
+
+def osqp_comparison(problems, plans, clarabel_ms, repeats=2) -> dict:
+    """OSQP warm-started on a run's QPs in frame order, against the harness's Clarabel times.
+
+    ``problems``: :func:`_osqp_data` of each QP; ``plans``: Clarabel's result of each (the
+    first input is compared); ``clarabel_ms``: the harness's time per QP. One OSQP solver per
+    problem size, updated in place and warm-started from the last frame's solution, at each
+    of :data:`OSQP_TOLERANCES` with polishing; set-ups (a new pattern) are timed apart and
+    counted; the ratio is of the p50s over the frames OSQP solved warm.
+    """
+    import osqp                          # the optional extra `bench`: never a runtime import
+
+    clarabel_ms = np.asarray(clarabel_ms, dtype=float)
+    out = {}
     for name, eps in OSQP_TOLERANCES:
         warm = np.full((repeats, len(problems)), np.inf)
         setup_ms, setups, status, du_deg = [], 0, {}, []
         for r in range(repeats):
             solvers = {}
             for i, (Ps, qs, A, lo, up, scale) in enumerate(problems):
-                key = (Ps.shape[0], A.shape[0], A.nnz)
+                key = (Ps.shape[0], A.shape[0], A.nnz, Ps.nnz)
                 t0 = time.perf_counter()
                 solver = solvers.get(key)
                 if solver is not None and np.array_equal(solver[1], A.indices) and np.array_equal(
-                        solver[2], A.indptr):
+                        solver[2], A.indptr) and np.array_equal(solver[3], Ps.indices):
                     solver[0].update(q=qs, l=lo, u=up, Px=Ps.data, Ax=A.data)
                     fresh = False
                 else:
-                    solver = (osqp.OSQP(), A.indices.copy(), A.indptr.copy())
+                    solver = (osqp.OSQP(), A.indices.copy(), A.indptr.copy(), Ps.indices.copy())
                     solver[0].setup(Ps, qs, A, lo, up, eps_abs=eps, eps_rel=eps, polishing=True,
                                     verbose=False)
                     solvers[key] = solver
@@ -279,7 +299,7 @@ def mpc_qp_bench(path, overrides, repeats=2) -> dict:
         # the frames OSQP solved warm (no new set-up), Clarabel's on the same frames
         w = 1e3 * warm.min(axis=0)
         same = np.isfinite(w)
-        w, c = w[same], 1e3 * clar.min(axis=0)[same]
+        w, c = w[same], clarabel_ms[same]
         out[name] = {"eps": eps, "warm_frames": int(same.sum()),
                      "warm_update_solve_ms": _stats(w) if w.size else None,
                      "clarabel_step_ms_same_frames": _stats(c) if c.size else None,
@@ -291,7 +311,98 @@ def mpc_qp_bench(path, overrides, repeats=2) -> dict:
     return out
 
 
+class RecordingLandingMPC(LandingMPCController):
+    """The ``landing_mpc`` controller, keeping every QP its plan solves in :attr:`problems`
+    (``(P, q, rows, result)``): :func:`landing_qp_bench` flies it as a plug-in
+    (``controller.kind: harness.reports.bench:RecordingLandingMPC``)."""
+
+    #: the QPs of the latest flight (cleared by :func:`landing_qp_bench`)
+    problems: list = []
+
+    def _solver(self, context) -> LandingMPC:
+        mpc = super()._solver(context)
+        solve, problems = mpc._solve, type(self).problems
+
+        def recording(P, q, rows):
+            res = solve(P, q, rows)
+            problems.append((P, q, rows, res))
+            return res
+
+        mpc._solve = recording
+        return mpc
+
+
+def recording_scenario(path, overrides):
+    """The landing_mpc scenario ``path`` with ``overrides``, flown by :class:`RecordingLandingMPC`.
+
+    A new kind starts the controller section from its defaults, so the resolved settings
+    are set again and checked equal: the recording flight is the timed one.
+    """
+    s = load_scenario(path, list(overrides))
+    if s.controller.kind != "landing_mpc":
+        raise ValueError(f"landing_qp_bench: {path}: controller.kind is {s.controller.kind!r}; the comparison "
+                         "replays the landing MPC (controller.kind: landing_mpc)")
+    settings = s.controller.settings
+    again = [f"controller.{f.name}={json.dumps(getattr(settings, f.name))}" for f in dataclasses.fields(settings)]
+    recording = load_scenario(path, list(overrides) + [f"controller.kind={__name__}:RecordingLandingMPC"] + again)
+    if recording.controller.settings != settings:
+        raise ValueError(f"landing_qp_bench: the recording controller's settings differ: "
+                         f"{recording.controller.settings} != {settings}")
+    return recording
+
+
+def landing_qp_bench(path, overrides, repeats=2) -> dict:
+    """The landing MPC's QP of every MPC frame of one run: Clarabel against OSQP warm-started.
+
+    The run is flown once with :class:`RecordingLandingMPC` (the same controller, the same
+    bytes); each recorded QP is re-solved ``repeats`` times by :func:`harness.control.qp.solve_qp`
+    (a new Clarabel solver set up and solved per frame, as in the loop; the QP's build, common
+    to both solvers, is not timed) and by OSQP (:func:`osqp_comparison`). Times per QP: each
+    frame's fastest repeat.
+    """
+    s = recording_scenario(path, overrides)
+    RecordingLandingMPC.problems = []
+    fly_scenario(s)
+    recorded = RecordingLandingMPC.problems
+    RecordingLandingMPC.problems = []
+    if not recorded:
+        return {"qps": 0}
+    clarabel_settings = qp.default_settings()
+    clar = np.full((repeats, len(recorded)), np.inf)
+    plans, problems = [], []
+    for r in range(repeats):
+        for i, (P, q, rows, _) in enumerate(recorded):
+            t0 = time.perf_counter()
+            res = qp.solve_qp(P, q, **rows, settings=clarabel_settings)
+            clar[r, i] = time.perf_counter() - t0
+            if r == 0:
+                plans.append(res)
+    mismatch = sum(bool(a.ok != b.ok or (a.ok and not np.array_equal(a.x, b.x)))
+                   for a, (_, _, _, b) in zip(plans, recorded))
+    for P, q, rows, _ in recorded:
+        problems.append(_osqp_data(P, q, rows))
+    n_var = [int(np.size(q)) for _, q, _, _ in recorded]
+    out = {"scenario": s.name, "overrides": list(overrides), "controller": "landing_mpc",
+           "qps": len(recorded), "variables_p50": float(np.median(n_var)), "repeats": repeats,
+           "replay_mismatches": mismatch,
+           "clarabel_solve_qp_ms": _stats(1e3 * clar.min(axis=0)),
+           "clarabel_solve_ms": _stats([1e3 * p.solve_time_s for p in plans])}
+    out.update(osqp_comparison(problems, plans, 1e3 * clar.min(axis=0), repeats))
+    return out
+
+
 # ---------------------------------------------------------------------- output
+
+
+def print_osqp(m: dict) -> None:
+    """One line per OSQP tolerance of a QP comparison (:func:`osqp_comparison`)."""
+    for name, _ in OSQP_TOLERANCES:
+        o = m[name]
+        if o["warm_update_solve_ms"] is not None:
+            print(f"  {name}: warm update + solve p50 {o['warm_update_solve_ms']['p50']:.3f} ms, "
+                  f"{o['setups']} set-ups, status {o['status']}, |u0 - Clarabel's| p99 "
+                  f"{o['first_input_abs_diff_deg']['p99']:.2g} deg; Clarabel / OSQP "
+                  f"{o['ratio_clarabel_step_over_osqp_warm_p50']:.2f}")
 
 
 def print_case(res) -> None:
@@ -379,13 +490,15 @@ def main(argv=None):
             print(f"\nMPC QP ({m['qps']} QPs of {m['scenario']}): harness Clarabel step p50 "
                   f"{m['clarabel_step_ms']['p50']:.3f} ms (Clarabel set-up + solve "
                   f"{m['clarabel_solve_ms']['p50']:.3f} ms)")
-            for name, _ in OSQP_TOLERANCES:
-                o = m[name]
-                if o["warm_update_solve_ms"] is not None:
-                    print(f"  {name}: warm update + solve p50 {o['warm_update_solve_ms']['p50']:.3f} ms, "
-                          f"{o['setups']} set-ups, status {o['status']}, |u0 - Clarabel's| p99 "
-                          f"{o['first_input_abs_diff_deg']['p99']:.2g} deg; Clarabel step / OSQP "
-                          f"{o['ratio_clarabel_step_over_osqp_warm_p50']:.2f}")
+            print_osqp(m)
+            if base.controller.kind == "landing_mpc":
+                m = landing_qp_bench(args.scenario, args.set, repeats=2)
+                result["landing_qp"] = m
+                if m["qps"]:
+                    print(f"\nLanding MPC QP ({m['qps']} QPs of {m['scenario']}, {m['variables_p50']:.0f} "
+                          f"variables at p50): Clarabel solve_qp p50 {m['clarabel_solve_qp_ms']['p50']:.3f} ms, "
+                          f"{m['replay_mismatches']} replays unlike the run")
+                    print_osqp(m)
     result["machine"]["load_average_end"] = list(os.getloadavg())
     print("\n" + markdown_table(result))
     storage.write_text_atomic(Path(args.out), json.dumps(result, indent=2) + "\n")
