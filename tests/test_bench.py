@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -125,7 +127,8 @@ def test_the_recording_landing_mpc_flies_the_same_run_and_keeps_its_qps():
     bench.RecordingLandingMPC.problems = []
     rec = fly_scenario(bench.recording_scenario("headwind5", over))
     recorded, bench.RecordingLandingMPC.problems = bench.RecordingLandingMPC.problems, []
-    assert [r["elevator_deg"] for r in rec.rows] == [r["elevator_deg"] for r in plain.rows]
+    # NaN-aware: every column of every frame, as text
+    assert json.dumps(rec.rows, sort_keys=True, default=repr) == json.dumps(plain.rows, sort_keys=True, default=repr)
     solved = rec.summary["controller_stats"]["solved"]
     assert solved >= 20 and len(recorded) == solved + rec.summary["controller_stats"]["solver_failures"]
     P, q, rows, res = recorded[-1]
@@ -137,3 +140,12 @@ def test_the_recording_landing_mpc_flies_the_same_run_and_keeps_its_qps():
 def test_the_landing_qp_comparison_refuses_another_controller():
     with pytest.raises(ValueError, match="controller.kind is 'paper_mpc'"):
         bench.landing_qp_bench("headwind5-paper-mpc", [])
+
+
+def test_the_recording_scenario_keeps_every_setting_whatever_its_value():
+    """Settings are set again as values, not text: 1e-05 (which YAML would read as a string)
+    and a setting of the scenario file both reach the recording controller."""
+    s = bench.recording_scenario("headwind5-realtime", ["controller.fov_min_tgo_s=0.00001"])
+    assert s.controller.kind == "harness.reports.bench:RecordingLandingMPC"
+    assert s.controller.settings.fov_min_tgo_s == 1e-05
+    assert s.controller.settings.move_block_frames == 10 and s.controller.settings.formulation == "condensed"

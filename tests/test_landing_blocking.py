@@ -27,9 +27,10 @@ GAMMA = -math.atan(1 / 9)
 P = ModelParams(t_f=8.1, C_v_to_v=1.47, C_v_to_q=15.4, C_theta_to_v=1.82, theta_0=0.033,
                 C_theta_to_q=-18.0, C_q_to_q=-3.5, C_de_to_q=-9.5, delta_0=0.027, C_w=720.0)
 TIGHT = qp.default_settings(tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12, max_iter=400)
-# below the slope and pitched up: the field-of-view and pitch rows are active
-ACTIVE = (100, (2.0 * DEG, 2.0 * DEG), (P.theta_0 + 3 * DEG, P.theta_0 + 3 * DEG), P.delta_0)
-QUIET = (200, (0.5 * DEG, 0.4 * DEG), (P.theta_0, P.theta_0 + 0.2 * DEG), 0.03)
+# below the slope and pitched up: some flight-path band rows are active (24 slacks)
+PATH_ROWS = (100, (2.0 * DEG, 2.0 * DEG), (P.theta_0 + 3 * DEG, P.theta_0 + 3 * DEG), P.delta_0)
+# later and pitching up: the plan reaches the elevator limit, 182 soft rows active
+MANY_ROWS = (200, (0.5 * DEG, 0.4 * DEG), (P.theta_0, P.theta_0 + 0.2 * DEG), 0.03)
 
 
 def test_move_blocks_free_frames_then_equal_blocks():
@@ -69,11 +70,12 @@ CASES = {
     "thinned soft rows": dict(soft_row_frames=5),
     "both": dict(move_block_frames=10, soft_row_frames=5),
     "both, every option": dict(move_block_frames=6, soft_row_frames=4, r_u=5.0, q_term=3.0, du_max_deg=0.3),
+    "both, an active pitch band": dict(move_block_frames=5, soft_row_frames=4, pitch_min_deg=2.5, pitch_max_deg=3.0),
 }
 
 
 @pytest.mark.parametrize("case", list(CASES))
-@pytest.mark.parametrize("state", [ACTIVE, QUIET], ids=["active", "quiet"])
+@pytest.mark.parametrize("state", [PATH_ROWS, MANY_ROWS], ids=["path-rows", "many-rows"])
 def test_sparse_and_condensed_agree_with_blocks_and_thinned_rows(case, state):
     plans = []
     for form in ("sparse", "condensed"):
@@ -88,7 +90,7 @@ def test_sparse_and_condensed_agree_with_blocks_and_thinned_rows(case, state):
 
 def test_the_blocked_plan_is_held_over_each_block():
     mpc = LandingMPC(LandingMPCSettings(move_block_frames=10, move_free_frames=5), TAU, 12.0, 24.0, GAMMA)
-    r = mpc.step(*ACTIVE[:1], P, *ACTIVE[1:])
+    r = mpc.step(*PATH_ROWS[:1], P, *PATH_ROWS[1:])
     assert r.ok and r.planned_u_rad.size == 100
     u = r.planned_u_rad
     for b in range(mpc.nu):
@@ -100,7 +102,8 @@ def test_the_blocked_plan_is_held_over_each_block():
 
 def test_the_blocked_plan_is_the_unblocked_qp_with_blocks_as_equality_rows(monkeypatch):
     """A third build: the unblocked condensed QP, captured, with u_i = u_{i-1} inside each
-    block added as equality rows, solved by Clarabel directly."""
+    block added as equality rows, solved by Clarabel directly (with the input offset and
+    terminal weights, whose blocked forms are not shared code)."""
     captured = {}
     solve = qp.solve_qp
 
@@ -108,13 +111,14 @@ def test_the_blocked_plan_is_the_unblocked_qp_with_blocks_as_equality_rows(monke
         captured.update(P=P_, q=q, **kw)
         return solve(P_, q, **kw)
 
-    state = ACTIVE
+    state = MANY_ROWS
+    opts = dict(r_u=5.0, q_term=3.0)          # r_u: each block's offset weighs its length
     monkeypatch.setattr(qp, "solve_qp", capture)
-    free = LandingMPC(LandingMPCSettings(formulation="condensed"), TAU, 12.0, 24.0, GAMMA, settings=TIGHT)
+    free = LandingMPC(LandingMPCSettings(formulation="condensed", **opts), TAU, 12.0, 24.0, GAMMA, settings=TIGHT)
     assert free.step(*state[:1], P, *state[1:]).ok
     monkeypatch.setattr(qp, "solve_qp", solve)
-    blocked = LandingMPC(LandingMPCSettings(move_block_frames=10, move_free_frames=5), TAU, 12.0, 24.0, GAMMA,
-                         settings=TIGHT)
+    blocked = LandingMPC(LandingMPCSettings(move_block_frames=10, move_free_frames=5, **opts), TAU, 12.0, 24.0,
+                         GAMMA, settings=TIGHT)
     r = blocked.step(*state[:1], P, *state[1:])
     assert r.ok
     n = captured["q"].size
@@ -153,19 +157,36 @@ def test_thinned_rows_weigh_each_slack_by_the_frames_it_stands_for(monkeypatch):
     for S in (1, 5):
         for form in ("sparse", "condensed"):
             cfg = LandingMPCSettings(formulation=form, soft_row_frames=S, fov_penalty=300.0)
-            assert LandingMPC(cfg, TAU, 12.0, 24.0, GAMMA).step(*QUIET[:1], P, *QUIET[1:]).ok
+            assert LandingMPC(cfg, TAU, 12.0, 24.0, GAMMA).step(*MANY_ROWS[:1], P, *MANY_ROWS[1:]).ok
             q = seen[-1]
             assert np.count_nonzero(q == 300.0 * S) > 0
             assert not np.any(q == 300.0 * (6 - S))          # the other setting's weight is absent
 
 
 def test_thinned_rows_plan_near_the_full_rows_on_an_active_state():
-    """Thinning changes the problem, not its character: on a state with active rows the first
-    input moves by less than a degree and the runway stays in view over the plan."""
-    full = LandingMPC(LandingMPCSettings(), TAU, 12.0, 24.0, GAMMA).step(*ACTIVE[:1], P, *ACTIVE[1:])
+    """Thinning changes the problem, not its character: on a state with active flight-path rows
+    the first input moves by less than a degree and the plan keeps its field-of-view rows."""
+    full = LandingMPC(LandingMPCSettings(), TAU, 12.0, 24.0, GAMMA).step(*PATH_ROWS[:1], P, *PATH_ROWS[1:])
     cheap_mpc = LandingMPC(LandingMPCSettings(formulation="condensed", move_block_frames=10, soft_row_frames=5),
                            TAU, 12.0, 24.0, GAMMA)
-    cheap = cheap_mpc.step(*ACTIVE[:1], P, *ACTIVE[1:])
+    cheap = cheap_mpc.step(*PATH_ROWS[:1], P, *PATH_ROWS[1:])
     assert full.ok and cheap.ok
     assert abs(full.elevator_deg - cheap.elevator_deg) < 1.0
     assert cheap.terminal_violation < 0.5
+
+
+@pytest.mark.parametrize("form", ["sparse", "condensed"])
+def test_the_rate_limit_holds_from_block_to_block(form):
+    """du_max_deg with blocks: the held input changes only at block starts, and there by at
+    most the limit (which binds: without it the plan changes by more)."""
+    kw = dict(formulation=form, move_block_frames=10, move_free_frames=5)
+    state = MANY_ROWS
+    free = LandingMPC(LandingMPCSettings(**kw), TAU, 12.0, 24.0, GAMMA, settings=TIGHT).step(*state[:1], P, *state[1:])
+    mpc = LandingMPC(LandingMPCSettings(du_max_deg=0.3, **kw), TAU, 12.0, 24.0, GAMMA, settings=TIGHT)
+    r = mpc.step(*state[:1], P, *state[1:])
+    assert free.ok and r.ok
+    steps = np.diff(np.r_[state[3], r.planned_u_rad]) / DEG
+    assert np.abs(steps).max() <= 0.3 + 1e-6
+    assert np.abs(np.diff(np.r_[state[3], free.planned_u_rad]) / DEG).max() > 0.6
+    inside = np.flatnonzero(np.diff(mpc.block_of) == 0) + 1
+    assert np.all(steps[inside] == 0.0)

@@ -84,8 +84,9 @@ Cheaper QPs (issue #17; both off by default): ``move_block_frames`` L > 1 holds 
 input over blocks of L frames after its first ``move_free_frames`` (the input-change cost is
 then from block to block, the input offset cost weighs each block by its length);
 ``soft_row_frames`` S > 1 puts the soft rows on every S-th plan frame from the first (and the
-last), each slack weighed ``S * fov_penalty`` since it stands for S frames. With both, the
-condensed form has a few dozen variables instead of the sparse form's 800.
+last), each slack weighed ``S * fov_penalty`` since it stands for S frames (the reported
+field-of-view slack and counters then check the soft frames only). With both, the condensed
+form has about 120 variables (15 inputs and the slacks) instead of the sparse form's 800.
 
 Failure handling is the paper MPC's: no command from non-finite inputs or a failed solve;
 ``u_prev`` is held and counted.

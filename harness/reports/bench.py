@@ -45,6 +45,7 @@ import platform
 import time
 from pathlib import Path
 
+import clarabel
 import numpy as np
 import scipy.sparse as sp
 
@@ -271,12 +272,12 @@ def osqp_comparison(problems, plans, clarabel_ms, repeats=2) -> dict:
                 key = (Ps.shape[0], A.shape[0], A.nnz, Ps.nnz)
                 t0 = time.perf_counter()
                 solver = solvers.get(key)
-                if solver is not None and np.array_equal(solver[1], A.indices) and np.array_equal(
-                        solver[2], A.indptr) and np.array_equal(solver[3], Ps.indices):
+                if solver is not None and all(np.array_equal(old, new) for old, new in zip(
+                        solver[1:], (A.indices, A.indptr, Ps.indices, Ps.indptr))):
                     solver[0].update(q=qs, l=lo, u=up, Px=Ps.data, Ax=A.data)
                     fresh = False
                 else:
-                    solver = (osqp.OSQP(), A.indices.copy(), A.indptr.copy(), Ps.indices.copy())
+                    solver = (osqp.OSQP(), A.indices.copy(), A.indptr.copy(), Ps.indices.copy(), Ps.indptr.copy())
                     solver[0].setup(Ps, qs, A, lo, up, eps_abs=eps, eps_rel=eps, polishing=True,
                                     verbose=False)
                     solvers[key] = solver
@@ -316,7 +317,8 @@ class RecordingLandingMPC(LandingMPCController):
     (``(P, q, rows, result)``): :func:`landing_qp_bench` flies it as a plug-in
     (``controller.kind: harness.reports.bench:RecordingLandingMPC``)."""
 
-    #: the QPs of the latest flight (cleared by :func:`landing_qp_bench`)
+    #: the QPs of the latest flight, shared by every instance (:func:`landing_qp_bench` empties
+    #: it before and after its flight; a flight outside it appends here)
     problems: list = []
 
     def _solver(self, context) -> LandingMPC:
@@ -343,7 +345,8 @@ def recording_scenario(path, overrides):
         raise ValueError(f"landing_qp_bench: {path}: controller.kind is {s.controller.kind!r}; the comparison "
                          "replays the landing MPC (controller.kind: landing_mpc)")
     settings = s.controller.settings
-    again = [f"controller.{f.name}={json.dumps(getattr(settings, f.name))}" for f in dataclasses.fields(settings)]
+    # the values themselves, as (path, value) overrides: no round trip through text
+    again = [(["controller", f.name], getattr(settings, f.name)) for f in dataclasses.fields(settings)]
     recording = load_scenario(path, list(overrides) + [f"controller.kind={__name__}:RecordingLandingMPC"] + again)
     if recording.controller.settings != settings:
         raise ValueError(f"landing_qp_bench: the recording controller's settings differ: "
@@ -356,38 +359,49 @@ def landing_qp_bench(path, overrides, repeats=2) -> dict:
 
     The run is flown once with :class:`RecordingLandingMPC` (the same controller, the same
     bytes); each recorded QP is re-solved ``repeats`` times by :func:`harness.control.qp.solve_qp`
-    (a new Clarabel solver set up and solved per frame, as in the loop; the QP's build, common
-    to both solvers, is not timed) and by OSQP (:func:`osqp_comparison`). Times per QP: each
-    frame's fastest repeat.
+    (a new Clarabel solver set up and solved per frame, as in the loop), timed whole and as the
+    solver's set-up and solve alone on the assembled data OSQP gets too (the ratio's time), and
+    by OSQP (:func:`osqp_comparison`). The QP's build, common to both, is not timed. Times per
+    QP: each frame's fastest repeat.
     """
     s = recording_scenario(path, overrides)
     RecordingLandingMPC.problems = []
-    fly_scenario(s)
-    recorded = RecordingLandingMPC.problems
-    RecordingLandingMPC.problems = []
+    try:
+        fly_scenario(s)
+        recorded = RecordingLandingMPC.problems
+    finally:
+        RecordingLandingMPC.problems = []
     if not recorded:
         return {"qps": 0}
     clarabel_settings = qp.default_settings()
-    clar = np.full((repeats, len(recorded)), np.inf)
-    plans, problems = [], []
+    # the harness's path (qp.solve_qp: checks, scaling and assembly, set-up, solve) and the
+    # solver alone on the assembled data OSQP gets too (set-up and solve): the like-for-like time
+    path_s = np.full((repeats, len(recorded)), np.inf)
+    solver_s = np.full((repeats, len(recorded)), np.inf)
+    assembled = [qp.assemble(P, q, rows["scale"], rows.get("A_eq"), rows.get("b_eq"), rows.get("A_in"),
+                             rows.get("b_in"), rows.get("lb"), rows.get("ub")) for P, q, rows, _ in recorded]
+    plans = []
     for r in range(repeats):
         for i, (P, q, rows, _) in enumerate(recorded):
             t0 = time.perf_counter()
             res = qp.solve_qp(P, q, **rows, settings=clarabel_settings)
-            clar[r, i] = time.perf_counter() - t0
+            path_s[r, i] = time.perf_counter() - t0
+            Ps, qs, A, b, cones = assembled[i]
+            t0 = time.perf_counter()
+            clarabel.DefaultSolver(Ps, qs, A, b, cones, clarabel_settings).solve()
+            solver_s[r, i] = time.perf_counter() - t0
             if r == 0:
                 plans.append(res)
     mismatch = sum(bool(a.ok != b.ok or (a.ok and not np.array_equal(a.x, b.x)))
                    for a, (_, _, _, b) in zip(plans, recorded))
-    for P, q, rows, _ in recorded:
-        problems.append(_osqp_data(P, q, rows))
+    problems = [_osqp_data(P, q, rows) for P, q, rows, _ in recorded]
     n_var = [int(np.size(q)) for _, q, _, _ in recorded]
     out = {"scenario": s.name, "overrides": list(overrides), "controller": "landing_mpc",
            "qps": len(recorded), "variables_p50": float(np.median(n_var)), "repeats": repeats,
            "replay_mismatches": mismatch,
-           "clarabel_solve_qp_ms": _stats(1e3 * clar.min(axis=0)),
-           "clarabel_solve_ms": _stats([1e3 * p.solve_time_s for p in plans])}
-    out.update(osqp_comparison(problems, plans, 1e3 * clar.min(axis=0), repeats))
+           "clarabel_solve_qp_ms": _stats(1e3 * path_s.min(axis=0)),
+           "clarabel_setup_solve_ms": _stats(1e3 * solver_s.min(axis=0))}
+    out.update(osqp_comparison(problems, plans, 1e3 * solver_s.min(axis=0), repeats))
     return out
 
 
@@ -496,7 +510,8 @@ def main(argv=None):
                 result["landing_qp"] = m
                 if m["qps"]:
                     print(f"\nLanding MPC QP ({m['qps']} QPs of {m['scenario']}, {m['variables_p50']:.0f} "
-                          f"variables at p50): Clarabel solve_qp p50 {m['clarabel_solve_qp_ms']['p50']:.3f} ms, "
+                          f"variables at p50): Clarabel set-up + solve p50 {m['clarabel_setup_solve_ms']['p50']:.3f} "
+                          f"ms (qp.solve_qp, with the checks and assembly: {m['clarabel_solve_qp_ms']['p50']:.3f} ms), "
                           f"{m['replay_mismatches']} replays unlike the run")
                     print_osqp(m)
     result["machine"]["load_average_end"] = list(os.getloadavg())
