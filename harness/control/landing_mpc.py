@@ -259,7 +259,9 @@ class LandingMPC:
         #: the block of each plan frame's input (move blocking), and the blocks' lengths
         self.block_of, self.block_len = move_blocks(self.N, cfg.move_block_frames, cfg.move_free_frames)
         self.nu = int(self.block_len.size)
+        #: each block's first plan frame, and the frame after its last
         self.block_start = np.flatnonzero(np.r_[True, np.diff(self.block_of) > 0])
+        self.block_stop = self.block_start + self.block_len.astype(int)
         #: the plan frames with soft rows
         self.soft_frames = np.unique(np.r_[np.arange(0, self.N, cfg.soft_row_frames), self.N - 1])
         self.limit_rad = elevator_limit_deg * DEG
@@ -294,12 +296,10 @@ class LandingMPC:
         # the cumulative sums C_t = G_0 + ... + G_t (C_{-1} = 0)
         C = np.zeros((N + 1, 4))
         np.cumsum(Ap[:N] @ B, axis=0, out=C[1:])
+        # (frames i < j of block [start, stop): t = j-1-i runs from j-stop to j-1-start)
         jj = np.arange(N + 1)[:, None]
-        start = self.block_start[None, :]
-        stop = np.minimum(start + self.block_len[None, :].astype(int), jj)
-        hi = np.maximum(jj - start, 0)                # C index + 1 of the block's first frame
-        lo = np.maximum(jj - stop, 0)
-        lo = np.minimum(lo, hi)
+        hi = np.maximum(jj - self.block_start, 0)
+        lo = np.maximum(jj - self.block_stop, 0)
         S = (C[hi] - C[lo]).transpose(0, 2, 1)
         return f, S, e0
 
