@@ -149,3 +149,84 @@ def test_the_recording_scenario_keeps_every_setting_whatever_its_value():
     assert s.controller.kind == "harness.reports.bench:RecordingLandingMPC"
     assert s.controller.settings.fov_min_tgo_s == 1e-05
     assert s.controller.settings.move_block_frames == 10 and s.controller.settings.formulation == "condensed"
+
+
+class _Res:
+    def __init__(self, solve_time_s, x=(0.0,)):
+        self.solve_time_s, self.ok, self.x = solve_time_s, True, np.array(x)
+
+
+class _Frame:
+    def __init__(self, phase, **timing_s):
+        self.phase, self.timing_s = phase, timing_s
+
+
+def _observed(frames):
+    """A SolverFloor fed ``frames``: (phase, timing_s, plan-QP times recorded during the frame)."""
+    problems = []
+    floor = bench.SolverFloor(problems)
+    for phase, timing, qp_s in frames:
+        problems.extend((None, None, None, _Res(t)) for t in qp_s)
+        floor.on_frame(_Frame(phase, **timing))
+    return floor
+
+
+def test_the_solver_floor_gives_each_frame_the_plan_qps_solved_during_it():
+    floor = _observed([("estimating", {"render": 1.0, "y_qp": 0.5, "estimate": 2.0}, []),
+                       ("mpc", {"detect": 2.0, "y_qp": 0.25, "control": 4.0}, [1.0, 0.5]),
+                       ("mpc", {"measure": 1.0, "control": 3.0, "physics": 7.0}, [2.0])])
+    assert floor.rows == [("estimating", 1.0, 0.5, 0.0, 3.0), ("mpc", 2.0, 0.25, 1.5, 6.0),
+                          ("mpc", 1.0, 0.0, 2.0, 4.0)]
+
+
+def test_the_solver_floor_takes_each_frame_from_its_fastest_flight_and_its_active_frames():
+    # frame 0 is not estimating (left out); frames 1-3 estimate; flight b is faster on frame 2
+    a = _observed([("open_loop", {"render": 9.0}, []),
+                   ("estimating", {"render": 2e-3, "y_qp": 1e-3, "estimate": 5e-3}, []),
+                   ("mpc", {"render": 3e-3, "y_qp": 2e-3, "estimate": 4e-3, "control": 4e-3}, [3e-3]),
+                   ("mpc", {"render": 2e-3, "y_qp": 1e-3, "estimate": 2e-3, "control": 2e-3}, [1e-3])])
+    b = _observed([("open_loop", {"render": 1.0}, []),
+                   ("estimating", {"render": 2e-3, "y_qp": 3e-3, "estimate": 6e-3}, []),
+                   ("mpc", {"render": 2e-3, "y_qp": 1e-3, "estimate": 2e-3, "control": 2e-3}, [1e-3]),
+                   ("mpc", {"render": 2e-3, "y_qp": 1e-3, "estimate": 3e-3, "control": 2e-3}, [1e-3])])
+    f = bench.solver_floor([a, b])
+    image = np.array([2.0, 2.0, 2.0])
+    floor = image + np.array([1.0, 1.0, 1.0]) + np.array([0.0, 1.0, 1.0])
+    compute = np.array([7.0, 6.0, 6.0])
+    assert f["frames"] == 3 and f["flights"] == 2 and f["image_pipeline_p50_ms"] == pytest.approx(2.0)
+    assert f["floor_ratio_p99"] == pytest.approx(np.percentile(floor, 99) / 2.0)
+    assert f["run_ratio_p99"] == pytest.approx(np.percentile(compute, 99) / 2.0)
+    assert f["mpc_clarabel_ms"]["max"] == pytest.approx(1.0)
+    assert f["clarabel_share_of_compute_p50"] == pytest.approx(np.median((floor - image) / compute))
+    assert bench.solver_floor([]) == {"frames": 0}
+
+
+def test_config_overrides_name_the_window_and_the_iterations():
+    assert bench.config_overrides("100:3") == ["estimator.window=100", "estimator.iterations=3"]
+    assert bench.config_overrides("all") == ["estimator.window=all"]
+
+
+def test_recorded_flights_refuse_no_flight_and_flights_that_differ(monkeypatch):
+    with pytest.raises(ValueError, match="at least one flight"):
+        bench.recorded_flights("headwind5", [], repeats=0)
+    flights = iter([[1.0], [1.0, 2.0]])
+
+    def fake_fly(s, observers=()):
+        for x in next(flights):
+            bench.RecordingLandingMPC.problems.append((None, None, None, _Res(1e-3, (x,))))
+
+    monkeypatch.setattr(bench, "fly_scenario", fake_fly)
+    with pytest.raises(RuntimeError, match="recording flights differ"):
+        bench.recorded_flights("headwind5", [], repeats=2)
+    assert bench.RecordingLandingMPC.problems == []
+
+
+def test_the_solver_floor_of_a_real_flight_is_below_its_own_ratio():
+    """Two recording flights of headwind5-realtime's first MPC seconds: Clarabel's time of
+    both the estimator and the MPC is counted, and dropping the rest lowers the ratio."""
+    _, recorded, f = bench.recorded_flights("headwind5-realtime", ["stop.max_time_s=4.5"], repeats=2)
+    assert len(recorded) >= 20 and f["flights"] == 2
+    assert f["estimator_clarabel_ms"]["p50"] > 0 and f["mpc_clarabel_ms"]["p50"] > 0
+    assert 1.0 < f["floor_ratio_p99"] < f["run_ratio_p99"]
+    table = bench.floor_table({"solver_floor": {"100:3": {"250": f, "500": {"frames": 0}}}})
+    assert table.count("\n") == 4 and f"**{f['floor_ratio_p99']:.2f}**" in table

@@ -188,3 +188,29 @@ def test_reports_time_every_iteration_and_oracle_does_one(monkeypatch):
     monkeypatch.undo()
     _, oracle = run(d, n_frames=105, kind="oracle", iterations=3)
     assert oracle[-1].iterations == 1
+
+
+@pytest.mark.parametrize("window", ["all", 40])
+def test_the_time_inside_clarabel_is_the_sum_of_the_calls_y_step_solves(monkeypatch, window):
+    """y_qp_ms is the QPs' own solve_time_s summed over the call (every Y-step QP, both
+    window modes), 0 on a call without a Y-step, and no more than the Y-step's wall time."""
+    from harness.control import qp
+
+    d = make_data(T_s=3.0)
+    n = 140
+    est, out = run(d, n_frames=n, kind="quantized", iterations=2, window=window)
+    assert all(e.y_qp_ms == 0.0 for e in out if e.iterations == 0)
+    assert all(0.0 < e.y_qp_ms <= e.y_step_ms for e in out if e.iterations and e.y_step_ms > 0)
+    times = []
+    solve_qp, reusable_solve = qp.solve_qp, qp.ReusableQP.solve
+
+    def timed(result):
+        times.append(result.solve_time_s)
+        return result
+
+    # the full batch's QPs go through solve_qp, the window's through ReusableQP.solve
+    monkeypatch.setattr(qp, "solve_qp", lambda *a, **k: timed(solve_qp(*a, **k)))
+    monkeypatch.setattr(qp.ReusableQP, "solve", lambda self, *a: timed(reusable_solve(self, *a)))
+    e = est.step(n, _iv(d, n), d["u"][n - 1])
+    assert len(times) >= 2 and e.y_qp_ms == pytest.approx(1e3 * sum(times), rel=1e-12)
+    assert est.step(n + 1, None, d["u"][n]).y_qp_ms == 0.0

@@ -190,6 +190,9 @@ class Estimate:
         ``a_step_nonfinite``, ``y_step_<ClarabelStatus>``, ``bad_intervals``).
     n_frames : int
         measured frames in the cost (every measured frame, in both window modes).
+    y_qp_ms : float
+        the part of ``y_step_ms`` spent inside Clarabel (set-up or update, and solve) on
+        the Y-step's QPs: what the Y-step would cost if every line of Python were free.
     """
 
     k: int
@@ -204,6 +207,7 @@ class Estimate:
     y_step_ms: float
     fallbacks: Mapping[str, int] = field(default_factory=dict)
     n_frames: int = 0
+    y_qp_ms: float = 0.0
     source: object = field(default=None, repr=False, compare=False)
 
     def state_outputs(self, lag_frames: int = 0):
@@ -315,6 +319,7 @@ class Estimator:
                       "y_solves": 0, "y_ipm_iterations": 0}
         self._fallbacks: dict[str, int] = {}
         self._cost = float("nan")
+        self._qp_s = 0.0                 # this call's time inside Clarabel (Estimate.y_qp_ms)
 
     # ------------------------------------------------------------------
     # public
@@ -355,6 +360,7 @@ class Estimator:
         if k != self._last_k + 1:
             raise EstimatorInputError(f"frame {k} follows frame {self._last_k}: calls must be consecutive")
         self._last_k = k
+        self._qp_s = 0.0
         if k >= 1:
             if not math.isfinite(u_prev_rad):
                 raise EstimatorInputError(f"u_prev_rad {u_prev_rad!r} is not finite")
@@ -475,7 +481,7 @@ class Estimator:
             iterations=iters, status=tuple(status),
             a_step_ms=a_ms, y_step_ms=y_ms,
             fallbacks=MappingProxyType(dict(self._fallbacks)),
-            n_frames=st.n, source=self,
+            n_frames=st.n, y_qp_ms=1e3 * self._qp_s, source=self,
         )
 
     def _initialize(self) -> bool:
@@ -669,6 +675,7 @@ class FullBatchSteps:
             y0 = y_old[free]
             res = qp.least_squares_qp(Qf * g, rhs * g, lb=ylo[free] - y0, ub=yhi[free] - y0,
                                       scale=width[free])
+            est._qp_s += res.solve_time_s
             if not res.ok:
                 est._count(f"y_step_{res.status}")
                 return f"y:{res.status}"
@@ -858,6 +865,7 @@ class WindowedSteps:
         # Clarabel's default tolerance while the Y-step is the full batch's (up to 2 W frames)
         tol = Y_QP_TOL if n > 2 * self.window else None
         res = self._window_qp(nv, tol).solve(P_data, q, np.concatenate([ub_s, -lb_s]))
+        est._qp_s += res.solve_time_s
         est.stats["y_solves"] += 1
         est.stats["y_ipm_iterations"] += res.iterations
         if not res.ok:

@@ -34,9 +34,10 @@ from harness.vision.reference_point import ReferencePoint
 
 #: summary keys whose values depend on the machine's speed, not the run
 TIMING_KEYS = ("wall_s", "frame_ms_p50", "frame_ms_p99", "frame_ms_max", "frame_cost_ratio_p99", "stage_ms")
-#: stages of the per-frame compute (physics and the estimator's sub-steps are reported apart)
-_STAGES = ("physics", "render", "detect", "measure", "estimate", "a_step", "y_step", "control")
-_NOT_COMPUTE = ("physics", "a_step", "y_step")
+#: stages of the per-frame compute (physics and the estimator's sub-steps are reported apart;
+#: y_qp is the part of y_step inside Clarabel)
+_STAGES = ("physics", "render", "detect", "measure", "estimate", "a_step", "y_step", "y_qp", "control")
+_NOT_COMPUTE = ("physics", "a_step", "y_step", "y_qp")
 
 
 def context_for(s: Scenario, trim_elevator_deg: float | None = None) -> RunContext:

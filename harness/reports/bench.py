@@ -9,7 +9,11 @@ speed), the per-stage p50 / p99 / max [ms] and the repeats' spread; then the
 paper MPC's QP solved by the harness's Clarabel path against OSQP warm-started
 (:func:`mpc_qp_bench`, on ``--mpc-qp-scenario``, default headwind5-paper-mpc) and, when the
 timed scenario flies the landing MPC, that MPC's QP of the timed scenario with ``--set`` at
-its own start (:func:`landing_qp_bench`, ``landing_qp`` in bench.json).
+its own start (:func:`landing_qp_bench`, ``landing_qp`` in bench.json, with that run's solver
+floor). ``--floor-configs`` measures the solver floor (:func:`solver_floor`: the ratio a run
+would have if every line of Python outside the image pipeline were free, only Clarabel's own
+time left) of each named configuration at each start distance (``solver_floor`` in
+bench.json).
 
 Each configuration is ``WINDOW[:ITERATIONS]`` (``estimator.window`` and, if
 given, ``estimator.iterations``). Each case is flown ``--repeats`` times; the
@@ -31,7 +35,7 @@ Usage: python scripts/bench.py [--out bench.json] [--scenario scenarios/headwind
        [--mpc-qp-scenario scenarios/headwind5-paper-mpc.yaml] [--mpc-qp-set key=value ...]
        [--set key=value ...]
        [--configs all 100:3 ...] [--distances 250 500 1500]
-       [--repeats 2] [--quick]
+       [--repeats 2] [--quick] [--floor-configs 100:3 ...]
 """
 
 from __future__ import annotations
@@ -58,8 +62,9 @@ from harness.experiment.scenario import load_scenario
 from harness.resources import PACKAGE_PARENT
 
 ROOT = PACKAGE_PARENT
-#: timed stages per frame (``estimate`` includes ``a_step`` and ``y_step``)
-STAGES = ("physics", "render", "detect", "measure", "a_step", "y_step", "estimate", "control")
+#: timed stages per frame (``estimate`` includes ``a_step`` and ``y_step``, ``y_step`` its
+#: time inside Clarabel, ``y_qp``)
+STAGES = ("physics", "render", "detect", "measure", "a_step", "y_step", "y_qp", "estimate", "control")
 #: a start farther out than this engages the controller this far out [m]
 ENGAGE_OUT_M = 500.0
 #: the default configurations: the paper's full batch (shipped) and the windowed ones
@@ -78,6 +83,12 @@ OSQP_TOLERANCES = (("osqp_1e-3", 1e-3), ("osqp_1e-5", 1e-5))
 def _stats(v) -> dict:
     v = np.asarray(v, dtype=float)
     return {"p50": float(np.percentile(v, 50)), "p99": float(np.percentile(v, 99)), "max": float(v.max())}
+
+
+def config_overrides(config: str) -> list[str]:
+    """The estimator overrides of a ``WINDOW[:ITERATIONS]`` configuration."""
+    window, _, iterations = config.partition(":")
+    return [f"estimator.window={window}"] + ([f"estimator.iterations={iterations}"] if iterations else [])
 
 
 def case_overrides(s, distance_m: float) -> list[str]:
@@ -334,6 +345,54 @@ class RecordingLandingMPC(LandingMPCController):
         return mpc
 
 
+class SolverFloor:
+    """Observer of a :class:`RecordingLandingMPC` flight: per frame, the image pipeline's time
+    and the time inside Clarabel, the estimator's Y-step QPs (``y_qp``) and the plan's QPs
+    recorded in ``problems`` during the frame (their set-up and solve). :func:`solver_floor`
+    turns them into the frame-cost ratio the run would have if every line of Python outside
+    the image pipeline cost nothing.
+    """
+
+    def __init__(self, problems: list):
+        self.problems = problems
+        self._seen = 0
+        #: per frame: (phase, image pipeline, estimator's Clarabel, MPC's Clarabel, compute) [s]
+        self.rows = []
+
+    def on_frame(self, frame) -> None:
+        new = self.problems[self._seen:]
+        self._seen = len(self.problems)
+        tm = frame.timing_s
+        self.rows.append((str(frame.phase), sum(tm.get(k, 0.0) for k in metrics.IMAGE_STAGES),
+                          tm.get("y_qp", 0.0), sum(res.solve_time_s for *_, res in new),
+                          sum(tm.get(k, 0.0) for k in metrics.COMPUTE_STAGES)))
+
+
+
+def solver_floor(floors: list) -> dict:
+    """The solver floor of repeated flights of one deterministic run (each a :class:`SolverFloor`).
+
+    Each frame counts with the flight of least compute on it (as :func:`fastest_frames`).
+    ``floor_ratio_p99``: the p99 of image pipeline plus Clarabel over the image pipeline's
+    p50; ``run_ratio_p99``: the same flights' own frame-cost ratio, for comparison.
+    """
+    if not floors or not floors[0].rows:
+        return {"frames": 0}
+    phase = [r[0] for r in floors[0].rows]
+    t = np.array([[r[1:] for r in f.rows] for f in floors]) * 1e3        # (flights, frames, 4)
+    best = t[np.argmin(t[:, :, 3], axis=0), np.arange(t.shape[1])]
+    active = metrics.full_pipeline_frames(phase)
+    image, est_qp, mpc_qp, compute = best[active].T
+    image_p50 = float(np.median(image))
+    floor = image + est_qp + mpc_qp
+    return {"frames": int(active.sum()), "flights": len(floors), "image_pipeline_p50_ms": image_p50,
+            "estimator_clarabel_ms": _stats(est_qp), "mpc_clarabel_ms": _stats(mpc_qp),
+            "image_plus_clarabel_ms": _stats(floor),
+            "floor_ratio_p99": float(np.percentile(floor, 99)) / image_p50,
+            "run_ratio_p99": float(np.percentile(compute, 99)) / image_p50,
+            "clarabel_share_of_compute_p50": float(np.median((est_qp + mpc_qp) / compute))}
+
+
 def recording_scenario(path, overrides):
     """The landing_mpc scenario ``path`` with ``overrides``, flown by :class:`RecordingLandingMPC`.
 
@@ -354,23 +413,45 @@ def recording_scenario(path, overrides):
     return recording
 
 
+def recorded_flights(path, overrides, repeats=2):
+    """Fly the landing_mpc scenario ``path`` with ``overrides`` ``repeats`` times by
+    :class:`RecordingLandingMPC`, each flight observed by a :class:`SolverFloor`.
+
+    Returns the scenario, the first flight's recorded QPs (``(P, q, rows, result)``) and the
+    :func:`solver_floor` of the flights. The flights' plans must agree exactly.
+    """
+    if repeats < 1:
+        raise ValueError(f"repeats {repeats!r}: at least one flight")
+    s = recording_scenario(path, overrides)
+    floors = []
+    try:
+        for _ in range(repeats):
+            RecordingLandingMPC.problems = []
+            floors.append(SolverFloor(RecordingLandingMPC.problems))
+            fly_scenario(s, observers=[floors[-1]])
+    finally:
+        RecordingLandingMPC.problems = []
+    recorded = floors[0].problems
+    for f in floors[1:]:
+        if len(f.problems) != len(recorded) or not all(
+                a.ok == b.ok and (not a.ok or np.array_equal(a.x, b.x))
+                for (*_, a), (*_, b) in zip(f.problems, recorded)):
+            raise RuntimeError(f"{s.name} {overrides}: the recording flights differ; the run is not deterministic")
+    return s, recorded, solver_floor(floors)
+
+
 def landing_qp_bench(path, overrides, repeats=2) -> dict:
     """The landing MPC's QP of every MPC frame of one run: Clarabel against OSQP warm-started.
 
-    The run is flown once with :class:`RecordingLandingMPC` (the same controller, the same
-    bytes); each recorded QP is re-solved ``repeats`` times by :func:`harness.control.qp.solve_qp`
+    The run is flown ``repeats`` times by :func:`recorded_flights` (``solver_floor`` in the
+    result). The first flight's QPs are re-solved ``repeats`` times by
+    :func:`harness.control.qp.solve_qp`
     (a new Clarabel solver set up and solved per frame, as in the loop), timed whole and as the
     solver's set-up and solve alone on the assembled data OSQP gets too (the ratio's time), and
     by OSQP (:func:`osqp_comparison`). The QP's build, common to both, is not timed. Times per
     QP: each frame's fastest repeat.
     """
-    s = recording_scenario(path, overrides)
-    RecordingLandingMPC.problems = []
-    try:
-        fly_scenario(s)
-        recorded = RecordingLandingMPC.problems
-    finally:
-        RecordingLandingMPC.problems = []
+    s, recorded, floor = recorded_flights(path, overrides, repeats)
     if not recorded:
         return {"qps": 0}
     clarabel_settings = qp.default_settings()
@@ -400,7 +481,8 @@ def landing_qp_bench(path, overrides, repeats=2) -> dict:
            "qps": len(recorded), "variables_p50": float(np.median(n_var)), "repeats": repeats,
            "replay_mismatches": mismatch,
            "clarabel_solve_qp_ms": _stats(1e3 * path_s.min(axis=0)),
-           "clarabel_setup_solve_ms": _stats(1e3 * solver_s.min(axis=0))}
+           "clarabel_setup_solve_ms": _stats(1e3 * solver_s.min(axis=0)),
+           "solver_floor": floor}
     out.update(osqp_comparison(problems, plans, 1e3 * solver_s.min(axis=0), repeats))
     return out
 
@@ -417,6 +499,16 @@ def print_osqp(m: dict) -> None:
                   f"{o['setups']} set-ups, status {o['status']}, |u0 - Clarabel's| p99 "
                   f"{o['first_input_abs_diff_deg']['p99']:.2g} deg; Clarabel / OSQP "
                   f"{o['ratio_clarabel_step_over_osqp_warm_p50']:.2f}")
+
+
+def print_floor(f: dict) -> None:
+    """The solver floor of a landing QP bench (:class:`SolverFloor`)."""
+    if f["frames"]:
+        print(f"  solver floor over {f['frames']} frames: Clarabel p50 {f['estimator_clarabel_ms']['p50']:.2f} ms "
+              f"(estimator) + {f['mpc_clarabel_ms']['p50']:.2f} ms (MPC), image pipeline p50 "
+              f"{f['image_pipeline_p50_ms']:.2f} ms; ratio p99 with free Python {f['floor_ratio_p99']:.2f} "
+              f"(this flight's own {f['run_ratio_p99']:.2f}; Clarabel {100 * f['clarabel_share_of_compute_p50']:.0f} "
+              "% of the compute at p50)")
 
 
 def print_case(res) -> None:
@@ -450,19 +542,42 @@ def markdown_table(result: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def floor_table(result: dict) -> str:
+    """The README's table of a ``bench.json``'s solver floors (``--floor-configs``)."""
+    lines = ["| configuration | start | frames | image pipeline p50 [ms] | Clarabel p50 / p99, estimator [ms] "
+             "| Clarabel p50 / p99, MPC [ms] | ratio p99 with free Python | the flights' own ratio p99 "
+             "| Clarabel's share of the compute, p50 |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for config, by_distance in result["solver_floor"].items():
+        for d, f in by_distance.items():
+            if not f["frames"]:
+                lines.append(f"| `{config}` | {d} m | 0 | | | | | | |")
+                continue
+            e, m = f["estimator_clarabel_ms"], f["mpc_clarabel_ms"]
+            lines.append(f"| `{config}` | {d} m | {f['frames']} | {f['image_pipeline_p50_ms']:.2f} "
+                         f"| {e['p50']:.2f} / {e['p99']:.2f} | {m['p50']:.2f} / {m['p99']:.2f} "
+                         f"| **{f['floor_ratio_p99']:.2f}** | {f['run_ratio_p99']:.2f} "
+                         f"| {100 * f['clarabel_share_of_compute_p50']:.0f} % |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "headwind5.yaml"))
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--out", default="bench.json")
     ap.add_argument("--repeats", type=int, default=2, help="runs per case; statistics over each frame's fastest")
-    ap.add_argument("--configs", nargs="+", default=list(CONFIGS),
+    ap.add_argument("--configs", nargs="*", default=list(CONFIGS),
                     help="WINDOW[:ITERATIONS] estimator configurations (default: %(default)s)")
     ap.add_argument("--distances", type=float, nargs="+", default=list(DISTANCES),
                     help="start distances [m] (default: %(default)s)")
     ap.add_argument("--quick", action="store_true",
                     help="one repeat, 250 and 500 m only, the full batch and 100:3 (a smoke test of the bench)")
     ap.add_argument("--no-mpc-qp", action="store_true", help="skip the MPC QP comparison with OSQP")
+    ap.add_argument("--floor-configs", nargs="*", default=[], metavar="CONFIG",
+                    help="WINDOW[:ITERATIONS] configurations whose solver floor (the ratio with every line "
+                         "of Python outside the image pipeline free) is measured at each --distances; "
+                         "the scenario must fly the landing MPC")
     ap.add_argument("--mpc-qp-scenario", default=str(ROOT / "scenarios" / "headwind5-paper-mpc.yaml"),
                     help="a paper_mpc scenario whose MPC QPs are compared with OSQP (default: %(default)s)")
     ap.add_argument("--mpc-qp-set", action="append", default=[],
@@ -474,11 +589,10 @@ def main(argv=None):
     result = {"machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
                           "platform": platform.platform(), "load_average": list(os.getloadavg())},
               "scenario": base.name, "repeats": args.repeats, "configs": {}}
+    if args.floor_configs and base.controller.kind != "landing_mpc":
+        ap.error(f"--floor-configs: {args.scenario} flies {base.controller.kind!r}; the floor is of the landing MPC")
     for config in args.configs:
-        window, _, iterations = config.partition(":")
-        extra = args.set + [f"estimator.window={window}"]
-        if iterations:
-            extra.append(f"estimator.iterations={iterations}")
+        extra = args.set + config_overrides(config)
         cases = {}
         for d in args.distances:
             res = bench_one(args.scenario, extra + case_overrides(base, d), args.repeats)
@@ -492,6 +606,16 @@ def main(argv=None):
         result["configs"][config] = {"by_distance": cases, "ratio_largest_over_smallest": spread,
                                      "meets_ratio_goal": max(ratios) <= RATIO_GOAL,
                                      "meets_flatness_goal": spread <= FLATNESS_GOAL}
+    if args.floor_configs:
+        result["solver_floor"] = {}
+        for config in args.floor_configs:
+            floors = {}
+            for d in args.distances:
+                _, _, floors[f"{d:g}"] = recorded_flights(
+                    args.scenario, args.set + config_overrides(config) + case_overrides(base, d), args.repeats)
+                print(f"\nsolver floor, {config} from {d:g} m:")
+                print_floor(floors[f"{d:g}"])
+            result["solver_floor"][config] = floors
     if not args.no_mpc_qp:
         try:
             import osqp  # noqa: F401
@@ -514,8 +638,12 @@ def main(argv=None):
                           f"ms (qp.solve_qp, with the checks and assembly: {m['clarabel_solve_qp_ms']['p50']:.3f} ms), "
                           f"{m['replay_mismatches']} replays unlike the run")
                     print_osqp(m)
+                    print_floor(m["solver_floor"])
     result["machine"]["load_average_end"] = list(os.getloadavg())
-    print("\n" + markdown_table(result))
+    if result["configs"]:
+        print("\n" + markdown_table(result))
+    if result.get("solver_floor"):
+        print(floor_table(result))
     storage.write_text_atomic(Path(args.out), json.dumps(result, indent=2) + "\n")
     print(f"wrote {args.out}")
 
