@@ -248,3 +248,15 @@ def test_figures_survive_missing_data(tmp_path):
     A.run_figures(tmp_path, rows, summary, s)
     _check_png(tmp_path / "trajectory.png", A.FIG_TRAJECTORY)
     assert (tmp_path / "estimates.png").read_bytes()[:8] == PNG_SIGNATURE
+
+
+def test_the_estimates_limits_start_on_the_components_clock():
+    """Under start.wait_for_runway the estimator starts start_s after the runway is first
+    seen, not start_s into the run: the figure's y-limits skip the frames before that."""
+    s = _scenario()
+    plain = A.RunData("a", {}, {"outcome": "landed"}, s)
+    waited = A.RunData("b", {}, {"outcome": "landed", "acquired_t_s": 3.25}, s)
+    assert A.estimates_settled_t_s(plain) == pytest.approx(s.estimator.start_s + 0.5)
+    assert A.estimates_settled_t_s(waited) == pytest.approx(3.25 + s.estimator.start_s + 0.5)
+    assert A.estimates_settled_t_s(A.RunData("c", {}, {"acquired_t_s": None}, s)) == pytest.approx(
+        s.estimator.start_s + 0.5)

@@ -124,3 +124,20 @@ def test_disengagement_reason_is_the_detectors():
     d = 25.0
     det = Detector(cam, rw).detect(Camera(cam, rw).render(Pose(-d, 0.0, d / 9, 0.0, 0.0, 0.0)))
     assert det.why is Why.BEGINNING_BEYOND_WIDTH
+
+
+def test_the_compute_per_frame_is_of_the_frames_where_every_stage_runs():
+    """frame_ms_* and stage_ms are over the estimating and MPC frames (as the frame-cost
+    ratio), not the cheap frames before estimation starts; every frame when none runs."""
+    from harness.experiment.runner import timing_summary
+
+    timings = [{"render": 1e-3, "physics": 5e-3}, {"render": 1e-3, "estimate": 9e-3},
+               {"render": 1e-3, "estimate": 3e-3, "control": 2e-3, "y_step": 1.0}]
+    out = timing_summary(timings, 1.0, ["acquiring", "estimating", "mpc"])
+    assert out["frame_ms_p50"] == pytest.approx(8.0) and out["frame_ms_max"] == pytest.approx(10.0)
+    assert out["stage_ms"]["estimate"]["p50"] == pytest.approx(6.0)
+    assert out["stage_ms"]["physics"]["max"] == 0.0
+    every = timing_summary(timings, 1.0, ["open_loop"] * 3)
+    assert every["frame_ms_p50"] == pytest.approx(6.0)
+    with pytest.raises(ValueError, match="2 phases for 3 frames"):
+        timing_summary(timings, 1.0, ["mpc", "mpc"])

@@ -83,6 +83,20 @@ def test_lost_runway_counts_only_frames_the_controller_flies():
     assert "never detected" in sup.events["outcome_reason"]
 
 
+def test_the_frame_that_engages_counts_an_unseen_runway_whatever_its_rounding():
+    """A frame a rounding short of engage_s is the MPC's (phase_at's tolerance), so its lost
+    frame counts: the streak is the MPC frames', the same as should_stop's."""
+    t = 3.0 - 1e-12
+    for lost_frames in (1, 2):
+        sup = supervisor(lost_frames=lost_frames)
+        assert sup.phase_at(t, 150, state(), OUT) is Phase.MPC
+        assert sup.should_stop(t, False, state()) == (lost_frames == 1)
+    sup = supervisor(lost_frames=1)
+    t = 3.0 - 1e-6                       # well before: not the MPC's
+    assert sup.phase_at(t, 150, state(), OUT) is Phase.ESTIMATING
+    assert not sup.should_stop(t, False, state())
+
+
 def test_lost_runway_says_whether_the_runway_was_ever_seen():
     sup = supervisor(lost_frames=2)
     sup.phase_at(2.0, 100, state(), SEEN)

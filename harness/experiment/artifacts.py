@@ -662,6 +662,13 @@ def _param_value(d, key):
     return None if v is None else float(v)
 
 
+def estimates_settled_t_s(r: RunData) -> float:
+    """Run time [s] from which the estimates figure's y-limits are taken: half a second after
+    estimation starts, on the components' clock (which starts when the runway is first seen
+    under ``start.wait_for_runway``)."""
+    return (r.summary.get("acquired_t_s") or 0.0) + r.scenario.estimator.start_s + 0.5
+
+
 def figure_estimates(runs: list[RunData], path: Path, title: str) -> Path:
     """The Fig. 1 analogue: one panel per parameter."""
     n = len(PARAM_KEYS)
@@ -679,7 +686,7 @@ def figure_estimates(runs: list[RunData], path: Path, title: str) -> Path:
         drawn_truth = set()
         for r in runs:
             y = r.col(f"est_{key}") * scale
-            values.append(y[r.t >= r.scenario.estimator.start_s + 0.5] if len(y) else y)
+            values.append(y[r.t >= estimates_settled_t_s(r)] if len(y) else y)
             ax.plot(r.t, y, color=r.color or "C0", lw=1.6, label=("estimate" if single else r.label))
             tv = _param_value(r.summary.get("true_params"), key)
             if tv is not None:

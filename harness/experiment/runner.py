@@ -176,7 +176,7 @@ def summarize(s: Scenario, rows, timings, events, parts: Components, loop_counts
     if parts.faults is not None:
         summary["faults"] = parts.faults.counts()
     summary["events"] = {k: (str(v) if k == "outcome" and v is not None else v) for k, v in events.items()}
-    summary.update(timing_summary(timings, wall_s))
+    summary.update(timing_summary(timings, wall_s, columns.get("phase", [])))
     # from the stage times exactly as timing.csv holds them, so that the run folder recomputes it
     rows_ms = timing_rows(timings)
     summary["frame_cost_ratio_p99"] = metrics.frame_cost_ratio_p99(
@@ -185,8 +185,14 @@ def summarize(s: Scenario, rows, timings, events, parts: Components, loop_counts
     return summary
 
 
-def timing_summary(timings: list[dict], wall_s: float) -> dict:
-    """Per-frame compute percentiles [ms] and per-stage statistics (machine-dependent)."""
+def timing_summary(timings: list[dict], wall_s: float, phase=()) -> dict:
+    """Per-frame compute percentiles [ms] and per-stage statistics (machine-dependent), over
+    the frames where every stage runs (:func:`harness.experiment.metrics.full_pipeline_frames`
+    of ``phase``, every frame if none does), as ``frame_cost_ratio_p99``."""
+    if len(phase):
+        if len(phase) != len(timings):
+            raise ValueError(f"{len(phase)} phases for {len(timings)} frames of timings")
+        timings = [tm for tm, a in zip(timings, metrics.full_pipeline_frames(phase)) if a]
     compute = np.array([sum(v for key, v in tm.items() if key not in _NOT_COMPUTE) for tm in timings]) * 1e3
     out = {"wall_s": wall_s,
            "frame_ms_p50": float(np.percentile(compute, 50)) if compute.size else None,

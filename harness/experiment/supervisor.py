@@ -304,8 +304,10 @@ class Supervisor:
         """After frame ``t`` is logged: does the run end before the next physics step?"""
         ev, so = self.events, self.stop
         self.seen_frames += bool(seen)
+        # before engagement on the phases' clock, with phase_at's tolerance: the frame that
+        # engages the MPC counts an unseen runway
         if seen or self.phase in (Phase.DISENGAGED, Phase.FLARE, Phase.GROUND) or self.origin_s is None \
-                or t - self.origin_s < self.engage_s:
+                or t - self.origin_s + T_EPS < self.engage_s:
             self.lost_streak = 0
         else:
             self.lost_streak += 1
