@@ -102,7 +102,11 @@ def _height_level(bound) -> dict | None:
 
 
 def _not_started(k: int) -> Estimate:
-    """The estimate of a frame before the components' clock starts (start.wait_for_runway)."""
+    """The estimate of a frame before the components' clock starts (start.wait_for_runway).
+
+    No estimator was called, so its ``k`` is the run's frame ``k``: the components' frames
+    (an estimator's own ``k``) start at 0 when the runway is first seen.
+    """
     return Estimate(k=k, ok=False, params=None, y_hat=None, y_hat_frames=(), cost=float("nan"), iterations=0,
                     status=("acquiring",), a_step_ms=0.0, y_step_ms=0.0)
 
