@@ -260,3 +260,17 @@ def test_the_estimates_limits_start_on_the_components_clock():
     assert A.estimates_settled_t_s(waited) == pytest.approx(3.25 + s.estimator.start_s + 0.5)
     assert A.estimates_settled_t_s(A.RunData("c", {}, {"acquired_t_s": None}, s)) == pytest.approx(
         s.estimator.start_s + 0.5)
+
+
+def test_the_estimates_figure_takes_its_limits_after_the_estimator_starts(tmp_path, monkeypatch):
+    """figure_estimates gives _robust_limits the estimates from estimates_settled_t_s on only."""
+    s = _scenario()
+    t = np.arange(0.0, 8.0, 0.5)
+    cols = {"t": t, **{f"est_{key}": t.copy() for key in PARAM_KEYS}}
+    got = []
+    monkeypatch.setattr(A, "_robust_limits", lambda values, extra=(): got.append(values) or None)
+    run = A.RunData("b", cols, {"outcome": "landed", "acquired_t_s": 3.0}, s)
+    A.figure_estimates([run], tmp_path / "e.png", "title")
+    t0 = 3.0 + s.estimator.start_s + 0.5
+    # each parameter: the values of the frames from t0 on (in its display unit)
+    assert len(got) == len(PARAM_KEYS) and all(v[0].size == np.sum(t >= t0) == 7 for v in got)

@@ -179,26 +179,46 @@ def test_the_solver_floor_gives_each_frame_the_plan_qps_solved_during_it():
                           ("mpc", 1.0, 0.0, 2.0, 4.0)]
 
 
-def test_the_solver_floor_takes_each_frame_from_its_fastest_flight_and_its_active_frames():
-    # frame 0 is not estimating (left out); frames 1-3 estimate; flight b is faster on frame 2
-    a = _observed([("open_loop", {"render": 9.0}, []),
-                   ("estimating", {"render": 2e-3, "y_qp": 1e-3, "estimate": 5e-3}, []),
-                   ("mpc", {"render": 3e-3, "y_qp": 2e-3, "estimate": 4e-3, "control": 4e-3}, [3e-3]),
-                   ("mpc", {"render": 2e-3, "y_qp": 1e-3, "estimate": 2e-3, "control": 2e-3}, [1e-3])])
-    b = _observed([("open_loop", {"render": 1.0}, []),
-                   ("estimating", {"render": 2e-3, "y_qp": 3e-3, "estimate": 6e-3}, []),
-                   ("mpc", {"render": 2e-3, "y_qp": 1e-3, "estimate": 2e-3, "control": 2e-3}, [1e-3]),
-                   ("mpc", {"render": 2e-3, "y_qp": 1e-3, "estimate": 3e-3, "control": 2e-3}, [1e-3])])
-    f = bench.solver_floor([a, b])
-    image = np.array([2.0, 2.0, 2.0])
-    floor = image + np.array([1.0, 1.0, 1.0]) + np.array([0.0, 1.0, 1.0])
-    compute = np.array([7.0, 6.0, 6.0])
-    assert f["frames"] == 3 and f["flights"] == 2 and f["image_pipeline_p50_ms"] == pytest.approx(2.0)
-    assert f["floor_ratio_p99"] == pytest.approx(np.percentile(floor, 99) / 2.0)
-    assert f["run_ratio_p99"] == pytest.approx(np.percentile(compute, 99) / 2.0)
-    assert f["mpc_clarabel_ms"]["max"] == pytest.approx(1.0)
-    assert f["clarabel_share_of_compute_p50"] == pytest.approx(np.median((floor - image) / compute))
+def _flight(image_ms, est_ms, mpc_ms, other_ms):
+    """A SolverFloor of one open-loop frame (left out) and then MPC frames with these times."""
+    frames = [("open_loop", {"render": 0.5}, [])]
+    for im, e, m, o in zip(image_ms, est_ms, mpc_ms, other_ms):
+        frames.append(("mpc", {"render": im / 2e3, "detect": im / 2e3, "y_qp": e / 1e3,
+                               "estimate": (e + o) / 1e3, "control": m / 1e3}, [m / 1e3]))
+    return _observed(frames)
+
+
+def test_the_solver_floor_is_a_lower_bound_of_every_flights_own_over_its_active_frames():
+    """p99 over frames of each frame's least (over flights) image + Clarabel time, over the
+    largest image p50: at most every flight's own floor (computed here frame by frame)."""
+    rng = np.random.default_rng(3)
+    n = 40
+    flights, times = [], []
+    for _ in range(3):
+        x = [rng.uniform(lo, hi, n) for lo, hi in ((1, 4), (2, 9), (0, 3), (1, 6))]
+        flights.append(_flight(*x))
+        times.append(x)
+    image, est, mpc, other = (np.array([x[i] for x in times]) for i in range(4))   # (flights, n)
+    floor, compute = image + est + mpc, image + est + mpc + other
+    own = [np.percentile(floor[i], 99) / np.median(image[i]) for i in range(3)]
+    own_run = [np.percentile(compute[i], 99) / np.median(image[i]) for i in range(3)]
+    p50 = max(np.median(image[i]) for i in range(3))
+    f = bench.solver_floor(flights)
+    assert f["frames"] == n and f["flights"] == 3 and f["image_pipeline_p50_ms"] == pytest.approx(p50, rel=1e-12)
+    assert f["floor_ratio_per_flight"] == pytest.approx(own, rel=1e-12)
+    assert f["run_ratio_per_flight"] == pytest.approx(own_run, rel=1e-12)
+    assert f["floor_ratio_p99"] == pytest.approx(np.percentile(floor.min(axis=0), 99) / p50, rel=1e-12)
+    assert f["run_ratio_p99"] == pytest.approx(np.percentile(compute.min(axis=0), 99) / p50, rel=1e-12)
+    assert f["floor_ratio_p99"] < min(own) and f["run_ratio_p99"] < min(own_run)
+    assert f["estimator_clarabel_ms"]["p50"] == pytest.approx(np.median(est.min(axis=0)), rel=1e-12)
+    assert f["mpc_clarabel_ms"]["max"] == pytest.approx(mpc.min(axis=0).max(), rel=1e-12)
+    share = (est.min(axis=0) + mpc.min(axis=0)) / compute.min(axis=0)
+    assert f["clarabel_share_of_compute_p50"] == pytest.approx(np.median(share), rel=1e-12)
     assert bench.solver_floor([]) == {"frames": 0}
+    with pytest.raises(ValueError, match="flights of \\[41, 3\\] frames"):
+        bench.solver_floor([flights[0], _flight([1.0, 1.0], [1.0, 1.0], [1.0, 1.0], [1.0, 1.0])])
+    with pytest.raises(ValueError, match="image pipeline p50s"):
+        bench.solver_floor([_flight([0.0], [1.0], [1.0], [1.0])])
 
 
 def test_config_overrides_name_the_window_and_the_iterations():
@@ -209,16 +229,21 @@ def test_config_overrides_name_the_window_and_the_iterations():
 def test_recorded_flights_refuse_no_flight_and_flights_that_differ(monkeypatch):
     with pytest.raises(ValueError, match="at least one flight"):
         bench.recorded_flights("headwind5", [], repeats=0)
-    flights = iter([[1.0], [1.0, 2.0]])
+    for second in ([1.0, 2.0], [1.5]):          # one more QP; the same QPs, another plan
+        flights = iter([[1.0], second])
 
-    def fake_fly(s, observers=()):
-        for x in next(flights):
-            bench.RecordingLandingMPC.problems.append((None, None, None, _Res(1e-3, (x,))))
+        def fake_fly(s, observers=()):
+            for x in next(flights):
+                bench.RecordingLandingMPC.problems.append((None, None, None, _Res(1e-3, (x,))))
+            observers[0].on_frame(_Frame("mpc", render=1e-3))
 
-    monkeypatch.setattr(bench, "fly_scenario", fake_fly)
-    with pytest.raises(RuntimeError, match="recording flights differ"):
-        bench.recorded_flights("headwind5", [], repeats=2)
-    assert bench.RecordingLandingMPC.problems == []
+        monkeypatch.setattr(bench, "fly_scenario", fake_fly)
+        with pytest.raises(RuntimeError, match="recording flights differ"):
+            bench.recorded_flights("headwind5", [], repeats=2)
+        assert bench.RecordingLandingMPC.problems == []
+    flights = iter([[1.0], [1.0]])
+    _, recorded, f = bench.recorded_flights("headwind5", [], repeats=2)
+    assert len(recorded) == 1 and f["flights"] == 2
 
 
 def test_the_solver_floor_of_a_real_flight_is_below_its_own_ratio():

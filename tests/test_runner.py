@@ -132,7 +132,7 @@ def test_the_compute_per_frame_is_of_the_frames_where_every_stage_runs():
     from harness.experiment.runner import timing_summary
 
     timings = [{"render": 1e-3, "physics": 5e-3}, {"render": 1e-3, "estimate": 9e-3},
-               {"render": 1e-3, "estimate": 3e-3, "control": 2e-3, "y_step": 1.0}]
+               {"render": 1e-3, "estimate": 3e-3, "control": 2e-3, "a_step": 1.0, "y_step": 1.0, "y_qp": 1.0}]
     out = timing_summary(timings, 1.0, ["acquiring", "estimating", "mpc"])
     assert out["frame_ms_p50"] == pytest.approx(8.0) and out["frame_ms_max"] == pytest.approx(10.0)
     assert out["stage_ms"]["estimate"]["p50"] == pytest.approx(6.0)
@@ -141,3 +141,21 @@ def test_the_compute_per_frame_is_of_the_frames_where_every_stage_runs():
     assert every["frame_ms_p50"] == pytest.approx(6.0)
     with pytest.raises(ValueError, match="2 phases for 3 frames"):
         timing_summary(timings, 1.0, ["mpc", "mpc"])
+
+
+def test_the_loop_logs_the_estimators_time_inside_clarabel():
+    """timing.csv's y_qp is the estimate's y_qp_ms, frame by frame, and part of y_step."""
+    from harness.experiment.runner import fly_scenario
+    from harness.experiment.scenario import load_scenario
+
+    seen = []
+
+    class Watch:
+        def on_frame(self, frame):
+            seen.append((frame.timing_s["y_qp"], frame.timing_s["y_step"], frame.estimate.y_qp_ms))
+
+    fly_scenario(load_scenario("linear-headwind5", ["stop.max_time_s=2.5"]), observers=[Watch()])
+    solved = [(q, y, e) for q, y, e in seen if e > 0]
+    assert len(solved) >= 20
+    assert all(q == e / 1e3 and 0 < q < y for q, y, e in solved)
+    assert all(q == 0.0 for q, _, e in seen if e == 0)

@@ -663,9 +663,19 @@ def _param_value(d, key):
 
 
 def estimates_settled_t_s(r: RunData) -> float:
-    """Run time [s] from which the estimates figure's y-limits are taken: half a second after
-    estimation starts, on the components' clock (which starts when the runway is first seen
-    under ``start.wait_for_runway``)."""
+    """Run time from which the estimates figure's y-limits are taken.
+
+    Parameters
+    ----------
+    r : RunData
+        the run (its summary's ``acquired_t_s`` and its scenario's ``estimator.start_s``).
+
+    Returns
+    -------
+    float
+        half a second after estimation starts [s], on the components' clock (which starts
+        when the runway is first seen under ``start.wait_for_runway``).
+    """
     return (r.summary.get("acquired_t_s") or 0.0) + r.scenario.estimator.start_s + 0.5
 
 

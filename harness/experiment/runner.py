@@ -34,10 +34,9 @@ from harness.vision.reference_point import ReferencePoint
 
 #: summary keys whose values depend on the machine's speed, not the run
 TIMING_KEYS = ("wall_s", "frame_ms_p50", "frame_ms_p99", "frame_ms_max", "frame_cost_ratio_p99", "stage_ms")
-#: stages of the per-frame compute (physics and the estimator's sub-steps are reported apart;
-#: y_qp is the part of y_step inside Clarabel)
+#: the timed stages (the compute is metrics.COMPUTE_STAGES; physics and the estimator's
+#: sub-steps are reported apart; y_qp is the part of y_step inside Clarabel)
 _STAGES = ("physics", "render", "detect", "measure", "estimate", "a_step", "y_step", "y_qp", "control")
-_NOT_COMPUTE = ("physics", "a_step", "y_step", "y_qp")
 
 
 def context_for(s: Scenario, trim_elevator_deg: float | None = None) -> RunContext:
@@ -186,14 +185,30 @@ def summarize(s: Scenario, rows, timings, events, parts: Components, loop_counts
 
 
 def timing_summary(timings: list[dict], wall_s: float, phase=()) -> dict:
-    """Per-frame compute percentiles [ms] and per-stage statistics (machine-dependent), over
-    the frames where every stage runs (:func:`harness.experiment.metrics.full_pipeline_frames`
-    of ``phase``, every frame if none does), as ``frame_cost_ratio_p99``."""
+    """Per-frame compute percentiles [ms] and per-stage statistics (machine-dependent).
+
+    Parameters
+    ----------
+    timings : list of dict
+        each frame's stage times [s].
+    wall_s : float
+        the run's wall time [s].
+    phase : sequence of str, optional
+        each frame's phase: the statistics are over the frames where every stage runs
+        (:func:`harness.experiment.metrics.full_pipeline_frames`, every frame if none does),
+        as ``frame_cost_ratio_p99``'s. Empty: every frame.
+
+    Returns
+    -------
+    dict
+        ``wall_s``, ``frame_ms_p50`` / ``_p99`` / ``_max`` (the compute stages,
+        :data:`harness.experiment.metrics.COMPUTE_STAGES`) and ``stage_ms``.
+    """
     if len(phase):
         if len(phase) != len(timings):
             raise ValueError(f"{len(phase)} phases for {len(timings)} frames of timings")
         timings = [tm for tm, a in zip(timings, metrics.full_pipeline_frames(phase)) if a]
-    compute = np.array([sum(v for key, v in tm.items() if key not in _NOT_COMPUTE) for tm in timings]) * 1e3
+    compute = np.array([sum(tm.get(key, 0.0) for key in metrics.COMPUTE_STAGES) for tm in timings]) * 1e3
     out = {"wall_s": wall_s,
            "frame_ms_p50": float(np.percentile(compute, 50)) if compute.size else None,
            "frame_ms_p99": float(np.percentile(compute, 99)) if compute.size else None,

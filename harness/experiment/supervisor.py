@@ -304,10 +304,9 @@ class Supervisor:
         """After frame ``t`` is logged: does the run end before the next physics step?"""
         ev, so = self.events, self.stop
         self.seen_frames += bool(seen)
-        # before engagement on the phases' clock, with phase_at's tolerance: the frame that
-        # engages the MPC counts an unseen runway
-        if seen or self.phase in (Phase.DISENGAGED, Phase.FLARE, Phase.GROUND) or self.origin_s is None \
-                or t - self.origin_s + T_EPS < self.engage_s:
+        # the streak is of the frames the MPC flies (this frame's phase_at, with its tolerance
+        # on the engagement time)
+        if seen or self.phase is not Phase.MPC:
             self.lost_streak = 0
         else:
             self.lost_streak += 1

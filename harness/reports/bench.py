@@ -48,6 +48,7 @@ import os
 import platform
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import clarabel
 import numpy as np
@@ -86,7 +87,18 @@ def _stats(v) -> dict:
 
 
 def config_overrides(config: str) -> list[str]:
-    """The estimator overrides of a ``WINDOW[:ITERATIONS]`` configuration."""
+    """The estimator overrides of a configuration.
+
+    Parameters
+    ----------
+    config : str
+        ``WINDOW[:ITERATIONS]``, e.g. ``"100:3"`` or ``"all"``.
+
+    Returns
+    -------
+    list of str
+        ``estimator.window=...`` and, if given, ``estimator.iterations=...``.
+    """
     window, _, iterations = config.partition(":")
     return [f"estimator.window={window}"] + ([f"estimator.iterations={iterations}"] if iterations else [])
 
@@ -345,52 +357,87 @@ class RecordingLandingMPC(LandingMPCController):
         return mpc
 
 
+class FrameTimes(NamedTuple):
+    """One frame of a :class:`SolverFloor`: its phase and times [s]."""
+
+    phase: str
+    image_s: float
+    estimator_clarabel_s: float
+    mpc_clarabel_s: float
+    compute_s: float
+
+
 class SolverFloor:
     """Observer of a :class:`RecordingLandingMPC` flight: per frame, the image pipeline's time
     and the time inside Clarabel, the estimator's Y-step QPs (``y_qp``) and the plan's QPs
     recorded in ``problems`` during the frame (their set-up and solve). :func:`solver_floor`
     turns them into the frame-cost ratio the run would have if every line of Python outside
     the image pipeline cost nothing.
+
+    Parameters
+    ----------
+    problems : list
+        :attr:`RecordingLandingMPC.problems` of the flight (``(P, q, rows, result)``), read as it
+        grows: the loop calls the observers after the frame's control step.
     """
 
     def __init__(self, problems: list):
         self.problems = problems
         self._seen = 0
-        #: per frame: (phase, image pipeline, estimator's Clarabel, MPC's Clarabel, compute) [s]
-        self.rows = []
+        #: one :class:`FrameTimes` per frame
+        self.rows: list[FrameTimes] = []
 
     def on_frame(self, frame) -> None:
+        """Record ``frame``'s times and the plan QPs recorded since the last frame."""
         new = self.problems[self._seen:]
         self._seen = len(self.problems)
         tm = frame.timing_s
-        self.rows.append((str(frame.phase), sum(tm.get(k, 0.0) for k in metrics.IMAGE_STAGES),
-                          tm.get("y_qp", 0.0), sum(res.solve_time_s for *_, res in new),
-                          sum(tm.get(k, 0.0) for k in metrics.COMPUTE_STAGES)))
-
+        self.rows.append(FrameTimes(str(frame.phase), sum(tm.get(k, 0.0) for k in metrics.IMAGE_STAGES),
+                                    tm.get("y_qp", 0.0), sum(res.solve_time_s for *_, res in new),
+                                    sum(tm.get(k, 0.0) for k in metrics.COMPUTE_STAGES)))
 
 
 def solver_floor(floors: list) -> dict:
-    """The solver floor of repeated flights of one deterministic run (each a :class:`SolverFloor`).
+    """The solver floor of repeated flights of one deterministic run.
 
-    Each frame counts with the flight of least compute on it (as :func:`fastest_frames`).
-    ``floor_ratio_p99``: the p99 of image pipeline plus Clarabel over the image pipeline's
-    p50; ``run_ratio_p99``: the same flights' own frame-cost ratio, for comparison.
+    Parameters
+    ----------
+    floors : list of SolverFloor
+        one per flight, the same frames in each.
+
+    Returns
+    -------
+    dict
+        over the estimating and MPC frames: ``floor_ratio_p99``, the p99 over frames of the
+        least (over flights) image pipeline plus Clarabel time, over the largest of the
+        flights' image-pipeline p50s. That is at most every flight's own ratio with free
+        Python (p99 and p50 are monotone), so it is a lower bound, and the per-frame least
+        drops the machine's sporadic stalls. ``run_ratio_p99``: the same of the whole
+        compute, for comparison; the per-stage statistics [ms] of the per-frame least;
+        ``floor_ratio_per_flight`` and ``run_ratio_per_flight``, each flight's own.
+        ``{"frames": 0}`` without frames.
     """
     if not floors or not floors[0].rows:
         return {"frames": 0}
-    phase = [r[0] for r in floors[0].rows]
-    t = np.array([[r[1:] for r in f.rows] for f in floors]) * 1e3        # (flights, frames, 4)
-    best = t[np.argmin(t[:, :, 3], axis=0), np.arange(t.shape[1])]
-    active = metrics.full_pipeline_frames(phase)
-    image, est_qp, mpc_qp, compute = best[active].T
-    image_p50 = float(np.median(image))
+    if any(len(f.rows) != len(floors[0].rows) for f in floors):
+        raise ValueError(f"solver_floor: flights of {[len(f.rows) for f in floors]} frames; one run's flights "
+                         "have the same frames")
+    active = metrics.full_pipeline_frames([r.phase for r in floors[0].rows])
+    t = 1e3 * np.array([[r[1:] for r in f.rows] for f in floors])[:, active]   # (flights, frames, 4) [ms]
+    image, est_qp, mpc_qp, compute = np.moveaxis(t, 2, 0)                     # each (flights, frames)
+    image_p50 = np.median(image, axis=1)
+    if not np.all(image_p50 > 0):
+        raise ValueError(f"solver_floor: image pipeline p50s {image_p50.tolist()} ms")
     floor = image + est_qp + mpc_qp
-    return {"frames": int(active.sum()), "flights": len(floors), "image_pipeline_p50_ms": image_p50,
-            "estimator_clarabel_ms": _stats(est_qp), "mpc_clarabel_ms": _stats(mpc_qp),
-            "image_plus_clarabel_ms": _stats(floor),
-            "floor_ratio_p99": float(np.percentile(floor, 99)) / image_p50,
-            "run_ratio_p99": float(np.percentile(compute, 99)) / image_p50,
-            "clarabel_share_of_compute_p50": float(np.median((est_qp + mpc_qp) / compute))}
+    least, p50 = t.min(axis=0), float(image_p50.max())
+    return {"frames": int(active.sum()), "flights": len(floors), "image_pipeline_p50_ms": p50,
+            "estimator_clarabel_ms": _stats(least[:, 1]), "mpc_clarabel_ms": _stats(least[:, 2]),
+            "image_plus_clarabel_ms": _stats(floor.min(axis=0)),
+            "floor_ratio_p99": float(np.percentile(floor.min(axis=0), 99)) / p50,
+            "run_ratio_p99": float(np.percentile(compute.min(axis=0), 99)) / p50,
+            "clarabel_share_of_compute_p50": float(np.median((least[:, 1] + least[:, 2]) / least[:, 3])),
+            "floor_ratio_per_flight": (np.percentile(floor, 99, axis=1) / image_p50).tolist(),
+            "run_ratio_per_flight": (np.percentile(compute, 99, axis=1) / image_p50).tolist()}
 
 
 def recording_scenario(path, overrides):
@@ -414,11 +461,28 @@ def recording_scenario(path, overrides):
 
 
 def recorded_flights(path, overrides, repeats=2):
-    """Fly the landing_mpc scenario ``path`` with ``overrides`` ``repeats`` times by
-    :class:`RecordingLandingMPC`, each flight observed by a :class:`SolverFloor`.
+    """Fly a landing_mpc scenario ``repeats`` times by :class:`RecordingLandingMPC`, each
+    flight observed by a :class:`SolverFloor` (every case: no :data:`REPEAT_BUDGET_S`).
 
-    Returns the scenario, the first flight's recorded QPs (``(P, q, rows, result)``) and the
-    :func:`solver_floor` of the flights. The flights' plans must agree exactly.
+    Parameters
+    ----------
+    path : str or Path
+        the scenario (its controller must be ``landing_mpc``).
+    overrides : list
+        ``--set`` overrides of it.
+    repeats : int
+        flights, at least 1.
+
+    Returns
+    -------
+    tuple
+        the recording scenario, the first flight's recorded QPs (``(P, q, rows, result)``)
+        and the :func:`solver_floor` of the flights.
+
+    Raises
+    ------
+    RuntimeError
+        when the flights differ (frames, QPs or plans): the run is not deterministic.
     """
     if repeats < 1:
         raise ValueError(f"repeats {repeats!r}: at least one flight")
@@ -433,7 +497,7 @@ def recorded_flights(path, overrides, repeats=2):
         RecordingLandingMPC.problems = []
     recorded = floors[0].problems
     for f in floors[1:]:
-        if len(f.problems) != len(recorded) or not all(
+        if len(f.rows) != len(floors[0].rows) or len(f.problems) != len(recorded) or not all(
                 a.ok == b.ok and (not a.ok or np.array_equal(a.x, b.x))
                 for (*_, a), (*_, b) in zip(f.problems, recorded)):
             raise RuntimeError(f"{s.name} {overrides}: the recording flights differ; the run is not deterministic")
@@ -507,7 +571,7 @@ def print_floor(f: dict) -> None:
         print(f"  solver floor over {f['frames']} frames: Clarabel p50 {f['estimator_clarabel_ms']['p50']:.2f} ms "
               f"(estimator) + {f['mpc_clarabel_ms']['p50']:.2f} ms (MPC), image pipeline p50 "
               f"{f['image_pipeline_p50_ms']:.2f} ms; ratio p99 with free Python {f['floor_ratio_p99']:.2f} "
-              f"(this flight's own {f['run_ratio_p99']:.2f}; Clarabel {100 * f['clarabel_share_of_compute_p50']:.0f} "
+              f"(the whole compute's {f['run_ratio_p99']:.2f}; Clarabel {100 * f['clarabel_share_of_compute_p50']:.0f} "
               "% of the compute at p50)")
 
 
@@ -543,9 +607,20 @@ def markdown_table(result: dict) -> str:
 
 
 def floor_table(result: dict) -> str:
-    """The README's table of a ``bench.json``'s solver floors (``--floor-configs``)."""
+    """The README's table of a ``bench.json``'s solver floors (``--floor-configs``).
+
+    Parameters
+    ----------
+    result : dict
+        ``bench.json``'s content, with ``solver_floor`` (configuration -> distance -> floor).
+
+    Returns
+    -------
+    str
+        a Markdown table, one row per configuration and distance.
+    """
     lines = ["| configuration | start | frames | image pipeline p50 [ms] | Clarabel p50 / p99, estimator [ms] "
-             "| Clarabel p50 / p99, MPC [ms] | ratio p99 with free Python | the flights' own ratio p99 "
+             "| Clarabel p50 / p99, MPC [ms] | ratio p99 with free Python | the whole compute's ratio p99, the same way "
              "| Clarabel's share of the compute, p50 |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for config, by_distance in result["solver_floor"].items():
