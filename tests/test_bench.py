@@ -254,4 +254,7 @@ def test_the_solver_floor_of_a_real_flight_is_below_its_own_ratio():
     assert f["estimator_clarabel_ms"]["p50"] > 0 and f["mpc_clarabel_ms"]["p50"] > 0
     assert 1.0 < f["floor_ratio_p99"] < f["run_ratio_p99"]
     table = bench.floor_table({"solver_floor": {"100:3": {"250": f, "500": {"frames": 0}}}})
-    assert table.count("\n") == 4 and f"**{f['floor_ratio_p99']:.2f}**" in table
+    lo, hi = sorted(f["floor_ratio_per_flight"])
+    row = table.split("\n")[2].split(" | ")
+    assert table.count("\n") == 4 and row[6] == f"**{lo:.2f}-{hi:.2f}**" and row[7] == f"{f['floor_ratio_p99']:.2f}"
+    assert all(r.count("|") == 11 for r in table.strip().split("\n"))

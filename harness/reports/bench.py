@@ -617,21 +617,27 @@ def floor_table(result: dict) -> str:
     Returns
     -------
     str
-        a Markdown table, one row per configuration and distance.
+        a Markdown table, one row per configuration and distance: each flight's own floor
+        (least and most over the flights), the lower bound over the flights
+        (``floor_ratio_p99``, which one disturbed flight's slow image pipeline can pull
+        down) and each flight's own ratio of the whole compute.
     """
     lines = ["| configuration | start | frames | image pipeline p50 [ms] | Clarabel p50 / p99, estimator [ms] "
-             "| Clarabel p50 / p99, MPC [ms] | ratio p99 with free Python | the whole compute's ratio p99, the same way "
+             "| Clarabel p50 / p99, MPC [ms] | ratio p99 with free Python: each flight's own, least-most "
+             "| the same: lower bound over the flights | the whole compute's ratio p99: each flight's own "
              "| Clarabel's share of the compute, p50 |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for config, by_distance in result["solver_floor"].items():
         for d, f in by_distance.items():
             if not f["frames"]:
-                lines.append(f"| `{config}` | {d} m | 0 | | | | | | |")
+                lines.append(f"| `{config}` | {d} m | 0 | | | | | | | |")
                 continue
             e, m = f["estimator_clarabel_ms"], f["mpc_clarabel_ms"]
             lines.append(f"| `{config}` | {d} m | {f['frames']} | {f['image_pipeline_p50_ms']:.2f} "
                          f"| {e['p50']:.2f} / {e['p99']:.2f} | {m['p50']:.2f} / {m['p99']:.2f} "
-                         f"| **{f['floor_ratio_p99']:.2f}** | {f['run_ratio_p99']:.2f} "
+                         f"| **{min(f['floor_ratio_per_flight']):.2f}-{max(f['floor_ratio_per_flight']):.2f}** "
+                         f"| {f['floor_ratio_p99']:.2f} "
+                         f"| {min(f['run_ratio_per_flight']):.2f}-{max(f['run_ratio_per_flight']):.2f} "
                          f"| {100 * f['clarabel_share_of_compute_p50']:.0f} % |")
     return "\n".join(lines) + "\n"
 
