@@ -246,6 +246,17 @@ def test_recorded_flights_refuse_no_flight_and_flights_that_differ(monkeypatch):
     assert len(recorded) == 1 and f["flights"] == 2
 
 
+def test_the_printed_floor_shows_each_flights_own_and_the_bound(capsys):
+    f = bench.solver_floor([_flight([2.0, 3.0], [4.0, 1.0], [1.0, 1.0], [2.0, 2.0]),
+                            _flight([2.5, 2.5], [1.0, 4.0], [1.0, 2.0], [1.0, 3.0])])
+    bench.print_floor(f)
+    out = capsys.readouterr().out
+    lo, hi = sorted(f["floor_ratio_per_flight"])
+    assert f"each flight's own {lo:.2f}-{hi:.2f} (bound over the flights {f['floor_ratio_p99']:.2f};" in out
+    bench.print_floor({"frames": 0})
+    assert capsys.readouterr().out == ""
+
+
 def test_the_solver_floor_of_a_real_flight_is_below_its_own_ratio():
     """Two recording flights of headwind5-realtime's first MPC seconds: Clarabel's time of
     both the estimator and the MPC is counted, and dropping the rest lowers the ratio."""

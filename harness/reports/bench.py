@@ -340,8 +340,8 @@ class RecordingLandingMPC(LandingMPCController):
     (``(P, q, rows, result)``): :func:`landing_qp_bench` flies it as a plug-in
     (``controller.kind: harness.reports.bench:RecordingLandingMPC``)."""
 
-    #: the QPs of the latest flight, shared by every instance (:func:`landing_qp_bench` empties
-    #: it before and after its flight; a flight outside it appends here)
+    #: the QPs of the latest flight, shared by every instance (:func:`recorded_flights` sets a
+    #: new list before each flight and empties it after; a flight outside it appends here)
     problems: list = []
 
     def _solver(self, context) -> LandingMPC:
@@ -460,6 +460,11 @@ def recording_scenario(path, overrides):
     return recording
 
 
+def _same_result(a, b) -> bool:
+    """Two QP results agree exactly: both failed, or both solved to the same x."""
+    return a.ok == b.ok and (not a.ok or np.array_equal(a.x, b.x))
+
+
 def recorded_flights(path, overrides, repeats=2):
     """Fly a landing_mpc scenario ``repeats`` times by :class:`RecordingLandingMPC`, each
     flight observed by a :class:`SolverFloor` (every case: no :data:`REPEAT_BUDGET_S`).
@@ -498,8 +503,7 @@ def recorded_flights(path, overrides, repeats=2):
     recorded = floors[0].problems
     for f in floors[1:]:
         if len(f.rows) != len(floors[0].rows) or len(f.problems) != len(recorded) or not all(
-                a.ok == b.ok and (not a.ok or np.array_equal(a.x, b.x))
-                for (*_, a), (*_, b) in zip(f.problems, recorded)):
+                _same_result(a, b) for (*_, a), (*_, b) in zip(f.problems, recorded)):
             raise RuntimeError(f"{s.name} {overrides}: the recording flights differ; the run is not deterministic")
     return s, recorded, solver_floor(floors)
 
@@ -537,8 +541,7 @@ def landing_qp_bench(path, overrides, repeats=2) -> dict:
             solver_s[r, i] = time.perf_counter() - t0
             if r == 0:
                 plans.append(res)
-    mismatch = sum(bool(a.ok != b.ok or (a.ok and not np.array_equal(a.x, b.x)))
-                   for a, (_, _, _, b) in zip(plans, recorded))
+    mismatch = sum(not _same_result(a, b) for a, (*_, b) in zip(plans, recorded))
     problems = [_osqp_data(P, q, rows) for P, q, rows, _ in recorded]
     n_var = [int(np.size(q)) for _, q, _, _ in recorded]
     out = {"scenario": s.name, "overrides": list(overrides), "controller": "landing_mpc",
@@ -570,8 +573,10 @@ def print_floor(f: dict) -> None:
     if f["frames"]:
         print(f"  solver floor over {f['frames']} frames: Clarabel p50 {f['estimator_clarabel_ms']['p50']:.2f} ms "
               f"(estimator) + {f['mpc_clarabel_ms']['p50']:.2f} ms (MPC), image pipeline p50 "
-              f"{f['image_pipeline_p50_ms']:.2f} ms; ratio p99 with free Python {f['floor_ratio_p99']:.2f} "
-              f"(the whole compute's {f['run_ratio_p99']:.2f}; Clarabel {100 * f['clarabel_share_of_compute_p50']:.0f} "
+              f"{f['image_pipeline_p50_ms']:.2f} ms; ratio p99 with free Python, each flight's own "
+              f"{min(f['floor_ratio_per_flight']):.2f}-{max(f['floor_ratio_per_flight']):.2f} (bound over the "
+              f"flights {f['floor_ratio_p99']:.2f}; the whole compute's {min(f['run_ratio_per_flight']):.2f}-"
+              f"{max(f['run_ratio_per_flight']):.2f}; Clarabel {100 * f['clarabel_share_of_compute_p50']:.0f} "
               "% of the compute at p50)")
 
 
