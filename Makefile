@@ -6,6 +6,8 @@ STAMP := $(VENV)/.installed
 SCENARIO ?= headwind5
 SWEEP ?= wind-resolution
 ARGS ?=
+# one pytest-xdist worker per core
+TEST_WORKERS ?= auto
 
 export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
@@ -28,7 +30,7 @@ smoke: $(STAMP)
 	$(VENV)/bin/harness run scenarios/smoke.yaml $(ARGS)
 
 test: $(STAMP)
-	$(PY) -m pytest -q $(ARGS)
+	$(PY) -m pytest -q -n $(TEST_WORKERS) $(ARGS)
 
 sweep: $(STAMP)
 	$(VENV)/bin/harness sweep scenarios/sweeps/$(SWEEP).yaml $(ARGS)

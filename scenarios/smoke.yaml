@@ -1,9 +1,7 @@
-# A short approach for CI: headwind5-paper-mpc (the paper's MPC) from 200 m (about 6.5 s of flight). The
-# MPC flies for only about 2.5 s before disengaging, so it uses a 2-s horizon
-# (100 frames) to bring the aircraft onto the slope in time.
-extends: headwind5-paper-mpc.yaml
+# A short approach for CI: the shipped defaults (headwind5) from 200 m, about 8 s of
+# flight, flown to a landing on the camera alone. The paper's MPC on the same short
+# approach is smoke-paper-mpc.
+extends: headwind5.yaml
 name: smoke
 start:
   distance_m: 200.0
-controller:
-  horizon: 100

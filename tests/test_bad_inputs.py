@@ -27,7 +27,7 @@ from harness.experiment import sweep as sw
 
 ROOT = Path(__file__).resolve().parent.parent
 CORPUS = Path(__file__).resolve().parent / "bad_inputs"
-SMOKE = ROOT / "scenarios" / "smoke.yaml"
+SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"
 NOT_SCENARIOS = {"set_values.txt", "shadow_like.txt"}
 FILES = sorted(p.name for p in CORPUS.iterdir() if p.name not in NOT_SCENARIOS)
 SET_VALUES = [v for v in (CORPUS / "set_values.txt").read_text().splitlines() if v]

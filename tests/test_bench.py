@@ -57,7 +57,7 @@ def test_osqp_form_is_the_problem_clarabel_gets(terminal):
 
 
 def test_recorded_mpc_inputs_replay_the_runs_commands():
-    s = load_scenario("smoke", ["stop.max_time_s=3.4"])
+    s = load_scenario("smoke-paper-mpc", ["stop.max_time_s=3.4"])
     rec = bench.MPCInputs(s.controller.settings.state_lag_frames)
     fly_scenario(s, observers=[rec])
     assert len(rec.calls) >= 15
@@ -79,14 +79,14 @@ def _fake_run(wall_s, scale):
 def test_a_case_is_repeated_unless_its_first_run_is_too_long(monkeypatch):
     runs = iter([_fake_run(1.0, 2.0), _fake_run(1.0, 1.0), _fake_run(1.0, 3.0)])
     monkeypatch.setattr(bench, "fly_scenario", lambda s: next(runs))
-    res = bench.bench_one("smoke", [], repeats=3, once_after_s=10.0)
+    res = bench.bench_one("smoke-paper-mpc", [], repeats=3, once_after_s=10.0)
     assert res["repeats"] == 3 and len(res["ratio_per_repeat"]) == 3
     # the fastest repeat on every frame is the second (render 1 ms): on the estimating and MPC
     # frames compute 5, 6, 7 ms over an image pipeline of 3 ms
     assert res["frame_cost_ratio_p99"] == pytest.approx((6.0 + 0.98 * 1.0) / 3.0, rel=1e-9)
     assert res["ratio_spread"] == pytest.approx(max(res["ratio_per_repeat"]) / min(res["ratio_per_repeat"]) - 1)
     monkeypatch.setattr(bench, "fly_scenario", lambda s: _fake_run(500.0, 1.0))
-    assert bench.bench_one("smoke", [], repeats=3, once_after_s=120.0)["repeats"] == 1
+    assert bench.bench_one("smoke-paper-mpc", [], repeats=3, once_after_s=120.0)["repeats"] == 1
 
 
 def test_repeats_that_differ_are_refused(monkeypatch):
@@ -95,7 +95,7 @@ def test_repeats_that_differ_are_refused(monkeypatch):
     runs = iter([a, b])
     monkeypatch.setattr(bench, "fly_scenario", lambda s: next(runs))
     with pytest.raises(RuntimeError, match="not deterministic"):
-        bench.bench_one("smoke", [], repeats=2)
+        bench.bench_one("smoke-paper-mpc", [], repeats=2)
 
 
 def test_markdown_table_has_a_row_per_case_and_the_flatness():

@@ -80,7 +80,7 @@ def test_closed_stdout_pipe_is_not_an_internal_error(tmp_path):
     os.close(r)                                       # nobody will ever read
     try:
         proc = subprocess.run(
-            [sys.executable, "-m", "harness.cli", "run", str(ROOT / "scenarios" / "smoke.yaml"),
+            [sys.executable, "-m", "harness.cli", "run", str(ROOT / "scenarios" / "smoke-paper-mpc.yaml"),
              "--out", str(out), "--no-figures", "--set", "stop.max_time_s=1.0"],
             stdout=w, stderr=subprocess.PIPE, text=True, cwd=ROOT)
     finally:

@@ -20,7 +20,7 @@ from harness.config import PARAM_KEYS
 from harness.experiment.storage import read_csv
 
 ROOT = Path(__file__).resolve().parent.parent
-SMOKE = ROOT / "scenarios" / "smoke.yaml"
+SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"
 T_STOP = 3.5
 ENGAGE_S, START_S = 3.0, 2.0
 

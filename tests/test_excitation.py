@@ -39,7 +39,7 @@ def test_random_ranges_are_checked():
     with pytest.raises(SettingsError, match="duration_min_s"):
         RandomExcitation(duration_min_s=1.0, duration_max_s=0.5)
     with pytest.raises(ScenarioError, match="excitation.random"):
-        harness.load_scenario("smoke", overrides={"excitation.random.enabled": True,
+        harness.load_scenario("smoke-paper-mpc", overrides={"excitation.random.enabled": True,
                                                   "excitation.random.elevator_max_deg": 13.0})
 
 

@@ -16,7 +16,7 @@ from harness.experiment import sweep as sw
 from harness.experiment.storage import read_csv
 
 ROOT = Path(__file__).resolve().parent.parent
-SMOKE = str(ROOT / "scenarios" / "smoke.yaml")
+SMOKE = str(ROOT / "scenarios" / "smoke-paper-mpc.yaml")
 QUICK = ["--no-figures", "--quiet"]
 
 

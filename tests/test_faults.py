@@ -62,7 +62,7 @@ def test_dropout_bursts_are_blank_and_not_seen():
 
 
 def test_duplicate_frames_are_stale_in_the_loop():
-    s = load_scenario(ROOT / "scenarios" / "smoke.yaml",
+    s = load_scenario(ROOT / "scenarios" / "smoke-paper-mpc.yaml",
                       ["faults.duplicate_prob=0.2", "stop.max_time_s=1.0", "estimator.start_s=5",
                        "controller.engage_s=5"])
     run = fly_scenario(s)

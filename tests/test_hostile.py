@@ -18,7 +18,7 @@ from harness.experiment import storage
 from harness.experiment.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
-SMOKE = ROOT / "scenarios" / "smoke.yaml"
+SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"
 HEADWIND5 = ROOT / "scenarios" / "headwind5.yaml"
 
 

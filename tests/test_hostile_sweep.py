@@ -21,7 +21,7 @@ from harness.experiment import storage
 from harness.experiment import sweep as sw
 
 ROOT = Path(__file__).resolve().parent.parent
-SMOKE = ROOT / "scenarios" / "smoke.yaml"
+SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"
 TESTS = Path(__file__).resolve().parent
 
 

@@ -11,7 +11,9 @@ from harness.experiment.scenario import load_scenario
 from harness.experiment.storage import read_csv
 
 ROOT = Path(__file__).resolve().parent.parent
-SMOKE = ROOT / "scenarios" / "smoke.yaml"
+SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"
+#: the CI smoke run: the shipped defaults on a short approach
+SMOKE_DEFAULTS = ROOT / "scenarios" / "smoke.yaml"
 
 SUMMARY_KEYS = {
     "outcome", "gs_error_rms_deg", "gs_error_max_deg", "height_error_at_disengage_m", "touchdown_x_m",
@@ -24,7 +26,7 @@ SUMMARY_KEYS = {
 @pytest.fixture(scope="module")
 def smoke_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("smoke") / "run"
-    summary = execute(load_scenario(SMOKE), out, figures=False).summary
+    summary = execute(load_scenario(SMOKE_DEFAULTS), out, figures=False).summary
     return out, summary
 
 
@@ -34,8 +36,9 @@ def test_run_folder_contents(smoke_run):
         assert (out / name).is_file(), name
     on_disk = json.loads((out / "summary.json").read_text())
     assert SUMMARY_KEYS <= set(on_disk)
-    assert on_disk["outcome"] == "undershoot"  # smoke flies into the ground short of the runway (issue #16)
-    assert on_disk["first_contact"] in ("main", "nose")
+    # the shipped defaults land the short approach on the camera alone, main gear first
+    assert on_disk["outcome"] == "landed", on_disk["outcome_reason"]
+    assert on_disk["first_contact"] == "main"
     # the summary on disk is the one returned, and names why the run ended
     assert on_disk["outcome"] == summary["outcome"] and on_disk["outcome_reason"]
     assert on_disk["frames"] == summary["frames"] and on_disk["interval_violations"] == 0
@@ -47,7 +50,9 @@ def test_run_folder_contents(smoke_run):
 
 def test_every_interval_contains_the_truth(smoke_run):
     out, summary = smoke_run
-    assert summary["detected_frames"] > 0.7 * summary["frames"]
+    # seen from the first frame until the flare, where the runway's beginning leaves the image
+    # (249 of 402 frames here)
+    assert summary["detected_frames"] > 0.5 * summary["frames"]
     assert summary["interval_violations"] == 0
     cols = read_csv(out / "timeseries.csv")
     for q in ("phi_b", "wb", "theta", "y1", "z", "y1cg", "zcg"):
@@ -68,18 +73,16 @@ def _glide_slope_errors(out: Path):
     return thp[(t >= t_engage) & (t < t_engage + 0.5)].mean(), thp[mpc][-25:].mean(), t_engage
 
 
-def test_closed_loop_engages_and_reduces_the_glide_slope_error(smoke_run, tmp_path):
-    """On true outputs (the oracle) the MPC halves the slope error within smoke's 2.4 s of MPC
-    (1.39 -> 0.11 deg here); on the quantized estimate it reduces it. How far depends on where
-    the first seconds' fit settles, which a last-bit difference between processors moves:
-    1.39 -> 1.07 deg on session 12's AMD EPYC, below half on the machine of sessions 1-11."""
-    out, summary = smoke_run
-    early, late, t_engage = _glide_slope_errors(out)
-    assert late < early, (early, late)
-    assert summary["engage_t_s"] == pytest.approx(t_engage)
+def test_the_paper_mpc_engages_and_halves_the_glide_slope_error_on_true_outputs(tmp_path):
+    """On true outputs (the oracle) the paper's MPC halves the slope error within the short
+    approach's 2.4 s of MPC (1.39 -> 0.11 deg). On the quantized estimate how far it gets
+    depends on where the first seconds' fit settles, which a last-bit difference between
+    processors moves (1.39 -> 1.07 deg on one AMD EPYC, below half on another processor),
+    so that is no test; the shipped defaults' landing is (``test_run_folder_contents``)."""
     oracle = tmp_path / "oracle"
-    execute(load_scenario(SMOKE, ["estimator.kind=oracle"]), oracle, figures=False)
-    early, late, _ = _glide_slope_errors(oracle)
+    summary = execute(load_scenario(SMOKE, ["estimator.kind=oracle"]), oracle, figures=False).summary
+    early, late, t_engage = _glide_slope_errors(oracle)
+    assert summary["engage_t_s"] == pytest.approx(t_engage)
     assert late < 0.5 * early, (early, late)
 
 

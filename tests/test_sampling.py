@@ -21,7 +21,7 @@ from harness.experiment import sweep as sw
 from harness.experiment.scenario import load_sweep_file
 
 ROOT = Path(__file__).resolve().parent.parent
-SMOKE = ROOT / "scenarios" / "smoke.yaml"
+SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"
 ENVELOPE = ROOT / "scenarios" / "sweeps" / "envelope.yaml"
 
 SAMPLED = """\

@@ -55,7 +55,8 @@ def test_headwind5_flies_the_default_landing_controller_and_paper_mpc_the_papers
     assert p.controller.settings.horizon == 150 and p.controller.settings.horizon_shrink
 
 
-@pytest.mark.parametrize("name", ["base", "headwind5", "headwind5-paper-mpc", "calm", "smoke", "linear-headwind5"])
+@pytest.mark.parametrize("name", ["base", "headwind5", "headwind5-paper-mpc", "calm", "smoke", "smoke-paper-mpc",
+                                  "smoke-basic", "linear-headwind5"])
 def test_shipped_scenarios_validate(name):
     load_scenario(ROOT / "scenarios" / f"{name}.yaml")
 

@@ -26,7 +26,7 @@ from harness.errors import ScenarioError
 from harness.experiment.scenario import load_sweep_file
 
 ROOT = Path(__file__).resolve().parent.parent
-SMOKE = ROOT / "scenarios" / "smoke.yaml"
+SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"
 TESTS = Path(__file__).resolve().parent
 
 
@@ -364,9 +364,19 @@ def test_dask_missing_gives_a_clear_error(tmp_path, monkeypatch):
 
 # ------------------------------------------------------------ the real runner
 
-def test_smoke_sweep_end_to_end_on_two_workers(tmp_path, capsys):
+def test_a_real_sweep_end_to_end_on_two_workers(tmp_path, capsys):
+    """The shipped smoke sweep's grid (2 headwinds x 2 estimators), each run cut at 3.4 s
+    (through the estimator's start and 20 MPC frames), on the real runner: one worker and two
+    give the same rows and the same bytes of every run's timeseries."""
+    base = tmp_path / "short.yaml"
+    base.write_text(f"extends: {ROOT / 'scenarios' / 'smoke-paper-mpc.yaml'}\nname: short\n"
+                    "stop:\n  max_time_s: 3.4\n")
+    grid = (ROOT / "scenarios" / "sweeps" / "smoke.yaml").read_text().replace("base: ../smoke-paper-mpc.yaml",
+                                                                             f"base: {base}")
+    assert f"base: {base}" in grid
+    (tmp_path / "sweep.yaml").write_text(grid)
     out = tmp_path / "smoke"
-    code = main(["sweep", str(ROOT / "scenarios" / "sweeps" / "smoke.yaml"), "--workers", "2",
+    code = main(["sweep", str(tmp_path / "sweep.yaml"), "--workers", "2",
                  "--out", str(out), "--timeout", "300", "--quiet"])
     rows = read_rows(out / "summary.csv")
     assert code == 0, [r["error"] for r in rows]
@@ -380,11 +390,14 @@ def test_smoke_sweep_end_to_end_on_two_workers(tmp_path, capsys):
         assert float(r["frames"]) == summary["frames"] and float(r["seed"]) == summary["seed"]
     assert (out / "heatmap_success_rate.png").exists() and (out / "report.md").exists()
     assert "runs/min" in capsys.readouterr().out
-    # the real loop is as reproducible as the fakes: one worker gives the same rows
+    # the real loop is as reproducible as the fakes: one worker gives the same rows and bytes
     one = tmp_path / "smoke1"
-    assert main(["sweep", str(ROOT / "scenarios" / "sweeps" / "smoke.yaml"), "--workers", "1",
+    assert main(["sweep", str(tmp_path / "sweep.yaml"), "--workers", "1",
                  "--out", str(one), "--timeout", "300", "--quiet"]) == 0
     assert without_timing(read_rows(one / "summary.csv")) == without_timing(rows)
+    for r in rows:
+        a, b = (d / "runs" / r["run_id"] / "timeseries.csv" for d in (out, one))
+        assert a.read_bytes() == b.read_bytes(), r["run_id"]
 
 
 @pytest.mark.parametrize("path", sorted((ROOT / "scenarios" / "sweeps").glob("*.yaml")), ids=lambda p: p.name)

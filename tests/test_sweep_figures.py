@@ -21,7 +21,7 @@ from harness.experiment import sweep as sw
 from harness.experiment import sweep_figures as sf
 
 ROOT = Path(__file__).resolve().parent.parent
-SMOKE = ROOT / "scenarios" / "smoke.yaml"
+SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"
 
 #: headwind x width, with weight as a third axis the map does not show
 HIDDEN = """\

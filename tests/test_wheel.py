@@ -57,7 +57,7 @@ def test_list_and_validate_every_shipped_scenario_from_another_folder(installed)
 
 def test_a_short_run_from_another_folder(installed):
     site, cwd, env = installed
-    proc = harness_cli(installed, "run", "smoke", "--out", "run", "--quiet", "--no-figures",
+    proc = harness_cli(installed, "run", "smoke-paper-mpc", "--out", "run", "--quiet", "--no-figures",
                        "--set", "stop.max_time_s=0.5")
     assert proc.returncode == 0, proc.stderr
     assert (cwd / "run" / "timeseries.csv").is_file() and (cwd / "run" / "summary.json").is_file()

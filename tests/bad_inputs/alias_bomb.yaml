@@ -1,4 +1,4 @@
-extends: ../../scenarios/smoke.yaml
+extends: ../../scenarios/smoke-paper-mpc.yaml
 a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]
 b: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a]
 c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b]

@@ -1,4 +1,4 @@
-extends: ../../scenarios/smoke.yaml
+extends: ../../scenarios/smoke-paper-mpc.yaml
 x0: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]
 estimator: {window: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a]}
 c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b]

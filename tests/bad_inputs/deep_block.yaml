@@ -1,4 +1,4 @@
-extends: ../../scenarios/smoke.yaml
+extends: ../../scenarios/smoke-paper-mpc.yaml
 k0:
   k1:
     k2:

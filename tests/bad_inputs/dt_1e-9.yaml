@@ -1,2 +1,2 @@
-extends: ../../scenarios/smoke.yaml
+extends: ../../scenarios/smoke-paper-mpc.yaml
 sim: {dt_s: 1.0e-9}

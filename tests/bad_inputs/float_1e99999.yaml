@@ -1,2 +1,2 @@
-extends: ../../scenarios/smoke.yaml
+extends: ../../scenarios/smoke-paper-mpc.yaml
 camera: {fps: 1e99999}

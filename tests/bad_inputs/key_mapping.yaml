@@ -1,3 +1,3 @@
-extends: ../../scenarios/smoke.yaml
+extends: ../../scenarios/smoke-paper-mpc.yaml
 ? {a: 1}
 : 3

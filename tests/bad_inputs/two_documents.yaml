@@ -1,3 +1,3 @@
-extends: ../../scenarios/smoke.yaml
+extends: ../../scenarios/smoke-paper-mpc.yaml
 ---
 seed: 2
