@@ -20,7 +20,7 @@ __all__ = ["__version__", "load_scenario", "run", "open_run", "Scenario", "RunRe
            "RunContext", "register"]
 
 
-def load_scenario(name_or_path, overrides=None):
+def load_scenario(name_or_path, overrides=None, *, plugins: bool = True):
     """A validated :class:`Scenario` from a shipped name (``"headwind5"``) or a file.
 
     Parameters
@@ -28,6 +28,9 @@ def load_scenario(name_or_path, overrides=None):
     name_or_path : str or Path
     overrides : mapping of key path -> value, or iterable of ``"key.path=value"``
         applied and validated like ``--set``.
+    plugins : bool
+        False refuses every component that is not built in, as ``--no-plugins`` does
+        (a scenario that names a plug-in runs that plug-in's code).
 
     Raises
     ------
@@ -36,8 +39,13 @@ def load_scenario(name_or_path, overrides=None):
     """
     from harness.experiment.scenario import load_scenario as _load
 
+    from harness import registry
+
     if isinstance(overrides, dict):
         overrides = [(str(k).split("."), v) for k, v in overrides.items()]
+    if not plugins:
+        with registry.no_plugins():
+            return _load(name_or_path, list(overrides or ()))
     return _load(name_or_path, list(overrides or ()))
 
 

@@ -14,6 +14,7 @@ import traceback
 from pathlib import Path
 
 from harness.errors import ConfigError, HarnessError, PluginError, ScenarioError, StorageError
+from harness import registry
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT = 0, 1, 2
 #: the reader of stdout closed the pipe (128 + SIGPIPE)
@@ -24,6 +25,14 @@ EXIT_PIPE = 141
 MAX_LINE_CHARS = 400
 #: at most this many problem lines, then one line counting the rest
 MAX_PROBLEM_LINES = 50
+
+
+#: added to the error line of a run whose folder was left marked failed
+FAILED_NOTE = "run folder marked failed; a rerun into it replaces it"
+
+
+def _failed_note(exc: BaseException) -> str:
+    return f" ({FAILED_NOTE})" if FAILED_NOTE in getattr(exc, "__notes__", ()) else ""
 
 
 def _one_line(text: str, limit: int = MAX_LINE_CHARS) -> str:
@@ -51,6 +60,11 @@ def _load(args):
 def cmd_validate(args) -> int:
     s = _load(args)
     print(f"{args.file}: ok (scenario {s.name!r}, plant {s.plant.kind}, estimator {s.estimator.kind})")
+    plugins = registry.plugins_of(s)
+    if plugins:
+        # what running the file would import and run (its code runs with the user's rights)
+        print("plug-ins (their code runs on `harness run`): "
+              + ", ".join(f"{role} {kind}" for role, kind in plugins))
     return EXIT_OK
 
 
@@ -61,8 +75,15 @@ def cmd_run(args) -> int:
 
     s = _load(args)
     out = check_output_dir(args.out if args.out is not None else default_run_dir(s))  # before any simulation
-    result = execute(s, out, progress=not args.quiet, video=args.video, figures=not args.no_figures,
-                     where=scenario_path(args.file).resolve().parent)
+    try:
+        result = execute(s, out, progress=not args.quiet, video=args.video, figures=not args.no_figures,
+                         where=scenario_path(args.file).resolve().parent)
+    except BaseException as exc:
+        from harness.experiment.storage import is_failed
+
+        if is_failed(out):
+            exc.add_note(FAILED_NOTE)
+        raise
     _print_summary(result.summary, out)
     return EXIT_OK
 
@@ -165,6 +186,12 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
                         help="override a scenario key (repeatable)")
         sp.add_argument("--seed", type=int, help="override the scenario's seed")
+        no_plugins_arg(sp)
+
+    def no_plugins_arg(sp):
+        sp.add_argument("--no-plugins", action="store_true",
+                        help="refuse every component that is not built in (for files you did not write: "
+                             "a scenario that names a plug-in runs its code)")
 
     v = sub.add_parser("validate", help="check a scenario file")
     scenario_args(v)
@@ -191,6 +218,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--format", action="append", metavar="pdf|svg",
                     help="also write every figure as a vector file (repeatable or comma-separated; PNG always)")
     sw.add_argument("--quiet", action="store_true")
+    no_plugins_arg(sw)
     sw.set_defaults(func=cmd_sweep)
 
     c = sub.add_parser("compare", help="draw several runs in one figure set")
@@ -211,7 +239,11 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        code = args.func(args)
+        if getattr(args, "no_plugins", False):
+            with registry.no_plugins():
+                code = args.func(args)
+        else:
+            code = args.func(args)
         sys.stdout.flush()          # a closed pipe surfaces here, not at exit
         return code
     except ConfigError as exc:
@@ -225,7 +257,7 @@ def main(argv=None) -> int:
         return EXIT_INPUT
     except StorageError as exc:
         # an environment failure (disk full, I/O error): one line naming the path
-        print(f"error: {_one_line(str(exc))}", file=sys.stderr)
+        print(f"error: {_one_line(str(exc))}{_failed_note(exc)}", file=sys.stderr)
         return EXIT_INTERNAL
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
@@ -243,11 +275,20 @@ def main(argv=None) -> int:
         return EXIT_PIPE
     except HarnessError as exc:
         # raised on purpose (a plant or environment failure): one line, no traceback
-        print(f"error: {_one_line(str(exc))}", file=sys.stderr)
+        print(f"error: {_one_line(str(exc))}{_failed_note(exc)}", file=sys.stderr)
         return EXIT_INTERNAL
-    except Exception:
+    except Exception as exc:
+        culprit = registry.plugin_in_traceback(exc.__traceback__)
+        if culprit is not None:
+            # the plug-in's code raised: its own traceback, and one line naming it
+            kind, function, frames = culprit
+            print("Traceback (the plug-in's part):", file=sys.stderr)
+            print("".join(traceback.format_list(frames)).rstrip(), file=sys.stderr)
+            print(f"error: plug-in {kind!r} raised {type(exc).__name__} in {function}: "
+                  f"{_one_line(str(exc))}{_failed_note(exc)}", file=sys.stderr)
+            return EXIT_INTERNAL
         traceback.print_exc()
-        print("internal error (the traceback above is a bug in the harness)", file=sys.stderr)
+        print(f"internal error (the traceback above is a bug in the harness){_failed_note(exc)}", file=sys.stderr)
         return EXIT_INTERNAL
 
 

@@ -195,6 +195,14 @@ class Estimator(Protocol):
 
 
 @runtime_checkable
+class Flare(Protocol):
+    """Takes over from the controller near the ground: a command [deg from trim], or None
+    while it has not started (the controller keeps flying)."""
+
+    def step(self, obs: Observation) -> float | None: ...
+
+
+@runtime_checkable
 class Controller(Protocol):
     """Returns the elevator command [deg from trim] for the next frame, or None to hold.
 
@@ -204,5 +212,45 @@ class Controller(Protocol):
     def step(self, obs: Observation) -> float | None: ...
 
 
-__all__ = ["Camera", "Controller", "Detector", "Estimator", "Interval", "Observation", "Plant",
-           "RunContext"]
+#: the methods a class must define to fill each role (its stepping verb, and ``reset`` where
+#: the loop calls it unconditionally)
+REQUIRED_METHODS: Mapping[str, tuple[str, ...]] = {
+    "plant": ("reset", "step"),
+    "camera": ("render",),
+    "detector": ("detect",),
+    "estimator": ("step",),
+    "controller": ("step",),
+    "flare": ("step",),
+}
+
+
+def check_component(role: str, cls) -> None:
+    """Refuse ``cls`` for ``role`` before it is constructed.
+
+    ``cls`` must be a class that defines every method of :data:`REQUIRED_METHODS` for the
+    role as a function (not, say, a property or a data attribute). A class that does not
+    is refused without being called, so that a scenario cannot construct an arbitrary class
+    (``subprocess:Popen``) by naming it.
+
+    Raises
+    ------
+    harness.errors.PluginError
+        naming the class, the role and the missing methods.
+    """
+    from harness.errors import PluginError   # errors depends on nothing; kept local to stay a leaf
+    import inspect
+
+    if role not in REQUIRED_METHODS:
+        raise PluginError(f"unknown role {role!r} (known: {', '.join(REQUIRED_METHODS)})")
+    name = f"{getattr(cls, '__module__', '?')}:{getattr(cls, '__qualname__', repr(cls))}"
+    if not inspect.isclass(cls):
+        raise PluginError(f"{name} is not a class: a {role} must be a class")
+    missing = [m for m in REQUIRED_METHODS[role]
+               if not callable(inspect.getattr_static(cls, m, None))]
+    if missing:
+        raise PluginError(f"{name} is no {role}: it has no method {', '.join(missing)} "
+                          f"(a {role} defines {', '.join(REQUIRED_METHODS[role])}; see harness.interfaces)")
+
+
+__all__ = ["Camera", "Controller", "Detector", "Estimator", "Flare", "Interval", "Observation", "Plant",
+           "REQUIRED_METHODS", "RunContext", "check_component"]

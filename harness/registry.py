@@ -12,6 +12,8 @@ A plug-in is imported from ``sys.path`` plus the scenario file's folder.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import importlib
 import inspect
 import re
@@ -19,6 +21,7 @@ import sys
 from pathlib import Path
 
 from harness.errors import PluginError
+from harness.interfaces import check_component
 
 #: the roles a scenario names by ``kind``
 SECTIONS = ("plant", "camera", "detector", "estimator", "controller", "flare")
@@ -79,6 +82,9 @@ def resolve(section: str, kind: str, search_dirs=()) -> type:
         if not is_entry_point(kind):
             known = ", ".join(repr(k) for k in _REGISTRY[section])
             raise PluginError(f"expected one of {known} or 'package.module:ClassName', got {kind!r}")
+        if not _plugins_allowed.get():
+            raise PluginError(f"{kind!r} is a plug-in, and plug-ins are refused here (--no-plugins): "
+                              "a scenario that names a plug-in runs that plug-in's code")
         entry = kind
     module_name, _, class_name = entry.partition(":")
     added = [str(Path(d)) for d in search_dirs if str(Path(d)) not in sys.path]
@@ -95,7 +101,56 @@ def resolve(section: str, kind: str, search_dirs=()) -> type:
     cls = getattr(module, class_name, None)
     if not inspect.isclass(cls):
         raise PluginError(f"{kind!r}: module {module_name!r} has no class {class_name!r}")
+    check_component(section, cls)
+    if kind not in _REGISTRY[section]:
+        _PLUGINS[getattr(module, "__file__", None) or module_name] = kind
     return cls
+
+
+#: source file -> the kind of every plug-in resolved in this process (to name a plug-in
+#: whose code raised, see :func:`plugin_in_traceback`)
+_PLUGINS: dict[str, str] = {}
+
+
+def plugin_in_traceback(tb):
+    """The first frame of ``tb`` inside a plug-in's module: ``(kind, function, frames)``.
+
+    ``frames`` is the traceback from that frame on (the plug-in's own part). None when no
+    frame of ``tb`` is in a plug-in resolved in this process.
+    """
+    import traceback
+
+    frames = traceback.extract_tb(tb)
+    for i, fr in enumerate(frames):
+        kind = _PLUGINS.get(fr.filename)
+        if kind is not None:
+            return kind, fr.name, frames[i:]
+    return None
+
+
+_plugins_allowed: contextvars.ContextVar[bool] = contextvars.ContextVar("plugins_allowed", default=True)
+
+
+@contextlib.contextmanager
+def no_plugins():
+    """Within the block, :func:`resolve` refuses every kind that is not built in (for
+    running scenario files one did not write: naming a plug-in runs its code)."""
+    token = _plugins_allowed.set(False)
+    try:
+        yield
+    finally:
+        _plugins_allowed.reset(token)
+
+
+def plugins_of(scenario) -> list[tuple[str, str]]:
+    """``(role, kind)`` of every section of ``scenario`` whose kind is a plug-in."""
+    out = []
+    for role in SECTIONS:
+        section = getattr(scenario, role, None)
+        kind = getattr(section, "kind", None)
+        if isinstance(kind, str) and kind not in _REGISTRY[role]:
+            out.append((role, kind))
+    return out
 
 
 _PLAIN = (bool, int, float, str, type(None))
@@ -110,6 +165,40 @@ def plain_defaults(cls) -> dict:
         return {}
     return {p.name: p.default for p in params
             if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY) and isinstance(p.default, _PLAIN)}
+
+
+#: the annotations a plug-in's settings are checked against (others are passed as written)
+_CHECKED_TYPES = (bool, int, float, str)
+
+
+def constructor_types(cls) -> dict[str, type]:
+    """The type each keyword argument of ``cls(...)`` is checked against: its annotation when
+    that is ``bool``, ``int``, ``float`` or ``str`` (or one of them or None), else the type of
+    a plain default (not None)."""
+    import typing
+
+    try:
+        params = inspect.signature(cls).parameters.values()
+    except (TypeError, ValueError):
+        return {}
+    try:
+        hints = typing.get_type_hints(cls.__init__)
+    except Exception:  # an annotation that does not resolve: fall back to the defaults
+        hints = {}
+    out = {}
+    for p in params:
+        if p.kind not in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY):
+            continue
+        hint = hints.get(p.name)
+        args = [a for a in typing.get_args(hint) if a is not type(None)]
+        if hint in _CHECKED_TYPES:
+            out[p.name] = hint
+        elif typing.get_origin(hint) in (typing.Union, getattr(__import__("types"), "UnionType", None)) \
+                and len(args) == 1 and args[0] in _CHECKED_TYPES:
+            out[p.name] = typing.Optional[args[0]]
+        elif hint is None and isinstance(p.default, _CHECKED_TYPES):
+            out[p.name] = type(p.default)
+    return out
 
 
 def accepted_keys(cls) -> tuple[set[str], bool]:

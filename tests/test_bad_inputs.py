@@ -224,8 +224,10 @@ def test_disk_full_is_exit_1_with_one_line_and_nothing_partial(tmp_path, monkeyp
     assert code == 1, err
     (line,) = err.strip().splitlines()
     assert "summary.json" in line and "No space left on device" in line and "Traceback" not in err
+    assert line.endswith("(run folder marked failed; a rerun into it replaces it)")
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["scenario.yaml", "timeseries.csv", "timing.csv"], names  # whole files only
+    # whole files only, and the mark that a rerun replaces them
+    assert names == [".failed", "scenario.yaml", "timeseries.csv", "timing.csv"], names
 
 
 # ------------------------------------------------------------------ fuzzing

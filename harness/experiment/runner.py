@@ -253,11 +253,16 @@ def execute(s: Scenario, out_dir: Path, progress: bool = False, video: bool = Fa
 
     The folder is claimed first (:func:`storage.claim_run_dir`): a folder that
     holds anything, or that another run claimed a moment ago, is refused with
-    ``FileExistsError`` before anything is written or simulated."""
+    ``FileExistsError`` before anything is written or simulated. A run that raises
+    leaves its folder marked failed (``.failed``), and a run into a folder so marked
+    replaces what it holds."""
     out_dir = Path(out_dir)
     claim = storage.claim_run_dir(out_dir)  # atomic: of two runs into one folder, one loses here
     try:
         return _execute_claimed(s, out_dir, progress, video, figures, where)
+    except BaseException as exc:
+        storage.mark_failed(out_dir, exc)   # what it holds is incomplete; a rerun replaces it
+        raise
     finally:
         claim.release()
 

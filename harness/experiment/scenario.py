@@ -517,7 +517,17 @@ def component_settings_from(component, options: dict, path: str, problems: list[
     for key in bad:
         hint = ", ".join(sorted(["kind"] + list(names)))
         problems.append(f"{prefix}{_key_text(key)}: unknown key (known keys here: {hint})")
-    return _MISSING if bad else PluginOptions(MappingProxyType({**registry.plain_defaults(component), **options}))
+    # a plug-in without a Settings class: each value checked against the constructor's
+    # annotation, else against the type of its plain default (an int passes for a float)
+    types = registry.constructor_types(component)
+    checked = {}
+    n0 = len(problems)
+    for key, v in options.items():
+        tp = types.get(key) if isinstance(key, str) else None
+        checked[key] = v if tp is None else _convert(tp, v, f"{prefix}{key}", problems, where)
+    if bad or len(problems) != n0:
+        return _MISSING
+    return PluginOptions(MappingProxyType({**registry.plain_defaults(component), **checked}))
 
 
 def bounds_problems(data, path: str = "") -> list[str]:

@@ -7,6 +7,7 @@ import csv
 import io
 import math
 import os
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -141,7 +142,8 @@ def check_output_dir(path, what: str = "--out") -> Path:
 
     Raises :class:`OutputPathError` (bad input) when ``path`` is empty, holds a
     NUL byte, exists and is no folder, lies under a file, or is not writable;
-    :class:`FileExistsError` when it is a folder that is not empty.
+    :class:`FileExistsError` when it is a folder that is not empty (unless it is a
+    failed run's, marked ``.failed``, which the run replaces).
     """
     text = str(path)
     if not text.strip():
@@ -167,7 +169,7 @@ def check_output_dir(path, what: str = "--out") -> Path:
             entries = os.listdir(path)
         except OSError as exc:
             raise OutputPathError(f"{what} {shown}: cannot list it ({_os_problem(exc)})") from None
-        if entries:
+        if entries and FAILED_NAME not in entries:   # a failed run's folder is replaced
             raise FileExistsError(f"{what} {shown}: folder exists and is not empty (not overwriting)")
         if not os.access(path, os.W_OK | os.X_OK):
             raise OutputPathError(f"{what} {shown}: folder is not writable")
@@ -209,6 +211,22 @@ def make_output_dir(path, what: str = "--out") -> Path:
     return path
 
 
+#: written into a run folder whose run raised: a rerun into the folder replaces it
+FAILED_NAME = ".failed"
+
+
+def mark_failed(folder, exc: BaseException) -> None:
+    """Mark ``folder`` as the folder of a failed run (what it holds is incomplete)."""
+    try:
+        write_text_atomic(Path(folder) / FAILED_NAME, f"{type(exc).__name__}: {exc}"[:2000] + "\n")
+    except Exception:   # the marker is a courtesy; the run's own error is what is reported
+        pass
+
+
+def is_failed(folder) -> bool:
+    return (Path(folder) / FAILED_NAME).exists()
+
+
 class RunClaim:
     """An exclusive claim on a run folder (see :func:`claim_run_dir`)."""
 
@@ -247,6 +265,15 @@ def claim_run_dir(path, what: str = "run folder") -> RunClaim:
         os.close(fd)
     claim = RunClaim(path)
     others = [name for name in os.listdir(path) if name != CLAIM_NAME]
+    if FAILED_NAME in others:
+        # the folder of a run that failed (see mark_failed): this run replaces it
+        for name in others:
+            target = path / name
+            if target.is_dir() and not target.is_symlink():
+                shutil.rmtree(target)
+            else:
+                target.unlink()
+        others = []
     if others:
         claim.release()
         raise FileExistsError(f"{what} {shown} exists and is not empty; not overwriting it")
