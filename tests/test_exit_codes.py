@@ -47,8 +47,10 @@ def test_an_exception_inside_a_run_exits_1(tmp_path, monkeypatch, capsys, exc):
     err = capsys.readouterr().err
     assert code == 1, err
     assert "Traceback" in err and "synthetic bug" in err
-    assert err.strip().splitlines()[-1] == "internal error (the traceback above is a bug in the harness)"
+    assert err.strip().splitlines()[-1] == ("internal error (the traceback above is a bug in the harness) "
+                                            "(run folder marked failed; a rerun into it replaces it)")
     assert not (tmp_path / "r" / "summary.json").exists()      # a failed run never looks complete
+    assert (tmp_path / "r" / ".failed").is_file()
 
 
 def test_bad_input_still_exits_2(tmp_path, capsys):
