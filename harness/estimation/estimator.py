@@ -193,6 +193,10 @@ class Estimate:
     y_qp_ms : float
         the part of ``y_step_ms`` spent inside Clarabel (set-up or update, and solve) on
         the Y-step's QPs: what the Y-step would cost if every line of Python were free.
+    worker_ms : float
+        compute [ms] this estimate cost off the control path (an update run on the
+        estimator's own clock, :mod:`harness.estimation.schedule`), counted at the frame it
+        takes effect; 0 when the estimator runs inside the frame.
     """
 
     k: int
@@ -209,6 +213,7 @@ class Estimate:
     n_frames: int = 0
     y_qp_ms: float = 0.0
     source: object = field(default=None, repr=False, compare=False)
+    worker_ms: float = 0.0
 
     def state_outputs(self, lag_frames: int = 0):
         """``theta_p`` and ``theta`` [rad] at frames ``k - 1`` and ``k``, for a controller's state.
@@ -239,6 +244,43 @@ class Estimate:
         if propagated is None:
             return None
         return propagated[0], propagated[1], "propagated"
+
+
+def predict_state_outputs(frames: np.ndarray, Y: np.ndarray, u: np.ndarray, tau: float, k: int,
+                          params: ModelParams, lag: int | None = None):
+    """``theta_p`` and ``theta`` at ``k - 1`` and ``k`` predicted through the model.
+
+    The state is recovered at a pair of consecutive measured frames ``(j0, j0 + 1)`` of
+    ``frames`` (increasing, with output estimates ``Y``): with ``lag``, the largest
+    ``L <= lag`` with ``j0 = k - L``; without, the latest pair with ``j0 + 1 <= k``; then
+    stepped to ``k`` with the elevator inputs ``u[j]`` [rad] (applied over ``j -> j + 1``).
+    None if there is no such pair or the model cannot be evaluated (``t_f`` passed).
+    """
+    if lag is not None:
+        for L in range(lag, 1, -1):
+            j0 = k - L
+            i = int(np.searchsorted(frames, j0))
+            if i + 1 < frames.size and frames[i] == j0 and frames[i + 1] == j0 + 1:
+                break
+        else:
+            return None
+    else:
+        pairs = np.flatnonzero((frames[1:] == frames[:-1] + 1) & (frames[1:] <= k))
+        if not pairs.size:
+            return None
+        i = int(pairs[-1])
+        j0 = int(frames[i])
+    try:
+        x = M.recover_state(params, Y[i, :2], Y[i + 1, :2], j0, tau)
+        prev = x
+        for j in range(j0, k):
+            prev = x
+            x = M.step_state(x, u[j], params, j, tau)
+    except M.ModelError:        # t_f passed
+        return None
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(prev))):
+        return None
+    return (float(prev[0]), float(x[0])), (float(prev[2]), float(x[2]))
 
 
 class _Store:
@@ -341,7 +383,7 @@ class Estimator:
         return self._store.Y[:self._store.n].copy()
 
     def step(self, k: int, intervals: OutputIntervals | None, u_prev_rad: float,
-             truth: OutputTruth | None = None) -> Estimate:
+             truth: OutputTruth | None = None, fit: bool = True) -> Estimate:
         """Take frame ``k``'s measurement and update the estimate.
 
         Parameters
@@ -356,6 +398,9 @@ class Estimator:
         truth : OutputTruth or None
             true outputs at frame ``k``; required by ``oracle`` with every
             measured frame, ignored otherwise.
+        fit : bool
+            False: take the measurement only, and fit at a later call (the estimator's own
+            clock, :mod:`harness.estimation.schedule`); the estimate is not ``ok``.
         """
         if k != self._last_k + 1:
             raise EstimatorInputError(f"frame {k} follows frame {self._last_k}: calls must be consecutive")
@@ -388,6 +433,8 @@ class Estimator:
         t = k * self.tau
         if t < self.start_s - 1e-9:
             return self._report(k, False, status + ["collecting"], 0, 0.0, 0.0)
+        if not fit:
+            return self._report(k, False, status + ["deferred"], 0, 0.0, 0.0)
         if self._b is None:
             if not self._initialize():
                 return self._report(k, False, status + ["waiting_for_data"], 0, 0.0, 0.0)
@@ -410,40 +457,10 @@ class Estimator:
         return self._report(k, True, status, iters, a_ms, y_ms)
 
     def predicted_state_outputs(self, k: int, params: ModelParams, lag: int | None = None):
-        """``theta_p`` and ``theta`` at ``k - 1`` and ``k`` predicted through the model.
-
-        The state is recovered at a pair of consecutive measured frames ``(j0, j0 + 1)``:
-        with ``lag``, the largest ``L <= lag`` with ``j0 = k - L``; without, the latest
-        pair with ``j0 + 1 <= k``. None if there is no such pair or the model cannot be
-        evaluated (``t_f`` passed).
-        """
+        """``theta_p`` and ``theta`` at ``k - 1`` and ``k`` predicted through the model
+        (:func:`predict_state_outputs` over every measured frame so far)."""
         st = self._store
-        frames, Y = st.frames[:st.n], st.Y[:st.n]
-        if lag is not None:
-            for L in range(lag, 1, -1):
-                j0 = k - L
-                i = int(np.searchsorted(frames, j0))
-                if i + 1 < frames.size and frames[i] == j0 and frames[i + 1] == j0 + 1:
-                    break
-            else:
-                return None
-        else:
-            pairs = np.flatnonzero((frames[1:] == frames[:-1] + 1) & (frames[1:] <= k))
-            if not pairs.size:
-                return None
-            i = int(pairs[-1])
-            j0 = int(frames[i])
-        try:
-            x = M.recover_state(params, Y[i, :2], Y[i + 1, :2], j0, self.tau)
-            prev = x
-            for j in range(j0, k):
-                prev = x
-                x = M.step_state(x, self._u[j], params, j, self.tau)
-        except M.ModelError:        # t_f passed
-            return None
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(prev))):
-            return None
-        return (float(prev[0]), float(x[0])), (float(prev[2]), float(x[2]))
+        return predict_state_outputs(st.frames[:st.n], st.Y[:st.n], self._u, self.tau, k, params, lag)
 
     def cost(self, a=None) -> float:
         """``f`` over every measured frame at ``a`` (default: the estimate)."""

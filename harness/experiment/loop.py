@@ -196,7 +196,8 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
         frame = Frame(k, t, phase, state, image, detection, meas, outputs, truth, truth_cg, est, u_deg, log,
                       {"render": c1 - c0, "detect": c2 - c1, "measure": c3 - c2, "estimate": c4 - c3,
                        "a_step": est.a_step_ms / 1e3, "y_step": est.y_step_ms / 1e3,
-                       "y_qp": est.y_qp_ms / 1e3, "control": c5 - c4},
+                       "y_qp": est.y_qp_ms / 1e3, "control": c5 - c4,
+                       "estimate_worker": est.worker_ms / 1e3},
                       height=height, height_truth=(state.camera.z_m, state.camera.pitch_rad),
                       clock_s=0.0 if k0 is None else k0 * tau)
         for obs_ in observers:

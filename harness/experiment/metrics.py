@@ -26,9 +26,13 @@ ALWAYS_CHECKED = ("h", "htheta")
 GS_SETTLE_S = 2.0
 #: the image pipeline's stages (timing.csv columns): render, detect, measurement model
 IMAGE_STAGES = ("render", "detect", "measure")
-#: the per-frame compute: the image pipeline, the estimator and the controller (physics and
-#: the estimator's a_step / y_step split are timed apart)
-COMPUTE_STAGES = IMAGE_STAGES + ("estimate", "control")
+#: what runs inside the frame: the image pipeline, the estimator's part in the frame (all of
+#: it, unless it runs on its own clock: then taking the measurement and any wait for a late
+#: update) and the controller (physics and the estimator's a_step / y_step split are timed apart)
+CONTROL_PATH_STAGES = IMAGE_STAGES + ("estimate", "control")
+#: the per-frame compute, wherever it ran: the control path and the estimator's updates run
+#: off it (``estimate_worker``, counted at the frame each takes effect)
+COMPUTE_STAGES = CONTROL_PATH_STAGES + ("estimate_worker",)
 #: phases in which every stage of the per-frame compute runs (estimator and controller)
 FULL_PIPELINE_PHASES = ("estimating", "mpc")
 
@@ -84,13 +88,25 @@ def frame_cost_ratio_p99(timing: Mapping[str, Sequence], phase: Sequence[str]) -
         p50 of the sum of :data:`IMAGE_STAGES`, over the frames of
         :func:`full_pipeline_frames`; None without frames or with a zero image time.
     """
+    return _ratio_p99(timing, phase, COMPUTE_STAGES)
+
+
+def _ratio_p99(timing: Mapping[str, Sequence], phase: Sequence[str], stages: Sequence[str]) -> float | None:
+    """p99 of the sum of ``stages`` over the image pipeline's p50, on :func:`full_pipeline_frames`."""
     mask = full_pipeline_frames(phase)
     if not mask.size:
         return None
-    compute = stage_sum(timing, COMPUTE_STAGES, mask.size)[mask]
+    cost = stage_sum(timing, stages, mask.size)[mask]
     image = stage_sum(timing, IMAGE_STAGES, mask.size)[mask]
     p50 = float(np.percentile(image, 50))
-    return float(np.percentile(compute, 99)) / p50 if p50 > 0 else None
+    return float(np.percentile(cost, 99)) / p50 if p50 > 0 else None
+
+
+def control_path_ratio_p99(timing: Mapping[str, Sequence], phase: Sequence[str]) -> float | None:
+    """As :func:`frame_cost_ratio_p99` over :data:`CONTROL_PATH_STAGES`: the p99 of what runs
+    inside the frame over the image pipeline's p50 (equal to it when the estimator runs
+    inside the frame)."""
+    return _ratio_p99(timing, phase, CONTROL_PATH_STAGES)
 
 
 def soundness(columns: Mapping[str, Sequence]) -> tuple[int, int, dict]:

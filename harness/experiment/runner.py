@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from harness import registry
+from harness.estimation.schedule import ScheduledEstimator
 from harness.experiment import metrics, storage
 from harness.experiment.loop import Components, fly
 from harness.experiment.provenance import provenance
@@ -33,10 +34,12 @@ from harness.vision.measurement import MeasurementModel
 from harness.vision.reference_point import ReferencePoint
 
 #: summary keys whose values depend on the machine's speed, not the run
-TIMING_KEYS = ("wall_s", "frame_ms_p50", "frame_ms_p99", "frame_ms_max", "frame_cost_ratio_p99", "stage_ms")
+TIMING_KEYS = ("wall_s", "frame_ms_p50", "frame_ms_p99", "frame_ms_max", "frame_cost_ratio_p99",
+               "control_path_ratio_p99", "estimator_updates", "stage_ms")
 #: the timed stages (the compute is metrics.COMPUTE_STAGES; physics and the estimator's
 #: sub-steps are reported apart; y_qp is the part of y_step inside Clarabel)
-_STAGES = ("physics", "render", "detect", "measure", "estimate", "a_step", "y_step", "y_qp", "control")
+_STAGES = ("physics", "render", "detect", "measure", "estimate", "a_step", "y_step", "y_qp", "control",
+           "estimate_worker")
 
 
 def context_for(s: Scenario, trim_elevator_deg: float | None = None) -> RunContext:
@@ -119,6 +122,8 @@ def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None) 
     ctx = context_for(s, trim_elevator_deg=getattr(plant, "trim_elevator_deg", None))
     camera, detector = make_component(s.camera, where), make_component(s.detector, where)
     estimator, controller = make_component(s.estimator, where), make_component(s.controller, where)
+    if (s.estimator.period_frames, s.estimator.latency_frames) != (1, 0):
+        estimator = ScheduledEstimator(estimator, s.estimator.period_frames, s.estimator.latency_frames)
     flare = make_component(s.flare, where)
     flare = flare if getattr(flare, "active", True) else None
     for component in (camera, detector, estimator, controller, flare):
@@ -146,6 +151,8 @@ def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None) 
     finally:
         if bar is not None:
             bar.close()
+        if isinstance(estimator, ScheduledEstimator):
+            estimator.close()
     summary = summarize(s, recorder.rows, recorder.timings, supervisor.events, parts, counters.fallbacks,
                         time.perf_counter() - wall0)
     return RunResult(s, summary, recorder.rows, recorder.timings)
@@ -178,10 +185,24 @@ def summarize(s: Scenario, rows, timings, events, parts: Components, loop_counts
     summary.update(timing_summary(timings, wall_s, columns.get("phase", [])))
     # from the stage times exactly as timing.csv holds them, so that the run folder recomputes it
     rows_ms = timing_rows(timings)
-    summary["frame_cost_ratio_p99"] = metrics.frame_cost_ratio_p99(
-        {key: [r.get(key) for r in rows_ms] for key in storage.columns_of(rows_ms)}, columns.get("phase", []))
+    timing_ms = {key: [r.get(key) for r in rows_ms] for key in storage.columns_of(rows_ms)}
+    summary["frame_cost_ratio_p99"] = metrics.frame_cost_ratio_p99(timing_ms, columns.get("phase", []))
+    summary["control_path_ratio_p99"] = metrics.control_path_ratio_p99(timing_ms, columns.get("phase", []))
+    summary["estimator_updates"] = _update_summary(parts.estimator)
     summary["provenance"] = provenance()
     return summary
+
+
+def _update_summary(estimator) -> dict:
+    """The estimator's clock: its period and latency [frames], its updates' worker compute
+    [ms] and how many were late (the loop waited). Machine-dependent, like the timing."""
+    if not isinstance(estimator, ScheduledEstimator):
+        return {"period_frames": 1, "latency_frames": 0, "count": None, "late": 0, "ms_p50": None, "ms_p99": None}
+    ms = np.array(estimator.update_ms)
+    return {"period_frames": estimator.period_frames, "latency_frames": estimator.latency_frames,
+            "count": int(ms.size), "late": int(estimator.late_updates),
+            "ms_p50": float(np.percentile(ms, 50)) if ms.size else None,
+            "ms_p99": float(np.percentile(ms, 99)) if ms.size else None}
 
 
 def timing_summary(timings: list[dict], wall_s: float, phase=()) -> dict:

@@ -62,6 +62,17 @@ def resolved_settings(section, where=None):
     return PluginOptions()
 
 
+def _fits_on_request(kind: str) -> bool:
+    """Whether the estimator ``kind`` takes a measurement without fitting (``step(..., fit=False)``)."""
+    import inspect
+
+    try:
+        cls = registry.resolve("estimator", kind)
+        return "fit" in inspect.signature(cls.step).parameters
+    except (registry.PluginError, TypeError, ValueError):
+        return True   # an estimator that does not resolve is reported at its kind
+
+
 @dataclass(frozen=True)
 class PlantSection(Settings):
     ROLE = "plant"
@@ -88,6 +99,11 @@ class EstimatorSection(Settings):
     ROLE = "estimator"
     kind: str = setting("quantized", doc="`quantized`, `basic`, `oracle` or 'module:Class'")
     start_s: float = setting(2.0, unit="s", lo=0, doc="estimation starts (data collected from t = 0)")
+    period_frames: int = setting(1, unit="frames", lo=1, hi=500, doc=(
+        "the estimator's own clock: a fit starts after every period_frames-th frame (1: every frame)"))
+    latency_frames: int = setting(0, unit="frames", lo=0, hi=500, doc=(
+        "a fit started after frame k takes effect at frame k + latency_frames (0: inside frame k; "
+        ">= 1: on a worker thread, off the control path; the same bytes on any machine)"))
     settings: Any = None
 
 
@@ -213,6 +229,10 @@ class Scenario(Settings):
         if ctl.engage_s < self.estimator.start_s:
             p.append(f"controller.engage_s: {ctl.engage_s!r} is before estimator.start_s = "
                      f"{self.estimator.start_s!r} (the MPC needs an estimate)")
+        est = self.estimator
+        if (est.period_frames, est.latency_frames) != (1, 0) and not _fits_on_request(est.kind):
+            p.append(f"estimator.period_frames: the estimator {describe(est.kind)} cannot run on its own clock "
+                     "(its step takes no fit argument); keep period_frames 1 and latency_frames 0")
         ex = self.excitation
         if ex.random.enabled and ex.random.largest_deg * ex.amplitude_scale > ctl.elevator_limit_deg:
             p.append(f"excitation.random: steps up to {ex.random.largest_deg * ex.amplitude_scale:g} deg (scaled) "

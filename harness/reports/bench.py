@@ -65,7 +65,8 @@ from harness.resources import PACKAGE_PARENT
 ROOT = PACKAGE_PARENT
 #: timed stages per frame (``estimate`` includes ``a_step`` and ``y_step``, ``y_step`` its
 #: time inside Clarabel, ``y_qp``)
-STAGES = ("physics", "render", "detect", "measure", "a_step", "y_step", "y_qp", "estimate", "control")
+STAGES = ("physics", "render", "detect", "measure", "a_step", "y_step", "y_qp", "estimate", "control",
+          "estimate_worker")
 #: a start farther out than this engages the controller this far out [m]
 ENGAGE_OUT_M = 500.0
 #: the default configurations: the paper's full batch (shipped) and the windowed ones

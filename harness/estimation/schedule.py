@@ -1,0 +1,176 @@
+"""Parameter estimation on its own clock, off the control path.
+
+The estimator's fit (the quantized estimator's alternating QPs, the basic estimator's least
+squares) is what makes a frame expensive; parameters drift slowly, so it need not run in every
+frame. :class:`ScheduledEstimator` takes every frame's measurement, starts a fit every
+``period_frames`` frames, and lets the fit started after frame ``k`` (on the frames up to ``k``)
+take effect at frame ``k + latency_frames``. Between updates the controller flies on the latest
+update's parameters, with the state predicted from its last fitted frames through the model and
+the elevator inputs applied since (:func:`~harness.estimation.estimator.predict_state_outputs`).
+
+With ``latency_frames >= 1`` the fits run on one worker thread while the loop goes on. The
+worker takes the estimator's calls in frame order and is the only code that touches the
+estimator, so what each update computes, and the frame it takes effect at, do not depend on the
+machine's speed or load: the run's bytes are the same on a fast or a slow machine. When an
+update is not done by its frame the loop waits for it and counts it late
+(:attr:`ScheduledEstimator.late_updates`).
+"""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+import threading
+import time
+from concurrent.futures import Future, ThreadPoolExecutor
+
+import numpy as np
+
+from harness.estimation.estimator import Estimate, predict_state_outputs
+
+#: the fitted frames an update keeps for the control path's state prediction (the estimator's
+#: state_lag_frames are at most 500)
+KEPT_FRAMES = 512
+
+
+@dataclasses.dataclass(frozen=True)
+class FittedFrames:
+    """What an update leaves for the control path: its last fitted frames and their outputs,
+    and the elevator inputs applied so far (the loop's own list, read up to the frame asked)."""
+
+    frames: np.ndarray
+    Y: np.ndarray
+    inputs_rad: list
+    tau: float
+
+    def predicted_state_outputs(self, k: int, params, lag: int | None = None):
+        """As :meth:`harness.estimation.estimator.QuantizedEstimator.predicted_state_outputs`,
+        from this update's fitted frames."""
+        return predict_state_outputs(self.frames, self.Y, np.asarray(self.inputs_rad[:k], dtype=float),
+                                     self.tau, k, params, lag)
+
+
+@dataclasses.dataclass
+class _Update:
+    k: int
+    future: Future
+
+
+class ScheduledEstimator:
+    """An estimator whose fits run every ``period_frames`` frames and take effect
+    ``latency_frames`` frames later (the estimator's own clock).
+
+    Parameters
+    ----------
+    inner : estimator
+        a built-in estimator (its ``step`` takes ``fit=False`` to take a measurement only).
+    period_frames : int
+        a fit starts after every frame ``k`` with ``k % period_frames == 0``.
+    latency_frames : int
+        the fit started after frame ``k`` takes effect at frame ``k + latency_frames``; 0: at
+        frame ``k`` itself, computed inside the frame; >= 1: on a worker thread.
+    """
+
+    def __init__(self, inner, period_frames: int, latency_frames: int):
+        self.inner = inner
+        self.period_frames = int(period_frames)
+        self.latency_frames = int(latency_frames)
+        self.needs_truth = bool(getattr(inner, "needs_truth", False))
+        self._pool = None
+
+    # -- the estimator's verbs
+    def reset(self, context) -> None:
+        self.inner.reset(context)
+        self.close()
+        self._tau = float(context.frame_period_s)
+        self._inputs: list[float] = []         # elevator [rad] over j -> j + 1, j = 0, 1, ...
+        self._pending: collections.deque[_Update] = collections.deque()
+        self._current: Estimate | None = None
+        self._worker_ms_now = 0.0
+        self._error: BaseException | None = None   # the first error a measurement-only call raised
+        #: updates that were not done by the frame they take effect at (the loop waited)
+        self.late_updates = 0
+        #: compute [ms] of every update that fitted, in the order they took effect
+        self.update_ms: list[float] = []
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="estimator") \
+            if self.latency_frames >= 1 else None
+
+    def step(self, k: int, measurement, elevator_prev_rad: float, truth=None) -> Estimate:
+        """Take frame ``k``'s measurement; the estimate in effect at frame ``k``."""
+        if k >= 1:
+            self._inputs.append(float(elevator_prev_rad))
+        fit = k % self.period_frames == 0
+        args = (k, measurement, elevator_prev_rad) + ((truth,) if self.needs_truth else ())
+        if self._error is not None:
+            raise self._error
+        if self._pool is None:
+            est = self._call(args, fit)
+            if fit:
+                self._take(est, est.a_step_ms + est.y_step_ms)
+        else:
+            future = self._pool.submit(self._call, args, fit)
+            if fit:
+                self._pending.append(_Update(k, future))
+            while self._pending and self._pending[0].k + self.latency_frames <= k:
+                update = self._pending.popleft()
+                if not update.future.done():
+                    self.late_updates += 1
+                est = update.future.result()      # waits when late; re-raises the worker's error
+                self._take(est, est.a_step_ms + est.y_step_ms)
+        return self._in_effect(k)
+
+    def close(self) -> None:
+        """Stop the worker thread once it has taken every frame given to it (so that what the
+        estimator counted does not depend on the machine's speed); a reset starts a new one."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
+
+    def counters(self) -> dict:
+        counts = getattr(self.inner, "counters", None)
+        return dict(counts()) if counts is not None else {}
+
+    # -- internals
+    def _call(self, args, fit: bool) -> Estimate:
+        """One call of the inner estimator (on the worker when there is one)."""
+        if self._error is not None:
+            raise self._error      # the estimator's state is not to be trusted after an error
+        try:
+            est = self.inner.step(*args, fit=fit)
+        except BaseException as exc:
+            if self._error is None:
+                self._error = exc  # a measurement-only call's future is never read: raised at the next frame
+            raise
+        if not fit:
+            return est
+        source = getattr(est, "source", None)
+        st = getattr(source, "_store", None)
+        if st is None:
+            return est
+        n = st.n
+        frames = st.frames[max(0, n - KEPT_FRAMES):n].copy()
+        Y = st.Y[max(0, n - KEPT_FRAMES):n].copy()
+        return dataclasses.replace(est, source=FittedFrames(frames, Y, self._inputs, self._tau))
+
+    def _take(self, est: Estimate, compute_ms: float) -> None:
+        if est.iterations > 0:       # a fit ran (not: still collecting, or no new frame)
+            self.update_ms.append(float(compute_ms))
+        self._current = est
+        self._worker_ms_now = float(compute_ms) if self._pool is not None else 0.0
+
+    def _in_effect(self, k: int) -> Estimate:
+        worker_ms, self._worker_ms_now = self._worker_ms_now, 0.0
+        cur = self._current
+        if cur is None:
+            return Estimate(k=k, ok=False, params=None, y_hat=None, y_hat_frames=(), cost=float("nan"),
+                            iterations=0, status=("awaiting_update",), a_step_ms=0.0, y_step_ms=0.0,
+                            worker_ms=worker_ms)
+        # the update's parameters, dated to frame k: its state is predicted from its fitted
+        # frames unless they are k - 1 and k (an update taking effect at its own frame)
+        held = cur.k != k
+        return dataclasses.replace(
+            cur, k=k, worker_ms=worker_ms,
+            a_step_ms=0.0 if held else cur.a_step_ms, y_step_ms=0.0 if held else cur.y_step_ms,
+            y_qp_ms=0.0 if held else cur.y_qp_ms,
+            iterations=0 if held else cur.iterations,
+            status=("held",) if held else cur.status)
