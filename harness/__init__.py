@@ -49,8 +49,12 @@ def load_scenario(name_or_path, overrides=None, *, plugins: bool = True):
     return _load(name_or_path, list(overrides or ()))
 
 
-def run(scenario, out=None, *, progress: bool = False, figures: bool = True, video: bool = False):
+def run(scenario, out=None, *, progress: bool = False, figures: bool = True, video: bool = False,
+        realtime: bool = False):
     """Fly ``scenario``; write the usual run folder when ``out`` is a folder.
+
+    ``realtime`` paces the loop against the wall clock at the camera's frame rate and reports
+    deadline misses in ``summary["realtime"]`` (the results are the same either way).
 
     Returns
     -------
@@ -60,8 +64,8 @@ def run(scenario, out=None, *, progress: bool = False, figures: bool = True, vid
     from harness.experiment.runner import execute, fly_scenario
 
     if out is None:
-        return fly_scenario(scenario, progress=progress)
-    return execute(scenario, out, progress=progress, video=video, figures=figures)
+        return fly_scenario(scenario, progress=progress, realtime=realtime)
+    return execute(scenario, out, progress=progress, video=video, figures=figures, realtime=realtime)
 
 
 def open_run(folder):

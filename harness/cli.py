@@ -77,7 +77,7 @@ def cmd_run(args) -> int:
     out = check_output_dir(args.out if args.out is not None else default_run_dir(s))  # before any simulation
     try:
         result = execute(s, out, progress=not args.quiet, video=args.video, figures=not args.no_figures,
-                         where=scenario_path(args.file).resolve().parent)
+                         where=scenario_path(args.file).resolve().parent, realtime=args.realtime)
     except BaseException as exc:
         from harness.experiment.storage import is_failed
 
@@ -119,8 +119,18 @@ def _print_summary(summary: dict, out: Path) -> None:
         print(f"final parameter error: {errs}")
     print(
         f"compute per frame p50 {_fmt(summary.get('frame_ms_p50'), ' ms')}, p99 "
-        f"{_fmt(summary.get('frame_ms_p99'), ' ms')}; wall {_fmt(summary.get('wall_s'), ' s')}"
+        f"{_fmt(summary.get('frame_ms_p99'), ' ms')}; wall {_fmt(summary.get('wall_s'), ' s')}; "
+        f"control path p99 / image p50 {_fmt(summary.get('control_path_ratio_p99'))}"
     )
+    updates = summary.get("estimator_updates") or {}
+    if updates.get("count") is not None:
+        print(f"estimator updates: every {updates['period_frames']} frames, in effect {updates['latency_frames']} "
+              f"later; {updates['count']} updates, {updates['late']} late, update p99 "
+              f"{_fmt(updates.get('ms_p99'), ' ms')}")
+    rt = summary.get("realtime")
+    if rt:
+        print(f"real time: {rt['deadline_misses']} of {rt['frames']} frames missed their "
+              f"{rt['frame_period_ms']:.0f}-ms deadline (worst {rt['worst_late_ms']:.1f} ms late)")
 
 
 def cmd_sweep(args) -> int:
@@ -203,6 +213,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--video", action="store_true", help="also write camera.mp4")
     r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--realtime", action="store_true",
+                   help="pace the loop against the wall clock at the camera's fps and report deadline misses "
+                        "and late estimator updates (the results are the same)")
     r.set_defaults(func=cmd_run)
 
     sw = sub.add_parser("sweep", help="run a batch of scenarios")

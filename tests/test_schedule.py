@@ -150,3 +150,47 @@ def test_a_plug_in_estimator_without_fit_cannot_run_on_its_own_clock(tmp_path):
     path.write_text("extends: smoke\nname: s\nestimator:\n  kind: plain_est:Plain\n  period_frames: 5\n")
     with pytest.raises(ScenarioError, match="estimator.period_frames: the estimator 'plain_est:Plain' cannot"):
         load_scenario(path)
+
+
+class FakeClock:
+    def __init__(self):
+        self.now = 100.0
+        self.slept = []
+
+    def __call__(self):
+        return self.now
+
+    def sleep(self, s):
+        self.slept.append(s)
+        self.now += s
+
+
+def test_the_pacer_waits_for_each_frame_and_counts_late_commands():
+    from harness.experiment.loop import Pacer
+
+    clock = FakeClock()
+    pacer = Pacer(0.02, clock=clock, sleep=clock.sleep)
+    work_s = [0.005, 0.030, 0.005, 0.005, 0.050, 0.001]
+    for k, w in enumerate(work_s):
+        pacer.start_frame(k)
+        assert clock.now >= 100.0 + k * 0.02 - 1e-12       # never early
+        clock.now += w
+        pacer.command_ready(k)
+    # frame 1 took 30 ms (10 ms late); frame 2 started at once, 10 ms behind, and was done in
+    # time; frame 4 took 50 ms (30 ms late), and frame 5, starting 30 ms behind, was 11 ms late
+    assert pacer.summary()["deadline_misses"] == 3
+    assert pacer.summary()["worst_late_ms"] == pytest.approx(30.0)
+    assert pacer.summary()["frames"] == len(work_s)
+
+
+def test_a_paced_run_has_the_same_bytes_and_reports_its_deadlines(tmp_path):
+    from harness.experiment.runner import execute
+
+    s = load_scenario("smoke", ["stop.max_time_s=1.0"])
+    paced = execute(s, tmp_path / "paced", figures=False, realtime=True)
+    free = execute(s, tmp_path / "free", figures=False)
+    assert (tmp_path / "paced" / "timeseries.csv").read_bytes() == (tmp_path / "free" / "timeseries.csv").read_bytes()
+    rt = paced.summary["realtime"]
+    assert rt["frames"] == paced.summary["frames"] and 0 <= rt["deadline_misses"] <= rt["frames"]
+    assert free.summary["realtime"] is None
+    assert paced.summary["wall_s"] >= 1.0 - 0.02           # paced: at least the flight's own time

@@ -111,11 +111,47 @@ def _not_started(k: int) -> Estimate:
                     status=("acquiring",), a_step_ms=0.0, y_step_ms=0.0)
 
 
-def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, observers=()) -> Counters:
+class Pacer:
+    """Paces the loop against the wall clock at the camera's frame rate (``--realtime``).
+
+    Frame ``k`` starts no earlier than ``k`` frame periods after the first; its command is due
+    one period after its start. A frame whose command comes later is a deadline miss. Pacing
+    only waits: what a run computes is the same, paced or not.
+    """
+
+    def __init__(self, frame_period_s: float, clock=time.perf_counter, sleep=time.sleep):
+        self.tau, self._clock, self._sleep = float(frame_period_s), clock, sleep
+        self._t0 = None
+        self.frames = 0
+        self.misses = 0
+        self.worst_late_s = 0.0
+
+    def start_frame(self, k: int) -> None:
+        now = self._clock()
+        if self._t0 is None:
+            self._t0 = now
+        wait = self._t0 + k * self.tau - now
+        if wait > 0:
+            self._sleep(wait)
+
+    def command_ready(self, k: int) -> None:
+        late = self._clock() - (self._t0 + (k + 1) * self.tau)
+        self.frames += 1
+        if late > 0:
+            self.misses += 1
+            self.worst_late_s = max(self.worst_late_s, late)
+
+    def summary(self) -> dict:
+        return {"frames": self.frames, "deadline_misses": self.misses,
+                "worst_late_ms": 1e3 * self.worst_late_s, "frame_period_ms": 1e3 * self.tau}
+
+
+def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, observers=(),
+        pacer: Pacer | None = None) -> Counters:
     """Fly from the plant's reset ``state`` until the supervisor stops the run.
 
     Returns the loop's own counters; the supervisor holds the events and the
-    observers what they recorded.
+    observers what they recorded. ``pacer``: hold each frame to the wall clock.
     """
     counters = Counters()
     tau = ctx.frame_period_s
@@ -128,6 +164,8 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
     k0 = 0 if sup.origin_s is not None else None
     for k in range(sup.max_frames(tau)):
         t = k * tau
+        if pacer is not None:
+            pacer.start_frame(k)
         c0 = time.perf_counter()
         image = c.camera.render(state.camera)
         c1 = time.perf_counter()
@@ -190,6 +228,8 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
             if command is not None:
                 u_deg = float(command)
         c5 = time.perf_counter()
+        if pacer is not None:
+            pacer.command_ready(k)
         limit = ctx.flare_elevator_limit_deg if phase is Phase.FLARE else ctx.elevator_limit_deg
         u_deg = min(max(u_deg, -limit), limit)
 

@@ -20,7 +20,7 @@ import numpy as np
 from harness import registry
 from harness.estimation.schedule import ScheduledEstimator
 from harness.experiment import metrics, storage
-from harness.experiment.loop import Components, fly
+from harness.experiment.loop import Components, Pacer, fly
 from harness.experiment.provenance import provenance
 from harness.experiment.recorders import Progress, TimeseriesRecorder
 from harness.experiment.scenario import resolved_settings, scenario_to_yaml, settings_kwargs
@@ -35,7 +35,7 @@ from harness.vision.reference_point import ReferencePoint
 
 #: summary keys whose values depend on the machine's speed, not the run
 TIMING_KEYS = ("wall_s", "frame_ms_p50", "frame_ms_p99", "frame_ms_max", "frame_cost_ratio_p99",
-               "control_path_ratio_p99", "estimator_updates", "stage_ms")
+               "control_path_ratio_p99", "estimator_updates", "realtime", "stage_ms")
 #: the timed stages (the compute is metrics.COMPUTE_STAGES; physics and the estimator's
 #: sub-steps are reported apart; y_qp is the part of y_step inside Clarabel)
 _STAGES = ("physics", "render", "detect", "measure", "estimate", "a_step", "y_step", "y_qp", "control",
@@ -113,8 +113,12 @@ def open_run(folder) -> RunResult:
     return RunResult(s, summary, folder=folder, _frame=frame)
 
 
-def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None) -> RunResult:
-    """Build the scenario's components, fly the loop, return its result (nothing written)."""
+def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None,
+                 realtime: bool = False) -> RunResult:
+    """Build the scenario's components, fly the loop, return its result (nothing written).
+
+    ``realtime``: pace the loop against the wall clock at the camera's frame rate and report
+    deadline misses (``summary["realtime"]``); the results are the same either way."""
     wall0 = time.perf_counter()
     plant = make_component(s.plant, where)
     ctx = context_for(s)
@@ -146,8 +150,9 @@ def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None) 
     columns = {**getattr(controller, "log_columns", {}), **getattr(flare, "log_columns", {})}
     recorder = TimeseriesRecorder(gamma_r, columns, height=parts.height is not None)
     bar = Progress(_expected_time(s), s.name) if progress else None
+    pacer = Pacer(ctx.frame_period_s) if realtime else None
     try:
-        counters = fly(parts, ctx, supervisor, state, [recorder, *observers] + ([bar] if bar else []))
+        counters = fly(parts, ctx, supervisor, state, [recorder, *observers] + ([bar] if bar else []), pacer)
     finally:
         if bar is not None:
             bar.close()
@@ -155,6 +160,7 @@ def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None) 
             estimator.close()
     summary = summarize(s, recorder.rows, recorder.timings, supervisor.events, parts, counters.fallbacks,
                         time.perf_counter() - wall0)
+    summary["realtime"] = pacer.summary() if pacer is not None else None
     return RunResult(s, summary, recorder.rows, recorder.timings)
 
 
@@ -268,7 +274,7 @@ def default_run_dir(s: Scenario, root: Path = Path("results")) -> Path:
 
 
 def execute(s: Scenario, out_dir: Path, progress: bool = False, video: bool = False,
-            figures: bool = True, where=None) -> RunResult:
+            figures: bool = True, where=None, realtime: bool = False) -> RunResult:
     """Run a scenario and write its folder: scenario.yaml, timeseries.csv,
     timing.csv, summary.json (each written atomically), and figures.
 
@@ -280,7 +286,7 @@ def execute(s: Scenario, out_dir: Path, progress: bool = False, video: bool = Fa
     out_dir = Path(out_dir)
     claim = storage.claim_run_dir(out_dir)  # atomic: of two runs into one folder, one loses here
     try:
-        return _execute_claimed(s, out_dir, progress, video, figures, where)
+        return _execute_claimed(s, out_dir, progress, video, figures, where, realtime)
     except BaseException as exc:
         storage.mark_failed(out_dir, exc)   # what it holds is incomplete; a rerun replaces it
         raise
@@ -289,7 +295,7 @@ def execute(s: Scenario, out_dir: Path, progress: bool = False, video: bool = Fa
 
 
 def _execute_claimed(s: Scenario, out_dir: Path, progress: bool, video: bool, figures: bool,
-                     where) -> RunResult:
+                     where, realtime: bool = False) -> RunResult:
     storage.write_text_atomic(out_dir / "scenario.yaml", scenario_to_yaml(s))
     observers = []
     recorder = None
@@ -298,7 +304,7 @@ def _execute_claimed(s: Scenario, out_dir: Path, progress: bool, video: bool, fi
 
         recorder = FrameRecorder(out_dir, s, video=video)
         observers.append(recorder)
-    result = fly_scenario(s, observers, progress=progress, where=where)
+    result = fly_scenario(s, observers, progress=progress, where=where, realtime=realtime)
     storage.write_csv_atomic(out_dir / "timeseries.csv", result.rows)
     storage.write_csv_atomic(out_dir / "timing.csv", timing_rows(result.timings))
     summary = result.summary
