@@ -14,7 +14,7 @@ Components plug in by ``kind`` (see :mod:`harness.interfaces` and
 
 from __future__ import annotations
 
-__version__ = "0.2.0"
+from harness._version import __version__
 
 __all__ = ["__version__", "load_scenario", "run", "open_run", "Scenario", "RunResult", "Observation",
            "RunContext", "register"]

@@ -20,8 +20,6 @@ from __future__ import annotations
 
 import collections
 import dataclasses
-import threading
-import time
 from concurrent.futures import Future, ThreadPoolExecutor
 
 import numpy as np

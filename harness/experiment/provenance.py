@@ -87,7 +87,7 @@ def provenance() -> dict:
     """``harness`` version, git commit and dirty flag (None outside a checkout),
     Python, the libraries' versions, the platform and the processor. Equal across reruns on one
     machine and checkout state (cached per process)."""
-    from harness import __version__
+    from harness._version import __version__
 
     in_checkout = (PACKAGE_PARENT / ".git").exists()
     commit = _git("rev-parse", "HEAD") if in_checkout else None

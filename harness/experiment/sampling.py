@@ -64,7 +64,9 @@ def check_samples(section, taken: dict[str, str]) -> tuple[dict | None, list[str
         {key: [values]}}`` or None when there are problems; ``problems`` are
         one line each, naming the key (``samples.ranges.weight_lb: ...``).
     """
-    from harness.experiment.scenario import _canonical, _describe, _short, _short_text, _sweep_key_problem
+    from harness.experiment.messages import (canonical as _canonical, describe_value as _describe,  # noqa: F401
+                                          short_text as _short_text, short_value as _short,
+                                          sweep_key_problem as _sweep_key_problem)
 
     problems: list[str] = []
     if not isinstance(section, dict):

@@ -26,6 +26,9 @@ from harness import config as C
 from harness import registry
 from harness.errors import PluginError, ScenarioError, SettingsError
 from harness.experiment import limits as L
+from harness.experiment.messages import (canonical as _canonical, describe_value as _describe,  # noqa: F401
+                                          short_text as _short_text, short_value as _short,
+                                          sweep_key_problem as _sweep_key_problem)
 from harness.experiment.safe_read import check_input_path, read_text_bounded, safe_resolve
 from harness.experiment.sections import (SECTION_CLASSES, PluginOptions, Scenario, resolved_settings,
                                          settings_kwargs)
@@ -310,33 +313,6 @@ def apply_override(data: dict, path: list[str], value) -> dict:
 
 
 # ---------------------------------------------------------------- typed building
-
-
-def _short_text(text, limit: int = L.MAX_VALUE_CHARS) -> str:
-    text = str(text)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _short(value, limit: int = L.MAX_VALUE_CHARS) -> str:
-    """``repr`` of a value for a message, at most about ``limit`` characters."""
-    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**limit:
-        digits = int(abs(value).bit_length() * 0.30103) + 1
-        return f"an integer of about {digits} digits"
-    if isinstance(value, str) and len(value) > limit:
-        return repr(value[:limit]) + "..."
-    try:
-        text = repr(value)
-    except (ValueError, RecursionError):
-        return f"a {type(value).__name__}"
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _describe(value) -> str:
-    if isinstance(value, str):
-        return _short(value)
-    if isinstance(value, (dict, list)):
-        return f"a {type(value).__name__}"
-    return _short(value)
 
 
 def _unwrap_optional(tp):
@@ -782,23 +758,6 @@ def keys_markdown() -> str:
 
 #: The keys a sweep document may hold (everything else is a typo).
 SWEEP_KEYS = ("base", "name", "grid", "points", "samples")
-
-
-def _sweep_key_problem(where: str, key) -> str | None:
-    """A grid or point key must be a dotted scenario key path."""
-    if not isinstance(key, str) or not key.strip():
-        return f"{where}: expected a scenario key path such as wind.headwind_mps, got {_describe(key)}"
-    if any(not part.strip() for part in key.split(".")):
-        return f"{where}: {key!r} has an empty part (expected a key path such as wind.headwind_mps)"
-    if key.split(".")[0] == "extends":
-        return f"{where}: {key!r} cannot be swept (name the file as base instead)"
-    return None
-
-
-def _canonical(value) -> str:
-    import json
-
-    return json.dumps(value, sort_keys=True, separators=(",", ":"), default=str)
 
 
 def load_sweep_file(path) -> dict:

@@ -27,8 +27,8 @@ import math
 from pathlib import Path
 
 from harness.experiment import storage
-from harness.experiment.sweep import (DEFAULT_PANEL_KEY, DEFAULT_X_KEY, DEFAULT_Y_KEY, FAILED, SweepPlan, _flatten,
-                                      axis_value)
+from harness.experiment.sweep_plan import (DEFAULT_PANEL_KEY, DEFAULT_X_KEY, DEFAULT_Y_KEY, FAILED, SweepPlan,
+                                           _flatten, axis_value)
 
 #: key path -> axis label in words, with units
 KEY_LABELS = {

@@ -72,6 +72,13 @@ class JSBSimSettings(Settings):
         "`aircraft/jsbsim/<jsbsim_model>-noge/` with both tables 1 (the paper's plant has none)"))
 
 
+def jsbsim_version() -> str:
+    """The installed jsbsim's version (the plant is the one module that imports jsbsim)."""
+    import jsbsim
+
+    return jsbsim.__version__
+
+
 def stock_model_xml(model: str) -> Path:
     """The stock JSBSim aircraft file of ``model`` shipped inside the jsbsim package."""
     return Path(jsbsim.get_default_root_dir()) / "aircraft" / model / f"{model}.xml"

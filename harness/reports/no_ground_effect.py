@@ -14,7 +14,7 @@ import argparse
 from pathlib import Path
 
 from harness.experiment.storage import write_text_atomic
-from harness.plants.jsbsim import NO_GROUND_EFFECT_SUFFIX, stock_model_xml, without_ground_effect
+from harness.plants.jsbsim import NO_GROUND_EFFECT_SUFFIX, jsbsim_version, stock_model_xml, without_ground_effect
 from harness.resources import data_dir
 
 
@@ -26,10 +26,8 @@ def variant_path(model: str) -> Path:
 
 def variant_text(model: str) -> str:
     """The variant's file text, from the stock file of the installed jsbsim."""
-    import jsbsim
-
     head, sep, rest = without_ground_effect(stock_model_xml(model).read_text()).partition("\n")
-    note = (f"<!-- Written by scripts/make_no_ground_effect.py from JSBSim {jsbsim.__version__}'s {model}.xml: "
+    note = (f"<!-- Written by scripts/make_no_ground_effect.py from JSBSim {jsbsim_version()}'s {model}.xml: "
             "the ground-effect tables (kCLge, kCDge) set to 1; nothing else changed. -->")
     return head + sep + note + "\n" + rest
 
