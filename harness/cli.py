@@ -155,7 +155,9 @@ def cmd_compare(args) -> int:
             raise ScenarioError(f"{p}: scenario.yaml: {exc.problems[0]}") from None
         except (ValueError, KeyError, StopIteration, OSError, IndexError) as exc:
             raise ScenarioError(f"{p}: cannot read the run ({type(exc).__name__})") from None
-    out = compare_runs([Path(p) for p in args.runs], Path(args.out) if args.out else None)
+    if args.label is not None and len(args.label) != len(args.runs):
+        raise ScenarioError(f"--label: {len(args.label)} labels for {len(args.runs)} runs (give one per run, in order)")
+    out = compare_runs([Path(p) for p in args.runs], Path(args.out) if args.out else None, labels=args.label)
     print(f"comparison figures: {out}")
     return EXIT_OK
 
@@ -237,6 +239,8 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("compare", help="draw several runs in one figure set")
     c.add_argument("runs", nargs="+", help="run folders")
     c.add_argument("--out", help="output folder (default: beside the first run)")
+    c.add_argument("--label", action="append", metavar="TEXT",
+                   help="the legend's name of each run, in order (repeat once per run)")
     c.set_defaults(func=cmd_compare)
 
     ls = sub.add_parser("list", help="the shipped scenarios and sweeps")

@@ -87,7 +87,8 @@ def resolve(section: str, kind: str, search_dirs=()) -> type:
                               "a scenario that names a plug-in runs that plug-in's code")
         entry = kind
     module_name, _, class_name = entry.partition(":")
-    added = [str(Path(d)) for d in search_dirs if str(Path(d)) not in sys.path]
+    dirs = [*search_dirs, *_extra_dirs.get()]
+    added = list(dict.fromkeys(str(Path(d)) for d in dirs if str(Path(d)) not in sys.path))
     sys.path[:0] = added
     try:
         module = importlib.import_module(module_name)
@@ -129,6 +130,29 @@ def plugin_in_traceback(tb):
 
 
 _plugins_allowed: contextvars.ContextVar[bool] = contextvars.ContextVar("plugins_allowed", default=True)
+_extra_dirs: contextvars.ContextVar[tuple] = contextvars.ContextVar("plugin_dirs", default=())
+
+
+@contextlib.contextmanager
+def searching(dirs):
+    """Within the block, :func:`resolve` also searches ``dirs`` (a scenario's ``plugin_dirs``)."""
+    token = _extra_dirs.set(tuple(str(d) for d in dirs))
+    try:
+        yield
+    finally:
+        _extra_dirs.reset(token)
+
+
+def plugin_dir(kind: str) -> str | None:
+    """The folder to search for plug-in ``kind`` ("module:Class") as it was imported in this
+    process (the parent of its top-level package); None if it is not imported or has no file."""
+    module_name = kind.partition(":")[0]
+    module = sys.modules.get(module_name)
+    path = getattr(module, "__file__", None)
+    if path is None:
+        return None
+    up = module_name.count(".") + (1 if Path(path).name == "__init__.py" else 0)
+    return str(Path(path).resolve().parents[up])
 
 
 @contextlib.contextmanager

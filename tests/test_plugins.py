@@ -3,6 +3,7 @@ from the constructor, their errors reported as theirs, and refused on request.""
 
 from __future__ import annotations
 
+import json
 import textwrap
 import uuid
 
@@ -159,3 +160,39 @@ def test_no_plugins_refuses_every_plug_in_and_no_built_in(plugin, capsys):
     with pytest.raises(harness.errors.ScenarioError, match="plug-ins are refused"):
         harness.load_scenario(scenario("Holds"), plugins=False)
     harness.load_scenario(scenario("Holds"))   # allowed again outside the refusal
+
+
+def test_a_plug_in_s_run_folder_reads_back_in_a_fresh_shell(plugin, tmp_path):
+    """The run folder records the plug-in's folder (scenario.yaml's plugin_dirs): compare,
+    open_run and a re-run work from another folder without PYTHONPATH."""
+    import os
+    import subprocess
+    import sys
+
+    name, scenario = plugin
+    out = tmp_path / "run"
+    assert main(["run", scenario("Holds"), "--out", str(out), "--quiet", "--no-figures",
+                 "--set", "stop.max_time_s=0.3"]) == 0
+    assert str(tmp_path) in harness.load_scenario(out / "scenario.yaml").plugin_dirs
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    code = ("import harness, sys; r = harness.open_run(sys.argv[1]); print(r.scenario.controller.kind)")
+    done = subprocess.run([sys.executable, "-c", code, str(out)], cwd=elsewhere, env=env,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stdout.strip() == f"{name}:Holds", done.stderr
+    done = subprocess.run([sys.executable, "-m", "harness.cli", "compare", str(out), str(out),
+                           "--label", "first", "--label", "second", "--out", str(tmp_path / "cmp")],
+                          cwd=elsewhere, env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    compared = json.loads((tmp_path / "cmp" / "compare.json").read_text())
+    assert [r["label"] for r in compared["runs"]] == ["first", "second"]
+
+
+def test_compare_wants_one_label_per_run(plugin, tmp_path, capsys):
+    _, scenario = plugin
+    out = tmp_path / "run"
+    assert main(["run", scenario("Holds"), "--out", str(out), "--quiet", "--no-figures",
+                 "--set", "stop.max_time_s=0.3"]) == 0
+    assert main(["compare", str(out), str(out), "--label", "only one"]) == 2
+    assert "--label: 1 labels for 2 runs" in capsys.readouterr().err

@@ -166,7 +166,15 @@ def test_extends_cycle_and_missing(tmp_path):
     (problem,) = problems_of(y)
     assert problem.startswith("extends: circular chain y.yaml -> x.yaml -> y.yaml")
     m = write(tmp_path, "m.yaml", "extends: nowhere.yaml\n")
-    assert problems_of(m) == ["extends: file not found: 'nowhere.yaml' (from m.yaml)"]
+    (problem,) = problems_of(m)
+    assert problem.startswith("extends: file not found: 'nowhere.yaml' (from m.yaml; shipped scenarios: ")
+    assert "headwind5" in problem and "smoke" in problem
+
+
+def test_a_scenario_that_is_not_found_lists_the_shipped_names():
+    with pytest.raises(ScenarioError, match=r"^'headwnd5': no such file or shipped scenario \(shipped scenarios: "
+                                            r"base, calm, headwind5"):
+        load_scenario("headwnd5")
 
 
 def test_set_validated_like_file():

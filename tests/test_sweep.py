@@ -124,10 +124,20 @@ def test_sweep_file_problems_name_key_and_value(tmp_path, body, expected):
     assert any(expected in p for p in exc.value.problems), exc.value.problems
 
 
+def test_a_sweep_base_names_a_shipped_scenario_as_extends_does(tmp_path):
+    p = tmp_path / "s.yaml"
+    p.write_text("base: headwind5\ngrid: {wind.headwind_mps: [1, 2]}\n")
+    assert load_sweep_file(p)["base"] == (ROOT / "scenarios" / "headwind5.yaml").resolve()
+    p.write_text("base: headwind5.yaml\ngrid: {wind.headwind_mps: [1, 2]}\n")   # a file name: beside the sweep
+    with pytest.raises(ScenarioError, match="base: file not found: 'headwind5.yaml'"):
+        load_sweep_file(p)
+
+
 def test_sweep_file_base_must_exist(tmp_path):
     p = tmp_path / "s.yaml"
     p.write_text("base: ../nowhere.yaml\ngrid: {seed: [1]}\n")
-    with pytest.raises(ScenarioError, match=r"base: file not found: '../nowhere.yaml' \(from s.yaml\)"):
+    with pytest.raises(ScenarioError, match=r"base: file not found: '../nowhere.yaml' \(from s.yaml; shipped "
+                                            r"scenarios: base, calm, headwind5"):
         load_sweep_file(p)
     p.write_text("grid: {seed: [1]}\n")
     with pytest.raises(ScenarioError, match="base: missing"):

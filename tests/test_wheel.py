@@ -4,6 +4,7 @@ scenarios and aircraft, and works from any folder (not only the checkout)."""
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -18,8 +19,13 @@ SCENARIOS = sorted(p.stem for p in (ROOT / "scenarios").glob("*.yaml"))
 def installed(tmp_path_factory):
     """The wheel installed into a folder of its own; the checkout is not on the path."""
     tmp = tmp_path_factory.mktemp("wheel")
+    # built from a copy: pip builds in the source tree (build/, *.egg-info), and two test
+    # workers building the checkout at once would share those folders
+    source = tmp / "source"
+    shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(
+        ".git", ".venv", "build", "*.egg-info", "results", "mutants", "tests", "__pycache__", ".pytest_cache"))
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q",
-                    "-w", str(tmp / "dist"), str(ROOT)], check=True, capture_output=True, timeout=300)
+                    "-w", str(tmp / "dist"), str(source)], check=True, capture_output=True, timeout=300)
     (wheel,) = (tmp / "dist").glob("harness-*.whl")
     site = tmp / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(site),

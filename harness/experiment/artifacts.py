@@ -931,7 +931,7 @@ def _safe(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9._+-]+", "-", text).strip("-") or "run"
 
 
-def compare_runs(run_dirs: list[Path], out: Path | None = None) -> Path:
+def compare_runs(run_dirs: list[Path], out: Path | None = None, labels: list[str] | None = None) -> Path:
     """Draw several runs in one figure set.
 
     Parameters
@@ -940,6 +940,9 @@ def compare_runs(run_dirs: list[Path], out: Path | None = None) -> Path:
         Run folders written by ``runner.execute``.
     out : Path, optional
         Output folder; default ``<first run>/../compare-<names>/``.
+    labels : list of str, optional
+        The legend's name of each run, in order (default: scenario / estimator, then the
+        seed or the folder where two would read the same).
 
     Returns
     -------
@@ -951,6 +954,11 @@ def compare_runs(run_dirs: list[Path], out: Path | None = None) -> Path:
     if not run_dirs:
         raise ValueError("compare_runs needs at least one run folder")
     runs = [load_run(p) for p in run_dirs]
+    if labels is not None:
+        if len(labels) != len(runs):
+            raise ValueError(f"{len(labels)} labels for {len(runs)} runs")
+        for r, text in zip(runs, labels):
+            r.label = str(text)
     # legend names: scenario / estimator, disambiguated by seed then by folder
     labels = [r.label for r in runs]
     for i, r in enumerate(runs):

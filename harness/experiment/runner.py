@@ -294,9 +294,19 @@ def execute(s: Scenario, out_dir: Path, progress: bool = False, video: bool = Fa
         claim.release()
 
 
+def with_plugin_dirs(s: Scenario) -> Scenario:
+    """``s`` with the folders of the plug-ins it names added to ``plugin_dirs``, so that its
+    scenario.yaml loads in a fresh shell (``compare``, ``open_run``, a re-run) without PYTHONPATH."""
+    import dataclasses
+
+    found = [registry.plugin_dir(kind) for _, kind in registry.plugins_of(s)]
+    dirs = tuple(dict.fromkeys([*s.plugin_dirs, *(d for d in found if d is not None)]))
+    return s if dirs == s.plugin_dirs else dataclasses.replace(s, plugin_dirs=dirs)
+
+
 def _execute_claimed(s: Scenario, out_dir: Path, progress: bool, video: bool, figures: bool,
                      where, realtime: bool = False) -> RunResult:
-    storage.write_text_atomic(out_dir / "scenario.yaml", scenario_to_yaml(s))
+    storage.write_text_atomic(out_dir / "scenario.yaml", scenario_to_yaml(with_plugin_dirs(s)))
     observers = []
     recorder = None
     if video or figures:

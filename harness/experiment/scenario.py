@@ -235,13 +235,9 @@ def _resolve_extends(path: Path, chain: tuple[Path, ...] = ()) -> dict:
         raise ScenarioError(f"extends: expected a file path, got {_describe(parent)}")
     if "\0" in parent or len(parent) > L.MAX_STRING_CHARS:
         raise ScenarioError(f"extends: not a usable file path: {_describe(parent)} (from {path.name})")
-    parent_path = Path(parent)
-    if not parent_path.is_absolute():
-        parent_path = path.parent / parent_path
-    if not _path_exists(parent_path) and "/" not in parent and not parent.endswith((".yaml", ".yml")):
-        parent_path = scenario_path(parent)      # a shipped scenario's name
+    parent_path = scenario_reference(parent, path.parent)
     if not _path_exists(parent_path):
-        raise ScenarioError(f"extends: file not found: {_describe(parent)} (from {path.name})")
+        raise ScenarioError(f"extends: file not found: {_describe(parent)} (from {path.name}; {_shipped_hint()})")
     try:
         check_input_path(parent_path)
     except ScenarioError as exc:
@@ -606,7 +602,10 @@ def build_scenario(data: dict, scenario_dir: Path | None = None) -> Scenario:
             data.pop("aircraft")
         else:
             data["aircraft"] = mapping
-    scenario = _build_dataclass(Scenario, data, "", problems, scenario_dir)
+    dirs = data.get("plugin_dirs", ())
+    dirs = [d for d in dirs if isinstance(d, str)] if isinstance(dirs, (list, tuple)) else []
+    with registry.searching(dirs):      # plug-ins are resolved while the sections are built
+        scenario = _build_dataclass(Scenario, data, "", problems, scenario_dir)
     if problems:
         raise ScenarioError(problems)
     return scenario
@@ -635,6 +634,27 @@ def scenario_path(name_or_path) -> Path:
     return data_dir("scenarios") / f"{name_or_path}.yaml"
 
 
+def scenario_reference(ref: str, folder: Path) -> Path:
+    """The file a scenario names by ``extends`` or a sweep by ``base``: ``ref`` relative to
+    ``folder`` (or absolute), else, for a bare name that is no file there, the shipped
+    scenario of that name (``headwind5``)."""
+    path = Path(ref)
+    if not path.is_absolute():
+        path = Path(folder) / path
+    if not _path_exists(path) and "/" not in ref and not ref.endswith((".yaml", ".yml")):
+        return scenario_path(ref)
+    return path
+
+
+def shipped_scenarios() -> list[str]:
+    """The names of the shipped scenarios (``harness list``)."""
+    return sorted(p.stem for p in data_dir("scenarios").glob("*.yaml"))
+
+
+def _shipped_hint() -> str:
+    return "shipped scenarios: " + ", ".join(shipped_scenarios())
+
+
 def sweep_path(name_or_path) -> Path:
     """A sweep file: a path as given, else a shipped sweep's name (``smoke``)."""
     path = Path(name_or_path)
@@ -652,7 +672,10 @@ def load_scenario(path, overrides=()) -> Scenario:
         a scenario file, or the name of a shipped scenario (``"headwind5"``).
     overrides : iterable of ``"key.path=value"`` strings or ``(path_list, value)``
     """
-    path = scenario_path(path)
+    given, path = path, scenario_path(path)
+    if not _path_exists(path) and "\0" not in str(path):
+        shown = repr(str(given)) if path != Path(str(given)) else short_path(path)   # a name, or a path
+        raise ScenarioError(f"{shown}: no such file or shipped scenario ({_shipped_hint()})")
     data = load_scenario_data(path, overrides)
     return build_scenario(data, safe_resolve(path).parent)
 
@@ -802,14 +825,11 @@ def load_sweep_file(path) -> dict:
     elif not isinstance(base, str) or not base.strip():
         problems.append(f"base: expected a scenario file path, got {_describe(base)}")
     else:
-        base_path = Path(base)
-        if not base_path.is_absolute():
-            base_path = sweep_dir / base_path
         if "\0" in base or len(base) > L.MAX_STRING_CHARS:
             problems.append(f"base: not a usable file path: {_describe(base)} (from {path.name})")
             base_path = None
-        elif not _path_exists(base_path):
-            problems.append(f"base: file not found: {_describe(base)} (from {path.name})")
+        elif not _path_exists(base_path := scenario_reference(base, sweep_dir)):
+            problems.append(f"base: file not found: {_describe(base)} (from {path.name}; {_shipped_hint()})")
         else:
             try:
                 check_input_path(base_path)

@@ -161,6 +161,9 @@ class Scenario(Settings):
     sim: SimConfig = setting(factory=SimConfig, doc="physics")
     stop: StopConfig = setting(factory=StopConfig, doc="end of a run and its outcome")
     faults: FaultsConfig = setting(factory=FaultsConfig, doc="image fault injection")
+    plugin_dirs: tuple[str, ...] = setting((), doc=(
+        "folders searched for 'module:Class' plug-ins before sys.path (after the file's own folder); "
+        "a run folder's scenario.yaml records its plug-ins' folders here"))
 
     def __post_init__(self):
         # a section built in Python without settings takes its kind's defaults, so
