@@ -27,8 +27,16 @@ Optional members the loop uses when a component has them:
     frames where the controller did not run.
 ``info() -> Mapping[str, object]``
     (plant) facts for ``summary.json`` (the trim, a linear plant's parameters).
-``structure_contact() -> bool``
-    (plant) a part other than the gear touches the ground.
+``trim_elevator_deg`` and ``camera_lever_arm_m``
+    (plant, after ``reset``) the trimmed elevator [deg] the run's commands are about, and the
+    camera's distance ahead of the CG [m] (default: the aircraft's ``camera_offset_x_m``).
+``stats() -> Mapping[str, object]``
+    (controller) solver statistics for ``summary.json``'s ``controller_stats``.
+``active = False``
+    (flare) the flare is configured off: the loop flies without one.
+``fitted_frames(keep) -> (frames, Y)``
+    (estimator) its last fitted frames and output estimates, for the control path's state
+    between updates on the estimator's own clock (:mod:`harness.estimation.schedule`).
 ``needs_truth = True``
     (estimator) the comparison ``oracle``: the loop passes it the true outputs, and
     under it the controller's and the flare's :class:`Observation` carries them as its
@@ -224,6 +232,31 @@ REQUIRED_METHODS: Mapping[str, tuple[str, ...]] = {
 }
 
 
+#: the optional members of each role, with what stands in for a component without one (the
+#: module docstring says what each is for). :func:`member` is the one place that asks a
+#: component whether it has one.
+OPTIONAL_MEMBERS: Mapping[str, Mapping[str, Any]] = {
+    "plant": {"info": None, "trim_elevator_deg": None, "camera_lever_arm_m": None, "counters": None},
+    "camera": {"reset": None, "counters": None},
+    "detector": {"reset": None, "counters": None},
+    "estimator": {"reset": None, "counters": None, "needs_truth": False, "fitted_frames": None},
+    "controller": {"reset": None, "counters": None, "log": None, "log_columns": {}, "stats": None},
+    "flare": {"reset": None, "counters": None, "log": None, "log_columns": {}, "active": True},
+}
+
+
+def member(role: str, component, name: str):
+    """``component``'s optional member ``name`` of :data:`OPTIONAL_MEMBERS`, or its stand-in.
+
+    Raises ``KeyError`` for a name the contract does not declare for ``role`` (a typo in the
+    harness, not a property of the component)."""
+    try:
+        default = OPTIONAL_MEMBERS[role][name]
+    except KeyError:
+        raise KeyError(f"{name!r} is no optional member of a {role} (see harness.interfaces)") from None
+    return getattr(component, name, default)
+
+
 def check_component(role: str, cls) -> None:
     """Refuse ``cls`` for ``role`` before it is constructed.
 
@@ -252,5 +285,5 @@ def check_component(role: str, cls) -> None:
                           f"(a {role} defines {', '.join(REQUIRED_METHODS[role])}; see harness.interfaces)")
 
 
-__all__ = ["Camera", "Controller", "Detector", "Estimator", "Flare", "Interval", "Observation", "Plant",
-           "REQUIRED_METHODS", "RunContext", "check_component"]
+__all__ = ["Camera", "Controller", "Detector", "Estimator", "Flare", "Interval", "Observation", "OPTIONAL_MEMBERS",
+           "Plant", "REQUIRED_METHODS", "RunContext", "check_component", "member"]

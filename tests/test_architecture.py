@@ -133,3 +133,27 @@ def test_the_walk_sees_function_level_and_relative_imports(tmp_path):
     finally:
         ROOT = saved
     assert ours == {"harness.b", "harness.c"} and theirs == {"yaml"}
+
+
+@pytest.mark.parametrize("module", ["experiment/loop.py", "experiment/runner.py", "estimation/schedule.py"])
+def test_the_loop_and_the_builder_ask_components_through_the_contract(module):
+    """No hasattr/getattr on a component outside harness.interfaces.member (the one place that
+    knows a role's optional members and what stands in for them)."""
+    tree = ast.parse((PACKAGE / module).read_text())
+    probes = [ast.unparse(n) for n in ast.walk(tree)
+              if isinstance(n, ast.Call) and isinstance(n.func, ast.Name) and n.func.id in ("hasattr", "getattr")
+              and not (n.func.id == "getattr" and ast.unparse(n.args[0]) in ("parts", "detection"))]
+    assert probes == []
+
+
+def test_member_knows_only_the_declared_optional_members():
+    from harness.interfaces import OPTIONAL_MEMBERS, member
+
+    class Bare:
+        pass
+
+    for role, members in OPTIONAL_MEMBERS.items():
+        for name, default in members.items():
+            assert member(role, Bare(), name) == default
+    with pytest.raises(KeyError, match="no optional member of a controller"):
+        member("controller", Bare(), "lgo")

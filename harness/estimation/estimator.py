@@ -462,6 +462,13 @@ class Estimator:
         st = self._store
         return predict_state_outputs(st.frames[:st.n], st.Y[:st.n], self._u, self.tau, k, params, lag)
 
+    def fitted_frames(self, keep: int) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of the last ``keep`` measured frames' indices and their output estimates
+        ``(y1, y2, z)`` (what an update on the estimator's own clock hands the control path)."""
+        st = self._store
+        i0 = max(0, st.n - int(keep))
+        return st.frames[i0:st.n].copy(), st.Y[i0:st.n].copy()
+
     def cost(self, a=None) -> float:
         """``f`` over every measured frame at ``a`` (default: the estimate)."""
         b = self._b if a is None else M.to_offset_form(a)

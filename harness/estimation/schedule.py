@@ -25,6 +25,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 import numpy as np
 
 from harness.estimation.estimator import Estimate, predict_state_outputs
+from harness.interfaces import member
 
 #: the fitted frames an update keeps for the control path's state prediction (the estimator's
 #: state_lag_frames are at most 500)
@@ -73,7 +74,7 @@ class ScheduledEstimator:
         self.inner = inner
         self.period_frames = int(period_frames)
         self.latency_frames = int(latency_frames)
-        self.needs_truth = bool(getattr(inner, "needs_truth", False))
+        self.needs_truth = bool(member("estimator", inner, "needs_truth"))
         self._pool = None
 
     # -- the estimator's verbs
@@ -125,7 +126,7 @@ class ScheduledEstimator:
             self._pool = None
 
     def counters(self) -> dict:
-        counts = getattr(self.inner, "counters", None)
+        counts = member("estimator", self.inner, "counters")
         return dict(counts()) if counts is not None else {}
 
     # -- internals
@@ -141,13 +142,10 @@ class ScheduledEstimator:
             raise
         if not fit:
             return est
-        source = getattr(est, "source", None)
-        st = getattr(source, "_store", None)
-        if st is None:
+        fitted = member("estimator", self.inner, "fitted_frames")
+        if fitted is None:
             return est
-        n = st.n
-        frames = st.frames[max(0, n - KEPT_FRAMES):n].copy()
-        Y = st.Y[max(0, n - KEPT_FRAMES):n].copy()
+        frames, Y = fitted(KEPT_FRAMES)
         return dataclasses.replace(est, source=FittedFrames(frames, Y, self._inputs, self._tau))
 
     def _take(self, est: Estimate, compute_ms: float) -> None:

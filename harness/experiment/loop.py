@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from harness.config import PlantState
 from harness.estimation.estimator import Estimate
 from harness.experiment.supervisor import Phase, Supervisor
-from harness.interfaces import Interval, Observation, RunContext
+from harness.interfaces import Interval, Observation, RunContext, member
 from harness.vision.detector import NotSeen, Why
 
 
@@ -101,6 +101,12 @@ def _height_level(bound) -> dict | None:
     return {"h": bound.h_level, "theta": bound.theta_level}
 
 
+def _log_of(role: str, component) -> dict:
+    """The extra timeseries columns ``component`` logged this frame (none without ``log``)."""
+    log = member(role, component, "log")
+    return log() if log is not None else {}
+
+
 def _not_started(k: int) -> Estimate:
     """The estimate of a frame before the components' clock starts (start.wait_for_runway).
 
@@ -158,7 +164,7 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
     u_deg = c.excitation.elevator_deg_at(0.0)
     u_prev_rad = 0.0
     #: the oracle comparison: the estimator (and the controller's measurement) get the true outputs
-    oracle = bool(getattr(c.estimator, "needs_truth", False))
+    oracle = bool(member("estimator", c.estimator, "needs_truth"))
     #: the frame the components' clock starts at (start.wait_for_runway: the first measured
     #: frame; until then the estimator is not stepped and the elevator holds trim)
     k0 = 0 if sup.origin_s is not None else None
@@ -222,9 +228,9 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
                 phase = sup.start_flare(t, k, state)
             if phase is Phase.MPC:
                 command = c.controller.step(obs)
-                log = c.controller.log() if hasattr(c.controller, "log") else {}
-            elif hasattr(c.flare, "log"):
-                log = c.flare.log()
+                log = _log_of("controller", c.controller)
+            else:
+                log = _log_of("flare", c.flare)
             if command is not None:
                 u_deg = float(command)
         c5 = time.perf_counter()

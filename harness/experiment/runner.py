@@ -26,7 +26,7 @@ from harness.experiment.recorders import Progress, TimeseriesRecorder
 from harness.experiment.scenario import resolved_settings, scenario_to_yaml, settings_kwargs
 from harness.experiment.sections import Scenario
 from harness.experiment.supervisor import Supervisor
-from harness.interfaces import RunContext
+from harness.interfaces import RunContext, member
 from harness.vision.detector import ImageTolerance
 from harness.vision.faults import FaultInjector
 from harness.vision.height import HeightBound
@@ -60,8 +60,8 @@ def make_component(section, where=None):
     return cls(**settings_kwargs(resolved_settings(section, where)))
 
 
-def _reset(component, context) -> None:
-    reset = getattr(component, "reset", None)
+def _reset(role: str, component, context) -> None:
+    reset = member(role, component, "reset")
     if reset is not None:
         reset(context)
 
@@ -123,21 +123,23 @@ def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None,
     plant = make_component(s.plant, where)
     ctx = context_for(s)
     state = plant.reset(ctx)
-    ctx = context_for(s, trim_elevator_deg=getattr(plant, "trim_elevator_deg", None))
+    ctx = context_for(s, trim_elevator_deg=member("plant", plant, "trim_elevator_deg"))
     camera, detector = make_component(s.camera, where), make_component(s.detector, where)
     estimator, controller = make_component(s.estimator, where), make_component(s.controller, where)
     if (s.estimator.period_frames, s.estimator.latency_frames) != (1, 0):
         estimator = ScheduledEstimator(estimator, s.estimator.period_frames, s.estimator.latency_frames)
     flare = make_component(s.flare, where)
-    flare = flare if getattr(flare, "active", True) else None
-    for component in (camera, detector, estimator, controller, flare):
+    flare = flare if member("flare", flare, "active") else None
+    for role, component in (("camera", camera), ("detector", detector), ("estimator", estimator),
+                            ("controller", controller), ("flare", flare)):
         if component is not None:
-            _reset(component, ctx)
+            _reset(role, component, ctx)
     gamma_r = s.glide_slope.gamma_r_rad
     # the flare's height bound reads the image as the detector's robust mode would (faults)
     tolerance = ImageTolerance.for_faults(s.faults) if s.faults.robust_detector else None
     # the model describes the CG; the camera is ahead of it (see reference_point)
-    lever_m = float(getattr(plant, "camera_lever_arm_m", s.aircraft.camera_offset_x_m))
+    lever = member("plant", plant, "camera_lever_arm_m")
+    lever_m = float(s.aircraft.camera_offset_x_m if lever is None else lever)
     parts = Components(
         plant=plant, camera=camera, detector=detector,
         measurement=MeasurementModel(s.camera, s.runway, s.glide_slope, s.measurement),
@@ -147,7 +149,7 @@ def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None,
         flare=flare, height=HeightBound(s.camera, s.runway, tolerance=tolerance) if flare is not None else None)
     supervisor = Supervisor(s.stop, s.estimator.start_s, s.controller.engage_s, s.runway.length_m,
                             flare=flare is not None, wait_for_runway=s.start.wait_for_runway)
-    columns = {**getattr(controller, "log_columns", {}), **getattr(flare, "log_columns", {})}
+    columns = {**member("controller", controller, "log_columns"), **member("flare", flare, "log_columns")}
     recorder = TimeseriesRecorder(gamma_r, columns, height=parts.height is not None)
     bar = Progress(_expected_time(s), s.name) if progress else None
     pacer = Pacer(ctx.frame_period_s) if realtime else None
@@ -166,7 +168,8 @@ def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None,
 
 def summarize(s: Scenario, rows, timings, events, parts: Components, loop_counts, wall_s) -> dict:
     """summary.json of a run: its metrics, events, counters, timing and provenance."""
-    plant_info = dict(parts.plant.info()) if hasattr(parts.plant, "info") else {}
+    info = member("plant", parts.plant, "info")
+    plant_info = dict(info()) if info is not None else {}
     columns = {key: [r.get(key) for r in rows] for key in storage.columns_of(rows)}
     summary = {"scenario": s.name, "seed": s.seed, "plant": s.plant.kind, "estimator": s.estimator.kind,
                "controller": s.controller.kind, "flare": s.flare.kind}
@@ -175,11 +178,14 @@ def summarize(s: Scenario, rows, timings, events, parts: Components, loop_counts
         true_params=plant_info.pop("true_params", None)))
     summary.update(plant_info)
     fb = dict(loop_counts)
-    for part in (parts.estimator, parts.controller, parts.flare, parts.detector, parts.camera):
-        if part is not None and hasattr(part, "counters"):
-            fb.update({k: int(v) for k, v in part.counters().items() if v})
+    for role in ("estimator", "controller", "flare", "detector", "camera"):
+        part = getattr(parts, role)
+        counters = member(role, part, "counters") if part is not None else None
+        if counters is not None:
+            fb.update({k: int(v) for k, v in counters().items() if v})
     summary["fallbacks"] = dict(sorted(fb.items()))
-    stats = parts.controller.stats() if hasattr(parts.controller, "stats") else {}
+    stats_of = member("controller", parts.controller, "stats")
+    stats = stats_of() if stats_of is not None else {}
     summary["controller_stats"] = stats
     summary["solver_failures"] = int(sum(
         v for k, v in fb.items()
