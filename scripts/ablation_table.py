@@ -1,8 +1,12 @@
-"""Entry point: ``python scripts/ablation_table.py --help`` (the code is :mod:`harness.reports.ablation_table`)."""
+"""Entry point: ``python scripts/ablation_table.py --help`` (the code is :mod:`research.ablation_table`)."""
 
 import sys
 
-from harness.reports.ablation_table import main  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # research/ sits beside harness/, outside the wheel
+
+from research.ablation_table import main  # noqa: E402
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,8 +1,12 @@
-"""Entry point: ``python scripts/bench_vision.py --help`` (the code is :mod:`harness.reports.bench_vision`)."""
+"""Entry point: ``python scripts/bench_vision.py --help`` (the code is :mod:`research.bench_vision`)."""
 
 import sys
 
-from harness.reports.bench_vision import main  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # research/ sits beside harness/, outside the wheel
+
+from research.bench_vision import main  # noqa: E402
 
 if __name__ == "__main__":
     sys.exit(main())

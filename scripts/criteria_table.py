@@ -1,8 +1,12 @@
-"""Entry point: ``python scripts/criteria_table.py --help`` (the code is :mod:`harness.reports.criteria_table`)."""
+"""Entry point: ``python scripts/criteria_table.py --help`` (the code is :mod:`research.criteria_table`)."""
 
 import sys
 
-from harness.reports.criteria_table import main  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # research/ sits beside harness/, outside the wheel
+
+from research.criteria_table import main  # noqa: E402
 
 if __name__ == "__main__":
     sys.exit(main())

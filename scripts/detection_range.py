@@ -1,8 +1,12 @@
-"""Entry point: ``python scripts/detection_range.py --help`` (the code is :mod:`harness.reports.detection_range`)."""
+"""Entry point: ``python scripts/detection_range.py --help`` (the code is :mod:`research.detection_range`)."""
 
 import sys
 
-from harness.reports.detection_range import main  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # research/ sits beside harness/, outside the wheel
+
+from research.detection_range import main  # noqa: E402
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,8 +1,12 @@
-"""Entry point: ``python scripts/fault_containment.py --help`` (the code is :mod:`harness.reports.fault_containment`)."""
+"""Entry point: ``python scripts/fault_containment.py --help`` (the code is :mod:`research.fault_containment`)."""
 
 import sys
 
-from harness.reports.fault_containment import main  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # research/ sits beside harness/, outside the wheel
+
+from research.fault_containment import main  # noqa: E402
 
 if __name__ == "__main__":
     sys.exit(main())

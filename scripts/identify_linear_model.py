@@ -1,8 +1,12 @@
-"""Entry point: ``python scripts/identify_linear_model.py --help`` (the code is :mod:`harness.reports.identify_linear_model`)."""
+"""Entry point: ``python scripts/identify_linear_model.py --help`` (the code is :mod:`research.identify_linear_model`)."""
 
 import sys
 
-from harness.reports.identify_linear_model import main  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # research/ sits beside harness/, outside the wheel
+
+from research.identify_linear_model import main  # noqa: E402
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,8 +1,12 @@
-"""Entry point: ``python scripts/make_report.py --help`` (the code is :mod:`harness.reports.make_report`)."""
+"""Entry point: ``python scripts/make_report.py --help`` (the code is :mod:`research.make_report`)."""
 
 import sys
 
-from harness.reports.make_report import main  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # research/ sits beside harness/, outside the wheel
+
+from research.make_report import main  # noqa: E402
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,8 +1,12 @@
-"""Entry point: ``python scripts/refly.py --help`` (the code is :mod:`harness.reports.refly`)."""
+"""Entry point: ``python scripts/refly.py --help`` (the code is :mod:`research.refly`)."""
 
 import sys
 
-from harness.reports.refly import main
+from pathlib import Path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # research/ sits beside harness/, outside the wheel
+
+from research.refly import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,8 +1,12 @@
-"""Entry point: ``python scripts/state_error.py --help`` (the code is :mod:`harness.reports.state_error`)."""
+"""Entry point: ``python scripts/state_error.py --help`` (the code is :mod:`research.state_error`)."""
 
 import sys
 
-from harness.reports.state_error import main
+from pathlib import Path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # research/ sits beside harness/, outside the wheel
+
+from research.state_error import main
 
 if __name__ == "__main__":
     sys.exit(main())

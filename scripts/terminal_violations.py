@@ -1,8 +1,12 @@
-"""Entry point: ``python scripts/terminal_violations.py --help`` (the code is :mod:`harness.reports.terminal_violations`)."""
+"""Entry point: ``python scripts/terminal_violations.py --help`` (the code is :mod:`research.terminal_violations`)."""
 
 import sys
 
-from harness.reports.terminal_violations import main  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # research/ sits beside harness/, outside the wheel
+
+from research.terminal_violations import main  # noqa: E402
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from harness.reports import ablation_table as at
+from research import ablation_table as at
 
 PAPER_ROW = {"estimator.weighting": "none", "measurement.theta_rows": "two", "controller.terminal": "hard",
              "controller.horizon_shrink": "False", "aircraft.camera_offset_x_m": "0.0",

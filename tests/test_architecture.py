@@ -18,7 +18,7 @@ LAYERS = (
     ("harness.vision", "harness.estimation", "harness.control", "harness.plants"),
     ("harness.experiment",),
     ("harness", "harness.cli"),
-    ("harness.reports",),
+    ("research",),
 )
 #: third-party libraries only these modules import
 OWNED = {"jsbsim": {"harness.plants.jsbsim"}, "yaml": {"harness.experiment.scenario"}}
@@ -118,6 +118,13 @@ def test_imports_point_down_the_layers(graph):
 def test_only_its_owner_imports_a_library(graph, library):
     importers = {m for m, (_, theirs) in graph.items() if library in theirs}
     assert importers <= OWNED[library], importers - OWNED[library]
+
+
+def test_the_harness_never_imports_the_research_code(graph):
+    """research/ (benchmarks, tables, the report) sits above the harness and outside the wheel."""
+    importers = {m for m, (_, theirs) in graph.items() if "research" in theirs}
+    assert importers == set()
+    assert (ROOT / "research" / "__init__.py").is_file() and not (PACKAGE / "reports").exists()
 
 
 def test_the_walk_sees_function_level_and_relative_imports(tmp_path):

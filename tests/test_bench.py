@@ -1,4 +1,4 @@
-"""The per-frame cost benchmark's bookkeeping (harness/reports/bench.py); never a timing."""
+"""The per-frame cost benchmark's bookkeeping (research/bench.py); never a timing."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from harness.config import ModelParams
 from harness.experiment import metrics
 from harness.experiment.runner import fly_scenario
 from harness.experiment.scenario import load_scenario
-from harness.reports import bench
+from research import bench
 
 
 def _frame(**stages):
@@ -146,7 +146,7 @@ def test_the_recording_scenario_keeps_every_setting_whatever_its_value():
     """Settings are set again as values, not text: 1e-05 (which YAML would read as a string)
     and a setting of the scenario file both reach the recording controller."""
     s = bench.recording_scenario("headwind5-realtime", ["controller.fov_min_tgo_s=0.00001"])
-    assert s.controller.kind == "harness.reports.bench:RecordingLandingMPC"
+    assert s.controller.kind == "research.bench:RecordingLandingMPC"
     assert s.controller.settings.fov_min_tgo_s == 1e-05
     assert s.controller.settings.move_block_frames == 10 and s.controller.settings.formulation == "condensed"
 

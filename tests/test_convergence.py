@@ -9,7 +9,7 @@ import pytest
 
 import harness
 from harness.config import ModelParams
-from harness.reports import convergence as cv
+from research import convergence as cv
 
 
 @pytest.fixture(scope="module")

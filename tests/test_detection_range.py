@@ -1,11 +1,11 @@
-"""The camera's range (harness/reports/detection_range.py): where each resolution stops
+"""The camera's range (research/detection_range.py): where each resolution stops
 seeing the runway, the edge the envelope reports apart from the controller's failures."""
 
 from __future__ import annotations
 
 import pytest
 
-from harness.reports.detection_range import measured_share
+from research.detection_range import measured_share
 
 
 @pytest.mark.parametrize("width, height, near_m, far_m", [(320, 240, 600, 800), (640, 480, 1400, 1600)])

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.reports.fault_containment import count, random_poses
+from research.fault_containment import count, random_poses
 
 from harness.vision.camera import Camera
 from harness.vision.camera import CameraConfig

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.reports.bench_vision import realistic_poses, tightness
+from research.bench_vision import realistic_poses, tightness
 
 from harness.vision.camera import CameraConfig
 from harness.config import GlideSlopeConfig, RunwayConfig  # noqa: E402

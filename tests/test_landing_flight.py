@@ -28,7 +28,7 @@ def test_true_state_reference_shows_where_the_slope_cannot_be_flown():
     """The envelope's physical edge (not vision): a true-state tracker and flare lands the
     paper's 250 m approach but not 1000 m in the same 5 m/s headwind, where the power-off
     glide's ground ratio (at most about 7.8) cannot hold 1:9; from 1000 m in calm air it lands."""
-    from harness.reports.reference_flight import glide, track
+    from research.reference_flight import glide, track
 
     assert track([])["x_m"] > 0
     assert track(["start.distance_m=1000"])["x_m"] < -100
@@ -41,7 +41,7 @@ def test_true_state_reference_flies_the_scenarios_flare_with_warm_filters():
     """The reference steps its flare every frame, as a run does: the schedule's time constant
     matters (before, the flare's filters started cold at take-over, the schedule began at
     zero sink and tau_s changed nothing) and ``flare.*`` overrides reach it in any order."""
-    from harness.reports.reference_flight import track
+    from research.reference_flight import track
 
     quick, slow = track(["flare.tau_s=1"]), track(["flare.tau_s=4"])
     assert quick["flare_start"]["x_m"] == slow["flare_start"]["x_m"]      # the same approach

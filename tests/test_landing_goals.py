@@ -1,4 +1,4 @@
-"""harness.reports.landing_goals: issue #16's headwind5 goals read from runs, and the
+"""research.landing_goals: issue #16's headwind5 goals read from runs, and the
 report's before-and-after section built on it."""
 
 import numpy as np
@@ -6,8 +6,8 @@ import pytest
 
 from harness.experiment.artifacts import RunData, figure_landing
 from harness.experiment.scenario import load_scenario
-from harness.reports import landing_goals as lg
-from harness.reports import make_report
+from research import landing_goals as lg
+from research import make_report
 
 PERIOD_S = 0.02
 

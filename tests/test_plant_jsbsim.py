@@ -148,7 +148,7 @@ def test_ground_effect_setting(ground_effect):
 
 
 def test_shipped_no_ground_effect_variant_is_the_stock_file_with_tables_of_one():
-    from harness.reports.no_ground_effect import variant_path, variant_text
+    from research.no_ground_effect import variant_path, variant_text
 
     assert variant_path("c172p").read_text() == variant_text("c172p"), "run scripts/make_no_ground_effect.py"
 

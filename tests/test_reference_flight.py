@@ -1,11 +1,11 @@
-"""The true-state reference over a sweep's points (harness/reports/reference_flight.py):
+"""The true-state reference over a sweep's points (research/reference_flight.py):
 which points it flies and how it splits each estimator's rate, with the flights stubbed."""
 
 from __future__ import annotations
 
 import csv
 
-from harness.reports import reference_flight as rf
+from research import reference_flight as rf
 
 HEAD = ["run_id", "estimator.kind", "wind.headwind_mps", "start.distance_m", "weight_lb",
         "wind.turbulence.enabled", "wind.turbulence.severity", "wind.turbulence.wind_at_20ft_mps",
@@ -61,7 +61,7 @@ def test_make_report_adds_the_reference_split_to_the_landing_envelope(tmp_path, 
     from types import SimpleNamespace
 
     from harness.experiment import sweep as sw
-    from harness.reports import make_report
+    from research import make_report
 
     assert "envelope-landing" in dict(make_report.SWEEPS)
     plan = sw.plan_sweep(make_report.REPO / "scenarios" / "sweeps" / "envelope-landing.yaml")

@@ -1,10 +1,10 @@
-"""harness.reports.refly: merging re-flown runs into a sweep's summary table."""
+"""research.refly: merging re-flown runs into a sweep's summary table."""
 
 from __future__ import annotations
 
 import csv
 
-from harness.reports import refly
+from research import refly
 
 HEADER = "run_id,estimator.kind,wind.headwind_mps,outcome,touchdown_x_m,controller_stats.pitch_held,flare\n"
 

@@ -1,4 +1,4 @@
-"""harness.reports.state_error on constructed timeseries, against the errors computed by hand."""
+"""research.state_error on constructed timeseries, against the errors computed by hand."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from harness.reports import state_error
+from research import state_error
 
 DEG = math.pi / 180.0
 COLS = "t,phase,y1_est,y2_est,y1cg_lo,y1cg_hi,theta_lo,theta_hi,theta_p_rad,theta_rad"

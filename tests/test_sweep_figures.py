@@ -198,7 +198,7 @@ def test_sweep_writes_vector_figures_on_request(tmp_path, capsys):
 def test_make_report_envelope_section_from_the_sweeps_rows():
     from types import SimpleNamespace
 
-    from harness.reports import make_report
+    from research import make_report
 
     assert ("envelope" in dict(make_report.SWEEPS))
     plan = sw.plan_sweep(ROOT / "scenarios" / "sweeps" / "envelope.yaml")

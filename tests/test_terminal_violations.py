@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from harness.reports import terminal_violations as tv
+from research import terminal_violations as tv
 
 
 def row(viol, elevator, theta0_deg, ok="1"):

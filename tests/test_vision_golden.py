@@ -31,7 +31,7 @@ import numpy as np
 import pytest
 
 from harness.config import Pose, RunwayConfig
-from harness.reports.fault_containment import random_poses
+from research.fault_containment import random_poses
 from harness.vision.camera import Camera, CameraConfig
 from harness.vision.detector import Detection, Detector, ImageTolerance, NotSeen
 from harness.vision.faults import FaultInjector, FaultsConfig

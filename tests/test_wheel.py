@@ -49,6 +49,7 @@ def test_the_installed_package_is_the_wheels(installed):
                          cwd=cwd, env=env, capture_output=True, text=True, check=True)
     module, data = out.stdout.split()
     assert Path(module).is_relative_to(site) and Path(data).is_relative_to(site)
+    assert not (site / "research").exists()     # the research code is not the product
     assert (site / "harness" / "py.typed").is_file()
 
 

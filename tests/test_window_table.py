@@ -1,7 +1,7 @@
-"""harness.reports.window_table: the windowed-vs-full-batch tables from sweep rows."""
+"""research.window_table: the windowed-vs-full-batch tables from sweep rows."""
 
 from harness.config import PARAM_KEYS
-from harness.reports import window_table as T
+from research import window_table as T
 
 
 def _row(window, iterations, engage, seed, err, outcome="landed", p99=10.0):

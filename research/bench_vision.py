@@ -133,7 +133,3 @@ def main(argv=None):
     for k, v in times.items():
         a = np.array(v) * 1e3
         print(f"  {k:8s} p50 {np.percentile(a, 50):7.3f} ms   p99 {np.percentile(a, 99):7.3f} ms")
-
-
-if __name__ == "__main__":
-    main()

@@ -87,7 +87,3 @@ def main(argv=None):
     print("| --- | --- | --- | --- | --- |")
     for name, (d1, s1, d2, s2) in res.items():
         print(f"| {name} | {d1} | {_rate(s1, d1)} | {d2} | {_rate(s2, d2)} |")
-
-
-if __name__ == "__main__":
-    main()

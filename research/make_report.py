@@ -12,11 +12,11 @@ Sections
    camera figures (the paper's Fig. 2).
 3. The landing at headwind5 before and after (:func:`landing_section`): the paper's MPC
    (``headwind5-paper-mpc``), section 2's ``headwind5`` and ``headwind5-paper`` against
-   issue #16's goals (:mod:`harness.reports.landing_goals`), with a comparison figure.
+   issue #16's goals (:mod:`research.landing_goals`), with a comparison figure.
 4. The estimator's convergence on recorded linear-plant runs (:func:`convergence_section`).
 5. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`, among them
    issue #18's ablation from paper mode (``scenarios/sweeps/ablation*.yaml``,
-   :mod:`harness.reports.ablation_table`);
+   :mod:`research.ablation_table`);
    ``scenarios/sweeps/envelope.yaml``, is the landing envelope (and ``envelope-landing.yaml`` the
    landing controller's, with the true-state reference split): outcome rates
    with Wilson 95 % intervals per estimator, the landing rate against each
@@ -278,7 +278,7 @@ def landing_section(runs: Runs, fig_dir: Path) -> list[str]:
     ``exp_sink`` flare, section 2's run), with paper mode alongside: issue #16's goals table
     and figure."""
     from harness.experiment.artifacts import figure_landing, load_run
-    from harness.reports.landing_goals import goal_table
+    from research.landing_goals import goal_table
 
     lines = ["## 3. The landing at headwind5: before and after", "",
              "headwind5 flown by the paper's MPC with the elevator held after disengagement "
@@ -286,7 +286,7 @@ def landing_section(runs: Runs, fig_dir: Path) -> list[str]:
              "(`scenarios/headwind5.yaml`, the defaults, section 2's run) and in paper mode "
              "(`scenarios/headwind5-paper.yaml`: "
              "every one of the paper's own choices). Quantized estimator, vision only. Each row is read from "
-             "the runs' `summary.json` and `timeseries.csv` (`harness.reports.landing_goals`); a goal a run "
+             "the runs' `summary.json` and `timeseries.csv` (`research.landing_goals`); a goal a run "
              "misses is marked.", ""]
     dirs = [(runs.root / name if name == "headwind5" else runs.run(name, REPO / "scenarios" / f"{name}.yaml"), column)
             for name, column in LANDING_RUNS]
@@ -310,9 +310,9 @@ def landing_section(runs: Runs, fig_dir: Path) -> list[str]:
 
 def convergence_section(runs: Runs, fig_dir: Path) -> list[str]:
     """The estimator's convergence on recorded linear-plant runs (shipped and paper mode),
-    :mod:`harness.reports.convergence`."""
+    :mod:`research.convergence`."""
     from harness.experiment.scenario import load_scenario
-    from harness.reports import convergence
+    from research import convergence
 
     lines = ["## Convergence of the alternating estimator (§III)", "",
              "`python scripts/convergence.py --scenario NAME`: one closed-loop run recorded, the estimator "
@@ -360,10 +360,10 @@ def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
     """
     if runs.skip_sweeps:
         return kept_sweeps_lines(runs.kept_sweeps)
-    from harness.reports import ablation_table
-    from harness.reports import criteria_table
-    from harness.reports import estimator_table
-    from harness.reports import window_table
+    from research import ablation_table
+    from research import criteria_table
+    from research import estimator_table
+    from research import window_table
     from harness.experiment.sweep import sweep
 
     lines: list[str] = []
@@ -435,7 +435,7 @@ def envelope_landing_lines(res, out: Path, name: str = "envelope-landing") -> li
     """:func:`envelope_lines` of the landing controller's envelope, then the true-state
     reference flown at each of its points (``reference.md`` in ``out``), which tells the
     misses where the physics or the camera leave no margin from the controller's."""
-    from harness.reports import reference_flight
+    from research import reference_flight
 
     text = reference_flight.envelope(out)
     return envelope_lines(res, name) + text.split("\n", 2)[2].splitlines() + [""]
@@ -539,7 +539,3 @@ def main(argv=None) -> int:
     storage.write_text_atomic(out / "REPORT.md", text)
     print(f"[make_report] wrote {out / 'REPORT.md'} and {report_dir}/")
     return 1 if runs.errors else 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -122,7 +122,3 @@ def main(argv=None):
                   + (f"  fallbacks={dict(e.fallbacks)}" if e.fallbacks else ""), flush=True)
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=2))
-
-
-if __name__ == "__main__":
-    main()

@@ -339,7 +339,7 @@ def osqp_comparison(problems, plans, clarabel_ms, repeats=2) -> dict:
 class RecordingLandingMPC(LandingMPCController):
     """The ``landing_mpc`` controller, keeping every QP its plan solves in :attr:`problems`
     (``(P, q, rows, result)``): :func:`landing_qp_bench` flies it as a plug-in
-    (``controller.kind: harness.reports.bench:RecordingLandingMPC``)."""
+    (``controller.kind: research.bench:RecordingLandingMPC``)."""
 
     #: the QPs of the latest flight, shared by every instance (:func:`recorded_flights` sets a
     #: new list before each flight and empties it after; a flight outside it appends here)
@@ -733,7 +733,3 @@ def main(argv=None):
         print(floor_table(result))
     storage.write_text_atomic(Path(args.out), json.dumps(result, indent=2) + "\n")
     print(f"wrote {args.out}")
-
-
-if __name__ == "__main__":
-    main()

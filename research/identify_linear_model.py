@@ -107,7 +107,3 @@ def main(argv=None):
     for key, value in full.as_dict().items():
         print(f"  {key}: {value:.6g}")
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -78,7 +78,3 @@ def main(argv=None):
     print(text)
     if args.md:
         write_text_atomic(Path(args.md), text)
-
-
-if __name__ == "__main__":
-    main()

@@ -8,7 +8,7 @@ and estimator:
 * **tracked**: the paper's claim, the slope held: max |theta_p| from
   engagement + 2 s to disengagement at most ``max_gs_deg`` and the height
   error at disengagement at most ``max_height_m`` (the criteria of
-  :mod:`harness.reports.criteria_table`, without its landing condition),
+  :mod:`research.criteria_table`, without its landing condition),
   with its Wilson 95 % interval; a run that never disengages does not track;
 * **landed**: outcome ``landed``, with its Wilson 95 % interval;
 * the max glide-slope error's median and 90th percentile over the runs that
