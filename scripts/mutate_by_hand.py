@@ -13,7 +13,7 @@ Usage:
 
 Example (the session-5 sample of tests/MUTANTS.md):
     python scripts/mutate_by_hand.py mutants/byhand.tsv \\
-        harness.control.landing_mpc:8=tests/test_landing.py,tests/test_landing_details.py
+        harness.control.landing_mpc:8=tests/unit/control/test_landing.py,tests/unit/control/test_landing_details.py
 """
 
 from __future__ import annotations

@@ -494,7 +494,7 @@ class LandingMPC:
         problem (tested), with a banded, sparse structure Clarabel solves in a few ms.
         The matrices are built from index triplets in one CSC conversion each (building
         them from scipy.sparse blocks cost more than the solve): entry by entry the same
-        floating-point values as the block form (tests/test_landing_sparse.py compares
+        floating-point values as the block form (tests/unit/control/test_landing_sparse.py compares
         them bit for bit with it).
         """
         c, tau, N, nu = self.cfg, self.tau, self.N, self.nu

@@ -277,7 +277,7 @@ def _new_counters() -> dict:
 def _soft_rows(G: np.ndarray) -> sp.csc_matrix:
     """``[[G, -I], [-G, -I]]`` (G's zeros dropped), the soft terminal rows ``|G u - h| <= slack``.
 
-    The same CSC matrix as ``scipy.sparse.bmat`` gives (tests/test_mpc.py), from
+    The same CSC matrix as ``scipy.sparse.bmat`` gives (tests/unit/control/test_mpc.py), from
     one triplet conversion instead of four sparse constructions per frame.
     """
     m, n = G.shape

@@ -172,7 +172,7 @@ def assemble(P, q, s, A_eq, b_eq, A_in, b_in, lb, ub):
     cones ``[Zero, Nonnegative]``. Built from index triplets with numpy in one
     CSC conversion each; for matrices without duplicate entries (all the
     harness builds) entry by entry the same floating-point products as
-    ``D @ P @ D`` in scipy.sparse (tests/test_qp.py compares them bit for bit).
+    ``D @ P @ D`` in scipy.sparse (tests/unit/control/test_qp.py compares them bit for bit).
     """
     n = q.size
     r, c, v = _triplets(P)

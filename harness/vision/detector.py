@@ -6,7 +6,7 @@ true image quantities under OpenCV's real ``fillPoly`` rule, or a
 :class:`NotSeen` naming why it cannot.
 
 OpenCV's rule (``modules/imgproc/src/drawing.cpp``, ``CollectPolyEdges`` and
-``FillEdgeCollection``; re-checked by ``tests/test_detector.py``):
+``FillEdgeCollection``; re-checked by ``tests/unit/vision/test_detector.py``):
 
 * a vertex's ``y`` is rounded to a row (``(y + 1/2) >> shift``), its ``x`` keeps
   ``shift`` fractional bits; the edges are the lines between these moved
