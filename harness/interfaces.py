@@ -91,9 +91,9 @@ class RunContext:
         and the flare's commands.
     trim_elevator_deg : float or None
         the plant's trim (set after the plant's reset; None before).
-    scenario : object
-        the resolved scenario, for plug-ins that want more (built-ins use the
-        fields above only).
+
+    A component receives its own settings (its constructor's keyword arguments) and this
+    context, never the whole scenario.
     """
 
     frame_period_s: float
@@ -113,7 +113,6 @@ class RunContext:
     elevator_limit_deg: float
     flare_elevator_limit_deg: float = float("nan")
     trim_elevator_deg: float | None = None
-    scenario: Any = None
 
 
 @dataclass(frozen=True)

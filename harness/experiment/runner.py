@@ -50,8 +50,7 @@ def context_for(s: Scenario, trim_elevator_deg: float | None = None) -> RunConte
         aircraft=s.aircraft, weight_lb=s.weight_lb, sim_dt_s=s.sim.dt_s, faults=s.faults,
         estimator_start_s=s.estimator.start_s, engage_s=s.controller.engage_s,
         elevator_limit_deg=s.controller.elevator_limit_deg,
-        flare_elevator_limit_deg=s.flare.elevator_limit_deg, trim_elevator_deg=trim_elevator_deg,
-        scenario=s)
+        flare_elevator_limit_deg=s.flare.elevator_limit_deg, trim_elevator_deg=trim_elevator_deg)
 
 
 def make_component(section, where=None):
