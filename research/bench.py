@@ -170,6 +170,11 @@ def bench_one(path, overrides, repeats=2, once_after_s=REPEAT_BUDGET_S) -> dict:
         "frames": len(rows), "active_frames": int(active.sum()), "outcome": summary["outcome"],
         "repeats": len(per_repeat),
         "frame_cost_ratio_p99": metrics.frame_cost_ratio_p99(timing_columns(best), phase),
+        # what runs inside the frame (equal to the above unless the estimator runs on its own clock)
+        "control_path_ratio_p99": metrics.control_path_ratio_p99(timing_columns(best), phase),
+        "estimator_period_frames": s.estimator.period_frames,
+        "estimator_latency_frames": s.estimator.latency_frames,
+        "estimator_updates": summary.get("estimator_updates"),
         "ratio_per_repeat": ratios,
         "ratio_spread": (max(ratios) - min(ratios)) / min(ratios) if len(ratios) > 1 else 0.0,
         "total_p99_per_repeat_ms": [

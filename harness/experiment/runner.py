@@ -200,6 +200,7 @@ def summarize(s: Scenario, rows, timings, events, parts: Components, loop_counts
     summary["frame_cost_ratio_p99"] = metrics.frame_cost_ratio_p99(timing_ms, columns.get("phase", []))
     summary["control_path_ratio_p99"] = metrics.control_path_ratio_p99(timing_ms, columns.get("phase", []))
     summary["estimator_updates"] = _update_summary(parts.estimator)
+    summary["cores"] = s.cores
     summary["provenance"] = provenance()
     return summary
 

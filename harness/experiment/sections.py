@@ -179,6 +179,12 @@ class Scenario(Settings):
         return 1.0 / self.camera.fps
 
     @property
+    def cores(self) -> int:
+        """The CPU cores a run of this scenario keeps busy: the loop, and the estimator's
+        worker thread when it runs on its own clock (``estimator.latency_frames >= 1``)."""
+        return 2 if self.estimator.latency_frames >= 1 else 1
+
+    @property
     def steps_per_frame(self) -> int:
         return int(round(self.frame_period_s / self.sim.dt_s))
 

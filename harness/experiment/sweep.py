@@ -935,17 +935,28 @@ def usable_cpus() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def cap_workers(workers) -> int:
-    """``--workers`` above the usable CPUs is capped to them, with a warning on
-    stderr (each run is a CPU-bound process of a few hundred MB)."""
+def cap_workers(workers, cores_per_run: int = 1) -> int:
+    """``--workers`` whose runs would need more than the usable CPUs is capped to what they
+    offer, with a warning on stderr (each run is a CPU-bound process of a few hundred MB
+    keeping ``cores_per_run`` cores busy: 2 when the estimator runs on its own clock)."""
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ScenarioError(f"--workers: expected an integer >= 1, got {workers!r}")
     cpus = usable_cpus()
-    if workers > cpus:
-        print(f"warning: --workers {workers} is more than the {cpus} CPU(s) this machine offers; "
-              f"using {cpus}", file=sys.stderr)
-        return cpus
+    fits = max(1, cpus // max(1, int(cores_per_run)))
+    if workers > fits:
+        each = f" at {cores_per_run} cores per run (the estimator's worker thread)" if cores_per_run > 1 else ""
+        print(f"warning: --workers {workers} is more than the {cpus} CPU(s) this machine offers{each}; "
+              f"using {fits}", file=sys.stderr)
+        return fits
     return workers
+
+
+def cores_per_run(plan: SweepPlan) -> int:
+    """The most cores any run of ``plan`` keeps busy (see ``Scenario.cores``)."""
+    def cores(point) -> int:
+        latency = _lookup(point.resolved, "estimator.latency_frames", 0)
+        return 2 if isinstance(latency, int) and latency >= 1 else 1
+    return max((cores(p) for p in plan.points), default=1)
 
 
 def run_sweep(args) -> int:
@@ -959,7 +970,7 @@ def run_sweep(args) -> int:
     plan = plan_sweep(args.file, max_points=max_points)
     out = Path(args.out) if getattr(args, "out", None) else Path("results") / "sweeps" / plan.name
     timeout = args.timeout if getattr(args, "timeout", None) is not None else DEFAULT_TIMEOUT_S
-    workers = cap_workers(args.workers)
+    workers = cap_workers(args.workers, cores_per_run(plan))
     formats = check_formats(getattr(args, "format", None) or ())
     for w in plan.warnings:
         print(f"warning: {w}", file=sys.stderr)

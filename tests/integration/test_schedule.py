@@ -193,3 +193,28 @@ def test_a_paced_run_has_the_same_bytes_and_reports_its_deadlines(tmp_path):
     assert rt["frames"] == paced.summary["frames"] and 0 <= rt["deadline_misses"] <= rt["frames"]
     assert free.summary["realtime"] is None
     assert paced.summary["wall_s"] >= 1.0 - 0.02           # paced: at least the flight's own time
+
+
+def test_a_run_on_the_estimator_s_clock_declares_two_cores_and_a_sweep_counts_them(monkeypatch, capsys):
+    from harness.experiment import sweep as sw
+
+    assert load_scenario("smoke").cores == 1
+    assert load_scenario("smoke", ["estimator.latency_frames=3"]).cores == 2
+    assert load_scenario("smoke", ["estimator.period_frames=5"]).cores == 1     # fits inside the frame
+    monkeypatch.setattr(sw, "usable_cpus", lambda: 4)
+    assert sw.cap_workers(4, 1) == 4
+    assert sw.cap_workers(4, 2) == 2
+    assert "at 2 cores per run" in capsys.readouterr().err
+    assert sw.cap_workers(3, 2) == 2 and sw.cap_workers(1, 2) == 1
+    monkeypatch.setattr(sw, "usable_cpus", lambda: 1)
+    assert sw.cap_workers(2, 2) == 1          # one worker always runs
+
+
+def test_a_sweep_plans_its_cores_from_its_points(tmp_path):
+    from harness.experiment import sweep as sw
+
+    f = tmp_path / "s.yaml"
+    f.write_text("base: smoke\ngrid:\n  estimator.latency_frames: [0, 4]\n")
+    assert sw.cores_per_run(sw.plan_sweep(f)) == 2
+    f.write_text("base: smoke\ngrid:\n  estimator.period_frames: [1, 4]\n")
+    assert sw.cores_per_run(sw.plan_sweep(f)) == 1
