@@ -46,12 +46,13 @@ Optional members the loop uses when a component has them:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import enum
+from dataclasses import dataclass, field
 from typing import Any, Mapping, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
-from harness.config import (AircraftConfig, GlideSlopeConfig, PlantState, Pose, RunwayConfig,
+from harness.config import (AircraftConfig, GlideSlopeConfig, ModelParams, PlantState, Pose, RunwayConfig,
                             StartConfig, WindConfig)
 
 
@@ -158,6 +159,184 @@ class Observation:
     frame_period_s: float
     height: Mapping[str, Interval] | None = None
     height_level: Mapping[str, float] | None = None
+
+
+# ------------------------------------------------ what crosses a component boundary
+
+
+class Why(enum.Enum):
+    """Why a frame gave no detection (the supervisor acts on these, never on text)."""
+
+    #: no runway pixel in the image
+    OUT_OF_VIEW = "out_of_view"
+    #: the runway's beginning is below the image's bottom row
+    BEGINNING_BELOW_IMAGE = "beginning_below_image"
+    #: the runway's beginning no longer fits in the image width (§VII: the MPC disengages)
+    BEGINNING_BEYOND_WIDTH = "beginning_beyond_width"
+    #: grey levels or a shape the rasterizer cannot produce (noise, salt, blur)
+    IMAGE_CORRUPT = "image_corrupt"
+    #: an occluder's edge, or a width the known runway size rules out
+    OCCLUDED = "occluded"
+    #: the marker bar is missing or cut by the image border
+    MARKER_NOT_VISIBLE = "marker_not_visible"
+    #: the lit pixels do not bound the geometry soundly (too few rows, crooked edges, ...)
+    GEOMETRY_UNBOUNDED = "geometry_unbounded"
+    #: a frame delivered again with an old capture stamp
+    STALE_FRAME = "stale_frame"
+
+
+@dataclass(frozen=True)
+class NotSeen:
+    """No detection: ``why`` for the code that acts on it, ``reason`` for people."""
+
+    why: Why
+    reason: str
+
+
+@dataclass(frozen=True)
+class Detection:
+    """Sound intervals on image quantities of one frame.
+
+    Angles in radians (vertical angle from the longitudinal axis, negative
+    below), widths in pixels along image rows.
+
+    Attributes
+    ----------
+    phi_b_lo, phi_b_hi : row angle of the runway beginning's centre point.
+    wb_lo, wb_hi : runway width (between the side edges) along the image row
+        through the beginning's centre point.
+    wbp_lo, wbp_hi : width along row ``wbp_row`` (the first full row above the
+        beginning).
+    phi_e_lo, phi_e_hi, we_lo, we_hi : the same at the marker bar's centre point.
+    rows, row_w_lo, row_w_hi : every full runway row and its width interval
+        (the multi-row bound of theta uses them).
+    roll_lo, roll_hi : camera roll [rad].
+    uv_v_lo, uv_v_hi : box (u, v) of the vanishing point of the runway direction.
+    corner_l_lo, corner_l_hi, corner_r_lo, corner_r_hi : boxes (u, v) of the two
+        near corners of the runway (left/right in the image).
+    """
+
+    phi_b_lo: float
+    phi_b_hi: float
+    wb_lo: float
+    wb_hi: float
+    wbp_lo: float
+    wbp_hi: float
+    wbp_row: int
+    phi_e_lo: float
+    phi_e_hi: float
+    we_lo: float
+    we_hi: float
+    rows: np.ndarray = field(repr=False)
+    row_w_lo: np.ndarray = field(repr=False)
+    row_w_hi: np.ndarray = field(repr=False)
+    roll_lo: float = 0.0
+    roll_hi: float = 0.0
+    uv_v_lo: tuple = (0.0, 0.0)
+    uv_v_hi: tuple = (0.0, 0.0)
+    corner_l_lo: tuple = (0.0, 0.0)
+    corner_l_hi: tuple = (0.0, 0.0)
+    corner_r_lo: tuple = (0.0, 0.0)
+    corner_r_hi: tuple = (0.0, 0.0)
+    marker_rows: tuple = (0, 0)
+    #: the near edge (runway beginning): columns, bounds on its row there, and
+    #: its pixel slope dv/du (the measurement model locates the centre on it)
+    near_cols: np.ndarray = field(default=None, repr=False)
+    near_v_lo: np.ndarray = field(default=None, repr=False)
+    near_v_hi: np.ndarray = field(default=None, repr=False)
+    near_slope: tuple = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """What the estimator reports after each frame.
+
+    Attributes
+    ----------
+    k : int
+        frame index of the call.
+    ok : bool
+        ``params`` is a usable estimate (False before ``start_s`` and until
+        enough frames have been measured).
+    params : ModelParams or None
+        the current parameter estimate; None while ``ok`` is False.
+    y_hat : (2, 3) read-only array or None
+        estimated ``(y1 [rad], y2 [rad], z [px])`` at the frames
+        ``y_hat_frames`` (the latest two measured frames, oldest first;
+        ``theta_p = y1 + y2``, ``theta = y2``). Interval centres before
+        estimation starts; None before two frames were measured.
+    y_hat_frames : tuple of int
+        frame indices of the rows of ``y_hat``.
+    cost : float
+        ``f`` (weighted as configured, arrival cost included) after this call;
+        NaN while not estimating.
+    iterations : int
+        alternations (a-step + Y-step) done in this call (a-steps for
+        ``basic`` / ``oracle``).
+    status : tuple of str
+        one entry per sub-step, e.g. ``"a:ok"``, ``"y:Solved"``,
+        ``"y:kept"`` (a step that would not decrease ``f``), ``"collecting"``.
+    a_step_ms, y_step_ms : float
+        wall time of this call's a-steps / Y-steps.
+    fallbacks : mapping str -> int
+        cumulative count of failures by kind (``a_step_failed``,
+        ``a_step_nonfinite``, ``y_step_<ClarabelStatus>``, ``bad_intervals``).
+    n_frames : int
+        measured frames in the cost (every measured frame, in both window modes).
+    y_qp_ms : float
+        the part of ``y_step_ms`` spent inside Clarabel (set-up or update, and solve) on
+        the Y-step's QPs: what the Y-step would cost if every line of Python were free.
+    worker_ms : float
+        compute [ms] this estimate cost off the control path (an update run on the
+        estimator's own clock, :mod:`harness.estimation.schedule`), counted at the frame it
+        takes effect; 0 when the estimator runs inside the frame.
+    """
+
+    k: int
+    ok: bool
+    params: ModelParams | None
+    y_hat: np.ndarray | None
+    y_hat_frames: tuple
+    cost: float
+    iterations: int
+    status: tuple
+    a_step_ms: float
+    y_step_ms: float
+    fallbacks: Mapping[str, int] = field(default_factory=dict)
+    n_frames: int = 0
+    y_qp_ms: float = 0.0
+    source: object = field(default=None, repr=False, compare=False)
+    worker_ms: float = 0.0
+
+    def state_outputs(self, lag_frames: int = 0):
+        """``theta_p`` and ``theta`` [rad] at frames ``k - 1`` and ``k``, for a controller's state.
+
+        ``lag_frames`` 0: from the estimates at frames ``k - 1`` and ``k`` (the paper:
+        ``theta_p = y1 + y2``, ``theta = y2``) when both were measured; otherwise
+        (a frame not seen) the state is recovered at the latest consecutive pair of
+        measured frames and predicted to ``k`` through the estimated model with the
+        elevator inputs applied. ``L > 0``: recovered at ``k - L`` (pinned by model
+        residuals on both sides) and predicted to ``k``, else as for 0.
+
+        Returns
+        -------
+        (theta_p, theta, how) : ((float, float), (float, float), str), or None
+            ``how`` is ``estimated``, ``lagged`` or ``propagated``; None when there
+            is no usable estimate or no consecutive measured pair to start from.
+        """
+        if not self.ok or self.y_hat is None or self.params is None:
+            return None
+        if lag_frames > 0:
+            lagged = self.source.predicted_state_outputs(self.k, self.params, lag=lag_frames)
+            if lagged is not None:
+                return lagged[0], lagged[1], "lagged"
+        if tuple(self.y_hat_frames) == (self.k - 1, self.k):
+            (y1a, y2a, _za), (y1b, y2b, _zb) = self.y_hat
+            return (y1a + y2a, y1b + y2b), (y2a, y2b), "estimated"
+        propagated = self.source.predicted_state_outputs(self.k, self.params)
+        if propagated is None:
+            return None
+        return propagated[0], propagated[1], "propagated"
 
 
 @runtime_checkable
@@ -284,5 +463,5 @@ def check_component(role: str, cls) -> None:
                           f"(a {role} defines {', '.join(REQUIRED_METHODS[role])}; see harness.interfaces)")
 
 
-__all__ = ["Camera", "Controller", "Detector", "Estimator", "Flare", "Interval", "Observation", "OPTIONAL_MEMBERS",
-           "Plant", "REQUIRED_METHODS", "RunContext", "check_component", "member"]
+__all__ = ["Camera", "Controller", "Detection", "Detector", "Estimate", "Estimator", "Flare", "Interval", "Observation", "OPTIONAL_MEMBERS",
+           "NotSeen", "Plant", "REQUIRED_METHODS", "RunContext", "Why", "check_component", "member"]

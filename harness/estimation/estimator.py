@@ -107,9 +107,8 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from types import MappingProxyType, SimpleNamespace
-from typing import Mapping
 
 import clarabel
 import numpy as np
@@ -122,6 +121,7 @@ from harness.config import ModelParams
 from harness.errors import HarnessError
 from harness.settings import Settings, describe, setting
 from harness.vision.measurement import OutputIntervals, OutputTruth
+from harness.interfaces import Estimate  # noqa: F401  (the contract's type)
 
 WEIGHTINGS = ("interval", "none")
 #: smallest window [frames] that leaves modeling errors to fit the 10 parameters
@@ -154,96 +154,6 @@ class EstimatorSettings(Settings):
         return []
 
 
-@dataclass(frozen=True)
-class Estimate:
-    """What the estimator reports after each frame.
-
-    Attributes
-    ----------
-    k : int
-        frame index of the call.
-    ok : bool
-        ``params`` is a usable estimate (False before ``start_s`` and until
-        enough frames have been measured).
-    params : ModelParams or None
-        the current parameter estimate; None while ``ok`` is False.
-    y_hat : (2, 3) read-only array or None
-        estimated ``(y1 [rad], y2 [rad], z [px])`` at the frames
-        ``y_hat_frames`` (the latest two measured frames, oldest first;
-        ``theta_p = y1 + y2``, ``theta = y2``). Interval centres before
-        estimation starts; None before two frames were measured.
-    y_hat_frames : tuple of int
-        frame indices of the rows of ``y_hat``.
-    cost : float
-        ``f`` (weighted as configured, arrival cost included) after this call;
-        NaN while not estimating.
-    iterations : int
-        alternations (a-step + Y-step) done in this call (a-steps for
-        ``basic`` / ``oracle``).
-    status : tuple of str
-        one entry per sub-step, e.g. ``"a:ok"``, ``"y:Solved"``,
-        ``"y:kept"`` (a step that would not decrease ``f``), ``"collecting"``.
-    a_step_ms, y_step_ms : float
-        wall time of this call's a-steps / Y-steps.
-    fallbacks : mapping str -> int
-        cumulative count of failures by kind (``a_step_failed``,
-        ``a_step_nonfinite``, ``y_step_<ClarabelStatus>``, ``bad_intervals``).
-    n_frames : int
-        measured frames in the cost (every measured frame, in both window modes).
-    y_qp_ms : float
-        the part of ``y_step_ms`` spent inside Clarabel (set-up or update, and solve) on
-        the Y-step's QPs: what the Y-step would cost if every line of Python were free.
-    worker_ms : float
-        compute [ms] this estimate cost off the control path (an update run on the
-        estimator's own clock, :mod:`harness.estimation.schedule`), counted at the frame it
-        takes effect; 0 when the estimator runs inside the frame.
-    """
-
-    k: int
-    ok: bool
-    params: ModelParams | None
-    y_hat: np.ndarray | None
-    y_hat_frames: tuple
-    cost: float
-    iterations: int
-    status: tuple
-    a_step_ms: float
-    y_step_ms: float
-    fallbacks: Mapping[str, int] = field(default_factory=dict)
-    n_frames: int = 0
-    y_qp_ms: float = 0.0
-    source: object = field(default=None, repr=False, compare=False)
-    worker_ms: float = 0.0
-
-    def state_outputs(self, lag_frames: int = 0):
-        """``theta_p`` and ``theta`` [rad] at frames ``k - 1`` and ``k``, for a controller's state.
-
-        ``lag_frames`` 0: from the estimates at frames ``k - 1`` and ``k`` (the paper:
-        ``theta_p = y1 + y2``, ``theta = y2``) when both were measured; otherwise
-        (a frame not seen) the state is recovered at the latest consecutive pair of
-        measured frames and predicted to ``k`` through the estimated model with the
-        elevator inputs applied. ``L > 0``: recovered at ``k - L`` (pinned by model
-        residuals on both sides) and predicted to ``k``, else as for 0.
-
-        Returns
-        -------
-        (theta_p, theta, how) : ((float, float), (float, float), str), or None
-            ``how`` is ``estimated``, ``lagged`` or ``propagated``; None when there
-            is no usable estimate or no consecutive measured pair to start from.
-        """
-        if not self.ok or self.y_hat is None or self.params is None:
-            return None
-        if lag_frames > 0:
-            lagged = self.source.predicted_state_outputs(self.k, self.params, lag=lag_frames)
-            if lagged is not None:
-                return lagged[0], lagged[1], "lagged"
-        if tuple(self.y_hat_frames) == (self.k - 1, self.k):
-            (y1a, y2a, _za), (y1b, y2b, _zb) = self.y_hat
-            return (y1a + y2a, y1b + y2b), (y2a, y2b), "estimated"
-        propagated = self.source.predicted_state_outputs(self.k, self.params)
-        if propagated is None:
-            return None
-        return propagated[0], propagated[1], "propagated"
 
 
 def predict_state_outputs(frames: np.ndarray, Y: np.ndarray, u: np.ndarray, tau: float, k: int,

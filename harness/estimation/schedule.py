@@ -24,8 +24,8 @@ from concurrent.futures import Future, ThreadPoolExecutor
 
 import numpy as np
 
-from harness.estimation.estimator import Estimate, predict_state_outputs
-from harness.interfaces import member
+from harness.estimation.estimator import predict_state_outputs
+from harness.interfaces import Estimate, member
 
 #: the fitted frames an update keeps for the control path's state prediction (the estimator's
 #: state_lag_frames are at most 500)

@@ -16,10 +16,8 @@ import time
 from dataclasses import dataclass, field
 
 from harness.config import PlantState
-from harness.estimation.estimator import Estimate
 from harness.experiment.supervisor import Phase, Supervisor
-from harness.interfaces import Interval, Observation, RunContext, member
-from harness.vision.detector import NotSeen, Why
+from harness.interfaces import Estimate, Interval, NotSeen, Observation, RunContext, Why, member
 
 
 @dataclass

@@ -11,7 +11,7 @@ import math
 import sys
 
 from harness.config import PARAM_KEYS
-from harness.vision.detector import NotSeen
+from harness.interfaces import NotSeen
 from harness.vision.measurement import interval_columns
 
 _NAN = float("nan")

@@ -52,7 +52,7 @@ from dataclasses import dataclass
 
 from harness.config import PlantState
 from harness.settings import Settings, setting
-from harness.vision.detector import NotSeen, Why
+from harness.interfaces import NotSeen, Why
 
 #: tolerance of time comparisons [s] (frame times are multiples of tau)
 T_EPS = 1e-9

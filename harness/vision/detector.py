@@ -43,9 +43,8 @@ bounded from the image as well (see :func:`_roll_interval`).
 
 from __future__ import annotations
 
-import enum
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from types import SimpleNamespace
 
 import cv2
@@ -54,6 +53,7 @@ import numpy as np
 from harness.config import RunwayConfig
 from harness.settings import Settings
 from harness.vision.camera import CameraConfig
+from harness.interfaces import Detection, NotSeen, Why  # noqa: F401  (the contract's types)
 
 #: near-edge slope |dv/du| beyond which the row selection is not valid (~14 deg roll)
 MAX_NEAR_SLOPE = 0.25
@@ -93,87 +93,10 @@ def side_margins(k):
 _ROUND = 0.51
 
 
-class Why(enum.Enum):
-    """Why a frame gave no detection (the supervisor acts on these, never on text)."""
-
-    #: no runway pixel in the image
-    OUT_OF_VIEW = "out_of_view"
-    #: the runway's beginning is below the image's bottom row
-    BEGINNING_BELOW_IMAGE = "beginning_below_image"
-    #: the runway's beginning no longer fits in the image width (§VII: the MPC disengages)
-    BEGINNING_BEYOND_WIDTH = "beginning_beyond_width"
-    #: grey levels or a shape the rasterizer cannot produce (noise, salt, blur)
-    IMAGE_CORRUPT = "image_corrupt"
-    #: an occluder's edge, or a width the known runway size rules out
-    OCCLUDED = "occluded"
-    #: the marker bar is missing or cut by the image border
-    MARKER_NOT_VISIBLE = "marker_not_visible"
-    #: the lit pixels do not bound the geometry soundly (too few rows, crooked edges, ...)
-    GEOMETRY_UNBOUNDED = "geometry_unbounded"
-    #: a frame delivered again with an old capture stamp
-    STALE_FRAME = "stale_frame"
 
 
-@dataclass(frozen=True)
-class NotSeen:
-    """No detection: ``why`` for the code that acts on it, ``reason`` for people."""
-
-    why: Why
-    reason: str
 
 
-@dataclass(frozen=True)
-class Detection:
-    """Sound intervals on image quantities of one frame.
-
-    Angles in radians (vertical angle from the longitudinal axis, negative
-    below), widths in pixels along image rows.
-
-    Attributes
-    ----------
-    phi_b_lo, phi_b_hi : row angle of the runway beginning's centre point.
-    wb_lo, wb_hi : runway width (between the side edges) along the image row
-        through the beginning's centre point.
-    wbp_lo, wbp_hi : width along row ``wbp_row`` (the first full row above the
-        beginning).
-    phi_e_lo, phi_e_hi, we_lo, we_hi : the same at the marker bar's centre point.
-    rows, row_w_lo, row_w_hi : every full runway row and its width interval
-        (the multi-row bound of theta uses them).
-    roll_lo, roll_hi : camera roll [rad].
-    uv_v_lo, uv_v_hi : box (u, v) of the vanishing point of the runway direction.
-    corner_l_lo, corner_l_hi, corner_r_lo, corner_r_hi : boxes (u, v) of the two
-        near corners of the runway (left/right in the image).
-    """
-
-    phi_b_lo: float
-    phi_b_hi: float
-    wb_lo: float
-    wb_hi: float
-    wbp_lo: float
-    wbp_hi: float
-    wbp_row: int
-    phi_e_lo: float
-    phi_e_hi: float
-    we_lo: float
-    we_hi: float
-    rows: np.ndarray = field(repr=False)
-    row_w_lo: np.ndarray = field(repr=False)
-    row_w_hi: np.ndarray = field(repr=False)
-    roll_lo: float = 0.0
-    roll_hi: float = 0.0
-    uv_v_lo: tuple = (0.0, 0.0)
-    uv_v_hi: tuple = (0.0, 0.0)
-    corner_l_lo: tuple = (0.0, 0.0)
-    corner_l_hi: tuple = (0.0, 0.0)
-    corner_r_lo: tuple = (0.0, 0.0)
-    corner_r_hi: tuple = (0.0, 0.0)
-    marker_rows: tuple = (0, 0)
-    #: the near edge (runway beginning): columns, bounds on its row there, and
-    #: its pixel slope dv/du (the measurement model locates the centre on it)
-    near_cols: np.ndarray = field(default=None, repr=False)
-    near_v_lo: np.ndarray = field(default=None, repr=False)
-    near_v_hi: np.ndarray = field(default=None, repr=False)
-    near_slope: tuple = (0.0, 0.0)
 
 
 # ---------------------------------------------------------------------------
