@@ -1,4 +1,4 @@
-# headwind5 with every one of the paper's own choices (issue #18's paper mode): the
+# headwind5 with every one of the paper's own choices (paper mode): the
 # paper's MPC of headwind5-paper-mpc, and
 # the unweighted cost of eq. (4), theta from the two rows w_b' and w_e of eq. (13),
 # a hard terminal constraint and a fixed horizon H = 150, the camera at the CG

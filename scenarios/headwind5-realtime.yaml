@@ -1,4 +1,4 @@
-# headwind5 (the landing controller) in its real-time setting (issue #17; README, "Per-frame
+# headwind5 (the landing controller) in its real-time setting (README, "Per-frame
 # cost"): the bounded-cost estimator, a 100-frame window at 3 iterations per frame, and the
 # landing MPC's cheaper QP: the plan's input held over 10-frame blocks after its first 5
 # frames, the soft rows on every 3rd plan frame, the condensed form (about 120 variables

@@ -28,8 +28,8 @@ tracked through pitch, elevator positive = nose down, degrees from trim::
                (``flare.elevator_limit_deg``) in the direction of the error
 
 The pitch loop's integral winds on while the loop clips the elevator at its limit (26 of 60
-flyable quantized and 14 of 60 flyable oracle envelope flares in session 11's count). Stopping
-it there (``elevator_anti_windup``, session 12) landed the same runs and touched down harder
+flyable quantized and 14 of 60 flyable oracle envelope flares in one count of the envelope). Stopping
+it there (``elevator_anti_windup``) landed the same runs and touched down harder
 where the flare needs its full effort: in a steep arrival (oracle p0019, -6 m/s of sink at
 take-over) the wound integral holds full nose-up while the pitch is still rising to its
 command, and the stopped one lets the elevator back off (2.18 against 0.95 m/s at touchdown).

@@ -80,7 +80,7 @@ rate it quiets ``theta_v = (P(k-1) - P(k)) / tau``, whose error is the time to g
 frame-to-frame error of ``theta_p`` over ``tau``: tens of degrees rms far out (replays of
 logged envelope runs).
 
-Cheaper QPs (issue #17; both off by default): ``move_block_frames`` L > 1 holds the plan's
+Cheaper QPs (for the per-frame cost; both off by default): ``move_block_frames`` L > 1 holds the plan's
 input over blocks of L frames after its first ``move_free_frames`` (the input-change cost is
 then from block to block, the input offset cost weighs each block by its length);
 ``soft_row_frames`` S > 1 puts the soft rows on every S-th plan frame from the first (and the

@@ -48,8 +48,8 @@ def cpu_description(cpuinfo: str | None) -> str:
 
     The libraries' vectorized kernels (OpenBLAS picks one per processor at start-up) round
     differently on different processors, and a closed loop amplifies a last-bit difference:
-    the same scenario and code gave other envelope runs on session 12's AMD EPYC than on the
-    machine of the committed sweeps, with every numpy 2.4, scipy, clarabel and opencv release
+    the same scenario and code gave other envelope runs on an AMD EPYC without AVX-512 than on
+    the machine of the committed sweeps, with every numpy 2.4, scipy, clarabel and opencv release
     tried, so a run folder names its processor."""
     fields: dict[str, str] = {}
     for line in (cpuinfo or "").splitlines():

@@ -111,7 +111,7 @@ class EstimatorSection(Settings):
 class ControllerSection(Settings):
     ROLE = "controller"
     kind: str = setting("landing_mpc", doc=(
-        "`landing_mpc` (tracks the slope to the flare, issue #16), `paper_mpc` (§VI, the paper's) "
+        "`landing_mpc` (tracks the slope to the flare), `paper_mpc` (§VI, the paper's) "
         "or 'module:Class'"))
     engage_s: float = setting(3.0, unit="s", lo=0, doc="the controller takes over from the excitation")
     elevator_limit_deg: float = setting(12.0, unit="deg", lo=0, lo_open=True, hi=30,

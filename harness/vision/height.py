@@ -1,4 +1,4 @@
-r"""Camera height above the runway from the runway's side edges (issue #16, flare).
+r"""Camera height above the runway from the runway's side edges (for the flare).
 
 Used in the flare, when the runway's beginning may be out of the image: only
 rows where both side edges are inside the image are read, with the

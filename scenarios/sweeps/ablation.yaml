@@ -3,7 +3,7 @@
 # (points 2-7: the interval-weighted cost, theta from all rows, a soft terminal
 # constraint, the shrinking horizon, the camera 1.9 m ahead of the CG (c172p.yaml) with its signals
 # moved to the CG, ground effect), then all of them (the last point: headwind5-paper-mpc's
-# settings, headwind5's before session 15); each for the quantized and the basic estimator over 20 seeded random
+# settings, headwind5's before the landing controller); each for the quantized and the basic estimator over 20 seeded random
 # step excitations (excitation.random). scripts/ablation_table.py turns summary.csv
 # into the table (success: landed or tracked, Wilson 95 % intervals, glide-slope
 # error median and p90); `make report` runs it. The camera is switched by

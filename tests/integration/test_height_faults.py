@@ -64,7 +64,7 @@ def test_a_strict_bound_refuses_grey_levels_the_rasterizer_cannot_produce(faults
 
 def test_without_the_blur_margin_the_bound_misses():
     """The robust margin is what keeps a blurred image's bound sound (the loop passed
-    none before session 15: 504 of 521 frames of a blurred headwind5 run missed)."""
+    none before the robust bound: 504 of 521 frames of a blurred headwind5 run missed)."""
     bounds = _bounds(FaultsConfig(blur_px=0.7, robust_detector=True), 200, 25,
                      tolerance=ImageTolerance(True, True, 0.0))
     assert len(_misses(bounds)) >= 3           # 6 of these 200 poses

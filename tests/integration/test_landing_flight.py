@@ -1,4 +1,4 @@
-"""Whole flights of the landing work (issue #16): the headline run and the true-state
+"""Whole flights of the landing work: the headline run and the true-state
 reference flights that show the envelope's physical edge. Kept apart from the unit tests
 of tests/unit/control/test_landing.py so that mutation testing (make mutate) can leave these out."""
 
@@ -10,7 +10,7 @@ import harness
 
 
 def test_headwind5_lands_on_the_camera_alone():
-    """The headline (issue #16 goals at the paper's point), on the quantized estimator."""
+    """The headline (the landing goals at the paper's point), on the quantized estimator."""
     run = harness.run(harness.load_scenario("headwind5"))
     s, ts = run.summary, run.timeseries
     assert s["outcome"] == "landed" and s["first_contact"] == "main", s["outcome_reason"]

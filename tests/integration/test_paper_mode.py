@@ -1,4 +1,4 @@
-"""Paper mode (issue #18): the shipped paper scenarios hold the paper's own choices, whatever the
+"""Paper mode: the shipped paper scenarios hold the paper's own choices, whatever the
 defaults, and the linear one flies them (sound intervals, H = 150 every frame)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""research.landing_goals: issue #16's headwind5 goals read from runs, and the
+"""research.landing_goals: headwind5's landing goals read from runs, and the
 report's before-and-after section built on it."""
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Unit tests of harness.control.flare against its docstring's formulas (issue #19).
+"""Unit tests of harness.control.flare against its docstring's formulas.
 
 The flights (tests/integration/test_landing_flight.py) show that the flare lands; these
 check each formula of the module docstring on its own, with a reference

@@ -1,4 +1,4 @@
-"""The landing controller, the flare and the MPC state after a missed frame (issue #16)."""
+"""The landing controller, the flare and the MPC state after a missed frame."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Move blocking and thinned soft rows in the landing MPC (issue #17: a cheaper QP).
+"""Move blocking and thinned soft rows in the landing MPC (a cheaper QP).
 
 ``move_block_frames`` holds the plan's input over blocks of frames, ``soft_row_frames`` puts
 the soft rows on every S-th plan frame only. The sparse and the condensed problems implement

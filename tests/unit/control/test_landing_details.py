@@ -1,4 +1,4 @@
-"""Details of harness.control.landing_mpc (issue #19, mutation testing).
+"""Details of harness.control.landing_mpc (mutation testing).
 
 The sparse and the condensed problems are independent builds of the one QP of
 the module docstring (test_landing.py checks them equal at the defaults). Here

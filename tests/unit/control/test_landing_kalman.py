@@ -1,4 +1,4 @@
-"""The landing MPC's Kalman state filter (``kalman_theta_noise_deg``, issue #16), against
+"""The landing MPC's Kalman state filter (``kalman_theta_noise_deg``), against
 stepping the paper's model itself (:func:`harness.estimation.model.step_state`)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The landing MPC's two smoothing options (issue #16): the low-passed model
+"""The landing MPC's two smoothing options: the low-passed model
 (``param_smoothing_s``) and the state from a local quadratic
 (``state_smoothing_frames``), against independent computations."""
 

@@ -1,4 +1,4 @@
-"""Details of harness.control.mpc that the closed-loop tests cannot see (issue #19).
+"""Details of harness.control.mpc that the closed-loop tests cannot see.
 
 The terminal rows are checked against the ORIGINAL LTV model of §VI (simulated
 in tests/unit/control/test_mpc.py, not through the transform): for any inputs u, the scaled

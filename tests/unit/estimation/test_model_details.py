@@ -1,4 +1,4 @@
-"""Details of harness.estimation.model the cross-checks of test_model.py leave open (issue #19).
+"""Details of harness.estimation.model the cross-checks of test_model.py leave open.
 
 Each test here was written against a surviving mutant (tests/MUTANTS.md): the
 cost's weights and offset form, error messages, float64 evaluation of

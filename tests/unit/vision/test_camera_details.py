@@ -1,4 +1,4 @@
-"""Details of harness.vision.camera (issue #19, mutation testing).
+"""Details of harness.vision.camera (mutation testing).
 
 :func:`split_at_rows` against a per-edge reference written from its docstring
 (insert a vertex wherever an edge crosses an integer row, exactly on that row;

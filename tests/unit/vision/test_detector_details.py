@@ -1,4 +1,4 @@
-"""Details of harness.vision.detector (issue #19, mutation testing).
+"""Details of harness.vision.detector (mutation testing).
 
 The row helpers against plain numpy on widths that are and are not a multiple
 of 8 (their fast path reads 8-byte words); ``side_extra`` at integer slopes,

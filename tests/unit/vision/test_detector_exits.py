@@ -1,4 +1,4 @@
-"""Every exit of the detector's stage chain, reached by a frame built for it (issue #19).
+"""Every exit of the detector's stage chain, reached by a frame built for it.
 
 Several exits share a reason word for word (three "too few rows", two "runway
 beginning rows ambiguous", two "runway beginning is not a straight line"), and

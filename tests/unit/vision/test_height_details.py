@@ -1,4 +1,4 @@
-"""Details of harness.vision.height (issue #19, mutation testing).
+"""Details of harness.vision.height (mutation testing).
 
 * Pitch exactly 0: the pitch interval straddles 0, where cos(theta)'s upper
   bound is 1 (not the larger end's cosine); the bound must stay as tight as

@@ -1,4 +1,4 @@
-"""The height bound's exits on frames built to reach them (issue #19).
+"""The height bound's exits on frames built to reach them.
 
 Mutants that weakened the guard on empty side-line and width-line slope intervals
 (``ql``, ``qr``, ``qw``) survived: no rendered flare pose has side edges that are not

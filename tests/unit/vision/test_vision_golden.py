@@ -1,4 +1,4 @@
-"""Pinned outputs of the vision code on fixed poses and faults (issue #19, mutation testing).
+"""Pinned outputs of the vision code on fixed poses and faults (mutation testing).
 
 The containment tests (test_detector*.py, test_height.py, test_soundness.py)
 check that every interval holds the truth and is tight enough; a change that
@@ -83,7 +83,7 @@ def high_poses():
 
 
 #: frames on which a surviving mutant's output differed from the original's (a differential
-#: search over rendered, stretched and occluded frames, tests/MUTANTS.md, session 5); with the
+#: search over rendered, stretched and occluded frames, tests/MUTANTS.md); with the
 #: exit frames of test_detector_exits.py they make the "constructed" key:
 #: (camera, pose (x, y, h, roll, pitch, yaw), modification) as in vision_frames.frame
 DISCRIMINATING = [
