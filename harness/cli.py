@@ -143,12 +143,12 @@ def cmd_compare(args) -> int:
     from harness.experiment.artifacts import compare_runs
 
     from harness.experiment.artifacts import load_run
-    from harness.experiment.safe_read import check_run_folder
+    from harness.experiment.runfolder import RunFolder
 
     if args.out is not None and not args.out.strip():
         raise ScenarioError("--out: empty path (give a folder)")
     for p in args.runs:
-        check_run_folder(p)  # one line for a folder that is no finished run
+        RunFolder(p).check()  # one line for a folder that is no finished run
         try:
             load_run(Path(p))
         except ScenarioError as exc:

@@ -918,12 +918,12 @@ def run_figures(out_dir: Path, rows: list[dict], summary: dict, scenario: Scenar
 
 def load_run(run_dir: Path) -> RunData:
     """Read a run folder (timeseries.csv, summary.json, scenario.yaml)."""
-    from harness.experiment.scenario import load_scenario
+    from harness.experiment.runfolder import RunFolder
 
-    run_dir = Path(run_dir)
-    cols = _columns(storage.read_csv(run_dir / "timeseries.csv"))
-    summary = json.loads((run_dir / "summary.json").read_text())
-    s = load_scenario(run_dir / "scenario.yaml")
+    run = RunFolder(run_dir)
+    cols = _columns(run.columns())
+    summary = run.summary()
+    s = run.scenario()
     return RunData(f"{s.name} / {s.estimator.kind}", cols, summary, s)
 
 

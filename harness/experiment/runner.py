@@ -23,6 +23,7 @@ from harness.experiment import metrics, storage
 from harness.experiment.loop import Components, Pacer, fly
 from harness.experiment.provenance import provenance
 from harness.experiment.recorders import Progress, TimeseriesRecorder
+from harness.experiment.runfolder import RunFolder
 from harness.experiment.scenario import resolved_settings, scenario_to_yaml, settings_kwargs
 from harness.experiment.sections import Scenario
 from harness.experiment.supervisor import Supervisor
@@ -101,15 +102,8 @@ class RunResult:
 
 def open_run(folder) -> RunResult:
     """Read a run folder (scenario.yaml, summary.json, timeseries.csv) back."""
-    import pandas as pd
-
-    from harness.experiment.scenario import load_scenario
-
-    folder = Path(folder)
-    s = load_scenario(folder / "scenario.yaml")
-    summary = json.loads((folder / "summary.json").read_text())
-    frame = pd.read_csv(folder / "timeseries.csv", keep_default_na=False, na_values=["nan", ""])
-    return RunResult(s, summary, folder=folder, _frame=frame)
+    run = RunFolder(folder)
+    return RunResult(run.scenario(), run.summary(), folder=run.path, _frame=run.frame())
 
 
 def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None,
@@ -290,11 +284,11 @@ def execute(s: Scenario, out_dir: Path, progress: bool = False, video: bool = Fa
     leaves its folder marked failed (``.failed``), and a run into a folder so marked
     replaces what it holds."""
     out_dir = Path(out_dir)
-    claim = storage.claim_run_dir(out_dir)  # atomic: of two runs into one folder, one loses here
+    claim = RunFolder(out_dir).claim()  # atomic: of two runs into one folder, one loses here
     try:
         return _execute_claimed(s, out_dir, progress, video, figures, where, realtime)
     except BaseException as exc:
-        storage.mark_failed(out_dir, exc)   # what it holds is incomplete; a rerun replaces it
+        RunFolder(out_dir).mark_failed(exc)   # what it holds is incomplete; a rerun replaces it
         raise
     finally:
         claim.release()
@@ -312,7 +306,8 @@ def with_plugin_dirs(s: Scenario) -> Scenario:
 
 def _execute_claimed(s: Scenario, out_dir: Path, progress: bool, video: bool, figures: bool,
                      where, realtime: bool = False) -> RunResult:
-    storage.write_text_atomic(out_dir / "scenario.yaml", scenario_to_yaml(with_plugin_dirs(s)))
+    folder = RunFolder(out_dir)
+    folder.write_scenario(scenario_to_yaml(with_plugin_dirs(s)))
     observers = []
     recorder = None
     if video or figures:
@@ -321,8 +316,8 @@ def _execute_claimed(s: Scenario, out_dir: Path, progress: bool, video: bool, fi
         recorder = FrameRecorder(out_dir, s, video=video)
         observers.append(recorder)
     result = fly_scenario(s, observers, progress=progress, where=where, realtime=realtime)
-    storage.write_csv_atomic(out_dir / "timeseries.csv", result.rows)
-    storage.write_csv_atomic(out_dir / "timing.csv", timing_rows(result.timings))
+    folder.write_timeseries(result.rows)
+    folder.write_timing(timing_rows(result.timings))
     summary = result.summary
     if recorder is not None:
         recorder.close()
@@ -333,7 +328,7 @@ def _execute_claimed(s: Scenario, out_dir: Path, progress: bool, video: bool, fi
                 run_figures(out_dir, result.rows, summary, s)
             except Exception as exc:  # figures must never lose a run's data
                 summary.setdefault("warnings", []).append(f"figures failed: {exc}")
-    storage.write_text_atomic(out_dir / "summary.json", summary_json(summary))
+    folder.write_summary(summary_json(summary))
     result.folder = out_dir
     return result
 

@@ -57,7 +57,7 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from harness.experiment import storage
+from harness.experiment import runfolder, storage
 from harness.experiment.limits import MAX_SUMMARY_BYTES, MAX_SWEEP_POINTS
 from harness.experiment.sweep_plan import (DEFAULT_PANEL_KEY, DEFAULT_X_KEY, DEFAULT_Y_KEY, FAILED, OK,  # noqa: F401
                                            SweepPlan, SweepPoint, _flatten, _lookup, axis_value)
@@ -263,7 +263,7 @@ def execute_run(task: dict) -> None:
 
 
 #: a finished run of the runner holds these, and its summary these keys (see run_is_complete)
-execute_run.run_files = ("scenario.yaml", "timeseries.csv", "timing.csv", "summary.json")
+execute_run.run_files = runfolder.FILES
 execute_run.summary_keys = ("scenario", "seed", "outcome", "frames")
 
 
@@ -292,10 +292,8 @@ def _resolve_ref(ref: str):
 
 def read_summary(run_dir: Path):
     """A completed run's summary.json as a dict, or None if absent or unreadable."""
-    from harness.experiment.safe_read import read_text_bounded
-
     try:
-        data = json.loads(read_text_bounded(Path(run_dir) / "summary.json", MAX_SUMMARY_BYTES))
+        data = runfolder.RunFolder(run_dir).summary(limit_bytes=MAX_SUMMARY_BYTES)
     except (OSError, ValueError, RecursionError):  # ScenarioError is a ValueError
         return None
     return data if isinstance(data, dict) else None
@@ -303,7 +301,7 @@ def read_summary(run_dir: Path):
 
 #: what a run function's run folder holds when it finished (``run_files``,
 #: ``summary_keys`` attributes of the run function; these for one without them)
-DEFAULT_RUN_FILES = ("summary.json",)
+DEFAULT_RUN_FILES = (runfolder.SUMMARY,)
 DEFAULT_SUMMARY_KEYS = ("outcome",)
 
 
@@ -312,7 +310,7 @@ def run_is_complete(run_dir: Path, files=DEFAULT_RUN_FILES, keys=DEFAULT_SUMMARY
     every file it should hold is a regular file, and summary.json parses to
     a mapping with every required key. Otherwise None."""
     run_dir = Path(run_dir)
-    if os.path.lexists(run_dir / storage.CLAIM_NAME):
+    if runfolder.RunFolder(run_dir).claimed:
         return None
     if not all((run_dir / name).is_file() for name in files):
         return None
@@ -331,7 +329,7 @@ def _completion_rule(run_fn) -> tuple[tuple, tuple]:
             fn = None
     files = tuple(getattr(fn, "run_files", DEFAULT_RUN_FILES))
     keys = tuple(getattr(fn, "summary_keys", DEFAULT_SUMMARY_KEYS))
-    return (files if "summary.json" in files else files + ("summary.json",)), keys
+    return (files if runfolder.SUMMARY in files else files + (runfolder.SUMMARY,)), keys
 
 
 def run_isolated(task: dict, run_fn_ref: str, timeout_s: float, cancel: threading.Event | None = None) -> dict:
