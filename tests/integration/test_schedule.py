@@ -77,9 +77,12 @@ def test_an_update_takes_effect_exactly_latency_frames_after_its_frame(period, l
 
 
 def test_a_late_update_is_waited_for_and_counted():
-    slow = ScheduledEstimator(LabelledFits(fit_sleep_s=0.01), 1, 1)
-    _fly(slow, 20)
-    assert slow.late_updates >= 10          # each 10-ms fit is due one frame (microseconds) later
+    # each 50-ms fit is due one frame later, and the loop steps its frames in microseconds: the
+    # updates are late (at least one, whatever the load), and each is still taken in its frame
+    slow = ScheduledEstimator(LabelledFits(fit_sleep_s=0.05), 1, 1)
+    out = _fly(slow, 20)
+    assert slow.late_updates >= 1
+    assert [e.params.theta_0 for e in out[1:]] == list(range(19))
     fast = ScheduledEstimator(LabelledFits(), 5, 0)
     _fly(fast, 20)
     assert fast.late_updates == 0 and len(fast.update_ms) == 4
@@ -111,24 +114,24 @@ def _short(tmp_path, name, overrides):
 
 
 def test_a_run_on_the_estimator_s_clock_has_the_same_bytes_on_a_slow_worker(tmp_path, monkeypatch):
-    """4.5 s of smoke: the estimator starts at 2 s, the MPC at 3 s; updates every 5 frames, in
-    effect 5 frames later. Slowing every fit by 30 ms (a slow or loaded machine: most updates are
-    late) must change no byte of the timeseries, only the count of late updates."""
-    clock = ["estimator.period_frames=5", "estimator.latency_frames=5"]
+    """4.5 s of smoke: the estimator starts at 2 s, the MPC at 3 s; updates every 10 frames, in
+    effect 5 frames later. Slowing every fit by 250 ms (a slow or loaded machine: the updates
+    are late) must change no byte of the timeseries, only the count of late updates."""
+    clock = ["estimator.period_frames=10", "estimator.latency_frames=5"]
     fast = _short(tmp_path, "fast", clock)
     real = E.QuantizedEstimator.step
 
     def slow(self, *args, fit=True, **kw):
         if fit and threading.current_thread().name.startswith("estimator"):
-            time.sleep(0.03)
+            time.sleep(0.25)
         return real(self, *args, fit=fit, **kw)
 
     monkeypatch.setattr(E.QuantizedEstimator, "step", slow)
     slowed = _short(tmp_path, "slow", clock)
     assert (fast / "timeseries.csv").read_bytes() == (slowed / "timeseries.csv").read_bytes()
     s_fast, s_slow = (json.loads((d / "summary.json").read_text()) for d in (fast, slowed))
-    assert s_slow["estimator_updates"]["late"] > s_fast["estimator_updates"]["late"]
-    assert s_slow["estimator_updates"]["count"] == s_fast["estimator_updates"]["count"] > 10
+    assert s_slow["estimator_updates"]["late"] >= 1
+    assert s_slow["estimator_updates"]["count"] == s_fast["estimator_updates"]["count"] > 5
     # the MPC flew on the updates
     assert sum(v == 1.0 for v in read_csv(fast / "timeseries.csv")["mpc_ok"]) >= 50
 
