@@ -91,8 +91,8 @@ class Tolerance:
 #: per-column tolerances, first match wins (fnmatch patterns). Measured with the forced
 #: replay of every golden run under other BLAS kernels (``OPENBLAS_CORETYPE`` Nehalem,
 #: Sandybridge, Prescott; numpy without its AVX2 kernels and OpenCV without AVX changed no
-#: byte): every difference is at most 1/100 of its tolerance (``--measure`` prints the
-#: share used), and a 1 % change of a landing-MPC weight or 0.01 px more interval margin
+#: byte): every difference is at most 1/100 of its tolerance, 1/30 for the paper MPC's command
+#: near its elevator limit (its Golden's own tolerance; ``--measure`` prints the share used), and a 1 % change of a landing-MPC weight or 0.01 px more interval margin
 #: moves its column by at least 50 tolerances (test_golden.py).
 TOLERANCES: dict[str, Tolerance] = {
     # the plant's state and the truth: the same commands give the same physics
