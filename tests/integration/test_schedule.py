@@ -221,3 +221,22 @@ def test_a_sweep_plans_its_cores_from_its_points(tmp_path):
     assert sw.cores_per_run(sw.plan_sweep(f)) == 2
     f.write_text("base: smoke\ngrid:\n  estimator.period_frames: [1, 4]\n")
     assert sw.cores_per_run(sw.plan_sweep(f)) == 1
+
+
+def test_runs_on_the_estimator_s_clock_have_the_same_bytes_on_one_and_two_sweep_workers(tmp_path):
+    """Two short runs (3.6 s: updates from 2 s, the MPC from 3 s; the estimator on its own clock, on a worker thread) flown by a
+    sweep of one worker and of two (two runs at once, each with its estimator's thread: the
+    machine oversubscribed on purpose) give the same bytes."""
+    from harness.experiment import sweep as sw
+
+    f = tmp_path / "clock.yaml"
+    f.write_text("base: smoke\nname: clock\ngrid:\n  wind.headwind_mps: [3.0, 5.0]\n"
+                 "points:\n  - {estimator.period_frames: 5, estimator.latency_frames: 5, stop.max_time_s: 3.6}\n")
+    plan = sw.plan_sweep(f)
+    assert sw.cores_per_run(plan) == 2
+    one = sw.sweep(plan, tmp_path / "one", workers=1, progress=False)
+    two = sw.sweep(plan, tmp_path / "two", workers=2, progress=False)
+    assert one.n_ok == two.n_ok == 2
+    for p in plan.points:
+        a, b = (tmp_path / d / "runs" / p.run_id / "timeseries.csv" for d in ("one", "two"))
+        assert a.read_bytes() == b.read_bytes(), p.run_id
