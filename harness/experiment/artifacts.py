@@ -16,7 +16,10 @@ Files written into a run folder
     (linear plant), MPC engagement as a vertical dotted line;
 ``trajectory.png``
     the path against the glide slope, the height above the slope, and the
-    longitudinal state, elevator and airspeed against time, phases shaded.
+    longitudinal state, elevator and airspeed against time, phases shaded;
+``timing.png``
+    each frame's compute by stage against the frame period: the control path, the
+    estimator's updates off it (on its own clock) and the deadlines missed (``--realtime``).
 
 Pixel convention
 ----------------
@@ -63,6 +66,7 @@ DPI = 100
 FIG_ESTIMATES = (16.0, 8.0)
 FIG_TRAJECTORY = (16.0, 10.0)
 FIG_CAMERA = (16.0, 8.0)
+FIG_TIMING = (16.0, 6.0)
 #: enlargement of the video frames relative to the camera resolution
 VIDEO_SCALE = 2
 #: codecs tried for the video, in order: (fourcc, file suffix)
@@ -896,9 +900,44 @@ def _title(s: Scenario, summary: dict) -> str:
     return " | ".join(parts)
 
 
-def run_figures(out_dir: Path, rows: list[dict], summary: dict, scenario: Scenario) -> list[Path]:
-    """Write estimates.png and trajectory.png of one run (camera.png comes from
-    :class:`FrameRecorder`). Returns the files written."""
+def figure_timing(timings: list[dict], summary: dict, scenario: Scenario, path: Path, title: str) -> Path:
+    """timing.png: each frame's compute [ms] by stage against the frame period, what runs inside
+    the frame (the control path) apart from the estimator's updates off it, and the frames whose
+    command missed its deadline (``--realtime``)."""
+    fig = Figure(figsize=FIG_TIMING, dpi=DPI, layout="constrained")
+    fig.suptitle(title, fontsize=14)
+    ax = fig.add_subplot(1, 1, 1)
+    tau = scenario.frame_period_s
+    t = np.arange(len(timings)) * tau
+    stage = {k: np.array([1e3 * tm.get(k, 0.0) for tm in timings]) for k in
+             ("render", "detect", "measure", "estimate", "control", "estimate_worker")}
+    image = stage["render"] + stage["detect"] + stage["measure"]
+    layers = [image, stage["estimate"], stage["control"]]
+    ax.stackplot(t, layers, labels=["image pipeline", "estimator (in the frame)", "controller"],
+                 colors=["#8fb3d9", "#f2b872", "#9fd39f"], alpha=0.9)
+    if stage["estimate_worker"].any():
+        worker = stage["estimate_worker"] > 0
+        ax.plot(t[worker], stage["estimate_worker"][worker], "v", color="#c0504d", ms=5,
+                label="estimator update (off the control path, at the frame it takes effect)")
+    ax.axhline(1e3 * tau, color="k", ls="--", lw=1.4, label=f"frame period {1e3 * tau:.0f} ms")
+    rt = summary.get("realtime") or {}
+    for i, k in enumerate(rt.get("missed_frames", ())):
+        ax.axvline(k * tau, color="#c0504d", lw=0.6, alpha=0.5, label="deadline missed" if i == 0 else None)
+    ax.set_xlabel("time t [s]", fontsize=11)
+    ax.set_ylabel("compute per frame [ms]", fontsize=11)
+    ratio, updates = summary.get("control_path_ratio_p99"), summary.get("estimator_updates") or {}
+    facts = [f"control path p99 / image p50 {ratio:.2f}" if ratio is not None else None,
+             f"{updates['late']} of {updates['count']} updates late" if updates.get("count") else None,
+             f"{rt['deadline_misses']} of {rt['frames']} deadlines missed" if rt else None]
+    ax.set_title("; ".join(f for f in facts if f), fontsize=11)
+    ax.legend(loc="upper left", fontsize=9)
+    ax.grid(alpha=0.3)
+    return _save_fig(fig, path)
+
+
+def run_figures(out_dir: Path, rows: list[dict], summary: dict, scenario: Scenario, timings=None) -> list[Path]:
+    """Write estimates.png, trajectory.png and (with ``timings``) timing.png of one run
+    (camera.png comes from :class:`FrameRecorder`). Returns the files written."""
     out_dir = Path(out_dir)
     if not rows:
         return []
@@ -908,6 +947,8 @@ def run_figures(out_dir: Path, rows: list[dict], summary: dict, scenario: Scenar
         figure_estimates([run], out_dir / "estimates.png", f"parameter estimates - {title}"),
         figure_trajectory([run], out_dir / "trajectory.png", f"longitudinal state - {title}"),
     ]
+    if timings:
+        files.append(figure_timing(timings, summary, scenario, out_dir / "timing.png", f"per-frame compute - {title}"))
     if (out_dir / "camera.png").exists():
         files.append(out_dir / "camera.png")
     return files

@@ -129,6 +129,8 @@ class Pacer:
         self.frames = 0
         self.misses = 0
         self.worst_late_s = 0.0
+        #: the frames whose command missed its deadline
+        self.missed_frames: list[int] = []
 
     def start_frame(self, k: int) -> None:
         now = self._clock()
@@ -143,11 +145,13 @@ class Pacer:
         self.frames += 1
         if late > 0:
             self.misses += 1
+            self.missed_frames.append(int(k))
             self.worst_late_s = max(self.worst_late_s, late)
 
     def summary(self) -> dict:
         return {"frames": self.frames, "deadline_misses": self.misses,
-                "worst_late_ms": 1e3 * self.worst_late_s, "frame_period_ms": 1e3 * self.tau}
+                "worst_late_ms": 1e3 * self.worst_late_s, "frame_period_ms": 1e3 * self.tau,
+                "missed_frames": list(self.missed_frames)}
 
 
 def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, observers=(),

@@ -325,7 +325,7 @@ def _execute_claimed(s: Scenario, out_dir: Path, progress: bool, video: bool, fi
             try:
                 from harness.experiment.artifacts import run_figures
 
-                run_figures(out_dir, result.rows, summary, s)
+                run_figures(out_dir, result.rows, summary, s, timings=result.timings)
             except Exception as exc:  # figures must never lose a run's data
                 summary.setdefault("warnings", []).append(f"figures failed: {exc}")
     folder.write_summary(summary_json(summary))

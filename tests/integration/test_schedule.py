@@ -240,3 +240,15 @@ def test_runs_on_the_estimator_s_clock_have_the_same_bytes_on_one_and_two_sweep_
     for p in plan.points:
         a, b = (tmp_path / d / "runs" / p.run_id / "timeseries.csv" for d in ("one", "two"))
         assert a.read_bytes() == b.read_bytes(), p.run_id
+
+
+def test_the_timing_figure_shows_the_clock_and_the_missed_deadlines(tmp_path):
+    from harness.experiment.runner import execute
+
+    s = load_scenario("smoke", ["stop.max_time_s=3.4", "estimator.period_frames=5", "estimator.latency_frames=5"])
+    result = execute(s, tmp_path / "run", figures=True, realtime=True)
+    assert (tmp_path / "run" / "timing.png").stat().st_size > 10_000
+    rt = result.summary["realtime"]
+    assert len(rt["missed_frames"]) == rt["deadline_misses"]
+    assert all(0 <= k < rt["frames"] for k in rt["missed_frames"])
+    assert not result.summary.get("warnings")        # the figures were drawn
