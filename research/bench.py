@@ -592,6 +592,11 @@ def print_case(res) -> None:
           f"({res['active_frames']} estimating or MPC), outcome {res['outcome']}; "
           f"frame_cost_ratio_p99 {res['frame_cost_ratio_p99']:.2f} (fastest of {res['repeats']} repeats; "
           "each repeat: " + ", ".join(f"{v:.2f}" for v in res["ratio_per_repeat"]) + ")")
+    cp, updates = res.get("control_path_ratio_p99"), res.get("estimator_updates") or {}
+    if cp is not None and updates.get("count") is not None:
+        print(f"  estimator on its own clock (every {res['estimator_period_frames']} frames, in effect "
+              f"{res['estimator_latency_frames']} later): control_path_ratio_p99 {cp:.2f}; "
+              f"{updates['late']} of {updates['count']} updates late")
     print(f"  {'stage':<15}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}")
     for key, v in res["stages_ms"].items():
         print(f"  {key:<15}{v['p50']:>9.3f}{v['p99']:>9.3f}{v['max']:>9.3f}")
