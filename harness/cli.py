@@ -7,6 +7,7 @@ problem, no traceback), 1 internal error.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -256,10 +257,7 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        if getattr(args, "no_plugins", False):
-            with registry.no_plugins():
-                code = args.func(args)
-        else:
+        with registry.no_plugins() if getattr(args, "no_plugins", False) else contextlib.nullcontext():
             code = args.func(args)
         sys.stdout.flush()          # a closed pipe surfaces here, not at exit
         return code

@@ -199,6 +199,7 @@ def constructor_types(cls) -> dict[str, type]:
     """The type each keyword argument of ``cls(...)`` is checked against: its annotation when
     that is ``bool``, ``int``, ``float`` or ``str`` (or one of them or None), else the type of
     a plain default (not None)."""
+    import types
     import typing
 
     try:
@@ -214,12 +215,11 @@ def constructor_types(cls) -> dict[str, type]:
         if p.kind not in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY):
             continue
         hint = hints.get(p.name)
-        args = [a for a in typing.get_args(hint) if a is not type(None)]
-        if hint in _CHECKED_TYPES:
+        # ``float | None`` is checked as ``float`` or null (the loader's conversion unwraps it)
+        inner = ([a for a in typing.get_args(hint) if a is not type(None)]
+                 if typing.get_origin(hint) in (typing.Union, types.UnionType) else [hint])
+        if hint is not None and len(inner) == 1 and inner[0] in _CHECKED_TYPES:
             out[p.name] = hint
-        elif typing.get_origin(hint) in (typing.Union, getattr(__import__("types"), "UnionType", None)) \
-                and len(args) == 1 and args[0] in _CHECKED_TYPES:
-            out[p.name] = typing.Optional[args[0]]
         elif hint is None and isinstance(p.default, _CHECKED_TYPES):
             out[p.name] = type(p.default)
     return out

@@ -12,7 +12,7 @@ Sections
    camera figures (the paper's Fig. 2).
 3. The landing at headwind5 before and after (:func:`landing_section`): the paper's MPC
    (``headwind5-paper-mpc``), section 2's ``headwind5`` and ``headwind5-paper`` against
-   issue #16's goals (:mod:`research.landing_goals`), with a comparison figure.
+   the landing goals (:mod:`research.landing_goals`), with a comparison figure.
 4. The estimator's convergence on recorded linear-plant runs (:func:`convergence_section`).
 5. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`, among them
    issue #18's ablation from paper mode (``scenarios/sweeps/ablation*.yaml``,
@@ -275,7 +275,7 @@ LANDING_RUNS = (("headwind5-paper-mpc", "before: the paper's MPC"), ("headwind5"
 
 def landing_section(runs: Runs, fig_dir: Path) -> list[str]:
     """Section 3: headwind5 before (the paper's MPC) and after (``landing_mpc`` and the
-    ``exp_sink`` flare, section 2's run), with paper mode alongside: issue #16's goals table
+    ``exp_sink`` flare, section 2's run), with paper mode alongside: the landing goals table
     and figure."""
     from harness.experiment.artifacts import figure_landing, load_run
     from research.landing_goals import goal_table

@@ -45,8 +45,8 @@ class FittedFrames:
     def predicted_state_outputs(self, k: int, params, lag: int | None = None):
         """As :meth:`harness.estimation.estimator.QuantizedEstimator.predicted_state_outputs`,
         from this update's fitted frames."""
-        return predict_state_outputs(self.frames, self.Y, np.asarray(self.inputs_rad[:k], dtype=float),
-                                     self.tau, k, params, lag)
+        # the inputs are read by index up to k - 1 (the loop has appended them by frame k)
+        return predict_state_outputs(self.frames, self.Y, self.inputs_rad, self.tau, k, params, lag)
 
 
 @dataclasses.dataclass
@@ -105,7 +105,7 @@ class ScheduledEstimator:
         if self._pool is None:
             est = self._call(args, fit)
             if fit:
-                self._take(est, est.a_step_ms + est.y_step_ms)
+                self._take(est)
         else:
             future = self._pool.submit(self._call, args, fit)
             if fit:
@@ -114,8 +114,7 @@ class ScheduledEstimator:
                 update = self._pending.popleft()
                 if not update.future.done():
                     self.late_updates += 1
-                est = update.future.result()      # waits when late; re-raises the worker's error
-                self._take(est, est.a_step_ms + est.y_step_ms)
+                self._take(update.future.result())      # waits when late; re-raises the worker's error
         return self._in_effect(k)
 
     def close(self) -> None:
@@ -148,11 +147,13 @@ class ScheduledEstimator:
         frames, Y = fitted(KEPT_FRAMES)
         return dataclasses.replace(est, source=FittedFrames(frames, Y, self._inputs, self._tau))
 
-    def _take(self, est: Estimate, compute_ms: float) -> None:
+    def _take(self, est: Estimate) -> None:
+        """``est`` takes effect: the estimate in effect from this frame on."""
+        compute_ms = est.a_step_ms + est.y_step_ms
         if est.iterations > 0:       # a fit ran (not: still collecting, or no new frame)
-            self.update_ms.append(float(compute_ms))
+            self.update_ms.append(compute_ms)
         self._current = est
-        self._worker_ms_now = float(compute_ms) if self._pool is not None else 0.0
+        self._worker_ms_now = compute_ms if self._pool is not None else 0.0
 
     def _in_effect(self, k: int) -> Estimate:
         worker_ms, self._worker_ms_now = self._worker_ms_now, 0.0

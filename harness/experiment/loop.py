@@ -127,7 +127,6 @@ class Pacer:
         self.tau, self._clock, self._sleep = float(frame_period_s), clock, sleep
         self._t0 = None
         self.frames = 0
-        self.misses = 0
         self.worst_late_s = 0.0
         #: the frames whose command missed its deadline
         self.missed_frames: list[int] = []
@@ -144,12 +143,11 @@ class Pacer:
         late = self._clock() - (self._t0 + (k + 1) * self.tau)
         self.frames += 1
         if late > 0:
-            self.misses += 1
             self.missed_frames.append(int(k))
             self.worst_late_s = max(self.worst_late_s, late)
 
     def summary(self) -> dict:
-        return {"frames": self.frames, "deadline_misses": self.misses,
+        return {"frames": self.frames, "deadline_misses": len(self.missed_frames),
                 "worst_late_ms": 1e3 * self.worst_late_s, "frame_period_ms": 1e3 * self.tau,
                 "missed_frames": list(self.missed_frames)}
 

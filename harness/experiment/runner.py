@@ -119,7 +119,7 @@ def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None,
     ctx = context_for(s, trim_elevator_deg=member("plant", plant, "trim_elevator_deg"))
     camera, detector = make_component(s.camera, where), make_component(s.detector, where)
     estimator, controller = make_component(s.estimator, where), make_component(s.controller, where)
-    if (s.estimator.period_frames, s.estimator.latency_frames) != (1, 0):
+    if s.estimator.on_own_clock:
         estimator = ScheduledEstimator(estimator, s.estimator.period_frames, s.estimator.latency_frames)
     flare = make_component(s.flare, where)
     flare = flare if member("flare", flare, "active") else None

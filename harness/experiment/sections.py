@@ -106,6 +106,17 @@ class EstimatorSection(Settings):
         ">= 1: on a worker thread, off the control path; the same bytes on any machine)"))
     settings: Any = None
 
+    @property
+    def on_own_clock(self) -> bool:
+        """The fits run on the estimator's own clock (:mod:`harness.estimation.schedule`)."""
+        return (self.period_frames, self.latency_frames) != (1, 0)
+
+
+def run_cores(latency_frames: int) -> int:
+    """The CPU cores a run keeps busy: the loop, and the estimator's worker thread when its
+    fits take effect later than their own frame (``estimator.latency_frames >= 1``)."""
+    return 2 if latency_frames >= 1 else 1
+
 
 @dataclass(frozen=True)
 class ControllerSection(Settings):
@@ -180,9 +191,8 @@ class Scenario(Settings):
 
     @property
     def cores(self) -> int:
-        """The CPU cores a run of this scenario keeps busy: the loop, and the estimator's
-        worker thread when it runs on its own clock (``estimator.latency_frames >= 1``)."""
-        return 2 if self.estimator.latency_frames >= 1 else 1
+        """The CPU cores a run of this scenario keeps busy (:func:`run_cores`)."""
+        return run_cores(self.estimator.latency_frames)
 
     @property
     def steps_per_frame(self) -> int:
@@ -239,7 +249,7 @@ class Scenario(Settings):
             p.append(f"controller.engage_s: {ctl.engage_s!r} is before estimator.start_s = "
                      f"{self.estimator.start_s!r} (the MPC needs an estimate)")
         est = self.estimator
-        if (est.period_frames, est.latency_frames) != (1, 0) and not _fits_on_request(est.kind):
+        if est.on_own_clock and not _fits_on_request(est.kind):
             p.append(f"estimator.period_frames: the estimator {describe(est.kind)} cannot run on its own clock "
                      "(its step takes no fit argument); keep period_frames 1 and latency_frames 0")
         ex = self.excitation

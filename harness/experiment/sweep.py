@@ -951,10 +951,9 @@ def cap_workers(workers, cores_per_run: int = 1) -> int:
 
 def cores_per_run(plan: SweepPlan) -> int:
     """The most cores any run of ``plan`` keeps busy (see ``Scenario.cores``)."""
-    def cores(point) -> int:
-        latency = _lookup(point.resolved, "estimator.latency_frames", 0)
-        return 2 if isinstance(latency, int) and latency >= 1 else 1
-    return max((cores(p) for p in plan.points), default=1)
+    from harness.experiment.sections import run_cores
+
+    return max((run_cores(_lookup(p.resolved, "estimator.latency_frames", 0)) for p in plan.points), default=1)
 
 
 def run_sweep(args) -> int:
