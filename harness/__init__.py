@@ -37,7 +37,7 @@ def load_scenario(name_or_path, overrides=None, *, plugins: bool = True):
     harness.errors.ScenarioError
         one line per problem, naming the key and the value.
     """
-    from harness.experiment.scenario import load_scenario as _load
+    from harness.scenario.loader import load_scenario as _load
 
     from harness import registry
 
@@ -61,7 +61,7 @@ def run(scenario, out=None, *, progress: bool = False, figures: bool = True, vid
     RunResult
         ``summary`` (what summary.json holds) and ``timeseries`` (a pandas DataFrame).
     """
-    from harness.experiment.runner import execute, fly_scenario
+    from harness.flight.runner import execute, fly_scenario
 
     if out is None:
         return fly_scenario(scenario, progress=progress, realtime=realtime)
@@ -70,7 +70,7 @@ def run(scenario, out=None, *, progress: bool = False, figures: bool = True, vid
 
 def open_run(folder):
     """Read a run folder back into a :class:`RunResult`."""
-    from harness.experiment.runner import open_run as _open
+    from harness.flight.runner import open_run as _open
 
     return _open(folder)
 
@@ -78,10 +78,10 @@ def open_run(folder):
 def __getattr__(name):
     # the types are imported on first use, so `import harness` stays light
     if name == "Scenario":
-        from harness.experiment.sections import Scenario
+        from harness.scenario.sections import Scenario
         return Scenario
     if name == "RunResult":
-        from harness.experiment.runner import RunResult
+        from harness.flight.runner import RunResult
         return RunResult
     if name in ("Observation", "RunContext"):
         from harness import interfaces

@@ -50,7 +50,7 @@ def _print_problems(exc: ConfigError) -> None:
 
 
 def _load(args):
-    from harness.experiment.scenario import load_scenario
+    from harness.scenario.loader import load_scenario
 
     overrides = list(args.set or [])
     if getattr(args, "seed", None) is not None:
@@ -70,9 +70,9 @@ def cmd_validate(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from harness.experiment.runner import default_run_dir, execute
-    from harness.experiment.scenario import scenario_path
-    from harness.experiment.storage import check_output_dir
+    from harness.flight.runner import default_run_dir, execute
+    from harness.scenario.loader import scenario_path
+    from harness.runfolder.storage import check_output_dir
 
     s = _load(args)
     out = check_output_dir(args.out if args.out is not None else default_run_dir(s))  # before any simulation
@@ -80,7 +80,7 @@ def cmd_run(args) -> int:
         result = execute(s, out, progress=not args.quiet, video=args.video, figures=not args.no_figures,
                          where=scenario_path(args.file).resolve().parent, realtime=args.realtime)
     except BaseException as exc:
-        from harness.experiment.storage import is_failed
+        from harness.runfolder.storage import is_failed
 
         if is_failed(out):
             exc.add_note(FAILED_NOTE)
@@ -135,16 +135,16 @@ def _print_summary(summary: dict, out: Path) -> None:
 
 
 def cmd_sweep(args) -> int:
-    from harness.experiment.sweep import run_sweep
+    from harness.sweep.execute import run_sweep
 
     return run_sweep(args)
 
 
 def cmd_compare(args) -> int:
-    from harness.experiment.artifacts import compare_runs
+    from harness.runfolder.figures import compare_runs
 
-    from harness.experiment.artifacts import load_run
-    from harness.experiment.runfolder import RunFolder
+    from harness.runfolder.figures import load_run
+    from harness.runfolder.folder import RunFolder
 
     if args.out is not None and not args.out.strip():
         raise ScenarioError("--out: empty path (give a folder)")
@@ -178,7 +178,7 @@ def cmd_list(args) -> int:
 
 
 def cmd_keys(args) -> int:
-    from harness.experiment.scenario import key_reference, keys_markdown
+    from harness.scenario.loader import key_reference, keys_markdown
 
     if args.markdown:
         sys.stdout.write(keys_markdown())

@@ -3,7 +3,7 @@
 The world (runway, glide slope, wind, start, airframe, physics step) is read
 by several components, so its settings are declared here, with their units
 and bounds (:func:`harness.settings.setting`); each component declares its
-own settings in its own module. No YAML here (``harness.experiment.scenario``
+own settings in its own module. No YAML here (``harness.scenario.loader``
 parses files). Units are in the field names; angles are radians unless a name
 ends in ``_deg``.
 

@@ -161,6 +161,38 @@ class Observation:
     height_level: Mapping[str, float] | None = None
 
 
+# ------------------------------------------------ a run's phases and outcomes
+# (what each means: harness.flight.supervisor, which decides them)
+
+
+class Phase(enum.StrEnum):
+    """The phase of one frame (``timeseries.csv``'s ``phase`` column)."""
+
+    ACQUIRING = "acquiring"
+    OPEN_LOOP = "open_loop"
+    ESTIMATING = "estimating"
+    MPC = "mpc"
+    DISENGAGED = "disengaged"
+    FLARE = "flare"
+    GROUND = "ground"
+
+
+class Outcome(enum.StrEnum):
+    """How a run ended (``summary.json``'s ``outcome``)."""
+
+    LANDED = "landed"
+    HARD_LANDING = "hard_landing"
+    UNDERSHOOT = "undershoot"
+    NOSE_FIRST = "nose_first"
+    CRASH = "crash"
+    LOST_RUNWAY = "lost_runway"
+    TIMEOUT = "timeout"
+
+
+#: the outcomes that count as a success in sweeps, tables and the report
+SUCCESS_OUTCOMES = (Outcome.LANDED,)
+
+
 # ------------------------------------------------ what crosses a component boundary
 
 

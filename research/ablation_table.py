@@ -31,8 +31,8 @@ from pathlib import Path
 import numpy as np
 
 from harness.config import PARAM_KEYS
-from harness.experiment.storage import write_text_atomic
-from harness.experiment.sweep_figures import rate_text
+from harness.runfolder.storage import write_text_atomic
+from harness.sweep.figures import rate_text
 
 #: paper mode's value of each deviation's key, and the deviation's name
 PAPER = {

@@ -3,7 +3,7 @@
 Flies the scenario (default headwind5: the defaults, the landing MPC) for every estimator
 configuration and start distance, and writes ``bench.json`` with, per case,
 the figure of merit of issue #17, ``frame_cost_ratio_p99`` (per-frame compute
-p99 over the image pipeline's p50, :func:`harness.experiment.metrics.frame_cost_ratio_p99`:
+p99 over the image pipeline's p50, :func:`harness.flight.metrics.frame_cost_ratio_p99`:
 a ratio measured in one run, so that it does not depend on the machine's
 speed), the per-stage p50 / p99 / max [ms] and the repeats' spread; then the
 paper MPC's QP solved by the harness's Clarabel path against OSQP warm-started
@@ -23,7 +23,7 @@ that takes out the VM's sporadic stalls. Each repeat's own ratio is reported
 beside it (``ratio_per_repeat``). A case whose first run takes longer than
 :data:`REPEAT_BUDGET_S` (the full batch from 1500 m) is flown once. ``make
 bench`` takes about 10 minutes on a 2-core machine, ``--quick`` about 2. Statistics are over the frames where the
-estimator runs (:data:`harness.experiment.metrics.FULL_PIPELINE_PHASES`).
+estimator runs (:data:`harness.flight.metrics.FULL_PIPELINE_PHASES`).
 
 Start distances beyond :data:`ENGAGE_OUT_M` engage the controller when
 :data:`ENGAGE_OUT_M` out (at the start speed over the ground): from 1500 m
@@ -57,9 +57,10 @@ import scipy.sparse as sp
 from harness.control import qp
 from harness.control.landing_mpc import LandingMPC, LandingMPCController
 from harness.control.mpc import MPC, transformed_state
-from harness.experiment import metrics, storage
-from harness.experiment.runner import fly_scenario
-from harness.experiment.scenario import load_scenario
+from harness.flight import metrics
+from harness.runfolder import storage
+from harness.flight.runner import fly_scenario
+from harness.scenario.loader import load_scenario
 from harness.resources import PACKAGE_PARENT
 
 ROOT = PACKAGE_PARENT
@@ -126,7 +127,7 @@ def fastest_frames(per_repeat: list[np.ndarray]) -> np.ndarray:
 
 
 def timing_columns(t: np.ndarray) -> dict:
-    """A ``(frames, len(STAGES))`` array as the stage columns :mod:`harness.experiment.metrics` takes."""
+    """A ``(frames, len(STAGES))`` array as the stage columns :mod:`harness.flight.metrics` takes."""
     return {k: t[:, i] for i, k in enumerate(STAGES)}
 
 

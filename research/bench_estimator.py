@@ -31,9 +31,9 @@ import numpy as np  # noqa: E402
 from harness.estimation import estimator as E  # noqa: E402
 from harness.estimation import model as M  # noqa: E402
 from harness.config import ModelParams, PARAM_KEYS, StartConfig, WindConfig  # noqa: E402
-from harness.experiment.sections import Scenario  # noqa: E402
+from harness.scenario.sections import Scenario  # noqa: E402
 from harness.vision.measurement import OutputIntervals, OutputTruth  # noqa: E402
-from harness.experiment.runner import context_for  # noqa: E402
+from harness.flight.runner import context_for  # noqa: E402
 from harness.plants.linear import LinearPlant, focal_length_px  # noqa: E402
 
 DYN = ModelParams(t_f=1.0, C_v_to_v=1.5, C_v_to_q=12.0, C_theta_to_v=1.5, theta_0=0.0,

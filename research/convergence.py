@@ -41,7 +41,7 @@ import numpy as np
 from harness.config import PARAM_KEYS, ModelParams
 from harness.estimation import model as M
 from harness.estimation.estimator import standalone
-from harness.experiment.storage import write_text_atomic
+from harness.runfolder.storage import write_text_atomic
 
 ITERATIONS = (1, 2, 3, 5, 10)
 #: relative decrease of f below which the final batch counts as converged
@@ -129,7 +129,7 @@ def replay(inputs, kind: str, iterations: int, frame_period_s: float, start_s: f
 
 def fly_and_record(scenario):
     """Fly ``scenario`` once (nothing written); its recorded inputs and summary."""
-    from harness.experiment.runner import fly_scenario
+    from harness.flight.runner import fly_scenario
 
     rec = InputRecorder()
     result = fly_scenario(scenario, observers=[rec])
@@ -213,7 +213,7 @@ def write_figure(path: Path, replays, frame_period_s: float) -> None:
 
 
 def main(argv=None) -> int:
-    from harness.experiment.scenario import load_scenario, scenario_path
+    from harness.scenario.loader import load_scenario, scenario_path
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenario", default="linear-headwind5", help="shipped name or path (default linear-headwind5)")

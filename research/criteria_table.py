@@ -15,7 +15,7 @@ from pathlib import Path
 
 
 
-from harness.experiment.storage import write_text_atomic  # noqa: E402
+from harness.runfolder.storage import write_text_atomic  # noqa: E402
 
 COLUMNS = ("outcome", "gs_error_rms_deg", "gs_error_max_deg", "height_error_at_disengage_m",
            "touchdown_x_m", "touchdown_sink_mps", "interval_violations")

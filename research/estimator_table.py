@@ -19,7 +19,7 @@ from pathlib import Path
 
 
 from harness.config import PARAM_KEYS  # noqa: E402
-from harness.experiment.storage import write_text_atomic  # noqa: E402
+from harness.runfolder.storage import write_text_atomic  # noqa: E402
 
 KINDS = ("quantized", "basic", "oracle")
 

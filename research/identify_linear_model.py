@@ -31,9 +31,9 @@ import sys
 import numpy as np
 
 
-from harness.experiment.runner import context_for  # noqa: E402
+from harness.flight.runner import context_for  # noqa: E402
 from harness.plants.linear import true_params  # noqa: E402
-from harness.experiment.scenario import load_scenario  # noqa: E402
+from harness.scenario.loader import load_scenario  # noqa: E402
 from harness.config import ModelParams  # noqa: E402
 
 

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.experiment.storage import write_text_atomic
+from harness.runfolder.storage import write_text_atomic
 
 #: the elevator's total variation under the MPC that issue #16 measured at headwind5 [deg]
 ISSUE_TV_DEG = 438.0
@@ -103,7 +103,7 @@ def longest_at_limit_frames(el: np.ndarray, limit_deg: float, tol_deg: float = A
 
 
 def metrics(run) -> dict:
-    """Each :data:`GOALS` key's value for one run (a :class:`~harness.experiment.artifacts.RunData`).
+    """Each :data:`GOALS` key's value for one run (a :class:`~harness.runfolder.figures.RunData`).
 
     Values a run does not have (no contact, no disengagement) are None."""
     s = run.summary
@@ -168,7 +168,7 @@ def goal_table(labels: list[str], runs: list) -> tuple[str, list[int]]:
 
 
 def main(argv=None) -> int:
-    from harness.experiment.artifacts import figure_landing, load_run
+    from harness.runfolder.figures import figure_landing, load_run
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("runs", nargs="+", help="run folders")

@@ -53,7 +53,7 @@ from harness.resources import PACKAGE_PARENT  # noqa: E402
 
 REPO = PACKAGE_PARENT
 
-from harness.experiment import storage  # noqa: E402
+from harness.runfolder import storage# noqa: E402
 from harness.config import PARAM_KEYS  # noqa: E402
 
 MARKER = ".made_by_make_report"
@@ -151,8 +151,8 @@ class Runs:
         return ov
 
     def run(self, label: str, scenario_path: Path, extra=(), video: bool = False) -> Path | None:
-        from harness.experiment.runner import execute
-        from harness.experiment.scenario import load_scenario
+        from harness.flight.runner import execute
+        from harness.scenario.loader import load_scenario
 
         out = self.root / label
         t0 = time.perf_counter()
@@ -174,7 +174,7 @@ class Runs:
 
 def linear_section(runs: Runs, fig_dir: Path) -> list[str]:
     """Section 1: quantized vs basic estimator on the linear plant."""
-    from harness.experiment.artifacts import compare_runs
+    from harness.runfolder.figures import compare_runs
 
     lines = ["## 1. Reduced-order plant: quantized vs basic estimator", "",
              f"Scenario `{LINEAR_SCENARIO.relative_to(REPO)}` (the paper's first §VII run: the "
@@ -277,7 +277,7 @@ def landing_section(runs: Runs, fig_dir: Path) -> list[str]:
     """Section 3: headwind5 before (the paper's MPC) and after (``landing_mpc`` and the
     ``exp_sink`` flare, section 2's run), with paper mode alongside: the landing goals table
     and figure."""
-    from harness.experiment.artifacts import figure_landing, load_run
+    from harness.runfolder.figures import figure_landing, load_run
     from research.landing_goals import goal_table
 
     lines = ["## 3. The landing at headwind5: before and after", "",
@@ -311,7 +311,7 @@ def landing_section(runs: Runs, fig_dir: Path) -> list[str]:
 def convergence_section(runs: Runs, fig_dir: Path) -> list[str]:
     """The estimator's convergence on recorded linear-plant runs (shipped and paper mode),
     :mod:`research.convergence`."""
-    from harness.experiment.scenario import load_scenario
+    from harness.scenario.loader import load_scenario
     from research import convergence
 
     lines = ["## Convergence of the alternating estimator (§III)", "",
@@ -364,7 +364,7 @@ def sweep_section(runs: Runs, fig_dir: Path) -> list[str]:
     from research import criteria_table
     from research import estimator_table
     from research import window_table
-    from harness.experiment.sweep import sweep
+    from harness.sweep.execute import sweep
 
     lines: list[str] = []
     for name, title in SWEEPS:
@@ -421,8 +421,8 @@ def envelope_lines(res, name: str = "envelope") -> list[str]:
     95 % interval per estimator, the rate-by-key and outcome-scatter figures,
     each sampled key's influence and the landing rate per bin (all from the
     sweep's own rows, as in its report.md)."""
-    from harness.experiment.sweep import plan_sweep
-    from harness.experiment.sweep_figures import outcome_table_lines, sampled_lines
+    from harness.sweep.execute import plan_sweep
+    from harness.sweep.figures import outcome_table_lines, sampled_lines
 
     plan = plan_sweep(REPO / "scenarios" / "sweeps" / f"{name}.yaml")
     rows = res.rows

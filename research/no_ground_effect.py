@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from harness.experiment.storage import write_text_atomic
+from harness.runfolder.storage import write_text_atomic
 from harness.plants.jsbsim import NO_GROUND_EFFECT_SUFFIX, jsbsim_version, stock_model_xml, without_ground_effect
 from harness.resources import data_dir
 

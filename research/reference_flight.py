@@ -36,11 +36,12 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from harness.experiment.runner import context_for, make_component
-from harness.experiment.scenario import load_scenario
-from harness.experiment.storage import write_text_atomic
-from harness.experiment.supervisor import Outcome, contact_outcome
-from harness.experiment.sweep_figures import rate_text
+from harness.flight.runner import context_for, make_component
+from harness.scenario.loader import load_scenario
+from harness.runfolder.storage import write_text_atomic
+from harness.flight.supervisor import contact_outcome
+from harness.interfaces import Outcome
+from harness.sweep.figures import rate_text
 from harness.interfaces import Interval
 from harness.plants.jsbsim import JSBSimPlant
 

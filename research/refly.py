@@ -38,10 +38,10 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from harness.experiment.storage import write_text_atomic
-from harness.experiment.sweep import flatten_metrics
-from harness.experiment.supervisor import Outcome
-from harness.experiment.sweep_figures import rate_text
+from harness.runfolder.storage import write_text_atomic
+from harness.sweep.execute import flatten_metrics
+from harness.interfaces import Outcome
+from harness.sweep.figures import rate_text
 
 LANDED = str(Outcome.LANDED)
 

@@ -30,7 +30,7 @@ from pathlib import Path
 
 
 from harness.config import PARAM_KEYS  # noqa: E402
-from harness.experiment.storage import write_text_atomic  # noqa: E402
+from harness.runfolder.storage import write_text_atomic  # noqa: E402
 from research.estimator_table import MODES, _f  # noqa: E402
 
 #: parameters reported (t_f and C_w are fixed by z to ~0.1 % by every configuration)

@@ -7,9 +7,9 @@ import numpy as np
 import harness.estimation.estimator as E
 from harness.estimation import model as M
 from harness.config import ModelParams, WindConfig
-from harness.experiment.sections import Scenario
+from harness.scenario.sections import Scenario
 from harness.vision.measurement import OutputIntervals, OutputTruth
-from harness.experiment.runner import context_for
+from harness.flight.runner import context_for
 from harness.plants.linear import LinearPlant, focal_length_px
 
 

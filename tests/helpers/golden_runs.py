@@ -290,8 +290,8 @@ class ForcedPlant:
 def fly_forced(scenario, commands_deg: list[float], overrides=()):
     """Fly ``scenario`` with its plant forced along ``commands_deg``; the run's rows as text cells."""
     import harness
-    from harness.experiment import runner
-    from harness.experiment.storage import format_value
+    from harness.flight import runner
+    from harness.runfolder.storage import format_value
 
     make = runner.make_component
 
@@ -304,7 +304,7 @@ def fly_forced(scenario, commands_deg: list[float], overrides=()):
         result = harness.run(harness.load_scenario(scenario, overrides=list(overrides)))
     finally:
         runner.make_component = make
-    from harness.experiment.storage import columns_of
+    from harness.runfolder.storage import columns_of
 
     columns = columns_of(result.rows)
     return [{c: format_value(r.get(c)) for c in columns} for r in result.rows], result.summary
@@ -317,7 +317,7 @@ def commands_of(rows: list[dict]) -> list[float]:
 def write_golden(golden: Golden) -> None:
     """Fly ``golden`` freely and commit its timeseries and outcome as the golden run."""
     import harness
-    from harness.experiment.storage import write_bytes_atomic, write_text_atomic
+    from harness.runfolder.storage import write_bytes_atomic, write_text_atomic
 
     import shutil
     import tempfile

@@ -13,7 +13,7 @@ import os
 import time
 from pathlib import Path
 
-from harness.experiment import storage
+from harness.runfolder import storage
 
 #: headwinds [m/s] at which :func:`misbehaving_run` misbehaves
 RAISE_WIND_MPS = 1.0

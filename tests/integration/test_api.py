@@ -13,10 +13,10 @@ import pytest
 import harness
 from harness.cli import main
 from harness.config import AircraftConfig
-from harness.experiment import metrics
-from harness.experiment.scenario import keys_markdown, load_scenario, load_yaml_mapping
-from harness.experiment.storage import read_csv
-from harness.experiment.sections import Scenario
+from harness.flight import metrics
+from harness.scenario.loader import keys_markdown, load_scenario, load_yaml_mapping
+from harness.runfolder.storage import read_csv
+from harness.scenario.sections import Scenario
 
 from testpaths import ROOT
 README = (ROOT / "README.md").read_text()

@@ -16,12 +16,15 @@ LAYERS = (
     ("harness._version", "harness.errors", "harness.settings", "harness.resources", "harness.config"),
     ("harness.interfaces", "harness.registry"),
     ("harness.vision", "harness.estimation", "harness.control", "harness.plants"),
-    ("harness.experiment",),
+    ("harness.scenario",),
+    ("harness.runfolder",),
+    ("harness.flight",),
+    ("harness.sweep",),
     ("harness", "harness.cli"),
     ("research",),
 )
 #: third-party libraries only these modules import
-OWNED = {"jsbsim": {"harness.plants.jsbsim"}, "yaml": {"harness.experiment.scenario"}}
+OWNED = {"jsbsim": {"harness.plants.jsbsim"}, "yaml": {"harness.scenario.loader"}}
 
 
 def _module_name(path: Path) -> str:
@@ -142,7 +145,7 @@ def test_the_walk_sees_function_level_and_relative_imports(tmp_path):
     assert ours == {"harness.b", "harness.c"} and theirs == {"yaml"}
 
 
-@pytest.mark.parametrize("module", ["experiment/loop.py", "experiment/runner.py", "estimation/schedule.py"])
+@pytest.mark.parametrize("module", ["flight/loop.py", "flight/runner.py", "estimation/schedule.py"])
 def test_the_loop_and_the_builder_ask_components_through_the_contract(module):
     """No hasattr/getattr on a component outside harness.interfaces.member (the one place that
     knows a role's optional members and what stands in for them)."""

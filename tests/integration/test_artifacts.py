@@ -15,11 +15,11 @@ import cv2
 import numpy as np
 import pytest
 
-from harness.experiment import artifacts as A
-from harness.experiment import storage
+from harness.runfolder import figures as A
+from harness.runfolder import storage
 from harness.config import PARAM_KEYS
-from harness.experiment.sections import Scenario
-from harness.experiment.scenario import scenario_to_yaml, with_overrides
+from harness.scenario.sections import Scenario
+from harness.scenario.loader import scenario_to_yaml, with_overrides
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 FPS = 50.0

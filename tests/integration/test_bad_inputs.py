@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 
 from harness.cli import main
 from harness.errors import ScenarioError
-from harness.experiment import sweep as sw
+from harness.sweep import execute as sw
 
 from testpaths import ROOT
 from testpaths import TESTS

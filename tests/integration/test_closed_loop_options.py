@@ -17,7 +17,7 @@ import yaml
 
 from harness.cli import main
 from harness.config import PARAM_KEYS
-from harness.experiment.storage import read_csv
+from harness.runfolder.storage import read_csv
 
 from testpaths import ROOT
 SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"

@@ -7,7 +7,7 @@ import pytest
 
 import harness
 from harness.errors import ScenarioError, SettingsError
-from harness.experiment.supervisor import ExcitationConfig, RandomExcitation
+from harness.scenario.procedure import ExcitationConfig, RandomExcitation
 
 RANDOM = ExcitationConfig(random=RandomExcitation(enabled=True))
 

@@ -11,8 +11,8 @@ import textwrap
 import pytest
 
 from harness.cli import main
-from harness.experiment import sweep as sw
-from harness.experiment.storage import read_csv
+from harness.sweep import execute as sw
+from harness.runfolder.storage import read_csv
 
 from testpaths import ROOT
 SMOKE = str(ROOT / "scenarios" / "smoke-paper-mpc.yaml")

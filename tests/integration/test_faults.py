@@ -10,8 +10,8 @@ from harness.vision.faults import FaultsConfig
 from harness.config import Pose, RunwayConfig
 from harness.vision.detector import Detector
 from harness.vision.faults import FaultInjector
-from harness.experiment.runner import fly_scenario
-from harness.experiment.scenario import load_scenario
+from harness.flight.runner import fly_scenario
+from harness.scenario.loader import load_scenario
 
 from testpaths import ROOT
 POSE = Pose(-200.0, 0.0, 200.0 / 9, 0.0, 0.0, 0.0)

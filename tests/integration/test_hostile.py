@@ -13,9 +13,9 @@ import pytest
 import yaml
 
 from harness.cli import main
-from harness.experiment import runner
-from harness.experiment import storage
-from harness.experiment.scenario import load_scenario
+from harness.flight import runner
+from harness.runfolder import storage
+from harness.scenario.loader import load_scenario
 
 from testpaths import ROOT
 SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"

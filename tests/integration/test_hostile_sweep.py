@@ -17,8 +17,8 @@ import pytest
 import sweep_fakes
 from harness.cli import main
 from harness.errors import ScenarioError
-from harness.experiment import storage
-from harness.experiment import sweep as sw
+from harness.runfolder import storage
+from harness.sweep import execute as sw
 
 from testpaths import ROOT
 SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"
@@ -61,7 +61,7 @@ def test_killed_sweep_parent_takes_its_runs_with_it_and_resume_completes(tmp_pat
     f = write_sweep(tmp_path, "grid:\n  wind.headwind_mps: [0.0, 1.0, 2.0, 3.0, 4.0]\n")
     out = tmp_path / "out"
     driver = (f"import sys; sys.path.insert(0, {str(TESTS)!r}); import sweep_fakes; "
-              "from harness.experiment.sweep import sweep; "
+              "from harness.sweep.execute import sweep; "
               f"sweep({str(f)!r}, {str(out)!r}, workers=2, run_fn=sweep_fakes.sleepy_run, progress=False)")
     proc = subprocess.Popen([sys.executable, "-c", driver], stderr=subprocess.DEVNULL, start_new_session=True)
     pids_file = out / "pids.txt"

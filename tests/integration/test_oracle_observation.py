@@ -8,7 +8,7 @@ import pytest
 
 import harness
 from harness.control.landing_mpc import LandingMPCController
-from harness.experiment.runner import fly_scenario
+from harness.flight.runner import fly_scenario
 
 
 class Truths:

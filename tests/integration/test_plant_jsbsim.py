@@ -7,8 +7,8 @@ import pytest
 
 from harness.errors import PlantError
 from harness.plants.jsbsim import JSBSimPlant
-from harness.experiment.runner import context_for
-from harness.experiment.scenario import load_scenario
+from harness.flight.runner import context_for
+from harness.scenario.loader import load_scenario
 
 from testpaths import ROOT
 HEADWIND5 = ROOT / "scenarios" / "headwind5.yaml"

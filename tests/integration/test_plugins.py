@@ -136,7 +136,7 @@ def test_an_error_inside_a_plug_in_names_the_plug_in(plugin, tmp_path, capsys):
     assert _last_line(err).startswith(f"error: plug-in '{name}:Boom' raised ZeroDivisionError in step: "
                                       "float division by zero")
     assert "bug in the harness" not in err
-    assert f"{name}.py" in err and "harness/experiment" not in err   # the plug-in's own traceback
+    assert f"{name}.py" in err and "harness/flight" not in err   # the plug-in's own traceback
 
 
 def test_a_failed_run_marks_its_folder_and_a_rerun_replaces_it(plugin, tmp_path, capsys):

@@ -6,9 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.experiment.runner import TIMING_KEYS, execute
-from harness.experiment.scenario import load_scenario
-from harness.experiment.storage import read_csv
+from harness.flight.runner import TIMING_KEYS, execute
+from harness.scenario.loader import load_scenario
+from harness.runfolder.storage import read_csv
 
 from testpaths import ROOT
 SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"
@@ -132,7 +132,7 @@ def test_disengagement_reason_is_the_detectors():
 def test_the_compute_per_frame_is_of_the_frames_where_every_stage_runs():
     """frame_ms_* and stage_ms are over the estimating and MPC frames (as the frame-cost
     ratio), not the cheap frames before estimation starts; every frame when none runs."""
-    from harness.experiment.runner import timing_summary
+    from harness.flight.runner import timing_summary
 
     timings = [{"render": 1e-3, "physics": 5e-3}, {"render": 1e-3, "estimate": 9e-3},
                {"render": 1e-3, "estimate": 3e-3, "control": 2e-3, "a_step": 1.0, "y_step": 1.0, "y_qp": 1.0}]
@@ -148,8 +148,8 @@ def test_the_compute_per_frame_is_of_the_frames_where_every_stage_runs():
 
 def test_the_loop_logs_the_estimators_time_inside_clarabel():
     """timing.csv's y_qp is the estimate's y_qp_ms, frame by frame, and part of y_step."""
-    from harness.experiment.runner import fly_scenario
-    from harness.experiment.scenario import load_scenario
+    from harness.flight.runner import fly_scenario
+    from harness.scenario.loader import load_scenario
 
     seen = []
 

@@ -16,9 +16,9 @@ import pytest
 import sweep_fakes
 from harness.cli import main
 from harness.errors import ScenarioError
-from harness.experiment import sampling
-from harness.experiment import sweep as sw
-from harness.experiment.scenario import load_sweep_file
+from harness.scenario import sampling
+from harness.sweep import execute as sw
+from harness.scenario.loader import load_sweep_file
 
 from testpaths import ROOT
 SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"
@@ -140,7 +140,7 @@ def test_summary_csv_holds_resolved_defaults(tmp_path):
     sw.sweep(f, out, run_fn=sweep_fakes.fake_run, progress=False)
     rows = read_rows(out / "summary.csv")
     assert list(rows[0])[:4] == ["run_id", "wind.headwind_mps", "start.distance_m", "weight_lb"]
-    from harness.experiment.scenario import load_scenario, scenario_to_dict
+    from harness.scenario.loader import load_scenario, scenario_to_dict
 
     base = scenario_to_dict(load_scenario(SMOKE))
     assert [(r["wind.headwind_mps"], r["start.distance_m"], r["weight_lb"]) for r in rows] == [

@@ -14,9 +14,9 @@ from harness.errors import ScenarioError
 from harness.estimation import estimator as E
 from harness.estimation.model import ModelParams
 from harness.estimation.schedule import ScheduledEstimator
-from harness.experiment.runner import execute
-from harness.experiment.scenario import load_scenario
-from harness.experiment.storage import read_csv
+from harness.flight.runner import execute
+from harness.scenario.loader import load_scenario
+from harness.runfolder.storage import read_csv
 
 CONTEXT = SimpleNamespace(frame_period_s=0.02, estimator_start_s=0.0)
 
@@ -168,7 +168,7 @@ class FakeClock:
 
 
 def test_the_pacer_waits_for_each_frame_and_counts_late_commands():
-    from harness.experiment.loop import Pacer
+    from harness.flight.loop import Pacer
 
     clock = FakeClock()
     pacer = Pacer(0.02, clock=clock, sleep=clock.sleep)
@@ -186,7 +186,7 @@ def test_the_pacer_waits_for_each_frame_and_counts_late_commands():
 
 
 def test_a_paced_run_has_the_same_bytes_and_reports_its_deadlines(tmp_path):
-    from harness.experiment.runner import execute
+    from harness.flight.runner import execute
 
     s = load_scenario("smoke", ["stop.max_time_s=1.0"])
     paced = execute(s, tmp_path / "paced", figures=False, realtime=True)
@@ -199,7 +199,7 @@ def test_a_paced_run_has_the_same_bytes_and_reports_its_deadlines(tmp_path):
 
 
 def test_a_run_on_the_estimator_s_clock_declares_two_cores_and_a_sweep_counts_them(monkeypatch, capsys):
-    from harness.experiment import sweep as sw
+    from harness.sweep import execute as sw
 
     assert load_scenario("smoke").cores == 1
     assert load_scenario("smoke", ["estimator.latency_frames=3"]).cores == 2
@@ -214,7 +214,7 @@ def test_a_run_on_the_estimator_s_clock_declares_two_cores_and_a_sweep_counts_th
 
 
 def test_a_sweep_plans_its_cores_from_its_points(tmp_path):
-    from harness.experiment import sweep as sw
+    from harness.sweep import execute as sw
 
     f = tmp_path / "s.yaml"
     f.write_text("base: smoke\ngrid:\n  estimator.latency_frames: [0, 4]\n")
@@ -227,7 +227,7 @@ def test_runs_on_the_estimator_s_clock_have_the_same_bytes_on_one_and_two_sweep_
     """Two short runs (3.6 s: updates from 2 s, the MPC from 3 s; the estimator on its own clock, on a worker thread) flown by a
     sweep of one worker and of two (two runs at once, each with its estimator's thread: the
     machine oversubscribed on purpose) give the same bytes."""
-    from harness.experiment import sweep as sw
+    from harness.sweep import execute as sw
 
     f = tmp_path / "clock.yaml"
     f.write_text("base: smoke\nname: clock\ngrid:\n  wind.headwind_mps: [3.0, 5.0]\n"
@@ -243,7 +243,7 @@ def test_runs_on_the_estimator_s_clock_have_the_same_bytes_on_one_and_two_sweep_
 
 
 def test_the_timing_figure_shows_the_clock_and_the_missed_deadlines(tmp_path):
-    from harness.experiment.runner import execute
+    from harness.flight.runner import execute
 
     s = load_scenario("smoke", ["stop.max_time_s=3.4", "estimator.period_frames=5", "estimator.latency_frames=5"])
     result = execute(s, tmp_path / "run", figures=True, realtime=True)

@@ -20,10 +20,10 @@ from pathlib import Path
 import pytest
 
 import sweep_fakes
-from harness.experiment import sweep as sw
+from harness.sweep import execute as sw
 from harness.cli import main
 from harness.errors import ScenarioError
-from harness.experiment.scenario import load_sweep_file
+from harness.scenario.loader import load_sweep_file
 
 from testpaths import ROOT
 SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"
@@ -290,7 +290,7 @@ def test_ctrl_c_then_resume_finishes_the_sweep(tmp_path):
         """)
     out = tmp_path / "out"
     driver = (f"import sys; sys.path.insert(0, {str(TESTS)!r}); import sweep_fakes; "
-              "from harness.experiment.sweep import sweep; "
+              "from harness.sweep.execute import sweep; "
               f"sweep({str(f)!r}, {str(out)!r}, workers=2, run_fn=sweep_fakes.gated_run, progress=False)")
     proc = subprocess.Popen([sys.executable, "-c", driver], stderr=subprocess.PIPE, start_new_session=True)
 

@@ -1,4 +1,4 @@
-"""Sweep figures and report.md (harness/experiment/sweep_figures.py): heatmaps
+"""Sweep figures and report.md (harness/sweep/figures.py): heatmaps
 that never pool over a hidden axis, labels in words, Wilson intervals, the
 sampled sweep's rate and scatter figures, vector formats.
 
@@ -17,8 +17,8 @@ import pytest
 import sweep_fakes
 from harness.cli import main
 from harness.errors import ScenarioError
-from harness.experiment import sweep as sw
-from harness.experiment import sweep_figures as sf
+from harness.sweep import execute as sw
+from harness.sweep import figures as sf
 
 from testpaths import ROOT
 SMOKE = ROOT / "scenarios" / "smoke-paper-mpc.yaml"
@@ -214,7 +214,7 @@ def test_make_report_envelope_section_from_the_sweeps_rows():
 def test_wilson_interval_contains_the_rate_exactly_at_the_ends():
     """A rate of 0 or 1 had its interval end 1e-17 past it, and the error bars of
     rate_by_key.png came out negative (matplotlib refused: the figures were lost)."""
-    from harness.experiment.sweep_figures import wilson_interval
+    from harness.sweep.figures import wilson_interval
 
     for n in range(1, 60):
         assert wilson_interval(0, n)[0] == 0.0 and wilson_interval(n, n)[1] == 1.0

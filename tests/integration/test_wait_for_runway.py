@@ -8,7 +8,9 @@ import pandas as pd
 import pytest
 
 import harness
-from harness.experiment.supervisor import Phase, StopConfig, Supervisor
+from harness.flight.supervisor import Supervisor
+from harness.interfaces import Phase
+from harness.scenario.procedure import StopConfig
 from harness.vision.detector import NotSeen, Why
 
 from flight_states import SEEN, state
@@ -76,7 +78,7 @@ def test_a_run_seen_from_its_first_frame_flies_the_same_bytes():
 def far_run():
     # 320x240 from 900 m: the linear plant's camera first measures the runway seconds later;
     # every Observation the controller gets is recorded
-    from harness.experiment import loop
+    from harness.flight import loop
 
     seen = []
 

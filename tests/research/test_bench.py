@@ -9,9 +9,9 @@ import pytest
 
 from harness.control.mpc import MPC, MPCSettings
 from harness.config import ModelParams
-from harness.experiment import metrics
-from harness.experiment.runner import fly_scenario
-from harness.experiment.scenario import load_scenario
+from harness.flight import metrics
+from harness.flight.runner import fly_scenario
+from harness.scenario.loader import load_scenario
 from research import bench
 
 

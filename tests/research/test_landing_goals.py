@@ -4,8 +4,8 @@ report's before-and-after section built on it."""
 import numpy as np
 import pytest
 
-from harness.experiment.artifacts import RunData, figure_landing
-from harness.experiment.scenario import load_scenario
+from harness.runfolder.figures import RunData, figure_landing
+from harness.scenario.loader import load_scenario
 from research import landing_goals as lg
 from research import make_report
 
@@ -99,7 +99,7 @@ def test_figure_is_written_at_its_size(tmp_path):
 def test_landing_section_tables_every_run_and_names_a_failed_one(tmp_path, monkeypatch):
     from types import SimpleNamespace
 
-    from harness.experiment import artifacts
+    from harness.runfolder import figures as artifacts
 
     made = {}
 

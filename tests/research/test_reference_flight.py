@@ -60,7 +60,7 @@ def test_envelope_flies_each_point_once_and_splits_the_rates(tmp_path, monkeypat
 def test_make_report_adds_the_reference_split_to_the_landing_envelope(tmp_path, monkeypatch):
     from types import SimpleNamespace
 
-    from harness.experiment import sweep as sw
+    from harness.sweep import execute as sw
     from research import make_report
 
     assert "envelope-landing" in dict(make_report.SWEEPS)

@@ -13,7 +13,7 @@ import pytest
 from harness.errors import SettingsError
 from scipy.optimize import OptimizeResult, lsq_linear
 
-from harness.experiment.sections import Scenario
+from harness.scenario.sections import Scenario
 from harness.config import StartConfig, WindConfig
 from harness.estimation import estimator as E
 from harness.estimation import model as M
@@ -136,7 +136,7 @@ def test_weighted_y_step_minimizes_the_weighted_cost(monkeypatch):
 def test_long_runs_outgrow_the_first_storage():
     """More than 512 measured frames (the store's first capacity): a 500-m approach."""
     sc_kw = dict(wind=WindConfig(headwind_mps=5.0), start=StartConfig(distance_m=500.0))
-    from harness.experiment.runner import context_for
+    from harness.flight.runner import context_for
     from harness.plants.linear import LinearPlant
     from estimator_data import DYN
 

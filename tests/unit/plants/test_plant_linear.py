@@ -7,9 +7,9 @@ import pytest
 
 from harness.estimation import model as M
 from harness.config import ModelParams, StartConfig, WindConfig
-from harness.experiment.sections import Scenario
+from harness.scenario.sections import Scenario
 from harness.errors import PlantError
-from harness.experiment.runner import context_for
+from harness.flight.runner import context_for
 from harness.plants.linear import LinearPlant, focal_length_px
 
 PARAMS = ModelParams(t_f=1.0, C_v_to_v=1.5, C_v_to_q=12.0, C_theta_to_v=1.5, theta_0=0.02,

@@ -13,9 +13,9 @@ import pytest
 
 from harness.vision.camera import CameraConfig
 from harness.config import RunwayConfig
-from harness.experiment.scenario import load_scenario
+from harness.scenario.loader import load_scenario
 from harness.vision.measurement import OutputIntervals
-from harness.experiment.runner import context_for
+from harness.flight.runner import context_for
 from harness.plants.jsbsim import JSBSimPlant
 from harness.plants.linear import LinearPlant
 from harness.vision.reference_point import MAX_YAW_RAD, ReferencePoint

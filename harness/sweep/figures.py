@@ -26,8 +26,8 @@ import json
 import math
 from pathlib import Path
 
-from harness.experiment import storage
-from harness.experiment.sweep_plan import (DEFAULT_PANEL_KEY, DEFAULT_X_KEY, DEFAULT_Y_KEY, FAILED, SweepPlan,
+from harness.runfolder import storage
+from harness.sweep.plan import (DEFAULT_PANEL_KEY, DEFAULT_X_KEY, DEFAULT_Y_KEY, FAILED, SweepPlan,
                                            _flatten, axis_value)
 
 #: key path -> axis label in words, with units
@@ -84,7 +84,7 @@ def _is_number(v) -> bool:
 @functools.lru_cache(maxsize=1)
 def _units() -> dict:
     try:
-        from harness.experiment.scenario import key_reference
+        from harness.scenario.loader import key_reference
 
         return {key: unit for key, _doc, unit, _default, _bounds in key_reference()}
     except Exception:  # a label is never worth a failed report
@@ -154,14 +154,14 @@ def outcome_of(row: dict) -> str:
 
 
 def _landed(row: dict) -> bool:
-    from harness.experiment.supervisor import SUCCESS_OUTCOMES  # numpy-free sweep children (see sweep._child_main)
+    from harness.interfaces import SUCCESS_OUTCOMES  # numpy-free sweep children (see execute._child_main)
 
     return row.get("status") != FAILED and row.get("outcome") in SUCCESS_OUTCOMES
 
 
 def outcome_order(rows) -> list[str]:
     """Every outcome the harness knows (in its order), then any other seen, then failed."""
-    from harness.experiment.supervisor import Outcome
+    from harness.interfaces import Outcome
 
     known = [str(o) for o in Outcome]
     seen = {outcome_of(r) for r in rows}
@@ -288,7 +288,7 @@ def pooled_text(plan: SweepPlan, layout: dict) -> str:
         parts.append("seeds")
     parts += [label(k) for k in layout["pooled"] if k != "seed"]
     if layout["sampled"]:
-        from harness.experiment.sampling import sampled_keys
+        from harness.scenario.sampling import sampled_keys
 
         parts.append("the sampled " + ", ".join(label(k) for k in sampled_keys(plan.samples)))
     return "pooled over " + "; ".join(parts) if parts else ""
@@ -680,7 +680,7 @@ def outcome_table_lines(plan: SweepPlan, rows: list[dict]) -> list[str]:
     order = outcome_order(rows)
     pooled = [label(k) for k in varying_keys(plan) if k not in keys and k not in plan.sampled_keys]
     if plan.samples:
-        from harness.experiment.sampling import sampled_keys
+        from harness.scenario.sampling import sampled_keys
 
         pooled += [label(k) for k in sampled_keys(plan.samples)]
     lines = [f"Rate of each outcome {'per ' + label(keys[0]) if keys else 'over all runs'}: "
@@ -701,7 +701,7 @@ def sampled_lines(plan: SweepPlan, rows: list[dict], prefix: str = "", bins=None
                   figures: bool = True) -> list[str]:
     """Markdown for a sampled sweep: the design, the figures (links under
     ``prefix``), each key's influence, and the landing rate per bin."""
-    from harness.experiment.sampling import sampled_keys
+    from harness.scenario.sampling import sampled_keys
 
     s = plan.samples
     bins = bins or sample_bins(plan, rows)

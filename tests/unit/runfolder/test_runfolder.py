@@ -7,8 +7,8 @@ import json
 import pytest
 
 from harness.errors import ScenarioError
-from harness.experiment import runfolder
-from harness.experiment.runfolder import RunFolder
+from harness.runfolder import folder as runfolder
+from harness.runfolder.folder import RunFolder
 
 
 def test_it_names_only_its_own_files(tmp_path):

@@ -7,8 +7,10 @@ import math
 import pytest
 
 from harness.config import PARAM_KEYS
-from harness.experiment import metrics
-from harness.experiment.supervisor import Outcome, Phase, StopConfig, Supervisor, contact_outcome
+from harness.flight import metrics
+from harness.flight.supervisor import Supervisor, contact_outcome
+from harness.interfaces import Outcome, Phase
+from harness.scenario.procedure import StopConfig
 from harness.vision.detector import NotSeen, Why
 from flight_states import state, SEEN  # noqa: F401  (shared with other tests)
 

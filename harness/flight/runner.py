@@ -19,14 +19,15 @@ import numpy as np
 
 from harness import registry
 from harness.estimation.schedule import ScheduledEstimator
-from harness.experiment import metrics, storage
-from harness.experiment.loop import Components, Pacer, fly
-from harness.experiment.provenance import provenance
-from harness.experiment.recorders import Progress, TimeseriesRecorder
-from harness.experiment.runfolder import RunFolder
-from harness.experiment.scenario import resolved_settings, scenario_to_yaml, settings_kwargs
-from harness.experiment.sections import Scenario
-from harness.experiment.supervisor import Supervisor
+from harness.flight import metrics
+from harness.runfolder import storage
+from harness.flight.loop import Components, Pacer, fly
+from harness.runfolder.provenance import provenance
+from harness.flight.recorders import Progress, TimeseriesRecorder
+from harness.runfolder.folder import RunFolder
+from harness.scenario.loader import resolved_settings, scenario_to_yaml, settings_kwargs
+from harness.scenario.sections import Scenario
+from harness.flight.supervisor import Supervisor
 from harness.interfaces import RunContext, member
 from harness.vision.detector import ImageTolerance
 from harness.vision.faults import FaultInjector
@@ -222,14 +223,14 @@ def timing_summary(timings: list[dict], wall_s: float, phase=()) -> dict:
         the run's wall time [s].
     phase : sequence of str, optional
         each frame's phase: the statistics are over the frames where every stage runs
-        (:func:`harness.experiment.metrics.full_pipeline_frames`, every frame if none does),
+        (:func:`harness.flight.metrics.full_pipeline_frames`, every frame if none does),
         as ``frame_cost_ratio_p99``'s. Empty: every frame.
 
     Returns
     -------
     dict
         ``wall_s``, ``frame_ms_p50`` / ``_p99`` / ``_max`` (the compute stages,
-        :data:`harness.experiment.metrics.COMPUTE_STAGES`) and ``stage_ms``.
+        :data:`harness.flight.metrics.COMPUTE_STAGES`) and ``stage_ms``.
     """
     if len(phase):
         if len(phase) != len(timings):
@@ -311,7 +312,7 @@ def _execute_claimed(s: Scenario, out_dir: Path, progress: bool, video: bool, fi
     observers = []
     recorder = None
     if video or figures:
-        from harness.experiment.artifacts import FrameRecorder
+        from harness.runfolder.figures import FrameRecorder
 
         recorder = FrameRecorder(out_dir, s, video=video)
         observers.append(recorder)
@@ -323,7 +324,7 @@ def _execute_claimed(s: Scenario, out_dir: Path, progress: bool, video: bool, fi
         recorder.close()
         if figures:
             try:
-                from harness.experiment.artifacts import run_figures
+                from harness.runfolder.figures import run_figures
 
                 run_figures(out_dir, result.rows, summary, s, timings=result.timings)
             except Exception as exc:  # figures must never lose a run's data

@@ -15,7 +15,7 @@ A sweep file (see :func:`harness.scenario.load_sweep_file`)::
       - {estimator.kind: quantized}
       - {estimator: {kind: basic, iterations: 3}}
     samples:                         # optional; crossed with grid and points
-      n: 100                         # (see harness.experiment.sampling)
+      n: 100                         # (see harness.scenario.sampling)
       method: sobol                  # sobol | lhs | random
       ranges: {weight_lb: [1900, 2550]}
       choices: {wind.turbulence: [{enabled: false}, {enabled: true, severity: 1}]}
@@ -29,7 +29,7 @@ run cannot take the sweep with it) and writes a normal run folder
 (every swept and sampled key's resolved value, defaults included) and is
 rewritten atomically as runs complete; ``DIR/logs/<run-id>.log`` holds the
 run's stdout and stderr. At the end come the figures and ``DIR/report.md``
-(:mod:`harness.experiment.sweep_figures`).
+(:mod:`harness.sweep.figures`).
 
 Determinism: a point's run id and (unless ``seed`` is swept) its seed are a
 hash of the sweep name and the point's canonical override text (and sample
@@ -57,9 +57,11 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from harness.experiment import runfolder, storage
-from harness.experiment.limits import MAX_SUMMARY_BYTES, MAX_SWEEP_POINTS
-from harness.experiment.sweep_plan import (DEFAULT_PANEL_KEY, DEFAULT_X_KEY, DEFAULT_Y_KEY, FAILED, OK,  # noqa: F401
+from harness.runfolder import folder as runfolder
+from harness.runfolder import storage
+from harness.scenario.limits import MAX_SUMMARY_BYTES, MAX_SWEEP_POINTS
+from harness.scenario.messages import short_path
+from harness.sweep.plan import (DEFAULT_PANEL_KEY, DEFAULT_X_KEY, DEFAULT_Y_KEY, FAILED, OK,  # noqa: F401
                                            SweepPlan, SweepPoint, _flatten, _lookup, axis_value)
 from harness.errors import HarnessError, ScenarioError
 from harness.resources import PACKAGE_PARENT
@@ -125,7 +127,7 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS) -> SweepPlan:
         problem, prefixed with the point's run id and overrides; a sampled key
         whose values fail validation gives one line for all its points.
     """
-    from harness.experiment.scenario import (apply_override, apply_overrides, build_scenario, load_scenario_data,
+    from harness.scenario.loader import (apply_override, apply_overrides, build_scenario, load_scenario_data,
                                              load_sweep_file, scenario_to_dict)
 
     doc = load_sweep_file(path)
@@ -134,14 +136,14 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS) -> SweepPlan:
     if n_points > max_points:
         what = "grid x points x samples" if doc.get("samples") else "grid"
         raise ScenarioError(
-            f"{storage.short_path(doc['path'])}: {what}: {n_points:,} points, more than the limit of {max_points:,} "
+            f"{short_path(doc['path'])}: {what}: {n_points:,} points, more than the limit of {max_points:,} "
             "(raise it with --max-points)")
     base_data = load_scenario_data(base)
     grid_axes = [[(key, v) for v in values] for key, values in doc["grid"].items()]
     explicit = doc["points"] or [{}]
     samples = doc.get("samples")
     if samples:
-        from harness.experiment.sampling import draw_samples
+        from harness.scenario.sampling import draw_samples
 
         drawn: list = draw_samples(samples, name)
     else:
@@ -254,8 +256,8 @@ def execute_run(task: dict) -> None:
     Runs inside the run's own process. ``task`` holds ``scenario`` (the merged
     mapping), ``scenario_dir``, ``run_dir`` and ``figures``.
     """
-    from harness.experiment.runner import execute
-    from harness.experiment.scenario import build_scenario
+    from harness.flight.runner import execute
+    from harness.scenario.loader import build_scenario
 
     where = Path(task["scenario_dir"])
     s = build_scenario(task["scenario"], where)
@@ -355,7 +357,7 @@ def run_isolated(task: dict, run_fn_ref: str, timeout_s: float, cancel: threadin
     t0 = time.monotonic()
     with open(log_path, "wb") as log:
         proc = subprocess.Popen(
-            [sys.executable, "-c", "import sys; from harness.experiment.sweep import _child_main; sys.exit(_child_main())"],
+            [sys.executable, "-c", "import sys; from harness.sweep.execute import _child_main; sys.exit(_child_main())"],
             stdin=subprocess.PIPE, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=str(run_dir.parent),
             process_group=0,  # its own group: a terminal's Ctrl-C reaches the sweep, which stops it
         )
@@ -508,7 +510,7 @@ def flatten_metrics(summary: dict, prefix: str = "") -> dict:
 def is_timing_column(name: str) -> bool:
     """Columns that depend on the machine's speed, not the run (wall_s,
     frame_ms_*, stage_ms.*): leave them out of reproducibility checks."""
-    from harness.experiment.runner import TIMING_KEYS
+    from harness.flight.runner import TIMING_KEYS
 
     return any(name == k or name.startswith(k + ".") for k in TIMING_KEYS)
 
@@ -792,7 +794,7 @@ def check_formats(formats) -> tuple[str, ...]:
 
 
 def _not_empty_message(out_dir: Path) -> str:
-    return f"sweep folder {storage.short_path(out_dir)} exists and is not empty; use --resume to continue it or another --out"
+    return f"sweep folder {short_path(out_dir)} exists and is not empty; use --resume to continue it or another --out"
 
 
 def _check_sweep_dir(out_dir, resume: bool) -> Path:
@@ -805,7 +807,7 @@ def _check_sweep_dir(out_dir, resume: bool) -> Path:
     try:
         out_dir = Path(out_dir).resolve()
     except (RuntimeError, OSError, ValueError):
-        raise OutputPathError(f"--out {storage.short_path(text)}: not a usable folder path (a symbolic link loop?)") from None
+        raise OutputPathError(f"--out {short_path(text)}: not a usable folder path (a symbolic link loop?)") from None
     try:
         storage.check_output_dir(out_dir)
     except FileExistsError:
@@ -827,7 +829,7 @@ def _connect_dask(address):
     import re
     import socket
 
-    shown = storage.short_path(address, 80) if isinstance(address, str) else type(address).__name__
+    shown = short_path(address, 80) if isinstance(address, str) else type(address).__name__
     m = re.fullmatch(r"(?:(tcp|tls)://)?\[?([A-Za-z0-9_.:-]+?)\]?:(\d{1,5})/?", address) if isinstance(address, str) else None
     if m is None or not 0 < int(m.group(3)) < 65536:
         raise ScenarioError(f"--dask {shown}: not a scheduler address (expected tcp://HOST:PORT)")
@@ -913,7 +915,7 @@ def _sweep_locked(plan, out_dir, workers, resume, timeout_s, dask_address, progr
     n_failed = sum(1 for r in flat if r["status"] == FAILED)
     result = SweepResult(out_dir, flat, len(flat) - n_failed, n_failed, n_resumed, elapsed)
     try:
-        from harness.experiment.sweep_figures import write_figures, write_report
+        from harness.sweep.figures import write_figures, write_report
 
         result.figures = write_figures(plan, flat, out_dir, heatmap_axes, formats)
     except Exception as exc:  # figures must never lose a sweep's data
@@ -951,7 +953,7 @@ def cap_workers(workers, cores_per_run: int = 1) -> int:
 
 def cores_per_run(plan: SweepPlan) -> int:
     """The most cores any run of ``plan`` keeps busy (see ``Scenario.cores``)."""
-    from harness.experiment.sections import run_cores
+    from harness.scenario.sections import run_cores
 
     return max((run_cores(_lookup(p.resolved, "estimator.latency_frames", 0)) for p in plan.points), default=1)
 
@@ -991,20 +993,20 @@ def run_sweep(args) -> int:
 
 
 # --------------------------------------------------------------- figures, report
-# drawn by harness.experiment.sweep_figures (imported here lazily: a run's
+# drawn by harness.sweep.figures (imported here lazily: a run's
 # process imports this module and must start without numpy or matplotlib)
 
 
 def choose_heatmap_axes(plan: SweepPlan):
-    """See :func:`harness.experiment.sweep_figures.choose_heatmap_axes`."""
-    from harness.experiment.sweep_figures import choose_heatmap_axes as choose
+    """See :func:`harness.sweep.figures.choose_heatmap_axes`."""
+    from harness.sweep.figures import choose_heatmap_axes as choose
 
     return choose(plan)
 
 
 def write_heatmaps(plan: SweepPlan, rows: list[dict], out_dir: Path, x_key: str = DEFAULT_X_KEY,
                    y_key: str = DEFAULT_Y_KEY, panel_key: str = DEFAULT_PANEL_KEY, formats=()) -> list[Path]:
-    """See :func:`harness.experiment.sweep_figures.write_heatmaps`."""
-    from harness.experiment.sweep_figures import write_heatmaps as draw
+    """See :func:`harness.sweep.figures.write_heatmaps`."""
+    from harness.sweep.figures import write_heatmaps as draw
 
     return draw(plan, rows, out_dir, x_key, y_key, panel_key, formats=formats)

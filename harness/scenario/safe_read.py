@@ -5,7 +5,7 @@ block forever, so the file is ``stat``-ed first and opened with
 ``O_NONBLOCK``; only regular files are read, at most ``limit`` bytes, and the
 bytes must be UTF-8 text. Every problem is a :class:`ScenarioError` naming the
 path and saying what is wrong, never quoting the file's contents. YAML is
-parsed elsewhere (:mod:`harness.experiment.scenario`).
+parsed elsewhere (:mod:`harness.scenario.loader`).
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ import stat
 from pathlib import Path
 
 from harness.errors import ScenarioError
-from harness.experiment.limits import MAX_INPUT_BYTES
-from harness.experiment.storage import short_path
+from harness.scenario.limits import MAX_INPUT_BYTES
+from harness.scenario.messages import short_path
 
 _KINDS = (
     (stat.S_ISDIR, "a folder"),

@@ -1,7 +1,7 @@
 """What a sweep is made of: its points and plan, the status of a run, the default figure axes.
 
-Shared by :mod:`harness.experiment.sweep` (which plans and flies a sweep) and
-:mod:`harness.experiment.sweep_figures` (which draws it), so that neither imports the other's
+Shared by :mod:`harness.sweep.execute` (which plans and flies a sweep) and
+:mod:`harness.sweep.figures` (which draws it), so that neither imports the other's
 internals.
 """
 

@@ -5,7 +5,7 @@ import stat
 
 import numpy as np
 
-from harness.experiment.storage import format_value, read_csv, write_csv_atomic, write_text_atomic
+from harness.runfolder.storage import format_value, read_csv, write_csv_atomic, write_text_atomic
 
 
 def test_numbers_round_trip_and_numpy_scalars_print_plainly(tmp_path):

@@ -15,7 +15,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from harness.config import PARAM_KEYS
-from harness.experiment.supervisor import T_EPS
+from harness.scenario.procedure import T_EPS
 
 #: interval columns ``<q>_lo, <q>_hi, <q>_true`` of timeseries.csv (``h``, ``htheta``: the
 #: flare's height and pitch bounds, present when a flare is configured)

@@ -6,8 +6,8 @@ import textwrap
 import pytest
 
 from harness.errors import ScenarioError
-from harness.experiment.scenario import load_scenario, scenario_to_yaml
-from harness.experiment.sections import Scenario
+from harness.scenario.loader import load_scenario, scenario_to_yaml
+from harness.scenario.sections import Scenario
 
 from testpaths import ROOT
 HEADWIND5 = ROOT / "scenarios" / "headwind5.yaml"

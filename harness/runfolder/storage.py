@@ -12,6 +12,7 @@ import tempfile
 from pathlib import Path
 
 from harness.errors import FolderInUseError, OutputPathError, StorageError
+from harness.scenario.messages import short_path
 
 
 def write_bytes_atomic(path: Path, data: bytes) -> None:
@@ -123,14 +124,6 @@ def _parse(cell: str):
 CLAIM_NAME = ".claim"
 #: the lock file a sweep holds (``fcntl.flock``) while a sweep or resume runs in its folder
 SWEEP_LOCK_NAME = ".sweep.lock"
-
-
-def short_path(path, limit: int = 120) -> str:
-    """A path for a one-line message: long ones keep their start and end."""
-    text = str(path)
-    if len(text) <= limit:
-        return text
-    return text[: limit // 2 - 2] + "..." + text[-(limit // 2 - 1):]
 
 
 def _os_problem(exc: OSError) -> str:

@@ -23,8 +23,8 @@ from harness.config import (AircraftConfig, GlideSlopeConfig, RunwayConfig, SimC
                             WindConfig)
 import re
 
-from harness.experiment import limits as L
-from harness.experiment.supervisor import ExcitationConfig, StopConfig
+from harness.scenario import limits as L
+from harness.scenario.procedure import ExcitationConfig, StopConfig
 from harness.settings import Settings, describe, setting
 from harness.vision.camera import CameraConfig
 from harness.vision.faults import FaultsConfig

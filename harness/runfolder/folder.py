@@ -4,7 +4,7 @@ A finished run folder holds ``scenario.yaml`` (the resolved scenario: it re-runs
 ``timeseries.csv`` (one row per frame), ``timing.csv`` (per-frame stage times) and
 ``summary.json`` (metrics, events, timing, provenance), each written atomically, and the
 figures. While a run holds it the folder has a claim file; a run that failed leaves it
-marked failed (:mod:`harness.experiment.storage`).
+marked failed (:mod:`harness.runfolder.storage`).
 
 The module imports nothing heavy at import time (sweep children import it before numpy).
 """
@@ -14,7 +14,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from harness.experiment import storage
+from harness.runfolder import storage
+from harness.scenario.messages import short_path
 
 #: the files of a run folder
 SCENARIO = "scenario.yaml"
@@ -49,7 +50,7 @@ class RunFolder:
 
     # -- writing (each file atomically)
     def claim(self) -> storage.RunClaim:
-        """Claim the folder for one run (see :func:`harness.experiment.storage.claim_run_dir`)."""
+        """Claim the folder for one run (see :func:`harness.runfolder.storage.claim_run_dir`)."""
         return storage.claim_run_dir(self.path)
 
     def write_scenario(self, text: str) -> None:
@@ -83,13 +84,13 @@ class RunFolder:
         """``summary.json`` as a mapping (``limit_bytes``: refuse a larger file)."""
         if limit_bytes is None:
             return json.loads(self.file(SUMMARY).read_text())
-        from harness.experiment.safe_read import read_text_bounded
+        from harness.scenario.safe_read import read_text_bounded
 
         return json.loads(read_text_bounded(self.file(SUMMARY), limit_bytes))
 
     def scenario(self):
-        """The run's :class:`~harness.experiment.sections.Scenario` (from ``scenario.yaml``)."""
-        from harness.experiment.scenario import load_scenario
+        """The run's :class:`~harness.scenario.sections.Scenario` (from ``scenario.yaml``)."""
+        from harness.scenario.loader import load_scenario
 
         return load_scenario(self.file(SCENARIO))
 
@@ -111,13 +112,13 @@ class RunFolder:
         import stat
 
         from harness.errors import ScenarioError
-        from harness.experiment.limits import MAX_SUMMARY_BYTES
-        from harness.experiment.safe_read import _kind, check_input_path, os_problem, read_text_bounded
+        from harness.scenario.limits import MAX_SUMMARY_BYTES
+        from harness.scenario.safe_read import _kind, check_input_path, os_problem, read_text_bounded
 
         text = str(self.path)
         if not text.strip():
             raise ScenarioError("run folder: empty path")
-        shown = storage.short_path(self.path)
+        shown = short_path(self.path)
         if "\0" in text:
             raise ScenarioError(f"{shown}: the path holds a NUL byte")
         try:
@@ -133,7 +134,7 @@ class RunFolder:
             except ScenarioError as exc:
                 raise ScenarioError(f"{shown}: not a finished run folder ({name}: "
                                     f"{exc.problems[0].rpartition(': ')[2]})") from None
-        label = storage.short_path(self.file(SUMMARY))
+        label = short_path(self.file(SUMMARY))
         body = read_text_bounded(self.file(SUMMARY), MAX_SUMMARY_BYTES)
         try:
             data = json.loads(body)

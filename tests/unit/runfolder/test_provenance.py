@@ -1,9 +1,9 @@
-"""The processor named in ``provenance.cpu`` (harness.experiment.provenance.cpu_description),
+"""The processor named in ``provenance.cpu`` (harness.runfolder.provenance.cpu_description),
 from /proc/cpuinfo texts of the kinds seen: x86 (``flags``), ARM (``Features``), neither."""
 
 from __future__ import annotations
 
-from harness.experiment.provenance import CPU_FEATURES, cpu_description, provenance
+from harness.runfolder.provenance import CPU_FEATURES, cpu_description, provenance
 
 X86 = """processor\t: 0
 vendor_id\t: AuthenticAMD

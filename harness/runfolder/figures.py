@@ -52,9 +52,9 @@ from matplotlib.image import imread
 from matplotlib.lines import Line2D
 
 from harness.config import PARAM_KEYS
-from harness.experiment import storage
-from harness.experiment.sections import Scenario
-from harness.experiment.supervisor import Phase
+from harness.runfolder import storage
+from harness.scenario.sections import Scenario
+from harness.interfaces import Phase
 
 try:  # cv2 is a hard dependency (the camera renders with it); keep figures usable without
     import cv2
@@ -525,7 +525,7 @@ class FrameRecorder:
     # ------------------------------------------------------------ per frame
 
     def on_frame(self, frame):
-        """Observe one loop frame (:class:`harness.experiment.loop.Frame`, its row set)."""
+        """Observe one loop frame (:class:`harness.flight.loop.Frame`, its row set)."""
         self.record(frame.k, frame.image, frame.detection, frame.row)
 
     def record(self, k, image, detection, row):
@@ -959,7 +959,7 @@ def run_figures(out_dir: Path, rows: list[dict], summary: dict, scenario: Scenar
 
 def load_run(run_dir: Path) -> RunData:
     """Read a run folder (timeseries.csv, summary.json, scenario.yaml)."""
-    from harness.experiment.runfolder import RunFolder
+    from harness.runfolder.folder import RunFolder
 
     run = RunFolder(run_dir)
     cols = _columns(run.columns())

@@ -25,14 +25,14 @@ import yaml
 from harness import config as C
 from harness import registry
 from harness.errors import PluginError, ScenarioError, SettingsError
-from harness.experiment import limits as L
-from harness.experiment.messages import (canonical as _canonical, describe_value as _describe,  # noqa: F401
+from harness.scenario import limits as L
+from harness.scenario.messages import (canonical as _canonical, describe_value as _describe,  # noqa: F401
                                           short_text as _short_text, short_value as _short,
                                           sweep_key_problem as _sweep_key_problem)
-from harness.experiment.safe_read import check_input_path, read_text_bounded, safe_resolve
-from harness.experiment.sections import (SECTION_CLASSES, PluginOptions, Scenario, resolved_settings,
+from harness.scenario.safe_read import check_input_path, read_text_bounded, safe_resolve
+from harness.scenario.sections import (SECTION_CLASSES, PluginOptions, Scenario, resolved_settings,
                                          settings_kwargs)
-from harness.experiment.storage import short_path
+from harness.scenario.messages import short_path
 from harness.settings import spec_of
 from harness.resources import data_dir
 
@@ -503,7 +503,7 @@ def component_settings_from(component, options: dict, path: str, problems: list[
 
 
 def bounds_problems(data, path: str = "") -> list[str]:
-    """Keys, strings, integers and lists beyond :mod:`harness.experiment.limits`
+    """Keys, strings, integers and lists beyond :mod:`harness.scenario.limits`
     in a merged scenario mapping, before anything is built from it (so no
     message ever quotes an unbounded value)."""
     problems: list[str] = []
@@ -792,7 +792,7 @@ def load_sweep_file(path) -> dict:
     mapping of scenario key paths to non-empty lists of values, crossed), an
     optional ``points`` (a list of override mappings, crossed with the grid)
     and an optional ``samples`` (points drawn from ranges and choices, crossed
-    with both; see :mod:`harness.experiment.sampling`); at least one of
+    with both; see :mod:`harness.scenario.sampling`); at least one of
     ``grid``, ``points`` and ``samples`` must be present.
 
     Returns
@@ -909,7 +909,7 @@ def load_sweep_file(path) -> dict:
 
     samples = None
     if data.get("samples") is not None:
-        from harness.experiment.sampling import check_samples
+        from harness.scenario.sampling import check_samples
 
         problems.extend(bounds_problems(data["samples"], "samples"))
         if not problems:

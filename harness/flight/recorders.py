@@ -1,8 +1,8 @@
 """Observers of the closed loop: the timeseries, the stage timings, progress.
 
-An observer has ``on_frame(frame)`` (a :class:`~harness.experiment.loop.Frame`)
+An observer has ``on_frame(frame)`` (a :class:`~harness.flight.loop.Frame`)
 and optionally ``close()``. The figures and the video are observers too
-(:class:`harness.experiment.artifacts.FrameRecorder`).
+(:class:`harness.runfolder.figures.FrameRecorder`).
 """
 
 from __future__ import annotations

@@ -20,7 +20,7 @@ the generator's arithmetic. With ``sobol`` the first ``n`` points do not
 depend on ``n``: raising ``n`` and ``--resume`` keeps the runs already done.
 
 This module imports numpy and scipy only inside :func:`draw_samples` (a run's
-process imports :mod:`harness.experiment.sweep`, and must start without numpy).
+process imports :mod:`harness.sweep.execute`, and must start without numpy).
 """
 
 from __future__ import annotations
@@ -64,7 +64,7 @@ def check_samples(section, taken: dict[str, str]) -> tuple[dict | None, list[str
         {key: [values]}}`` or None when there are problems; ``problems`` are
         one line each, naming the key (``samples.ranges.weight_lb: ...``).
     """
-    from harness.experiment.messages import (canonical as _canonical, describe_value as _describe,  # noqa: F401
+    from harness.scenario.messages import (canonical as _canonical, describe_value as _describe,  # noqa: F401
                                           short_text as _short_text, short_value as _short,
                                           sweep_key_problem as _sweep_key_problem)
 

@@ -9,9 +9,10 @@ import math
 import pytest
 
 from harness.config import PARAM_KEYS, PlantState, Pose
-from harness.experiment import metrics
-from harness.experiment.supervisor import (ExcitationConfig, ExcitationStep, Outcome, Phase, StopConfig, Supervisor,
-                                           contact_outcome)
+from harness.flight import metrics
+from harness.flight.supervisor import Supervisor, contact_outcome
+from harness.interfaces import Outcome, Phase
+from harness.scenario.procedure import ExcitationConfig, ExcitationStep, StopConfig
 from harness.errors import SettingsError
 from harness.vision.detector import NotSeen, Why
 

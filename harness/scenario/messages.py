@@ -1,9 +1,17 @@
-"""Bounded descriptions of values for error messages, and the checks of sweep keys that the
+"""Bounded descriptions of values and paths for error messages, and the checks of sweep keys that the
 scenario loader and the sampler share (a leaf: it imports nothing of the harness but its limits)."""
 
 from __future__ import annotations
 
-from harness.experiment import limits as L
+from harness.scenario import limits as L
+
+
+def short_path(path, limit: int = 120) -> str:
+    """A path for a one-line message: long ones keep their start and end."""
+    text = str(path)
+    if len(text) <= limit:
+        return text
+    return text[: limit // 2 - 2] + "..." + text[-(limit // 2 - 1):]
 
 
 def short_text(text, limit: int = L.MAX_VALUE_CHARS) -> str:

@@ -2,9 +2,9 @@
 estimator -> controller -> plant, once per camera frame.
 
 :func:`fly` is the whole loop. It only moves data between the components
-(:class:`Components`), asks the :class:`~harness.experiment.supervisor.Supervisor`
+(:class:`Components`), asks the :class:`~harness.flight.supervisor.Supervisor`
 for the phase and whether to stop, and hands every frame to the observers
-(timeseries, figures, video, progress: :mod:`harness.experiment.recorders`).
+(timeseries, figures, video, progress: :mod:`harness.flight.recorders`).
 A solver that fails never feeds its result downstream: the controller returns
 None and the last command is held; the estimator keeps its last estimate.
 """
@@ -16,13 +16,14 @@ import time
 from dataclasses import dataclass, field
 
 from harness.config import PlantState
-from harness.experiment.supervisor import Phase, Supervisor
+from harness.flight.supervisor import Supervisor
+from harness.interfaces import Phase
 from harness.interfaces import Estimate, Interval, NotSeen, Observation, RunContext, Why, member
 
 
 @dataclass
 class Components:
-    """The parts of one run (built by :func:`harness.experiment.runner.build_components`)."""
+    """The parts of one run (built by :func:`harness.flight.runner.build_components`)."""
 
     plant: object
     camera: object

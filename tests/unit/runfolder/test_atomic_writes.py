@@ -1,5 +1,5 @@
 """A write that fails part-way leaves the old file as it was and no temporary
-behind (harness/experiment/storage.py); every run and sweep file goes through it."""
+behind (harness/runfolder/storage.py); every run and sweep file goes through it."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from harness.experiment import storage
+from harness.runfolder import storage
 
 
 def _listing(folder):
