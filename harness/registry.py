@@ -77,6 +77,9 @@ def resolve(section: str, kind: str, search_dirs=()) -> type:
     PluginError
         unknown name, a module that does not import, or no such class.
     """
+    given = _GIVEN[section].get(kind)
+    if given is not None:
+        return given
     entry = _REGISTRY[section].get(kind)
     if entry is None:
         if not is_entry_point(kind):
@@ -106,6 +109,52 @@ def resolve(section: str, kind: str, search_dirs=()) -> type:
     if kind not in _REGISTRY[section]:
         _PLUGINS[getattr(module, "__file__", None) or module_name] = kind
     return cls
+
+
+class Given:
+    """A component class or instance handed over in Python (``{"kind": MyController}`` or
+    ``{"kind": MyController(gain=2)}``), carried unchanged through the merges and copies of
+    scenario loading until its section is built."""
+
+    __slots__ = ("obj",)
+
+    def __init__(self, obj):
+        self.obj = obj
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def __repr__(self) -> str:
+        return f"Given({self.obj!r})"
+
+
+#: classes handed over in Python, by the kind that names them, per section (this process only)
+_GIVEN: dict[str, dict[str, type]] = {s: {} for s in SECTIONS}
+
+
+def given_kind(section: str, obj) -> tuple[str, object]:
+    """``(kind, instance)`` for a class or an instance handed over in Python.
+
+    The class is checked against its role (:func:`harness.interfaces.check_component`) and
+    named ``"module:QualName"``, which :func:`resolve` answers with this very class in this
+    process (a class defined in ``__main__`` or a notebook runs; a run folder records the
+    name, which re-runs in another process only if the module imports there). ``instance``
+    is ``obj`` when it is one, else None.
+
+    Raises
+    ------
+    PluginError
+        the class does not fill the role.
+    """
+    cls = obj if inspect.isclass(obj) else type(obj)
+    check_component(section, cls)
+    kind = f"{cls.__module__}:{cls.__qualname__}"
+    _GIVEN[section][kind] = cls
+    module = sys.modules.get(cls.__module__)
+    source = getattr(module, "__file__", None)
+    if source and not cls.__module__.startswith("harness."):
+        _PLUGINS[source] = kind
+    return kind, (None if cls is obj else obj)
 
 
 #: source file -> the kind of every plug-in resolved in this process (to name a plug-in

@@ -26,6 +26,7 @@ from harness.runfolder.provenance import provenance
 from harness.flight.recorders import Progress, TimeseriesRecorder
 from harness.runfolder.folder import RunFolder
 from harness.scenario.loader import resolved_settings, scenario_to_yaml, settings_kwargs
+from harness.scenario.sections import GivenInstance
 from harness.scenario.sections import Scenario
 from harness.flight.supervisor import Supervisor
 from harness.interfaces import RunContext, member
@@ -56,7 +57,10 @@ def context_for(s: Scenario, trim_elevator_deg: float | None = None) -> RunConte
 
 
 def make_component(section, where=None):
-    """The component a scenario section names, constructed from its settings."""
+    """The component a scenario section names, constructed from its settings (or the very
+    instance the section was given in Python)."""
+    if isinstance(section.settings, GivenInstance):
+        return section.settings.instance
     cls = registry.resolve(section.ROLE, section.kind, [where] if where else [])
     return cls(**settings_kwargs(resolved_settings(section, where)))
 

@@ -30,8 +30,8 @@ from harness.scenario.messages import (canonical as _canonical, describe_value a
                                           short_text as _short_text, short_value as _short,
                                           sweep_key_problem as _sweep_key_problem)
 from harness.scenario.safe_read import check_input_path, read_text_bounded, safe_resolve
-from harness.scenario.sections import (SECTION_CLASSES, PluginOptions, Scenario, resolved_settings,
-                                         settings_kwargs)
+from harness.scenario.sections import (SECTION_CLASSES, GivenInstance, PluginOptions, Scenario,
+                                         resolved_settings, settings_kwargs)
 from harness.scenario.messages import short_path
 from harness.settings import spec_of
 from harness.resources import data_dir
@@ -450,17 +450,32 @@ def _build_section(cls, value: dict, path: str, problems: list[str], where: Path
     role = cls.ROLE
     own = [f.name for f in dataclasses.fields(cls) if f.name not in ("settings",)]
     kind = value.get("kind", cls.kind)
+    instance = None
+    if isinstance(kind, registry.Given):
+        try:
+            kind, instance = registry.given_kind(role, kind.obj)
+        except PluginError as exc:
+            problems.append(f"{path}.kind: {exc}")
+            return _MISSING
+        value = {**value, "kind": kind}
     loop_part = {k: v for k, v in value.items() if k in own}
     rest = {k: v for k, v in value.items() if k not in own}
     section = _build_dataclass_fields(cls, loop_part, path, problems, where)
-    if not isinstance(kind, str):
-        return _MISSING
     try:
+        if not isinstance(kind, str):
+            return _MISSING
         component = registry.resolve(role, kind, [where] if where is not None else [])
     except PluginError as exc:
         problems.append(f"{path}.kind: {exc}")
         return _MISSING
-    settings = component_settings_from(component, rest, path, problems, where)
+    if instance is not None:
+        if rest:
+            problems.append(f"{path}: {', '.join(sorted(map(_key_text, rest)))}: settings given with an "
+                            f"instance (it is constructed already; give its class to set them)")
+            return _MISSING
+        settings = GivenInstance(instance)
+    else:
+        settings = component_settings_from(component, rest, path, problems, where)
     if section is _MISSING or settings is _MISSING or len(problems) != n0:
         return _MISSING
     return dataclasses.replace(section, settings=settings)
@@ -615,15 +630,55 @@ def load_scenario_data(path, overrides=()) -> dict:
     """The merged mapping of a scenario file, its ``extends`` chain and overrides."""
     path = Path(path)
     check_input_path(path)
-    data = _resolve_extends(path)
+    return _with_overrides(_resolve_extends(path), safe_resolve(path).parent, overrides)
+
+
+def _with_overrides(data: dict, folder: Path | None, overrides) -> dict:
     if isinstance(data.get("aircraft"), str):
         # so that ``--set aircraft.camera_offset_x_m=...`` merges onto the named file
         problems: list[str] = []
-        mapping = _aircraft_mapping(data["aircraft"], safe_resolve(path).parent, problems)
+        mapping = _aircraft_mapping(data["aircraft"], folder, problems)
         if problems:
             raise ScenarioError(problems)
         data["aircraft"] = mapping
-    return apply_overrides(data, [parse_override(item) if isinstance(item, str) else item for item in overrides])
+    items = [parse_override(item) if isinstance(item, str) else _given_override(*item) for item in overrides]
+    return apply_overrides(data, items)
+
+
+#: what a YAML file can hold; any other ``kind`` value is a class or an instance given in Python
+_YAML_VALUES = (str, int, float, bool, type(None), list, tuple, dict, registry.Given)
+
+
+def _given_kinds(section):
+    """``section`` with a class or instance ``kind`` wrapped for loading (:class:`registry.Given`)."""
+    if isinstance(section, Mapping) and not isinstance(section.get("kind"), _YAML_VALUES):
+        return {**section, "kind": registry.Given(section["kind"])}
+    return section
+
+
+def _given_override(path, value):
+    path = list(path)
+    if _is_kind(path) and not isinstance(value, _YAML_VALUES):
+        return path, registry.Given(value)
+    if len(path) == 1 and path[0] in SECTION_CLASSES:
+        return path, _given_kinds(value)
+    return path, value
+
+
+def scenario_data_from_mapping(mapping: Mapping, overrides=()) -> dict:
+    """The merged mapping of a scenario given as a mapping (the Python API's dict), its
+    ``extends`` (a shipped name, or a file relative to the working folder) and overrides."""
+    data = {k: (_given_kinds(v) if k in SECTION_CLASSES else v) for k, v in mapping.items()}
+    parent = data.pop("extends", None)
+    if parent is not None:
+        if not isinstance(parent, str) or not parent.strip() or "\0" in parent or len(parent) > L.MAX_STRING_CHARS:
+            raise ScenarioError(f"extends: expected a shipped scenario's name or a file path, got {_describe(parent)}")
+        parent_path = scenario_reference(parent, Path.cwd())
+        if not _path_exists(parent_path):
+            raise ScenarioError(f"extends: file not found: {_describe(parent)} ({_shipped_hint()})")
+        check_input_path(parent_path)
+        data = deep_merge(_resolve_extends(parent_path), data)
+    return _with_overrides(data, None, overrides)
 
 
 def scenario_path(name_or_path) -> Path:
@@ -668,10 +723,14 @@ def load_scenario(path, overrides=()) -> Scenario:
 
     Parameters
     ----------
-    path : str or Path
-        a scenario file, or the name of a shipped scenario (``"headwind5"``).
+    path : str, Path or mapping
+        a scenario file, the name of a shipped scenario (``"headwind5"``), or a mapping that
+        holds what a file would (``extends`` names a shipped scenario or a file relative to
+        the working folder; a section's ``kind`` may also be a class or an instance).
     overrides : iterable of ``"key.path=value"`` strings or ``(path_list, value)``
     """
+    if isinstance(path, Mapping):
+        return build_scenario(scenario_data_from_mapping(path, overrides))
     given, path = path, scenario_path(path)
     if not _path_exists(path) and "\0" not in str(path):
         shown = repr(str(given)) if path != Path(str(given)) else short_path(path)   # a name, or a path
@@ -705,7 +764,11 @@ def scenario_to_yaml(s: Scenario) -> str:
 def with_overrides(s: Scenario, overrides) -> Scenario:
     """Re-validate a Scenario with extra ``(path_list, value)`` overrides."""
     data = scenario_to_dict(s)
-    return build_scenario(apply_overrides(data, overrides))
+    for role in SECTION_CLASSES:      # an instance given in Python stays that instance
+        settings = getattr(s, role).settings
+        if isinstance(settings, GivenInstance):
+            data[role]["kind"] = registry.Given(settings.instance)
+    return build_scenario(apply_overrides(data, [_given_override(*item) for item in overrides]))
 
 
 # ----------------------------------------------------------------- key reference

@@ -42,9 +42,20 @@ class PluginOptions:
         return dict(self.options)
 
 
+@dataclass(frozen=True)
+class GivenInstance:
+    """A component handed over already constructed (the Python API's ``{"kind": instance}``):
+    the run uses this very object, calling its ``reset`` at the start of each run."""
+
+    instance: Any
+
+    def as_kwargs(self) -> dict:
+        return {}
+
+
 def settings_kwargs(settings) -> dict:
     """The constructor keyword arguments a section's ``settings`` stand for."""
-    if settings is None:
+    if settings is None or isinstance(settings, GivenInstance):
         return {}
     if isinstance(settings, PluginOptions):
         return settings.as_kwargs()
