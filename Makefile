@@ -38,6 +38,7 @@ sweep: $(STAMP)
 bench: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[test,bench]'
 	$(PY) scripts/bench.py $(ARGS)
+	$(PY) scripts/bench_env.py
 
 report: $(STAMP)
 	$(PY) scripts/make_report.py $(ARGS)

@@ -16,8 +16,8 @@ from __future__ import annotations
 
 from harness._version import __version__
 
-__all__ = ["__version__", "load_scenario", "run", "open_run", "Scenario", "RunResult", "Observation",
-           "RunContext", "register"]
+__all__ = ["__version__", "load_scenario", "run", "open_run", "Flight", "Seen", "Scenario", "RunResult",
+           "Observation", "RunContext", "register"]
 
 
 def load_scenario(name_or_path, overrides=None, *, plugins: bool = True):
@@ -85,9 +85,9 @@ def __getattr__(name):
     if name == "Scenario":
         from harness.scenario.sections import Scenario
         return Scenario
-    if name == "RunResult":
-        from harness.flight.runner import RunResult
-        return RunResult
+    if name in ("RunResult", "Flight", "Seen"):
+        from harness.flight import runner
+        return getattr(runner, name)
     if name in ("Observation", "RunContext"):
         from harness import interfaces
         return getattr(interfaces, name)

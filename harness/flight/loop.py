@@ -153,26 +153,81 @@ class Pacer:
                 "missed_frames": list(self.missed_frames)}
 
 
-def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, observers=(),
-        pacer: Pacer | None = None) -> Counters:
-    """Fly from the plant's reset ``state`` until the supervisor stops the run.
+@dataclass
+class View:
+    """Frame ``k`` up to its command: what the camera, detector and estimator gave, the phase,
+    and (on a frame the controller is asked) the controller's :class:`Observation`."""
 
-    Returns the loop's own counters; the supervisor holds the events and the
-    observers what they recorded. ``pacer``: hold each frame to the wall clock.
+    k: int
+    t: float
+    phase: Phase
+    state: PlantState
+    image: object
+    taken_k: int
+    detection: object
+    measurement: object
+    outputs: object
+    truth: object
+    truth_cg: object
+    height: object
+    estimate: object
+    #: the controller's and the flare's input (None before the controller engages)
+    observation: Observation | None
+    #: the flare's command this frame (None: the flare does not fly it)
+    flare_command: float | None
+    #: when each stage ended (perf_counter)
+    clock: tuple
+
+    @property
+    def asks_controller(self) -> bool:
+        """Whether the controller decides this frame's command (the excitation, the flare or a
+        held elevator decide the others)."""
+        return self.phase is Phase.MPC
+
+
+class Loop:
+    """The closed loop a frame at a time: :meth:`see` frame ``k``, decide its command
+    (:meth:`pilot`, the scenario's controller, or a caller's), :meth:`act` on it.
+
+    :func:`fly` is this loop with the scenario's own controller; the stepping API
+    (:class:`harness.flight.runner.Flight`) and the Gymnasium environment are the same loop
+    with the caller's command on the frames the controller is asked.
     """
-    counters = Counters()
-    tau = ctx.frame_period_s
-    u_deg = c.excitation.elevator_deg_at(0.0)
-    u_prev_rad = 0.0
-    #: the oracle comparison: the estimator (and the controller's measurement) get the true outputs
-    oracle = bool(member("estimator", c.estimator, "needs_truth"))
-    #: the frame the components' clock starts at (start.wait_for_runway: the first measured
-    #: frame; until then the estimator is not stepped and the elevator holds trim)
-    k0 = 0 if sup.origin_s is not None else None
-    for k in range(sup.max_frames(tau)):
+
+    def __init__(self, c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, observers=(),
+                 pacer: Pacer | None = None):
+        self.c, self.ctx, self.sup, self.state = c, ctx, sup, state
+        self.observers, self.pacer = list(observers), pacer
+        self.counters = Counters()
+        self.tau = ctx.frame_period_s
+        self.k = 0
+        self.done = False
+        self._frames = sup.max_frames(self.tau)
+        self._u_deg = c.excitation.elevator_deg_at(0.0)
+        self._u_prev_rad = 0.0
+        self._log: dict | None = None
+        #: the oracle comparison: the estimator (and the controller's measurement) get the true outputs
+        self.oracle = bool(member("estimator", c.estimator, "needs_truth"))
+        #: the frame the components' clock starts at (start.wait_for_runway: the first measured
+        #: frame; until then the estimator is not stepped and the elevator holds trim)
+        self._k0 = 0 if sup.origin_s is not None else None
+        if self._frames <= 0:
+            self._stop_at_time_limit()
+
+    @property
+    def elevator_deg(self) -> float:
+        """The last frame's command [deg from trim]: what holding means."""
+        return self._u_deg
+
+    def see(self) -> View:
+        """Frame ``k``: render, detect, measure, estimate; the phase, and the flare's decision."""
+        if self.done:
+            raise RuntimeError("the flight has ended: nothing more to see")
+        c, sup, state, k = self.c, self.sup, self.state, self.k
+        tau = self.tau
         t = k * tau
-        if pacer is not None:
-            pacer.start_frame(k)
+        if self.pacer is not None:
+            self.pacer.start_frame(k)
         c0 = time.perf_counter()
         image = c.camera.render(state.camera)
         c1 = time.perf_counter()
@@ -182,80 +237,125 @@ def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, obse
         if taken_k != k:
             # a frame delivered twice bounds the pose of the frame it was taken at, not this one
             detection = NotSeen(Why.STALE_FRAME, f"stale frame (taken at frame {taken_k}, delivered again)")
-            counters.count("stale_frame")
+            self.counters.count("stale_frame")
         else:
             detection = c.detector.detect(image)
         c2 = time.perf_counter()
         meas = None if isinstance(detection, NotSeen) else c.measurement.measure(detection)
         outputs = c.reference.to_cg(meas.outputs) if meas is not None else None
         if meas is not None and outputs is None:
-            counters.count("reference_point_unbounded")
+            self.counters.count("reference_point_unbounded")
             meas = None
         truth = c.measurement.truth(state.camera, wbp_row=getattr(detection, "wbp_row", None))
         truth_cg = c.reference.truth(state)   # logged beside the estimates; used only by the oracle comparison
         # a frame delivered again bounds the pose it was taken at, not this one
         height = c.height.bound(image) if c.height is not None and taken_k == k else None
         c3 = time.perf_counter()
-        if k0 is None and outputs is not None:
-            k0 = k
+        if self._k0 is None and outputs is not None:
+            self._k0 = k
             sup.acquire(t)
         # the components' frame and time: k and t themselves unless the run waited for the runway
-        kc = None if k0 is None else k - k0
+        kc = None if self._k0 is None else k - self._k0
         tc = None if kc is None else kc * tau
         if kc is None:
             est = _not_started(k)
-        elif oracle:
-            est = c.estimator.step(kc, outputs, u_prev_rad, truth_cg)
+        elif self.oracle:
+            est = c.estimator.step(kc, outputs, self._u_prev_rad, truth_cg)
         else:
-            est = c.estimator.step(kc, outputs, u_prev_rad)
+            est = c.estimator.step(kc, outputs, self._u_prev_rad)
         c4 = time.perf_counter()
 
         phase = sup.phase_at(t, k, state, detection)
-        log = {}
+        obs, flare_command = None, None
         if phase is Phase.ACQUIRING:
-            u_deg = 0.0
+            self._u_deg = 0.0
         elif phase in (Phase.OPEN_LOOP, Phase.ESTIMATING):
-            u_deg = c.excitation.elevator_deg_at(tc)
+            self._u_deg = c.excitation.elevator_deg_at(tc)
         elif phase in (Phase.MPC, Phase.FLARE):
             # the oracle comparison flies on true outputs throughout: its controller's
             # measurement (the landing MPC's state filter and guards read it) too
-            seen = _truth_intervals(truth_cg) if oracle and outputs is not None else _observation_intervals(outputs)
-            obs = Observation(t=tc, k=kc, phase=phase.value, elevator_deg=u_deg,
+            seen = (_truth_intervals(truth_cg) if self.oracle and outputs is not None
+                    else _observation_intervals(outputs))
+            obs = Observation(t=tc, k=kc, phase=phase.value, elevator_deg=self._u_deg,
                               estimate=est if est.ok else None, measurement=seen,
                               frame_period_s=tau, height=_height_intervals(height),
                               height_level=_height_level(height))
-            command = c.flare.step(obs) if c.flare is not None else None
-            if command is not None and phase is Phase.MPC:
+            flare_command = c.flare.step(obs) if c.flare is not None else None
+            if flare_command is not None and phase is Phase.MPC:
                 phase = sup.start_flare(t, k, state)
-            if phase is Phase.MPC:
-                command = c.controller.step(obs)
-                log = _log_of("controller", c.controller)
-            else:
-                log = _log_of("flare", c.flare)
-            if command is not None:
-                u_deg = float(command)
-        c5 = time.perf_counter()
-        if pacer is not None:
-            pacer.command_ready(k)
-        limit = ctx.flare_elevator_limit_deg if phase is Phase.FLARE else ctx.elevator_limit_deg
-        u_deg = min(max(u_deg, -limit), limit)
+        self._log = None
+        return View(k, t, phase, state, image, taken_k, detection, meas, outputs, truth, truth_cg, height, est,
+                    obs, flare_command, (c0, c1, c2, c3, c4))
 
-        frame = Frame(k, t, phase, state, image, detection, meas, outputs, truth, truth_cg, est, u_deg, log,
+    def pilot(self, view: View) -> float | None:
+        """The scenario's controller's command for ``view`` (None: hold), its log kept for the
+        frame's row. Ask it once per frame, and only on a frame that asks the controller."""
+        if not view.asks_controller:
+            raise RuntimeError(f"frame {view.k} is in phase {view.phase.value}: the controller is not asked")
+        command = self.c.controller.step(view.observation)
+        self._log = _log_of("controller", self.c.controller)
+        return command
+
+    def act(self, view: View, command: float | None = None) -> None:
+        """Frame ``k``'s command: on a frame that asks the controller, ``command`` (None: hold
+        the last); otherwise the excitation's, the flare's or the held elevator. Record the
+        frame, then step the plant, or end the run."""
+        c, sup = self.c, self.sup
+        phase = view.phase
+        if phase is Phase.MPC:
+            log = self._log if self._log is not None else {}
+            if command is not None:
+                self._u_deg = float(command)
+        elif phase is Phase.FLARE:
+            log = _log_of("flare", c.flare)
+            if view.flare_command is not None:
+                self._u_deg = float(view.flare_command)
+        else:
+            log = {}
+        c5 = time.perf_counter()
+        if self.pacer is not None:
+            self.pacer.command_ready(view.k)
+        limit = self.ctx.flare_elevator_limit_deg if phase is Phase.FLARE else self.ctx.elevator_limit_deg
+        u_deg = self._u_deg = min(max(self._u_deg, -limit), limit)
+
+        c0, c1, c2, c3, c4 = view.clock
+        est, k0 = view.estimate, self._k0
+        frame = Frame(view.k, view.t, phase, view.state, view.image, view.detection, view.measurement,
+                      view.outputs, view.truth, view.truth_cg, est, u_deg, log,
                       {"render": c1 - c0, "detect": c2 - c1, "measure": c3 - c2, "estimate": c4 - c3,
                        "a_step": est.a_step_ms / 1e3, "y_step": est.y_step_ms / 1e3,
                        "y_qp": est.y_qp_ms / 1e3, "control": c5 - c4,
                        "estimate_worker": est.worker_ms / 1e3},
-                      height=height, height_truth=(state.camera.z_m, state.camera.pitch_rad),
-                      clock_s=0.0 if k0 is None else k0 * tau)
-        for obs_ in observers:
+                      height=view.height, height_truth=(view.state.camera.z_m, view.state.camera.pitch_rad),
+                      clock_s=0.0 if k0 is None else k0 * self.tau)
+        for obs_ in self.observers:
             obs_.on_frame(frame)
-        if sup.should_stop(t, meas is not None, state):
-            break
+        if sup.should_stop(view.t, view.measurement is not None, view.state):
+            self.done = True
+            return
         p0 = time.perf_counter()
-        state = c.plant.step(u_deg)
+        self.state = c.plant.step(u_deg)
         frame.timing_s["physics"] = time.perf_counter() - p0
-        u_prev_rad = math.radians(u_deg)
-        sup.after_step(t + tau, state)
-    else:
-        sup.time_limit()
-    return counters
+        self._u_prev_rad = math.radians(u_deg)
+        sup.after_step(view.t + self.tau, self.state)
+        self.k += 1
+        if self.k >= self._frames:
+            self._stop_at_time_limit()
+
+    def _stop_at_time_limit(self) -> None:
+        self.sup.time_limit()
+        self.done = True
+
+
+def fly(c: Components, ctx: RunContext, sup: Supervisor, state: PlantState, observers=(),
+        pacer: Pacer | None = None) -> Counters:
+    """Fly from the plant's reset ``state`` until the supervisor stops the run.
+
+    Returns the loop's own counters; the supervisor holds the events and the
+    observers what they recorded. ``pacer``: hold each frame to the wall clock.
+    """
+    loop = Loop(c, ctx, sup, state, observers, pacer)
+    while not loop.done:
+        view = loop.see()
+        loop.act(view, loop.pilot(view) if view.asks_controller else None)
+    return loop.counters

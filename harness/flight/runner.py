@@ -21,15 +21,15 @@ from harness import registry
 from harness.estimation.schedule import ScheduledEstimator
 from harness.flight import metrics
 from harness.runfolder import storage
-from harness.flight.loop import Components, Pacer, fly
+from harness.flight.loop import Components, Loop, Pacer
 from harness.runfolder.provenance import provenance
-from harness.flight.recorders import Progress, TimeseriesRecorder
+from harness.flight.recorders import Progress, TimeseriesRecorder, theta_p_of
 from harness.runfolder.folder import RunFolder
 from harness.scenario.loader import resolved_settings, scenario_to_yaml, settings_kwargs
 from harness.scenario.sections import GivenInstance
 from harness.scenario.sections import Scenario
 from harness.flight.supervisor import Supervisor
-from harness.interfaces import RunContext, member
+from harness.interfaces import Interval, RunContext, member
 from harness.vision.detector import ImageTolerance
 from harness.vision.faults import FaultInjector
 from harness.vision.height import HeightBound
@@ -111,57 +111,306 @@ def open_run(folder) -> RunResult:
     return RunResult(run.scenario(), run.summary(), folder=run.path, _frame=run.frame())
 
 
+@dataclass(frozen=True)
+class Seen:
+    """What one frame gives a pilot: the camera, the detector and the estimator, never the truth.
+
+    Attributes
+    ----------
+    k : int
+        the frame (``timeseries.csv``'s row).
+    t_s : float
+        its time [s].
+    phase : str
+        its :class:`~harness.interfaces.Phase` (``mpc``: the controller, or the caller, decides
+        its command; the excitation, the flare or a held elevator decide the others).
+    image : numpy.ndarray
+        the camera frame (uint8, ``camera.height_px`` x ``camera.width_px``).
+    detection : Detection or NotSeen
+        the detector's pixel intervals, or why there are none.
+    measurement : dict of str to Interval, or None
+        the sound bounds on ``y1``, ``y2``, ``z`` at the CG (None: not seen this frame).
+    estimate : Estimate
+        the estimator's latest estimate.
+    observation : Observation or None
+        the controller's input on frames from the controller's engagement on.
+    elevator_deg : float
+        the last frame's command [deg from trim] (what holding means).
+    asks_controller : bool
+        whether :meth:`Flight.step` takes a command for this frame.
+    """
+
+    k: int
+    t_s: float
+    phase: str
+    image: object
+    detection: object
+    measurement: dict | None
+    estimate: object
+    observation: object
+    elevator_deg: float
+    asks_controller: bool
+
+
+class Flight:
+    """One flight of a scenario, stepped from the caller's loop.
+
+    :meth:`reset` builds the scenario's components and returns the first frame;
+    :meth:`step` decides the frame's command and returns the next. Without a command the
+    scenario's own controller decides (``harness run`` is exactly this loop); with one, the
+    caller flies every frame that asks the controller (:attr:`Seen.asks_controller`), and the
+    excitation, the flare and the supervisor go on as the scenario says. Each call returns
+    ``(seen, truth)``: what the camera, detector and estimator give, and the plant's truth
+    apart (for logging and rewards; never an input of the harness's components).
+
+    Parameters
+    ----------
+    scenario : Scenario
+    observers : sequence
+        objects with ``on_frame(frame)``, called with every frame (after the timeseries).
+    progress : bool
+        show a progress bar.
+    realtime : bool
+        pace the loop against the wall clock (``harness run --realtime``).
+
+    Examples
+    --------
+    >>> import harness
+    >>> flight = harness.Flight(harness.load_scenario("smoke"))
+    >>> seen, truth = flight.reset(seed=0)
+    >>> while not flight.done:
+    ...     seen, truth = flight.step()
+    >>> flight.result().summary["outcome"]
+    'landed'
+    """
+
+    def __init__(self, scenario: Scenario, observers=(), *, progress: bool = False, where=None,
+                 realtime: bool = False):
+        self.scenario = scenario
+        self._observers, self._progress, self._where, self._realtime = list(observers), progress, where, realtime
+        self._loop = None
+        self._view = None
+        self._result = None
+        self._asked = None        # the scenario's controller's answer for this frame, once asked
+        self._closers: list = []
+
+    # -- stepping
+    def reset(self, seed: int | None = None):
+        """Build the components afresh and see the first frame: ``(seen, truth)``.
+
+        ``seed`` replaces the scenario's seed (validated like ``--set seed=N``)."""
+        self.close()
+        if seed is not None and seed != self.scenario.seed:
+            from harness.scenario.loader import with_overrides
+
+            self.scenario = with_overrides(self.scenario, [(["seed"], seed)])
+        self._wall0 = time.perf_counter()
+        self._result = None
+        self._asked = None
+        self._build()
+        self._view = self._loop.see()
+        return self._seen(), self.truth
+
+    def step(self, elevator_deg: float | None = None):
+        """Decide this frame's command, fly one frame and see the next: ``(seen, truth)``.
+
+        Parameters
+        ----------
+        elevator_deg : float, optional
+            the command [deg from trim] of a frame that asks the controller (the loop clips
+            it to ``controller.elevator_limit_deg``). None: the scenario's controller decides.
+
+        Raises
+        ------
+        RuntimeError
+            the flight has not been reset, or has ended.
+        ValueError
+            a command for a frame that does not ask the controller, or one that is not finite.
+        """
+        loop, view = self._require_view()
+        if elevator_deg is not None:
+            if not view.asks_controller:
+                raise ValueError(f"frame {view.k} is in phase {view.phase.value}: the "
+                                 f"{'excitation' if view.observation is None else 'flare'} decides its "
+                                 "command; call step() without one")
+            elevator_deg = float(elevator_deg)
+            if not math.isfinite(elevator_deg):
+                raise ValueError(f"elevator_deg: expected a finite command, got {elevator_deg!r}")
+            command = elevator_deg
+        elif self._asked is not None:
+            command = self._asked[0]
+        else:
+            command = loop.pilot(view) if view.asks_controller else None
+        self._asked = None
+        loop.act(view, command)
+        if loop.done:
+            self._finish()
+            return self._seen(), self.truth
+        self._view = loop.see()
+        return self._seen(), self.truth
+
+    def pilot(self) -> float | None:
+        """The scenario's controller's command for this frame (None: hold), asked once; pass it
+        to :meth:`step` (the shipped pilot flown from the caller's loop)."""
+        loop, view = self._require_view()
+        if self._asked is None:
+            self._asked = (loop.pilot(view),)
+        return self._asked[0]
+
+    @property
+    def done(self) -> bool:
+        """Whether the run has ended (the supervisor's outcome is set)."""
+        return self._loop is not None and self._loop.done
+
+    @property
+    def outcome(self) -> str | None:
+        """The run's outcome once it has ended (``landed``, ``crash``, ...), else None."""
+        if self._loop is None:
+            return None
+        outcome = self._loop.sup.events.get("outcome")
+        return None if outcome is None else str(outcome)
+
+    @property
+    def truth(self) -> dict:
+        """The plant's truth at the current frame: ``state`` (PlantState), ``outputs`` (the true
+        y1, y2, z at the CG), ``glide_slope_error_deg`` (theta_p, §IV-B: 0 on the slope, negative
+        above it, NaN past the aim point)."""
+        view = self._view
+        if view is None:
+            return {}
+        gamma_r = self.scenario.glide_slope.gamma_r_rad
+        pos = view.state
+        return {"state": pos, "outputs": view.truth_cg,
+                "glide_slope_error_deg": math.degrees(theta_p_of(pos.px_m, pos.pz_m, gamma_r))}
+
+    @property
+    def elevator_deg(self) -> float:
+        """The last frame's command [deg from trim] (what holding means)."""
+        return self._loop.elevator_deg if self._loop is not None else 0.0
+
+    @property
+    def elevator_limit_deg(self) -> float:
+        return float(self.scenario.controller.elevator_limit_deg)
+
+    # -- results
+    def result(self) -> RunResult:
+        """The run's :class:`RunResult` (summary and timeseries) once it has ended."""
+        if self._result is None:
+            raise RuntimeError("the flight has not ended: step it until done")
+        return self._result
+
+    def write(self, out_dir) -> RunFolder:
+        """Write the ended run's folder (scenario.yaml, timeseries.csv, timing.csv, summary.json;
+        no figures) into ``out_dir``, which must be new or empty."""
+        result = self.result()
+        folder = RunFolder(out_dir)
+        claim = folder.claim()
+        try:
+            write_run_folder(folder, result)
+        except BaseException as exc:
+            folder.mark_failed(exc)
+            raise
+        finally:
+            claim.release()
+        return folder
+
+    def close(self) -> None:
+        """Stop the estimator's worker and the progress bar (a new :meth:`reset` may follow)."""
+        while self._closers:
+            self._closers.pop()()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # -- inside
+    def _require_view(self):
+        if self._loop is None:
+            raise RuntimeError("reset() the flight before stepping it")
+        if self._loop.done:
+            raise RuntimeError(f"the flight has ended ({self.outcome}): reset() it to fly again")
+        return self._loop, self._view
+
+    def _seen(self) -> Seen:
+        v = self._view
+        return Seen(k=v.k, t_s=v.t, phase=v.phase.value, image=v.image, detection=v.detection,
+                    measurement=_intervals(v.outputs), estimate=v.estimate, observation=v.observation,
+                    elevator_deg=self._loop.elevator_deg, asks_controller=v.asks_controller and not self.done)
+
+    def _build(self) -> None:
+        s, where = self.scenario, self._where
+        plant = make_component(s.plant, where)
+        ctx = context_for(s)
+        state = plant.reset(ctx)
+        ctx = context_for(s, trim_elevator_deg=member("plant", plant, "trim_elevator_deg"))
+        camera, detector = make_component(s.camera, where), make_component(s.detector, where)
+        estimator, controller = make_component(s.estimator, where), make_component(s.controller, where)
+        if s.estimator.on_own_clock:
+            estimator = ScheduledEstimator(estimator, s.estimator.period_frames, s.estimator.latency_frames)
+            self._closers.append(estimator.close)
+        flare = make_component(s.flare, where)
+        flare = flare if member("flare", flare, "active") else None
+        for role, component in (("camera", camera), ("detector", detector), ("estimator", estimator),
+                                ("controller", controller), ("flare", flare)):
+            if component is not None:
+                _reset(role, component, ctx)
+        gamma_r = s.glide_slope.gamma_r_rad
+        # the flare's height bound reads the image as the detector's robust mode would (faults)
+        tolerance = ImageTolerance.for_faults(s.faults) if s.faults.robust_detector else None
+        # the model describes the CG; the camera is ahead of it (see reference_point)
+        lever = member("plant", plant, "camera_lever_arm_m")
+        lever_m = float(s.aircraft.camera_offset_x_m if lever is None else lever)
+        parts = Components(
+            plant=plant, camera=camera, detector=detector,
+            measurement=MeasurementModel(s.camera, s.runway, s.glide_slope, s.measurement),
+            reference=ReferencePoint(s.camera, s.runway, gamma_r, lever_m),
+            estimator=estimator, controller=controller, excitation=s.excitation.for_seed(s.seed),
+            faults=FaultInjector(s.faults, s.seed, s.runway) if s.faults.any_active else None,
+            flare=flare, height=HeightBound(s.camera, s.runway, tolerance=tolerance) if flare is not None else None)
+        supervisor = Supervisor(s.stop, s.estimator.start_s, s.controller.engage_s, s.runway.length_m,
+                                flare=flare is not None, wait_for_runway=s.start.wait_for_runway)
+        columns = {**member("controller", controller, "log_columns"), **member("flare", flare, "log_columns")}
+        self._recorder = TimeseriesRecorder(gamma_r, columns, height=parts.height is not None)
+        observers = [self._recorder, *self._observers]
+        if self._progress:
+            bar = Progress(_expected_time(s), s.name)
+            self._closers.append(bar.close)
+            observers.append(bar)
+        self._pacer = Pacer(ctx.frame_period_s) if self._realtime else None
+        self._parts = parts
+        self._loop = Loop(parts, ctx, supervisor, state, observers, self._pacer)
+        if self._loop.done:
+            self._finish()
+
+    def _finish(self) -> None:
+        self.close()
+        rec, loop = self._recorder, self._loop
+        summary = summarize(self.scenario, rec.rows, rec.timings, loop.sup.events, self._parts,
+                            loop.counters.fallbacks, time.perf_counter() - self._wall0)
+        summary["realtime"] = self._pacer.summary() if self._pacer is not None else None
+        self._result = RunResult(self.scenario, summary, rec.rows, rec.timings)
+
+
+def _intervals(outputs) -> dict | None:
+    if outputs is None:
+        return None
+    return {"y1": Interval(outputs.y1_lo, outputs.y1_hi), "y2": Interval(outputs.y2_lo, outputs.y2_hi),
+            "z": Interval(outputs.z_lo, outputs.z_hi)}
+
+
 def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None,
                  realtime: bool = False) -> RunResult:
     """Build the scenario's components, fly the loop, return its result (nothing written).
 
     ``realtime``: pace the loop against the wall clock at the camera's frame rate and report
     deadline misses (``summary["realtime"]``); the results are the same either way."""
-    wall0 = time.perf_counter()
-    plant = make_component(s.plant, where)
-    ctx = context_for(s)
-    state = plant.reset(ctx)
-    ctx = context_for(s, trim_elevator_deg=member("plant", plant, "trim_elevator_deg"))
-    camera, detector = make_component(s.camera, where), make_component(s.detector, where)
-    estimator, controller = make_component(s.estimator, where), make_component(s.controller, where)
-    if s.estimator.on_own_clock:
-        estimator = ScheduledEstimator(estimator, s.estimator.period_frames, s.estimator.latency_frames)
-    flare = make_component(s.flare, where)
-    flare = flare if member("flare", flare, "active") else None
-    for role, component in (("camera", camera), ("detector", detector), ("estimator", estimator),
-                            ("controller", controller), ("flare", flare)):
-        if component is not None:
-            _reset(role, component, ctx)
-    gamma_r = s.glide_slope.gamma_r_rad
-    # the flare's height bound reads the image as the detector's robust mode would (faults)
-    tolerance = ImageTolerance.for_faults(s.faults) if s.faults.robust_detector else None
-    # the model describes the CG; the camera is ahead of it (see reference_point)
-    lever = member("plant", plant, "camera_lever_arm_m")
-    lever_m = float(s.aircraft.camera_offset_x_m if lever is None else lever)
-    parts = Components(
-        plant=plant, camera=camera, detector=detector,
-        measurement=MeasurementModel(s.camera, s.runway, s.glide_slope, s.measurement),
-        reference=ReferencePoint(s.camera, s.runway, gamma_r, lever_m),
-        estimator=estimator, controller=controller, excitation=s.excitation.for_seed(s.seed),
-        faults=FaultInjector(s.faults, s.seed, s.runway) if s.faults.any_active else None,
-        flare=flare, height=HeightBound(s.camera, s.runway, tolerance=tolerance) if flare is not None else None)
-    supervisor = Supervisor(s.stop, s.estimator.start_s, s.controller.engage_s, s.runway.length_m,
-                            flare=flare is not None, wait_for_runway=s.start.wait_for_runway)
-    columns = {**member("controller", controller, "log_columns"), **member("flare", flare, "log_columns")}
-    recorder = TimeseriesRecorder(gamma_r, columns, height=parts.height is not None)
-    bar = Progress(_expected_time(s), s.name) if progress else None
-    pacer = Pacer(ctx.frame_period_s) if realtime else None
-    try:
-        counters = fly(parts, ctx, supervisor, state, [recorder, *observers] + ([bar] if bar else []), pacer)
-    finally:
-        if bar is not None:
-            bar.close()
-        if isinstance(estimator, ScheduledEstimator):
-            estimator.close()
-    summary = summarize(s, recorder.rows, recorder.timings, supervisor.events, parts, counters.fallbacks,
-                        time.perf_counter() - wall0)
-    summary["realtime"] = pacer.summary() if pacer is not None else None
-    return RunResult(s, summary, recorder.rows, recorder.timings)
+    with Flight(s, observers, progress=progress, where=where, realtime=realtime) as flight:
+        flight.reset()
+        while not flight.done:
+            flight.step()
+        return flight.result()
 
 
 def summarize(s: Scenario, rows, timings, events, parts: Components, loop_counts, wall_s) -> dict:
@@ -336,6 +585,15 @@ def _execute_claimed(s: Scenario, out_dir: Path, progress: bool, video: bool, fi
     folder.write_summary(summary_json(summary))
     result.folder = out_dir
     return result
+
+
+def write_run_folder(folder: RunFolder, result: RunResult) -> None:
+    """Write a flown run's data files (scenario.yaml, timeseries.csv, timing.csv, summary.json)."""
+    folder.write_scenario(scenario_to_yaml(with_plugin_dirs(result.scenario)))
+    folder.write_timeseries(result.rows)
+    folder.write_timing(timing_rows(result.timings))
+    folder.write_summary(summary_json(result.summary))
+    result.folder = folder.path
 
 
 def summary_json(summary: dict) -> str:

@@ -20,11 +20,13 @@ LAYERS = (
     ("harness.runfolder",),
     ("harness.flight",),
     ("harness.sweep",),
+    ("harness.envs",),
     ("harness", "harness.cli"),
     ("research",),
 )
 #: third-party libraries only these modules import
-OWNED = {"jsbsim": {"harness.plants.jsbsim"}, "yaml": {"harness.scenario.loader"}}
+OWNED = {"jsbsim": {"harness.plants.jsbsim"}, "yaml": {"harness.scenario.loader"},
+         "gymnasium": {"harness.envs", "harness.envs.landing"}}
 
 
 def _module_name(path: Path) -> str:
