@@ -9,7 +9,7 @@ per second in absolute terms beside it. Then ``--vector N`` environments in an
 ``AsyncVectorEnv`` (default 8), each flown by a PD pilot to the end of its first episode.
 
 Usage: python scripts/bench_env.py [--scenario smoke] [--set key=value ...] [--repeats 3] [--vector 8]
-       [--out bench_env.json]
+       [--out results/bench_env.json]
 """
 
 from __future__ import annotations
@@ -22,8 +22,13 @@ import warnings
 import numpy as np
 
 from harness.flight.runner import fly_scenario
+from harness.resources import PACKAGE_PARENT
 from harness.runfolder.storage import write_text_atomic
 from harness.scenario.loader import load_scenario
+
+
+#: where ``make bench`` keeps the numbers the docs quote
+RESULTS = PACKAGE_PARENT / "results"
 
 
 def env_episode(scenario, mode: str) -> dict:
@@ -96,7 +101,7 @@ def main(argv=None):
     ap.add_argument("--modes", nargs="+", default=["intervals", "estimate", "image"])
     ap.add_argument("--repeats", type=int, default=3, help="alternating repeats; each side's fastest counts")
     ap.add_argument("--vector", type=int, default=8, help="environments in the AsyncVectorEnv run (0: none)")
-    ap.add_argument("--out", default="bench_env.json")
+    ap.add_argument("--out", default=str(RESULTS / "bench_env.json"))
     args = ap.parse_args(argv)
     warnings.simplefilter("ignore")
     scenario = load_scenario(args.scenario, args.set)
