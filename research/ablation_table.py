@@ -1,4 +1,4 @@
-"""The ablation table of issue #18, from the summary.csv of ``scenarios/sweeps/ablation*.yaml``.
+"""The ablation table (paper mode and its deviations), from the summary.csv of ``scenarios/sweeps/ablation*.yaml``.
 
 Each run is put in its configuration by comparing its settings with paper
 mode (:data:`PAPER`): ``paper`` (none differs), ``+<deviation>`` (one

@@ -2,7 +2,7 @@
 
 Flies the scenario (default headwind5: the defaults, the landing MPC) for every estimator
 configuration and start distance, and writes ``bench.json`` with, per case,
-the figure of merit of issue #17, ``frame_cost_ratio_p99`` (per-frame compute
+the figure of merit, ``frame_cost_ratio_p99`` (per-frame compute
 p99 over the image pipeline's p50, :func:`harness.flight.metrics.frame_cost_ratio_p99`:
 a ratio measured in one run, so that it does not depend on the machine's
 speed), the per-stage p50 / p99 / max [ms] and the repeats' spread; then the
@@ -75,7 +75,7 @@ CONFIGS = ("all", "100:3", "100:4")
 DISTANCES = (250.0, 500.0, 1500.0)
 #: a case whose first run takes longer than this [s] is not repeated
 REPEAT_BUDGET_S = 120.0
-#: issue #17's goals: frame_cost_ratio_p99 at most this at every distance, and the largest
+#: the per-frame cost goals: frame_cost_ratio_p99 at most this at every distance, and the largest
 #: over the smallest of a configuration's distances at most FLATNESS_GOAL
 RATIO_GOAL = 4.0
 FLATNESS_GOAL = 1.2

@@ -1,14 +1,14 @@
-"""Issue #16's headwind5 landing goals, read from run folders: a table and a figure.
+"""The headwind5 landing goals, read from run folders: a table and a figure.
 
 Every number comes from a run's ``summary.json`` and ``timeseries.csv``; the goals are
-issue #16's for headwind5 (vision only, power-off, elevator only):
+those for headwind5 (vision only, power-off, elevator only):
 
 - outcome ``landed``, main gear first, sink at first contact <= 1.0 m/s, pitch at first
   contact 0-12 deg, first contact 0-450 m past the threshold;
 - the paper's criteria: |theta_p| <= 0.5 deg from engagement + 2 s to disengagement (or the
   flare's start), |height error| <= 0.5 m there;
-- the elevator's total variation under the MPC at most a quarter of the 438 deg the issue
-  measured, and no stretch of MPC frames held at a limit longer than 0.2 s;
+- the elevator's total variation under the MPC at most a quarter of the 438 deg measured
+  at headwind5 under the paper's MPC, and no stretch of MPC frames held at a limit longer than 0.2 s;
 - 0 interval violations.
 
 The runs compared are typically ``headwind5-paper-mpc`` (the paper's MPC, "before"),
@@ -29,8 +29,8 @@ import numpy as np
 
 from harness.runfolder.storage import write_text_atomic
 
-#: the elevator's total variation under the MPC that issue #16 measured at headwind5 [deg]
-ISSUE_TV_DEG = 438.0
+#: the elevator's total variation measured at headwind5 under the paper's MPC [deg]
+PAPER_MPC_TV_DEG = 438.0
 #: a frame counts as at the limit within this much of it [deg] (the QP's tolerance)
 AT_LIMIT_TOL_DEG = 0.01
 
@@ -59,8 +59,8 @@ GOALS = (
          _between(0.0, 0.5)),
     Goal("h_err_m", "height error at disengagement [m]", "abs <= 0.5", _between(-0.5, 0.5)),
     Goal("x_disengage_m", "disengagement past the threshold [m]", ""),
-    Goal("tv_deg", "elevator total variation under the MPC [deg]", f"<= {ISSUE_TV_DEG / 4:g}",
-         _between(0.0, ISSUE_TV_DEG / 4)),
+    Goal("tv_deg", "elevator total variation under the MPC [deg]", f"<= {PAPER_MPC_TV_DEG / 4:g}",
+         _between(0.0, PAPER_MPC_TV_DEG / 4)),
     Goal("limit_hold_s", "longest stretch at the elevator limit under the MPC [s]", "<= 0.2",
          _between(0.0, 0.2 + 1e-9)),
     Goal("violations", "interval violations", "0", lambda v: v == 0),
@@ -151,7 +151,7 @@ def goal_table(labels: list[str], runs: list) -> tuple[str, list[int]]:
     ``(missed)``. Returns the table and, per run, how many goals it misses."""
     ms = [metrics(r) for r in runs]
     missed = [0] * len(runs)
-    lines = ["| metric | " + " | ".join(labels) + " | goal (issue #16) |",
+    lines = ["| metric | " + " | ".join(labels) + " | goal |",
              "| --- |" + " --- |" * (len(labels) + 1)]
     for g in GOALS:
         cells = []

@@ -15,7 +15,7 @@ Sections
    the landing goals (:mod:`research.landing_goals`), with a comparison figure.
 4. The estimator's convergence on recorded linear-plant runs (:func:`convergence_section`).
 5. The shipped sweeps (:data:`SWEEPS`), see :func:`sweep_section`, among them
-   issue #18's ablation from paper mode (``scenarios/sweeps/ablation*.yaml``,
+   the ablation from paper mode (``scenarios/sweeps/ablation*.yaml``,
    :mod:`research.ablation_table`);
    ``scenarios/sweeps/envelope.yaml``, is the landing envelope (and ``envelope-landing.yaml`` the
    landing controller's, with the true-state reference split): outcome rates

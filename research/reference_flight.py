@@ -1,6 +1,6 @@
 """TRUE-STATE reference flights (not vision): where the power-off c172p can fly the slope at all.
 
-Evidence for the envelope's limits (issue #16): if a flight that knows the true state fails
+Evidence for the envelope's limits: if a flight that knows the true state fails
 somewhere, a vision-only controller has no margin there either. Nothing here is used by a
 run; it flies the harness's JSBSim plant directly.
 

@@ -1,4 +1,4 @@
-"""Which MPC frames violate the soft terminal constraint, from a run's ``timeseries.csv`` (issue #18).
+"""Which MPC frames violate the soft terminal constraint, from a run's ``timeseries.csv``.
 
 A frame violates it when its ``mpc_terminal_violation`` (the scaled norm of the
 terminal slack) exceeds ``--tol``. Splits the MPC frames into violating and

@@ -11,7 +11,7 @@ to OUT (tab-separated: mutant, verdict, seconds), so a stopped run continues whe
 Usage:
     python scripts/mutate_by_hand.py OUT.tsv MODULE:STEP=TEST_FILE[,TEST_FILE...] ... [--jobs 2]
 
-Example (the session-5 sample of tests/MUTANTS.md):
+Example (the landing_mpc sample of tests/MUTANTS.md's re-measurement on the current code):
     python scripts/mutate_by_hand.py mutants/byhand.tsv \\
         harness.control.landing_mpc:8=tests/unit/control/test_landing.py,tests/unit/control/test_landing_details.py
 """

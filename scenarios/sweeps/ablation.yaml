@@ -1,4 +1,4 @@
-# Issue #18's ablation on JSBSim's c172p at headwind5: from paper mode
+# The ablation on JSBSim's c172p at headwind5: from paper mode
 # (scenarios/headwind5-paper.yaml) each of the harness's deviations switched on alone
 # (points 2-7: the interval-weighted cost, theta from all rows, a soft terminal
 # constraint, the shrinking horizon, the camera 1.9 m ahead of the CG (c172p.yaml) with its signals

@@ -1,4 +1,4 @@
-"""The malformed-input corpus (issue 14): every file in tests/bad_inputs/ and
+"""The malformed-input corpus: every file in tests/bad_inputs/ and
 every line of tests/bad_inputs/set_values.txt, plus cases that cannot live in
 git (FIFOs, devices, symlink loops, huge files), must exit 2 with exactly one
 line on stderr, no traceback, within 2 s. Then property-based fuzzing of the

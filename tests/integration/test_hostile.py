@@ -1,4 +1,4 @@
-"""Hostile input, hostile filesystems, dying processes (issue 14): exit 2 and
+"""Hostile input, hostile filesystems, dying processes: exit 2 and
 one line for bad input, nothing mixed or lost, every case ends quickly."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Sweeps under hostile conditions (issue 14): a killed parent, a second sweep
+"""Sweeps under hostile conditions: a killed parent, a second sweep
 in the same folder, torn runs on --resume, bad --dask addresses, huge grids."""
 
 from __future__ import annotations

@@ -120,7 +120,7 @@ def test_landing_section_tables_every_run_and_names_a_failed_one(tmp_path, monke
     # section 2's headwind5 run is read, not flown again
     assert made == {"headwind5-paper-mpc": "headwind5-paper-mpc.yaml"}
     header = next(line for line in lines if line.startswith("| metric |"))
-    assert header == ("| metric | before: the paper's MPC | after: landing MPC and flare | goal (issue #16) |")
+    assert header == ("| metric | before: the paper's MPC | after: landing MPC and flare | goal |")
     assert "**paper mode: the run failed** (see Failures above)." in lines
     assert any(line.startswith("| sink at first contact [m/s] | 3.60 (missed) | 0.40 |") for line in lines)
     assert (tmp_path / "landing_comparison.png").is_file()

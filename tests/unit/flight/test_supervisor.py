@@ -31,7 +31,7 @@ def contact(x=100.0, sink=0.5, parts=("main",)):
     ({"sink": 5.0}, Outcome.HARD_LANDING),
     ({"sink": 5.01}, Outcome.CRASH),
     ({"x": -0.01}, Outcome.UNDERSHOOT),
-    ({"x": -16.7, "sink": 4.9, "parts": ("nose",)}, Outcome.UNDERSHOOT),   # headwind5 before #16
+    ({"x": -16.7, "sink": 4.9, "parts": ("nose",)}, Outcome.UNDERSHOOT),   # headwind5 under the paper's MPC
     ({"x": RUNWAY_M + 0.1}, Outcome.CRASH),
     ({"parts": ("nose",)}, Outcome.NOSE_FIRST),
     ({"parts": ("main", "nose")}, Outcome.LANDED),     # both in one physics step: main counts

@@ -1,4 +1,4 @@
-# Issue #18: should controller.theta0_guard_deg be on by default? The guard holds
+# Should controller.theta0_guard_deg be on by default? The guard holds
 # the last command while the estimate's equilibrium pitch |theta_0| =
 # |b_4 / C_theta_to_v| exceeds the bound (it runs off as C_theta_to_v crosses
 # zero). headwind5's own settings (quantized estimator, full batch) on the linear

@@ -1,5 +1,5 @@
 # The bounded-cost estimator against the paper's full batch under the real-time landing
-# controller (headwind5-realtime: the landing MPC's cheaper QP, issue #17): window-jsbsim's
+# controller (headwind5-realtime: the landing MPC's cheaper QP): window-jsbsim's
 # 19 points (five headwinds at three excitation amplitudes, the 150 and 400 m starts, the two
 # other weights) with the full batch at its shipped 2 iterations per frame and the 100-frame
 # window at 3, and a 50-frame window at 3 (about half the Y-step's cost). Seed 0 for every

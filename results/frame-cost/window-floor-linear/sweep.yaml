@@ -1,26 +1,15 @@
-# Issue #17: the windowed configurations of scenarios/sweeps/window-linear.yaml flown with the
-# windowed estimator of commit 53bd69c (beyond 2W frames: one Gauss-Newton step per a-step, a
-# 1e-6 duality gap on the Y-step's QPs). summary.csv beside it is the full batch's (all:2) rows
-# of results/report/sweeps/window-linear/summary.csv (the full batch's code is unchanged since: a re-run point gave
-# the same final cost to every digit) plus this sweep's rows; window_table.md is
-# scripts/window_table.py of it. The full batch's outcome names there are the pre-#16 ones, and its
-# compute-p99 rows compare runs on differently loaded machines (the new ones at a load average
-# near 10 on 2 cores): not comparable.
-#
-# The bounded-cost estimator (estimator.window) against the paper's full batch
-# on the reduced-order model with known parameters: 30 excitation / height
-# points, open loop (the MPC never engages: every configuration sees the same
-# measurements) and closed loop (MPC from 3 s: each configuration flies its own
-# trajectory). The full batch at its shipped 2 iterations per frame (and at 3,
-# to show how far the reference itself moves with one more iteration); the
-# 100-frame window at 3 and 4. scripts/window_table.py turns summary.csv into
-# the README's table (median final parameter errors, ratio to the full batch).
-name: window-linear-new
+# The windowed configurations whose solver floor is lowest (make bench
+# --floor-configs: results/frame-cost/bench-solver-floor-cheap.json), 100:2 and 50:3, against
+# the full batch at its shipped 2 iterations, on window-linear's 30 points (linear plant,
+# known parameters), open loop (engage_s 1000: every configuration sees the same
+# measurements) and closed loop (the paper's MPC from 3 s). window_table.py DIR.
+name: window-floor-linear
 base: ../../../scenarios/linear-headwind5.yaml
 grid:
   estimator:
-    - {window: 100, iterations: 3}
-    - {window: 100, iterations: 4}
+    - {window: all, iterations: 2}
+    - {window: 100, iterations: 2}
+    - {window: 50, iterations: 3}
   controller.engage_s: [3.0, 1000.0]
 points:
   - {seed: 0, excitation: {amplitude_scale: 0.800}, start: {height_offset_m: -2.00}}

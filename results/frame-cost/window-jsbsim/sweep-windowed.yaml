@@ -1,9 +1,10 @@
-# Issue #17: the windowed configurations of scenarios/sweeps/window-jsbsim.yaml flown with the
+# The windowed estimator's accuracy sweep: the windowed configurations of
+# scenarios/sweeps/window-jsbsim.yaml flown with the
 # windowed estimator of commit 53bd69c (beyond 2W frames: one Gauss-Newton step per a-step, a
 # 1e-6 duality gap on the Y-step's QPs). summary.csv beside it is the full batch's (all:2) rows
 # of results/report/sweeps/window-jsbsim/summary.csv (the full batch's code is unchanged since: a re-run point gave
 # the same final cost to every digit) plus this sweep's rows; window_table.md is
-# scripts/window_table.py of it. The full batch's outcome names there are the pre-#16 ones, and its
+# scripts/window_table.py of it. The full batch's outcome names there are the older ones (touchdown, not landed), and its
 # compute-p99 rows compare runs on differently loaded machines (the new ones at a load average
 # near 10 on 2 cores): not comparable.
 #

@@ -1,15 +1,15 @@
-# Issue #17, session 17: the configurations whose solver floor is lowest (make bench
-# --floor-configs: results/issue17/bench-solver-floor-cheap.json), 100:2 and 50:3, against
+# The 100:1 runs of summary.csv (flown after the sweep.yaml beside it, from the same worktree
+# at 6bcd134); window_table.md is of both sweeps' rows.
+# The windowed configurations whose solver floor is lowest (make bench
+# --floor-configs: results/frame-cost/bench-solver-floor-cheap.json), 100:2 and 50:3, against
 # the full batch at its shipped 2 iterations, on window-linear's 30 points (linear plant,
 # known parameters), open loop (engage_s 1000: every configuration sees the same
 # measurements) and closed loop (the paper's MPC from 3 s). window_table.py DIR.
-name: window-floor-linear
+name: window-floor-linear-100-1
 base: ../../../scenarios/linear-headwind5.yaml
 grid:
   estimator:
-    - {window: all, iterations: 2}
-    - {window: 100, iterations: 2}
-    - {window: 50, iterations: 3}
+    - {window: 100, iterations: 1}
   controller.engage_s: [3.0, 1000.0]
 points:
   - {seed: 0, excitation: {amplitude_scale: 0.800}, start: {height_offset_m: -2.00}}

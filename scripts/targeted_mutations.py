@@ -1,11 +1,12 @@
-"""The one-line mutations issue #19 names (outside the runner), applied one at a
-time to the working tree, each followed by the tests meant to kill it.
+"""Hand-picked one-line mutations that a review found surviving mutation testing,
+applied outside mutmut's runner one at a time to the working tree, each followed
+by the tests meant to kill it.
 
 mutmut (make mutate) samples its own mutants; this script checks the specific
 ones the review found surviving: every line must say KILLED. The source file
 is restored after each mutation (also on Ctrl-C).
 
-Usage: python scripts/issue19_mutations.py [NAME ...]
+Usage: python scripts/targeted_mutations.py [NAME ...]
 """
 
 from __future__ import annotations

@@ -1,12 +1,12 @@
-# Issue #17, session 17: 100:2 and 50:3 (the lowest solver floors) against the full batch at
+# The 100:1 runs of summary.csv (flown after the sweep.yaml beside it, from the same worktree
+# at 6bcd134); window_table.md is of both sweeps' rows.
+# The lowest-solver-floor windowed configurations, 100:2 and 50:3, against the full batch at
 # 2 iterations on window-jsbsim's 19 points (JSBSim, the paper's MPC). window_table.py DIR --jsbsim.
-name: window-floor-jsbsim
+name: window-floor-jsbsim-100-1
 base: ../../../scenarios/headwind5-paper-mpc.yaml
 grid:
   estimator:
-    - {window: all, iterations: 2}
-    - {window: 100, iterations: 2}
-    - {window: 50, iterations: 3}
+    - {window: 100, iterations: 1}
 points:
   - {seed: 0, wind: {headwind_mps: 0.0}, excitation: {amplitude_scale: 0.9}}
   - {seed: 0, wind: {headwind_mps: 0.0}, excitation: {amplitude_scale: 1.0}}
