@@ -13,7 +13,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: install run test smoke sweep bench report mutate clean
+.PHONY: install run test smoke sweep bench report docs mutate clean
 
 $(STAMP): pyproject.toml setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -42,6 +42,11 @@ bench: $(STAMP)
 
 report: $(STAMP)
 	$(PY) scripts/make_report.py $(ARGS)
+	$(PY) scripts/readme_results.py
+
+# the documentation site, warnings as errors (mkdocs.yml: strict), into build/site/
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict
 
 # Mutation testing (mutmut 3, configured in pyproject.toml [tool.mutmut]; outside
 # `make test`). Default: the fixed sample of tests/MUTANTS.md, from a fresh

@@ -23,16 +23,16 @@ __all__ = ["__version__", "load_scenario", "run", "open_run", "Flight", "Seen", 
 def load_scenario(name_or_path, overrides=None, *, plugins: bool = True):
     """A validated :class:`Scenario` from a shipped name (``"headwind5"``), a file or a mapping.
 
+    A component section's ``kind`` may be a built-in name, a ``"module:Class"`` string, a
+    class or an instance (``{"controller.kind": MyPilot}``); a class is checked against its
+    role before it is constructed, an instance is flown as it is.
+
     Parameters
     ----------
     name_or_path : str, Path or mapping
         a mapping holds what a scenario file would (``{"extends": "headwind5", "seed": 3}``).
     overrides : mapping of key path -> value, or iterable of ``"key.path=value"``
         applied and validated like ``--set``.
-
-    A component section's ``kind`` may be a built-in name, a ``"module:Class"`` string, a
-    class or an instance (``{"controller.kind": MyPilot}``); a class is checked against its
-    role before it is constructed, an instance is flown as it is.
     plugins : bool
         False refuses every component that is not built in, as ``--no-plugins`` does
         (a scenario that names a plug-in runs that plug-in's code).

@@ -20,12 +20,21 @@ from harness.scenario.sections import Scenario
 
 from testpaths import ROOT
 README = (ROOT / "README.md").read_text()
+#: the scenario reference page, whose key table is generated from the declarations
+SCENARIO_DOCS = (ROOT / "docs" / "scenarios.md").read_text()
+PLUGIN_DOCS = (ROOT / "docs" / "plugins.md").read_text()
 SHORT = {"stop.max_time_s": 4.5}        # through the MPC's engagement at 3 s, a few seconds of run
 
 
 def _readme_blocks(lang: str) -> list[str]:
-    section = README[README.index("## Python API and plug-ins"):README.index("## Modules")]
+    start = README.index("## Python API and plug-ins")
+    section = README[start:README.index("\n## ", start + 1)]
     return re.findall(rf"```{lang}\n(.*?)```", section, flags=re.S)
+
+
+def test_the_plug_in_guide_shows_the_readme_s_controller():
+    """The README's controller and scenario are the plug-in guide's (one example, tested here)."""
+    assert _readme_blocks("python")[1] in PLUGIN_DOCS and _readme_blocks("yaml")[0] in PLUGIN_DOCS
 
 
 @pytest.fixture(scope="module")
@@ -62,16 +71,16 @@ def test_readme_controller_flies_through_the_api(plugin_dir):
     assert "mpc_ok" not in ts.columns  # the MPC's own columns belong to the MPC
 
 
-def test_readme_api_snippet_runs(monkeypatch, tmp_path):
+def test_readme_api_snippet_runs():
     code = _readme_blocks("python")[0]
-    code = code.replace('overrides={"wind.headwind_mps": 3}', 'overrides={"wind.headwind_mps": 3, "stop.max_time_s": 1.0}')
-    folder = tmp_path / "run"
-    harness.run(harness.load_scenario("smoke-paper-mpc", overrides={"stop.max_time_s": 1.0}), out=folder, figures=False)
-    code = code.replace('"results/headwind5/20261216-120000-seed0"', repr(str(folder)))
+    short = 'overrides={"wind.headwind_mps": 3, "stop.max_time_s": 1.0}'
+    assert 'overrides={"wind.headwind_mps": 3}' in code
+    code = code.replace('overrides={"wind.headwind_mps": 3}', short)
     namespace: dict = {}
     exec(compile(code, "README", "exec"), namespace)
     assert namespace["run"].summary["frames"] == len(namespace["run"].timeseries)
-    assert namespace["again"].summary["scenario"] == "smoke-paper-mpc"
+    flight = namespace["flight"]
+    assert flight.done and flight.result().timeseries.equals(namespace["run"].timeseries)   # one loop, stepped
 
 
 def test_unknown_plugin_key_and_module_exit_2(plugin_dir, capsys):
@@ -122,9 +131,9 @@ def test_metrics_recompute_from_the_run_folder(tmp_path):
     assert ratio > 1 and back.summary["frame_cost_ratio_p99"] == pytest.approx(ratio, rel=1e-12)
 
 
-def test_readme_key_table_is_the_declarations():
-    a, b = README.index("<!-- keys:start -->\n"), README.index("<!-- keys:end -->")
-    assert README[a + len("<!-- keys:start -->\n"):b] == keys_markdown(), "run: harness keys --markdown"
+def test_the_scenario_reference_s_key_table_is_the_declarations():
+    a, b = SCENARIO_DOCS.index("<!-- keys:start -->\n"), SCENARIO_DOCS.index("<!-- keys:end -->")
+    assert SCENARIO_DOCS[a + len("<!-- keys:start -->\n"):b] == keys_markdown(), "run: harness keys --markdown"
 
 
 def test_python_defaults_are_the_shipped_files():

@@ -1,0 +1,116 @@
+"""The README's results table, written from the committed files of ``results/report/``
+(``make report`` regenerates them and then this table; a test holds the README to it).
+
+Usage: python scripts/readme_results.py [--check]   (writes README.md's block, or checks it)
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from pathlib import Path
+
+from harness.resources import PACKAGE_PARENT
+from harness.runfolder.storage import write_text_atomic
+from harness.sweep.figures import wilson_interval
+
+REPO = PACKAGE_PARENT
+REPORT = REPO / "results" / "report"
+START, END = "<!-- results:start -->\n", "<!-- results:end -->"
+
+
+def _summary(name: str) -> dict:
+    return json.loads((REPORT / "runs" / name / "summary.json").read_text())
+
+
+def _run_text(s: dict) -> str:
+    out = s["outcome"]
+    x, sink = s.get("touchdown_x_m"), s.get("touchdown_sink_mps")
+    if x is not None and sink is not None:
+        where = f"{x:.1f} m past the threshold" if x >= 0 else f"{-x:.1f} m short"
+        out += f", {where}, sink {sink:.2f} m/s"
+    return out
+
+
+def _mean_error(s: dict) -> float:
+    errors = list((s.get("param_error") or {}).values())
+    return sum(errors) / len(errors)
+
+
+def _rate(k: int, n: int) -> str:
+    lo, hi = wilson_interval(k, n)
+    return f"{k}/{n} ({k / n:.2f} [{lo:.2f}, {hi:.2f}])"
+
+
+_AXES = ("wind.headwind_mps", "start.distance_m", "weight_lb", "wind.turbulence.enabled",
+         "wind.turbulence.severity", "wind.turbulence.wind_at_20ft_mps")
+
+
+def _envelope_lines(name: str) -> list[str]:
+    folder = REPORT / "sweeps" / name
+    with open(folder / "summary.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    with open(folder / "reference.csv", newline="") as fh:
+        reference = {tuple(r[k] for k in _AXES): r["reference_outcome"] for r in csv.DictReader(fh)}
+    src = f"`results/report/sweeps/{name}/summary.csv`, `reference.csv`"
+    lines = []
+    for kind in sorted({r["estimator.kind"] for r in rows}):
+        mine = [r for r in rows if r["estimator.kind"] == kind]
+        landed = [r["outcome"] == "landed" for r in mine]
+        flyable = [r for r in mine if reference.get(tuple(r[k] for k in _AXES)) == "landed"]
+        k_f = sum(r["outcome"] == "landed" for r in flyable)
+        lines.append(f"| `{name}`, {kind} estimator: landed, over all points; over those the true-state "
+                     f"reference lands | {_rate(sum(landed), len(mine))}; {_rate(k_f, len(flyable))} "
+                     f"| {src} |")
+    bad = [int(r["interval_violations"] or 0) for r in rows]
+    lines.append(f"| `{name}`: frames where a measured interval missed the truth | "
+                 f"{sum(bad):,} frames in {sum(v > 0 for v in bad)} of {len(rows)} runs | {src} |")
+    return lines
+
+
+def table() -> str:
+    """The README's results block (Markdown), from the committed files."""
+    h5, paper, lq, lb = (_summary(n) for n in ("headwind5", "headwind5-paper-mpc", "linear-quantized",
+                                                 "linear-basic"))
+    lines = [
+        "| what | result | from |",
+        "| --- | --- | --- |",
+        f"| `headwind5` on the camera alone (quantized estimator, landing MPC, flare), one run | "
+        f"{_run_text(h5)}; glide-slope error rms {h5['gs_error_rms_deg']:.3f} deg; "
+        f"{h5['interval_violations']} interval violations | `results/report/runs/headwind5/summary.json` |",
+        f"| the paper's MPC at the same point (`headwind5-paper-mpc`), one run | {_run_text(paper)} "
+        f"| `results/report/runs/headwind5-paper-mpc/summary.json` |",
+        f"| reduced-order plant with known parameters, mean relative parameter error, one run each "
+        f"| quantized {100 * _mean_error(lq):.1f} %, basic {100 * _mean_error(lb):.1f} % "
+        f"| `results/report/runs/linear-*/summary.json` |",
+        *_envelope_lines("envelope-landing"),
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def block_of(readme: str) -> str:
+    a, b = readme.index(START), readme.index(END)
+    return readme[a + len(START):b]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true", help="exit 1 when README.md's block differs")
+    args = ap.parse_args(argv)
+    path = REPO / "README.md"
+    readme = path.read_text()
+    want = table()
+    if args.check:
+        same = block_of(readme) == want
+        print("README results block: " + ("up to date" if same else "differs from results/report/"))
+        return 0 if same else 1
+    a, b = readme.index(START), readme.index(END)
+    write_text_atomic(path, readme[:a + len(START)] + want + readme[b:])
+    print(f"wrote {path}'s results block")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
