@@ -28,6 +28,19 @@ def test_an_example_runs(args, expected, tmp_path):
     assert expected in done.stdout
 
 
+def test_the_notebook_reproduces_the_paper_s_figures(tmp_path, monkeypatch):
+    monkeypatch.delenv("MPLBACKEND", raising=False)     # the kernel's inline backend keeps the figures
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    nb = nbformat.read(ROOT / "examples" / "paper_figures.ipynb", as_version=4)
+    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
+    results = [o["data"]["text/plain"] for c in nb.cells if c.cell_type == "code" for o in c.outputs
+               if o.get("output_type") == "execute_result"]
+    images = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if "image/png" in o.get("data", {})]
+    assert len(images) == 2                                  # Fig. 1 and Fig. 2
+    assert "quantized" in results[1] and "mean relative error" in results[1]
+
+
 def test_every_example_is_run_here_or_named_as_left_out():
-    shipped = {p.name for p in (ROOT / "examples").glob("*.py")}
-    assert shipped == {c[0][0] for c in CASES} | {"train_ppo.py"}
+    shipped = {p.name for p in (ROOT / "examples").iterdir() if p.suffix in (".py", ".ipynb")}
+    assert shipped == {c[0][0] for c in CASES} | {"train_ppo.py", "paper_figures.ipynb"}
