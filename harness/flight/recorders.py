@@ -12,6 +12,7 @@ import sys
 
 from harness.config import PARAM_KEYS
 from harness.interfaces import NotSeen
+from harness.flight.progress import LogLines, is_terminal
 from harness.vision.measurement import interval_columns
 
 _NAN = float("nan")
@@ -104,21 +105,47 @@ class TimeseriesRecorder:
 
 
 class Progress:
-    """A progress bar on stderr (tqdm), by simulated time."""
+    """Progress of one run on stderr, by simulated time: a bar with an ETA in a terminal, plain
+    lines in a log (:mod:`harness.flight.progress`). ``total_s`` is the expected flight time;
+    a run that flies longer stretches it."""
 
-    def __init__(self, total_s: float, label: str):
-        from tqdm import tqdm
+    def __init__(self, total_s: float, label: str, stream=None):
+        stream = stream if stream is not None else sys.stderr
+        self._total = max(round(total_s, 2), 0.01)
+        self._lines = None
+        self._bar = None
+        if is_terminal(stream):
+            from tqdm import tqdm
 
-        self._bar = tqdm(total=round(total_s, 2), desc=label, unit="s", file=sys.stderr,
-                         bar_format="{desc} {percentage:3.0f}%|{bar:30}| t={n:.1f}/{total:.1f} s {postfix}",
-                         mininterval=0.2, leave=True)
+            self._bar = tqdm(total=self._total, desc=label, unit="s", file=stream,
+                             bar_format="{desc} {percentage:3.0f}%|{bar:30}| t={n:.1f}/{total:.1f} s "
+                                        "[{elapsed}<{remaining}] {postfix}",
+                             mininterval=0.2, leave=True)
+        else:
+            self._lines = LogLines(label, self._total, "s", stream)
 
     def on_frame(self, frame) -> None:
-        self._bar.n = min(round(frame.t, 2), self._bar.total)
-        self._bar.set_postfix_str(f"x={frame.state.px_m:7.1f} m {frame.phase.value}", refresh=False)
+        t = round(frame.t, 2)
+        if t > self._total:                 # longer than expected (a long flare, a ground roll)
+            self._total = round(t * 1.1, 2)
+            if self._bar is not None:
+                self._bar.total = self._total
+            else:
+                self._lines.total = self._total
+        note = f"x={frame.state.px_m:7.1f} m {frame.phase.value}"
+        if self._lines is not None:
+            self._lines.update_to(t, note.strip())
+            return
+        self._bar.n = t
+        self._bar.set_postfix_str(note, refresh=False)
         if frame.k % 10 == 0:
             self._bar.refresh()
 
     def close(self) -> None:
+        if self._lines is not None:
+            self._lines.total = max(self._lines.n, 0.01)     # the run is over: all of it flown
+            self._lines.close()
+            return
+        self._bar.total = self._bar.n or self._bar.total
         self._bar.refresh()
         self._bar.close()

@@ -61,6 +61,7 @@ from harness.runfolder import folder as runfolder
 from harness.runfolder import storage
 from harness.scenario.limits import MAX_SUMMARY_BYTES, MAX_SWEEP_POINTS
 from harness.scenario.messages import short_path
+from harness.flight.progress import LogLines, is_terminal
 from harness.sweep.plan import (DEFAULT_PANEL_KEY, DEFAULT_X_KEY, DEFAULT_Y_KEY, FAILED, OK,  # noqa: F401
                                            SweepPlan, SweepPoint, _flatten, _lookup, axis_value)
 from harness.errors import HarnessError, ScenarioError
@@ -569,19 +570,28 @@ def write_summary_csv(path: Path, plan: SweepPlan, rows: dict) -> list[dict]:
 class SweepProgress:
     """A tqdm bar on stderr: runs finished of the plan, failed and running as its postfix."""
 
-    def __init__(self, name: str, total: int, skipped: int, enabled: bool, slots: int = 1):
-        from tqdm import tqdm
-
+    def __init__(self, name: str, total: int, skipped: int, enabled: bool, slots: int = 1, stream=None):
+        stream = stream if stream is not None else sys.stderr
         self.total, self.slots = total, slots
         self.done, self.failed, self.running = skipped, 0, 0
-        self._bar = tqdm(total=total, initial=skipped, desc=f"sweep {name}", unit="run", file=sys.stderr,
-                         disable=not enabled, mininterval=1.0, dynamic_ncols=True)
+        self._bar = self._lines = None
+        if enabled and is_terminal(stream):
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=total, initial=skipped, desc=f"sweep {name}", unit="run", file=stream,
+                             mininterval=1.0, dynamic_ncols=True)
+        elif enabled:
+            self._lines = LogLines(f"sweep {name}", total, "runs", stream)
+            self._lines.n = skipped
         self._postfix()
 
-    def _postfix(self) -> None:
+    def _counts(self) -> str:
         n = self.done + self.failed
-        self._bar.set_postfix_str(f"{self.failed} failed, {min(self.running, self.slots, self.total - n)} running",
-                                  refresh=False)
+        return f"{self.failed} failed, {min(self.running, self.slots, self.total - n)} running"
+
+    def _postfix(self) -> None:
+        if self._bar is not None:
+            self._bar.set_postfix_str(self._counts(), refresh=False)
 
     def finished(self, status: str):
         if status == FAILED:
@@ -589,15 +599,21 @@ class SweepProgress:
         else:
             self.done += 1
         self._postfix()
-        self._bar.update(1)
+        if self._bar is not None:
+            self._bar.update(1)
+        elif self._lines is not None:
+            self._lines.update_to(self.done + self.failed, self._counts())
 
     def show(self, force: bool = False):
         self._postfix()
-        if force:
+        if force and self._bar is not None:
             self._bar.refresh()
 
     def close(self):
-        self._bar.close()
+        if self._bar is not None:
+            self._bar.close()
+        elif self._lines is not None:
+            self._lines.close(f"{self.done} done, {self.failed} failed")
 
 
 # ------------------------------------------------------------------ executors
