@@ -596,8 +596,44 @@ def write_run_folder(folder: RunFolder, result: RunResult) -> None:
     result.folder = folder.path
 
 
+#: summary.json's top-level keys in the order a reader wants them: what flew, how it ended,
+#: how it tracked, soundness, estimation, health, then the machine-dependent timing and the
+#: provenance; keys not listed follow the health group in alphabetical order
+SUMMARY_ORDER = (
+    ("scenario", "seed", "plant", "estimator", "controller", "flare"),
+    ("outcome", "outcome_reason", "first_contact", "touchdown_on_runway", "touchdown_x_m", "touchdown_sink_mps",
+     "touchdown_airspeed_mps", "touchdown_pitch_deg", "t_end_s"),
+    ("gs_error_rms_deg", "gs_error_max_deg", "height_error_at_disengage_m", "x_at_disengage_m", "acquired_t_s",
+     "engage_t_s", "disengage_t_s"),
+    ("interval_violations", "mean_interval_width", "frames", "detected_frames"),
+    ("final_params", "param_error", "true_params", "final_cost", "trim_elevator_deg"),
+    ("solver_failures", "terminal_violations", "fallbacks", "controller_stats", "faults", "warnings"),
+    ("events",),
+    ("frame_cost_ratio_p99", "control_path_ratio_p99", "frame_ms_p50", "frame_ms_p99", "frame_ms_max", "wall_s",
+     "stage_ms", "estimator_updates", "realtime", "cores"),
+    ("provenance",),
+)
+
+
+def _ordered(summary: dict) -> dict:
+    """``summary`` with its top-level keys in :data:`SUMMARY_ORDER` and every nested mapping's
+    keys sorted (the same bytes for the same run, whatever order the keys were set in)."""
+    def sort_nested(v):
+        if isinstance(v, dict):
+            return {k: sort_nested(v[k]) for k in sorted(v, key=str)}
+        if isinstance(v, list):
+            return [sort_nested(x) for x in v]
+        return v
+
+    placed = [k for group in SUMMARY_ORDER for k in group]
+    rest = sorted(k for k in summary if k not in placed)
+    tail_at = placed.index("warnings") + 1
+    order = placed[:tail_at] + rest + placed[tail_at:]
+    return {k: sort_nested(summary[k]) for k in order if k in summary}
+
+
 def summary_json(summary: dict) -> str:
-    return json.dumps(_jsonable(summary), indent=2, sort_keys=True) + "\n"
+    return json.dumps(_ordered(_jsonable(summary)), indent=2) + "\n"
 
 
 def _jsonable(v):
