@@ -5,7 +5,7 @@ several runs.
 Files written into a run folder
 -------------------------------
 ``camera.png``
-    one representative frame (the first detected frame after the MPC engaged,
+    one representative frame (the first detected frame after the controller engaged,
     else the middle detected frame, else the middle frame), enlarged, with the
     overlay, and zooms on the runway's beginning and on the marker row;
 ``camera.mp4``
@@ -13,7 +13,7 @@ Files written into a run folder
     resolution (nearest-neighbour, so pixel rows stay visible);
 ``estimates.png``
     the parameter estimates ``est_<key>`` against time, the true values dotted
-    (linear plant), MPC engagement as a vertical dotted line;
+    (linear plant), the controller's engagement as a vertical dotted line;
 ``trajectory.png``
     the path against the glide slope, the height above the slope, and the
     longitudinal state, elevator and airspeed against time, phases shaded;
@@ -95,7 +95,7 @@ PHASE_LABELS = {
     "acquiring": "acquiring",
     "open_loop": "open loop",
     "estimating": "estimating",
-    "mpc": "MPC",
+    "mpc": "controller",
     "disengaged": "disengaged",
     "flare": "flare",
     "ground": "ground",
@@ -230,6 +230,35 @@ def _robust_limits(values: list[np.ndarray], extra: list[float] = (), pad: float
     if not np.isfinite(span) or span <= 0:
         span = max(abs(hi), 1e-6) * 0.2
     return lo - pad * span, hi + pad * span
+
+
+def _approach_limits(ax, series, unit: str, spread: float = 6.0, pad: float = 0.1) -> None:
+    """y limits that show the approach: the values within ``spread`` interquartile ranges of
+    the median (a dive or a tumble at the end lies beyond); what lies beyond is marked with its
+    extreme, not scaled to."""
+    ys = [np.asarray(y, dtype=float) for _, y in series]
+    data = np.concatenate([y[np.isfinite(y)] for y in ys] + [np.zeros(0)])
+    if data.size == 0:
+        return
+    q1, med, q3 = np.percentile(data, [25, 50, 75])
+    half = spread * max(q3 - q1, 1.0)
+    core = data[np.abs(data - med) <= half]
+    lo, hi = float(core.min()), float(core.max())
+    span = max(hi - lo, 1.0)
+    lo, hi = lo - pad * span, hi + pad * span
+    if data.min() >= lo and data.max() <= hi:
+        return
+    ax.set_ylim(lo, hi)
+    notes = []
+    for (t, y) in series:
+        y = np.asarray(y, dtype=float)
+        for beyond, pick, edge in ((y < lo, np.nanargmin, lo), (y > hi, np.nanargmax, hi)):
+            if np.any(beyond):
+                i = int(pick(np.where(beyond, y, np.nan)))
+                ax.plot([t[i]], [edge], marker="v" if edge == lo else "^", color="C3", ms=9, clip_on=False)
+                notes.append(f"{y[i]:.0f} {unit} at t = {t[i]:.1f} s")
+    ax.text(0.01, 0.02, "beyond the axis: " + "; ".join(dict.fromkeys(notes)), transform=ax.transAxes,
+            fontsize=8, color="C3", va="bottom")
 
 
 # ============================================================ camera overlay
@@ -499,7 +528,7 @@ class FrameRecorder:
     -----
     Keeps the candidates for ``camera.png`` as compressed PNG bytes, so even a
     long run costs a few MB: detected frames until the first detected frame
-    after the MPC engaged (that frame wins), otherwise the middle detected
+    after the controller engaged (that frame wins), otherwise the middle detected
     frame, otherwise (nothing ever detected) the last frame.
     ``camera.png`` is written by :meth:`close`.
     """
@@ -517,7 +546,7 @@ class FrameRecorder:
         self._writer = None
         self._tmp: Path | None = None
         self._final: Path | None = None
-        self._chosen = None          # (k, png bytes, row, detection) of the first detected MPC frame
+        self._chosen = None          # (k, png bytes, row, detection) of the first detected frame under the controller
         self._detected: list = []    # (k, png bytes, row, detection) of detected frames before that
         self._last_any = None        # the fallback when nothing was ever detected
         self._closed = False
@@ -712,7 +741,7 @@ def figure_estimates(runs: list[RunData], path: Path, title: str) -> Path:
             te = r.summary.get("engage_t_s")
             if te is not None:
                 ax.axvline(te, color=("k" if single else r.color), ls=":", lw=1.2,
-                           label=("MPC engaged" if single else None))
+                           label=(f"{runs[0].scenario.controller.kind} engaged" if single else None))
         lim = _robust_limits(values, truths)
         if lim is not None:
             ax.set_ylim(*lim)
@@ -728,7 +757,7 @@ def figure_estimates(runs: list[RunData], path: Path, title: str) -> Path:
     if not single:
         handles = [Line2D([], [], color=r.color, lw=2) for r in runs]
         fig.legend(handles, [r.label for r in runs], loc="outside lower center", ncol=min(4, len(runs)),
-                   fontsize=11, title="dotted vertical: MPC engaged; dotted black: true value")
+                   fontsize=11, title="dotted vertical: controller engaged; dotted black: true value")
     return _save_fig(fig, path)
 
 
@@ -817,6 +846,8 @@ def figure_trajectory(runs: list[RunData], path: Path, title: str) -> Path:
             ax.axhline(-lim, color="0.5", ls="--", lw=0.8)
         if key in ("theta_p_rad", "theta_v_rad"):
             ax.axhline(0.0, color="k", ls=":", lw=1.0)
+        if key in ("theta_p_rad", "theta_v_rad", "theta_rad", "q_radps"):
+            _approach_limits(ax, [(r.t, r.col(key) * scale) for r in runs], unit)
         ax.set_title(name, fontsize=12)
         ax.set_xlim(0.0, t_end)
         ax.set_ylabel(f"[{unit}]")
@@ -825,20 +856,20 @@ def figure_trajectory(runs: list[RunData], path: Path, title: str) -> Path:
     if single:
         handles, labels = axes[0].get_legend_handles_labels()
         handles += [Line2D([], [], color="k", ls=":"), Line2D([], [], color="k", ls="-.")]
-        labels += ["MPC engaged", "MPC disengaged"]
+        labels += [f"{runs[0].scenario.controller.kind} engaged", "disengaged"]
         fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=10,
                    title="phases")
     else:
         handles = [Line2D([], [], color=r.color, lw=2) for r in runs]
         fig.legend(handles, [r.label for r in runs], loc="outside lower center", ncol=min(4, len(runs)),
-                   fontsize=11, title="dotted vertical: MPC engaged; dash-dot: disengaged")
+                   fontsize=11, title="dotted vertical: controller engaged; dash-dot: disengaged")
     return _save_fig(fig, path)
 
 
 def figure_landing(runs: list[RunData], path: Path, title: str) -> Path:
     """The landing compared: the path's last part against the slope, pitch, elevator and sink.
 
-    One colour per run; contact marked on the path, the MPC's engagement (dotted),
+    One colour per run; contact marked on the path, the controller's engagement (dotted),
     disengagement (dash-dot) and the flare's start (dashed) on the time panels."""
     fig = Figure(figsize=(16.0, 9.0), dpi=DPI, layout="constrained")
     fig.suptitle(title, fontsize=14)
@@ -879,6 +910,7 @@ def figure_landing(runs: list[RunData], path: Path, title: str) -> Path:
                 title="the path's last part (v: first contact)")
     ax_path.legend(fontsize=10, loc="upper right")
     ax_pitch.set(xlabel="time t [s]", ylabel="[deg]", title=r"pitch $\theta$")
+    _approach_limits(ax_pitch, [(r.t, r.col("theta_rad") * 180.0 / math.pi) for r in runs], "deg")
     ax_el.set(xlabel="time t [s]", ylabel="[deg]", title=r"elevator $\delta_e$ (dashed: $\pm$limit; + nose down)")
     ax_sink.set(xlabel="time t [s]", ylabel="[m/s]", title="sink rate (dashed: the hard-landing limit)")
     for ax in (ax_path, ax_pitch, ax_el, ax_sink):
@@ -886,7 +918,7 @@ def figure_landing(runs: list[RunData], path: Path, title: str) -> Path:
     for ax in (ax_pitch, ax_el, ax_sink):
         ax.set_xlim(0.0, t_end)
     fig.legend([Line2D([], [], color="k", ls=ls) for ls in (":", "-.", "--")],
-               ["MPC engaged", "MPC disengaged", "flare"], loc="outside lower center", ncol=3, fontsize=10)
+               ["controller engaged", "disengaged", "flare"], loc="outside lower center", ncol=3, fontsize=10)
     return _save_fig(fig, path)
 
 
@@ -895,8 +927,9 @@ PHASES_ORDER = tuple(p.value for p in Phase)
 
 def _title(s: Scenario, summary: dict) -> str:
     out = summary.get("outcome", "?")
-    parts = [f"{s.name}", f"plant {s.plant.kind}", f"estimator {s.estimator.kind}", f"seed {s.seed}",
-             f"outcome: {out}"]
+    parts = [f"{s.name}", f"plant {s.plant.kind}", f"estimator {s.estimator.kind}",
+             f"controller {s.controller.kind}" + (f" + flare {s.flare.kind}" if s.flare.kind != "none" else ""),
+             f"seed {s.seed}", f"outcome: {out}"]
     return " | ".join(parts)
 
 

@@ -274,3 +274,26 @@ def test_the_estimates_figure_takes_its_limits_after_the_estimator_starts(tmp_pa
     t0 = 3.0 + s.estimator.start_s + 0.5
     # each parameter: the values of the frames from t0 on (in its display unit)
     assert len(got) == len(PARAM_KEYS) and all(v[0].size == np.sum(t >= t0) == 7 for v in got)
+
+
+def test_a_dive_at_the_end_is_marked_not_scaled_to():
+    """The pitch axis shows the approach; a -70 deg dive at the end is marked with its value."""
+    from matplotlib.figure import Figure
+
+    from harness.runfolder.figures import _approach_limits
+
+    t = np.arange(0, 10, 0.02)
+    pitch = 3 * np.sin(t) + 2.0
+    pitch[-25:] = np.linspace(2, -70, 25)               # the last half second: a dive
+    ax = Figure().subplots()
+    ax.plot(t, pitch)
+    _approach_limits(ax, [(t, pitch)], "deg")
+    lo, hi = ax.get_ylim()
+    assert -30 < lo < -1 and hi < 10                     # not scaled to the dive
+    notes = [x.get_text() for x in ax.texts]
+    assert notes == ["beyond the axis: -70 deg at t = 10.0 s"]
+    calm = Figure().subplots()
+    calm.plot(t, 3 * np.sin(t))
+    before = calm.get_ylim()
+    _approach_limits(calm, [(t, 3 * np.sin(t))], "deg")
+    assert calm.get_ylim() == before and not calm.texts          # nothing beyond: untouched
