@@ -1,3 +1,3 @@
 """The harness's version (a leaf module: provenance reads it without importing the package)."""
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
