@@ -483,6 +483,24 @@ def swap_in(staging: Path, report_dir: Path, keep: tuple[str, ...] = ()) -> None
 SECTIONS = (linear_section, jsbsim_section, landing_section, convergence_section, sweep_section)
 
 
+def provenance_text(argv, wall_s: float, skipped_sweeps: bool) -> str:
+    """``results/PROVENANCE``: the commit, the libraries, the machine and the wall time behind
+    what ``make report`` wrote (and whether its sweeps were kept from an earlier report)."""
+    from harness.runfolder.provenance import provenance
+
+    p = provenance()
+    lines = [f"command: python scripts/make_report.py {' '.join(argv)}".rstrip(),
+             f"commit: {p.get('git_commit')}" + (" (with uncommitted changes)" if p.get("git_dirty") else ""),
+             f"harness: {p.get('harness')}",
+             f"python: {p.get('python')} on {p.get('platform')}",
+             f"machine: {p.get('cpu')}, {os.cpu_count()} cores",
+             *(f"{name}: {version}" for name, version in sorted((p.get("libraries") or {}).items())),
+             f"wall time: {wall_s:.0f} s",
+             "sweeps: " + ("kept from the previous report (not re-flown)" if skipped_sweeps
+                           else "flown by this report")]
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default=str(REPO / "results"), help="results folder (default results/)")
@@ -537,5 +555,7 @@ def main(argv=None) -> int:
     # REPORT.md's links are relative to results/, so a copy inside report/ would break them
     swap_in(staging, report_dir, keep=("sweeps",) if args.skip_sweeps else ())
     storage.write_text_atomic(out / "REPORT.md", text)
+    storage.write_text_atomic(out / "PROVENANCE", provenance_text(
+        argv if argv is not None else sys.argv[1:], time.perf_counter() - t0, args.skip_sweeps))
     print(f"[make_report] wrote {out / 'REPORT.md'} and {report_dir}/")
     return 1 if runs.errors else 0

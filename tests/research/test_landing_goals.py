@@ -163,3 +163,11 @@ def test_without_keep_the_old_sweeps_go(tmp_path):
 def test_the_landing_section_follows_the_headwind5_run_it_reads():
     names = [f.__name__ for f in make_report.SECTIONS]
     assert names.index("landing_section") == names.index("jsbsim_section") + 1
+
+
+def test_the_report_s_provenance_names_commit_libraries_machine_and_time():
+    text = make_report.provenance_text(["--skip-sweeps"], 123.4, True)
+    keys = [line.split(":", 1)[0] for line in text.splitlines()]
+    assert keys[:6] == ["command", "commit", "harness", "python", "machine", "clarabel"]
+    assert "wall time: 123 s" in text and "kept from the previous report" in text
+    assert "flown by this report" in make_report.provenance_text([], 1.0, False)
