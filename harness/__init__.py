@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from harness._version import __version__
 
-__all__ = ["__version__", "load_scenario", "run", "open_run", "Flight", "Seen", "Scenario", "RunResult",
+__all__ = ["__version__", "load_scenario", "run", "run_sweep", "open_run", "Flight", "Seen", "Scenario", "RunResult",
            "Observation", "RunContext", "register"]
 
 
@@ -71,6 +71,21 @@ def run(scenario, out=None, *, progress: bool = False, figures: bool = True, vid
     if out is None:
         return fly_scenario(scenario, progress=progress, realtime=realtime)
     return execute(scenario, out, progress=progress, video=video, figures=figures, realtime=realtime)
+
+
+def run_sweep(sweep, out, *, workers: int = 1, progress: bool = False):
+    """Fly a sweep file (a path or a shipped sweep's name, ``"smoke"``) into the folder ``out``.
+
+    Returns
+    -------
+    SweepResult
+        ``table`` (a pandas DataFrame: summary.csv, one row per run, every swept value and
+        summary metric as columns), ``rows``, ``n_ok``, ``n_failed``, ``out_dir``.
+    """
+    from harness.scenario.loader import sweep_path
+    from harness.sweep.execute import sweep as _sweep
+
+    return _sweep(sweep_path(sweep), out, workers=workers, progress=progress)
 
 
 def open_run(folder):

@@ -724,6 +724,13 @@ class SweepResult:
     warnings: list[str] = field(default_factory=list)
 
     @property
+    def table(self):
+        """The sweep's summary.csv as a pandas DataFrame (one row per run)."""
+        import pandas as pd
+
+        return pd.read_csv(self.out_dir / "summary.csv")
+
+    @property
     def runs_per_min(self) -> float:
         ran = self.n_ok + self.n_failed - self.n_resumed
         return 60.0 * ran / self.elapsed_s if self.elapsed_s > 0 else float("nan")
