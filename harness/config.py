@@ -251,4 +251,7 @@ class PlantState:
     #: what touches the ground now: any of "main" (main gear), "nose" (nose gear),
     #: "structure" (wing tip, tail, nose skid); empty in the air
     contact_parts: tuple[str, ...] = ()
+    #: throttle command [0-1] and engine speed [rpm] (0 power-off)
+    throttle: float = 0.0
+    engine_rpm: float = 0.0
 

@@ -30,6 +30,10 @@ Optional members the loop uses when a component has them:
 ``trim_elevator_deg`` and ``camera_lever_arm_m``
     (plant, after ``reset``) the trimmed elevator [deg] the run's commands are about, and the
     camera's distance ahead of the CG [m] (default: the aircraft's ``camera_offset_x_m``).
+``state_columns: tuple[str, ...]`` and ``start_flare()``
+    (plant) extra :class:`~harness.config.PlantState` fields to record in ``timeseries.csv``
+    (the throttle and engine speed of a powered approach), and the call the loop makes on
+    the flare's first frame (a powered approach closes its throttle).
 ``stats() -> Mapping[str, object]``
     (controller) solver statistics for ``summary.json``'s ``controller_stats``.
 ``active = False``
@@ -446,7 +450,8 @@ REQUIRED_METHODS: Mapping[str, tuple[str, ...]] = {
 #: module docstring says what each is for). :func:`member` is the one place that asks a
 #: component whether it has one.
 OPTIONAL_MEMBERS: Mapping[str, Mapping[str, Any]] = {
-    "plant": {"info": None, "trim_elevator_deg": None, "camera_lever_arm_m": None, "counters": None},
+    "plant": {"info": None, "trim_elevator_deg": None, "camera_lever_arm_m": None, "counters": None,
+              "state_columns": (), "start_flare": None},
     "camera": {"reset": None, "counters": None},
     "detector": {"reset": None, "counters": None},
     "estimator": {"reset": None, "counters": None, "needs_truth": False, "fitted_frames": None},

@@ -40,7 +40,7 @@ from harness.flight.runner import context_for, make_component
 from harness.scenario.loader import load_scenario
 from harness.runfolder.storage import write_text_atomic
 from harness.flight.supervisor import contact_outcome
-from harness.interfaces import Outcome
+from harness.interfaces import member, Outcome
 from harness.sweep.figures import rate_text
 from harness.interfaces import Interval
 from harness.plants.jsbsim import JSBSimPlant
@@ -92,11 +92,15 @@ def track(overrides) -> dict:
     starts from the sink rate flown. The run's flare gets the vision bounds; this one the truth."""
     s = load_scenario("headwind5", list(overrides) + ["flare.kind=exp_sink"])
     ctx = context_for(s)
-    plant, hold = JSBSimPlant(), PitchHold(s.frame_period_s)
+    # the scenario's plant (its power setting too), as a run builds it
+    plant, hold = make_component(s.plant), PitchHold(s.frame_period_s)
     st = plant.reset(ctx)
     flare = make_component(s.flare)
     flare.reset(ctx)
     gamma = math.atan(1.0 / s.glide_slope.ratio)
+    # the pitch the law holds on the slope: the powered trim's own, else the power-off glide's 2 deg
+    info = member("plant", plant, "info")
+    base_rad = math.radians((info() if info is not None else {}).get("trim_pitch_deg", 2.0))
     u, flare_at = 0.0, None
     for k in range(int(120 / s.frame_period_s)):
         below_m = -st.px_m * math.tan(gamma) - st.pz_m
@@ -106,11 +110,14 @@ def track(overrides) -> dict:
         command = flare.step(obs) if k * s.frame_period_s >= s.controller.engage_s else None
         if command is None:
             shallow = math.atan2(st.vz_mps, st.vx_mps) + gamma
-            theta_c = min(max(math.radians(2.0) + 0.02 * below_m - shallow, math.radians(-6)), math.radians(12))
+            theta_c = min(max(base_rad + 0.02 * below_m - shallow, math.radians(-6)), math.radians(12))
             u = hold.command(st, theta_c)
         else:
             if flare_at is None:
                 flare_at = {"x_m": st.px_m, "height_error_m": -below_m, "airspeed_mps": st.airspeed_mps}
+                start_flare = member("plant", plant, "start_flare")
+                if start_flare is not None:
+                    start_flare()            # a powered approach closes its throttle, as in a run
             u = float(np.clip(command, -s.flare.elevator_limit_deg, s.flare.elevator_limit_deg))
         st = plant.step(u)
         if st.on_ground:

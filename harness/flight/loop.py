@@ -206,6 +206,7 @@ class Loop:
         self._u_deg = c.excitation.elevator_deg_at(0.0)
         self._u_prev_rad = 0.0
         self._log: dict | None = None
+        self._flaring = False
         #: the oracle comparison: the estimator (and the controller's measurement) get the true outputs
         self.oracle = bool(member("estimator", c.estimator, "needs_truth"))
         #: the frame the components' clock starts at (start.wait_for_runway: the first measured
@@ -310,6 +311,11 @@ class Loop:
             log = _log_of("flare", c.flare)
             if view.flare_command is not None:
                 self._u_deg = float(view.flare_command)
+            if not self._flaring:
+                self._flaring = True
+                start_flare = member("plant", c.plant, "start_flare")
+                if start_flare is not None:
+                    start_flare()            # a powered approach closes its throttle
         else:
             log = {}
         c5 = time.perf_counter()

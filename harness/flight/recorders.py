@@ -36,7 +36,7 @@ def _height_columns(frame) -> dict:
             "htheta_lo": b.theta_lo if b else _NAN, "htheta_hi": b.theta_hi if b else _NAN, "htheta_true": th_true}
 
 
-def timeseries_row(frame, gamma_r: float, log_columns, height: bool = False) -> dict:
+def timeseries_row(frame, gamma_r: float, log_columns, height: bool = False, state_columns=()) -> dict:
     """One ``timeseries.csv`` row of ``frame`` (column order is the file's)."""
     row = {"t": frame.t, "phase": frame.phase.value, "k": frame.k}
     meas, outputs, truth_cg, st = frame.measurement, frame.outputs, frame.truth_cg, frame.state
@@ -63,6 +63,8 @@ def timeseries_row(frame, gamma_r: float, log_columns, height: bool = False) -> 
         py_m=st.py_m, roll_rad=st.roll_rad, yaw_rad=st.yaw_rad,
         elevator_deg=frame.elevator_deg,
     )
+    for key in state_columns:
+        row[key] = getattr(st, key)
     est = frame.estimate
     params = est.params
     for key in PARAM_KEYS:
@@ -85,15 +87,16 @@ def timeseries_row(frame, gamma_r: float, log_columns, height: bool = False) -> 
 class TimeseriesRecorder:
     """Keeps every frame's row (and its stage timings) in memory."""
 
-    def __init__(self, gamma_r: float, log_columns=None, height: bool = False):
+    def __init__(self, gamma_r: float, log_columns=None, height: bool = False, state_columns=()):
         self.gamma_r = gamma_r
         self.log_columns = dict(log_columns or {})
         self.height = height
+        self.state_columns = tuple(state_columns)
         self.rows: list[dict] = []
         self.frames: list = []
 
     def on_frame(self, frame) -> None:
-        row = timeseries_row(frame, self.gamma_r, self.log_columns, self.height)
+        row = timeseries_row(frame, self.gamma_r, self.log_columns, self.height, self.state_columns)
         frame.row = row
         self.rows.append(row)
         self.frames.append(frame.timing_s)

@@ -372,7 +372,8 @@ class Flight:
         supervisor = Supervisor(s.stop, s.estimator.start_s, s.controller.engage_s, s.runway.length_m,
                                 flare=flare is not None, wait_for_runway=s.start.wait_for_runway)
         columns = {**member("controller", controller, "log_columns"), **member("flare", flare, "log_columns")}
-        self._recorder = TimeseriesRecorder(gamma_r, columns, height=parts.height is not None)
+        self._recorder = TimeseriesRecorder(gamma_r, columns, height=parts.height is not None,
+                                            state_columns=member("plant", plant, "state_columns"))
         observers = [self._recorder, *self._observers]
         if self._progress:
             bar = Progress(_expected_time(s), s.name)

@@ -1,4 +1,5 @@
-"""The true dynamics: JSBSim's stock c172p flying a power-off approach.
+"""The true dynamics: JSBSim's stock c172p flying a power-off approach, or with
+``power: trim`` a stabilized approach at a constant throttle closed in the flare.
 
 This is the only module that imports :mod:`jsbsim`.
 
@@ -37,6 +38,11 @@ from harness.resources import data_dir
 from harness.settings import Settings, setting
 
 FT = 0.3048
+#: fsolve's finite-difference step (relative, squared) in the powered trim: the engine's steady
+#: state is found iteratively, so its thrust is smooth only above ~1e-6; the default step is 1e-8
+_TRIM_EPSFCN = 1e-8
+
+
 #: c172p.xml's ground reactions: unit 0 the nose gear, 1 and 2 the main gear, the rest structure
 NOSE_GEAR_UNITS = (0,)
 MAIN_GEAR_UNITS = (1, 2)
@@ -70,6 +76,16 @@ class JSBSimSettings(Settings):
     ground_effect: bool = setting(True, doc=(
         "the airframe's ground effect (kCLge, kCDge); false: its variant "
         "`aircraft/jsbsim/<jsbsim_model>-noge/` with both tables 1 (the paper's plant has none)"))
+    power: str = setting("idle", choices=("idle", "trim"), doc=(
+        "`idle`: the engine not running, the paper's power-off glide (it keeps the no-thrust "
+        "assumption, and bleeds airspeed or sinks below the slope on long approaches); `trim`: the "
+        "throttle that holds the start airspeed on the glide slope in the run's wind and weight, "
+        "found at reset and held to the flare (it keeps the balance assumption instead)"))
+    flaps_deg: float = setting(0.0, unit="deg", lo=0, hi=30, doc=(
+        "flap deflection for the approach (the c172p's notches are 0, 10, 20, 30); with `power: trim` "
+        "the trim adds flaps in 10-deg steps, up to 30, where the path is steeper than the idle glide"))
+    throttle_close_s: float = setting(2.0, unit="s", lo=0, hi=30, doc=(
+        "with `power: trim`, the time over which the throttle closes to idle from the flare's start"))
 
 
 def jsbsim_version() -> str:
@@ -123,8 +139,17 @@ class JSBSimPlant:
     kind = "jsbsim"
     Settings = JSBSimSettings
 
-    def __init__(self, ground_effect: bool = True):
+    def __init__(self, ground_effect: bool = True, power: str = "idle", flaps_deg: float = 0.0,
+                 throttle_close_s: float = 2.0):
         self.ground_effect = bool(ground_effect)
+        self.power = power
+        self.flaps_deg = self.approach_flaps_deg = float(flaps_deg)
+        self._flaps_written = False
+        self.throttle_close_s = float(throttle_close_s)
+        self.trim_throttle = 0.0
+        self.trim_pitch_deg = None
+        self._throttle = 0.0
+        self._closing_from_s = None
         self.scenario = None
         self.aircraft = None
         self._n_sub = 1
@@ -169,7 +194,15 @@ class JSBSimPlant:
         for i in ac.load_stations:
             fdm[f"inertia/pointmass-weight-lbs[{i}]"] = per_station
 
-        self.trim_elevator_deg, self.trim_alpha_deg = self._trim(fdm)
+        self.flaps_deg, self._flaps_written = self.approach_flaps_deg, False
+        if self.power == "trim":
+            self.trim_elevator_deg, self.trim_alpha_deg, self.trim_throttle = self._trim_powered(fdm)
+            self.trim_pitch_deg = self.trim_alpha_deg + self._glide_path()[1]
+        else:
+            self.trim_elevator_deg, self.trim_alpha_deg = self._trim(fdm)
+            self.trim_throttle = 0.0
+        self._throttle = self.trim_throttle
+        self._closing_from_s = None
 
         height_m = s.start.distance_m / s.glide_slope.ratio + s.start.height_offset_m
         ground_speed = s.start.airspeed_mps - s.wind.headwind_mps
@@ -179,15 +212,34 @@ class JSBSimPlant:
         fdm["ic/h-agl-ft"] = height_m / FT
         fdm["ic/psi-true-deg"] = 0.0
         fdm["ic/phi-deg"] = 0.0
-        # Level velocity, so alpha = theta; the trim left its own alpha in the IC.
-        fdm["ic/gamma-deg"] = 0.0
-        fdm["ic/alpha-deg"] = s.start.pitch_deg
-        fdm["ic/beta-deg"] = 0.0
-        fdm["ic/theta-deg"] = s.start.pitch_deg
-        # The field notes' recipe: with ic/vw-* the airspeed came out 10 m/s off.
-        # Set the ground speed, run_ic, then set the wind before the first step.
-        fdm["ic/vg-fps"] = ground_speed / FT
-        fdm["ic/q-rad_sec"] = math.radians(s.start.pitch_rate_degps)
+        if self.power == "trim":
+            # A stabilized approach: on the slope in the trim just found, the velocity along
+            # the glide slope over the ground (the wind is set after run_ic, so the initial
+            # condition's velocity is the ground's) and the pitch of the air-relative trim.
+            if s.start.pitch_deg != 0.0 or s.start.pitch_rate_degps != 0.0:
+                raise PlantError("plant.power: trim starts stabilized on the slope in its trim: "
+                                 f"start.pitch_deg ({s.start.pitch_deg:g}) and start.pitch_rate_degps "
+                                 f"({s.start.pitch_rate_degps:g}) must be 0")
+            tas, gamma_air, _ = self._glide_path()
+            gamma_ground = math.degrees(math.atan(1.0 / s.glide_slope.ratio))
+            vg_slope = self._ground_speed_on_slope()
+            # (JSBSim keeps the climb angle when the ground speed is set after it: speed first)
+            fdm["ic/vg-fps"] = vg_slope * math.cos(math.radians(gamma_ground)) / FT
+            fdm["ic/gamma-deg"] = -gamma_ground
+            fdm["ic/beta-deg"] = 0.0
+            fdm["ic/theta-deg"] = self.trim_pitch_deg
+            fdm["ic/q-rad_sec"] = 0.0
+        else:
+            # Level velocity, so alpha = theta; the trim left its own alpha in the IC.
+            fdm["ic/gamma-deg"] = 0.0
+            fdm["ic/alpha-deg"] = s.start.pitch_deg
+            fdm["ic/beta-deg"] = 0.0
+            fdm["ic/theta-deg"] = s.start.pitch_deg
+            # The field notes' recipe: with ic/vw-* the airspeed came out 10 m/s off.
+            # Set the ground speed, run_ic, then set the wind before the first step.
+            fdm["ic/vg-fps"] = ground_speed / FT
+            fdm["ic/q-rad_sec"] = math.radians(s.start.pitch_rate_degps)
+        self._set_flaps(fdm)
         self._check(fdm.run_ic(), "run_ic()")
         fdm["atmosphere/wind-north-fps"] = -s.wind.headwind_mps / FT
         fdm["atmosphere/wind-east-fps"] = 0.0
@@ -200,10 +252,15 @@ class JSBSimPlant:
             fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = (
                 turb.wind_at_20ft_mps / FT
             )
-        # Power off: the engine is not started by run_ic(); make sure anyway.
-        fdm["fcs/throttle-cmd-norm"] = 0.0
-        fdm["fcs/mixture-cmd-norm"] = 0.0
-        fdm["propulsion/engine/set-running"] = 0
+        if self.power == "trim":
+            # the engine runs on from the trim at its RPM there (a second start would put the
+            # propeller on another, wrong steady state: JSBSim's iteration depends on its start)
+            fdm["fcs/throttle-cmd-norm"] = self.trim_throttle
+        else:
+            # Power off: the engine is not started by run_ic(); make sure anyway.
+            fdm["fcs/throttle-cmd-norm"] = 0.0
+            fdm["fcs/mixture-cmd-norm"] = 0.0
+            fdm["propulsion/engine/set-running"] = 0
         fdm["fcs/pitch-trim-cmd-norm"] = 0.0
         fdm["fcs/elevator-cmd-norm"] = 0.0
         self._fdm = fdm
@@ -227,11 +284,16 @@ class JSBSimPlant:
         self._check(fdm.load_model_with_paths(variant, str(folder), fdm.get_engine_path(), fdm.get_systems_path()),
                     f"load_model({variant!r})")
 
-    def _trim(self, fdm):
-        """Elevator [deg] and alpha [deg] that hold the glide with zero pitch
-        and normal acceleration (see the module docstring)."""
-        from scipy.optimize import fsolve
+    def _ground_speed_on_slope(self) -> float:
+        """The ground speed along the glide slope [m/s] at the start airspeed in the run's wind."""
+        s = self.scenario
+        g = math.atan(1.0 / s.glide_slope.ratio)
+        hw, tas = s.wind.headwind_mps, s.start.airspeed_mps
+        return -hw * math.cos(g) + math.sqrt(max(tas**2 - (hw * math.sin(g)) ** 2, 1.0))
 
+    def _glide_path(self):
+        """The start airspeed [m/s], the air-relative path angle [deg] that holds the glide
+        slope over the ground in the run's wind, and the trim's height [ft]."""
         s = self.scenario
         tas = s.start.airspeed_mps
         gamma_ground = math.atan(1.0 / s.glide_slope.ratio)
@@ -242,18 +304,31 @@ class JSBSimPlant:
         vg = -hw * c + math.sqrt(max(tas**2 - (hw * sn) ** 2, 1.0))
         gamma_air = -math.degrees(math.asin(min(vg * sn / tas, 0.99)))
         height_ft = max(s.start.distance_m / s.glide_slope.ratio, 10.0) / FT
+        return tas, gamma_air, height_ft
+
+    def _trim_ic(self, fdm, tas, gamma_air, height_ft, alpha_deg, e_norm, throttle: float = 0.0) -> None:
+        fdm["ic/h-agl-ft"] = height_ft
+        fdm["ic/vt-kts"] = tas / 0.514444444
+        fdm["ic/gamma-deg"] = gamma_air
+        fdm["ic/alpha-deg"] = alpha_deg
+        fdm["ic/q-rad_sec"] = 0.0
+        fdm["ic/psi-true-deg"] = 0.0
+        fdm["fcs/throttle-cmd-norm"] = float(throttle)
+        fdm["fcs/elevator-cmd-norm"] = float(e_norm)
+        self._set_flaps(fdm)
+        self._check(fdm.run_ic(), "run_ic() during trim")
+        fdm["fcs/throttle-cmd-norm"] = float(throttle)
+
+    def _trim(self, fdm):
+        """Elevator [deg] and alpha [deg] that hold the glide with zero pitch
+        and normal acceleration (see the module docstring)."""
+        from scipy.optimize import fsolve
+
+        tas, gamma_air, height_ft = self._glide_path()
 
         def residual(v):
             alpha_deg, e_norm = v
-            fdm["ic/h-agl-ft"] = height_ft
-            fdm["ic/vt-kts"] = tas / 0.514444444
-            fdm["ic/gamma-deg"] = gamma_air
-            fdm["ic/alpha-deg"] = alpha_deg
-            fdm["ic/q-rad_sec"] = 0.0
-            fdm["ic/psi-true-deg"] = 0.0
-            fdm["fcs/throttle-cmd-norm"] = 0.0
-            fdm["fcs/elevator-cmd-norm"] = float(e_norm)
-            self._check(fdm.run_ic(), "run_ic() during trim")
+            self._trim_ic(fdm, tas, gamma_air, height_ft, alpha_deg, e_norm)
             fdm["fcs/elevator-cmd-norm"] = float(e_norm)
             self._check(fdm.run(), "run() during trim")
             return [fdm["accelerations/qdot-rad_sec2"], fdm["accelerations/wdot-ft_sec2"] / 32.174]
@@ -266,6 +341,104 @@ class JSBSimPlant:
             )
         residual(sol)
         return float(fdm["fcs/elevator-pos-deg"]), float(sol[0])
+
+    def _set_flaps(self, fdm) -> None:
+        """The flaps at :attr:`flaps_deg`, set before an initial condition (no deflection:
+        nothing written, so a flapless run's properties stay JSBSim's own)."""
+        if self.flaps_deg > 0 or self._flaps_written:
+            fdm["fcs/flap-cmd-norm"] = self.flaps_deg / 30.0
+            fdm["fcs/flap-pos-deg"] = self.flaps_deg
+            self._flaps_written = True
+
+    @staticmethod
+    def _engine_on(fdm, throttle: float) -> None:
+        """The engine running at ``throttle`` with its propeller at the steady RPM (mixture and
+        magnetos as a pilot sets them for the approach)."""
+        fdm["fcs/mixture-cmd-norm"] = 1.0
+        fdm["propulsion/magneto_cmd"] = 3
+        fdm["fcs/throttle-cmd-norm"] = float(throttle)
+        fdm.get_propulsion().init_running(-1)
+        fdm.get_propulsion().get_steady_state()
+
+    def _trim_powered(self, fdm):
+        """Elevator [deg], alpha [deg] and throttle [0-1] that hold the start airspeed on the
+        air-relative path of the glide slope: zero pitch, normal and axial accelerations, the
+        engine at its steady RPM (JSBSim's own trim does not trim the c172p's piston engine).
+
+        For a throttle, the elevator and alpha zero the pitch and normal accelerations as the
+        power-off trim does; the throttle is then the root of the axial acceleration on
+        [0, 1] (bracketed, so a slope that needs less than idle or more than full power is
+        told apart from a solver that did not converge)."""
+        from scipy.optimize import brentq, fsolve
+
+        s = self.scenario
+        tas, gamma_air, height_ft = self._glide_path()
+        self._engine_on(fdm, 0.2)
+        guess = [4.0, -0.2]
+
+        def at(throttle):
+            """(alpha, e_norm, udot [g]) trimmed in pitch and heave at ``throttle``."""
+            def residual(v):
+                alpha_deg, e_norm = v
+                self._trim_ic(fdm, tas, gamma_air, height_ft, alpha_deg, e_norm, throttle)
+                fdm.get_propulsion().get_steady_state()
+                fdm["fcs/elevator-cmd-norm"] = float(e_norm)
+                self._check(fdm.run(), "run() during trim")
+                return [fdm["accelerations/qdot-rad_sec2"], fdm["accelerations/wdot-ft_sec2"] / 32.174]
+
+            sol, info, ier, msg = fsolve(residual, guess, full_output=True, xtol=1e-10, epsfcn=_TRIM_EPSFCN)
+            if max(abs(v) for v in info["fvec"]) > 1e-6 or not (-1 < sol[1] < 1):
+                raise PlantError(f"plant.power: trim: no elevator trims the pitch at throttle {throttle:.2f} "
+                                 f"({msg.strip()})")
+            residual(sol)
+            guess[:] = sol       # the next throttle starts from here
+            return float(sol[0]), float(sol[1]), fdm["accelerations/udot-ft_sec2"] / 32.174
+
+        where = (f"{tas:g} m/s TAS on the {gamma_air:.2f}-deg air path ({s.wind.headwind_mps:g} m/s headwind, "
+                 f"{s.weight_lb:g} lb)")
+        # the axial acceleration grows with the throttle: bracket its root from idle up; a path
+        # steeper than the idle glide takes flaps first (10-deg notches, to 30)
+        lo = 0.0
+        while at(lo)[2] > 0:
+            if self.flaps_deg >= 30.0:
+                raise PlantError(f"plant.power: trim: holding {where} needs less than idle with 30 deg of flaps "
+                                 "(the path is steeper than the idle glide); fly it with plant.power: idle, "
+                                 "another airspeed or another start")
+            self.flaps_deg = min(30.0, 10.0 * (self.flaps_deg // 10.0 + 1.0))
+            guess[:] = [4.0, -0.2]
+        hi = None
+        for step in range(1, 11):
+            try:
+                if at(step / 10)[2] >= 0:
+                    hi = step / 10
+                    break
+            except PlantError:
+                break         # beyond the power the elevator can trim
+            lo = step / 10
+        if hi is None:
+            raise PlantError(f"plant.power: trim: holding {where} needs more power than the engine gives at a "
+                             f"trimmable elevator (throttle above {lo:.1f}); fly it with plant.power: idle, "
+                             "another airspeed or another start")
+        guess[:] = at(lo)[:2]
+        throttle = brentq(lambda x: at(x)[2], lo, hi, xtol=1e-10)
+        alpha_deg, e_norm, udot = at(throttle)
+        if abs(udot) > 1e-6:
+            raise PlantError(f"plant.power: trim: the throttle for {where} did not converge (udot {udot:.2g} g)")
+        return float(fdm["fcs/elevator-pos-deg"]), alpha_deg, float(throttle)
+
+    def start_flare(self) -> None:
+        """The flare has started: with ``power: trim`` the throttle closes to idle over
+        ``throttle_close_s`` from now."""
+        if self.power == "trim" and self._closing_from_s is None:
+            self._closing_from_s = self._t
+
+    def _throttle_now(self) -> float:
+        if self._closing_from_s is None:
+            return self.trim_throttle
+        if self.throttle_close_s <= 0:
+            return 0.0
+        left = 1.0 - (self._t - self._closing_from_s) / self.throttle_close_s
+        return self.trim_throttle * min(max(left, 0.0), 1.0)
 
     # ------------------------------------------------------------------ stepping
 
@@ -320,6 +493,9 @@ class JSBSimPlant:
         fdm = self._fdm
         fdm["fcs/elevator-cmd-norm"] = self._elevator_norm(absolute)
         for _ in range(self._n_sub):
+            if self.power == "trim":
+                self._throttle = self._throttle_now()
+                fdm["fcs/throttle-cmd-norm"] = self._throttle
             self._start_gusts()
             self._lateral_hold()
             self._check(fdm.run(), "run()")
@@ -375,6 +551,8 @@ class JSBSimPlant:
             yaw_rad=yaw,
             elevator_deg=fdm["fcs/elevator-pos-deg"] - self.trim_elevator_deg,
             contact_parts=parts,
+            throttle=float(fdm["fcs/throttle-cmd-norm"]) if self.power == "trim" else 0.0,
+            engine_rpm=float(fdm["propulsion/engine/engine-rpm"]) if self.power == "trim" else 0.0,
         )
 
     def contact_parts(self) -> tuple[str, ...]:
@@ -407,8 +585,20 @@ class JSBSimPlant:
         return float(self.aircraft.camera_offset_x_m)
 
     def info(self) -> dict:
-        """Facts for summary.json: the trim found at reset."""
-        return {"trim_elevator_deg": self.trim_elevator_deg}
+        """Facts for summary.json: the trim found at reset (and with ``power: trim`` the
+        approach throttle)."""
+        out = {"trim_elevator_deg": self.trim_elevator_deg}
+        if self.power == "trim":
+            out.update(power="trim", trim_throttle=self.trim_throttle, trim_pitch_deg=self.trim_pitch_deg)
+        if self.power == "trim" or self.flaps_deg > 0:
+            out["flaps_deg"] = self.flaps_deg
+        return out
+
+    @property
+    def state_columns(self) -> tuple[str, ...]:
+        """The extra ``timeseries.csv`` columns this plant's states carry: with ``power: trim``
+        the throttle and the engine's RPM (none power-off, so its files stay as they were)."""
+        return ("throttle", "engine_rpm") if self.power == "trim" else ()
 
     def weight_lb(self) -> float:
         return float(self._fdm["inertia/weight-lbs"])

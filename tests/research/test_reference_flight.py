@@ -72,3 +72,14 @@ def test_make_report_adds_the_reference_split_to_the_landing_envelope(tmp_path, 
     assert seen == [tmp_path]
     assert lines[-2:] == ["| reference | table |", ""] and "# title" not in lines
     assert any(line.startswith("| estimator | runs | landed |") for line in lines)
+
+
+def test_approach_power_lands_where_the_power_off_glide_falls_short():
+    """headwind5 from 1,500 m: the true-state reference undershoots power-off (by hundreds of
+    metres) and lands with the throttle trimmed for the slope."""
+    from research.reference_flight import track
+
+    idle = track(["start.distance_m=1500"])
+    trim = track(["start.distance_m=1500", "plant.power=trim"])
+    assert idle["outcome"] == "undershoot" and idle["x_m"] < -100
+    assert trim["outcome"] == "landed"
