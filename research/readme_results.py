@@ -10,7 +10,6 @@ import argparse
 import csv
 import json
 import sys
-from pathlib import Path
 
 from harness.resources import PACKAGE_PARENT
 from harness.runfolder.storage import write_text_atomic

@@ -66,7 +66,7 @@ def test_a_stabilized_start_refuses_a_start_pitch():
 def test_the_throttle_closes_over_its_time_from_the_flare_s_start():
     p, _, s = _plant("plant.throttle_close_s=1.0")
     for _ in range(10):
-        st = p.step(0.0)
+        p.step(0.0)
     p.start_flare()
     seen = []
     for _ in range(60):                       # 1.2 s at 50 fps
