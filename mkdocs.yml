@@ -19,6 +19,7 @@ nav:
   - Sweeps: sweeps.md
   - The method: method.md
   - The paper's experiments: results.md
+  - Where it departs from the paper: paper-mode.md
   - Landing: landing.md
   - Faults, bad input and security: faults.md
   - Per-frame cost: performance.md

@@ -28,6 +28,10 @@ Usage: ``python scripts/reference_flight.py glide 2405 5``,
 
 from __future__ import annotations
 
+from collections import Counter
+
+import json
+
 import argparse
 import csv
 import math
@@ -200,6 +204,45 @@ def envelope(sweep_dir: Path) -> str:
     return text
 
 
+#: sweep keys that do not change what the true-state reference flies (it has no camera,
+#: estimator, controller or excitation of the run's)
+_NOT_FLOWN = ("estimator.", "controller.", "excitation.", "camera", "detector.", "measurement.", "faults.")
+
+
+def plan_reference(sweep_file, extra=()) -> tuple[list[dict], str]:
+    """The true-state reference at every distinct point of a sweep file's plan (the grid's
+    estimator arms share a point), each with the point's own seed (its turbulence), and the
+    rate it lands with its Wilson interval. ``extra``: overrides applied on top
+    (``["plant.power=idle"]`` flies the same points power-off).
+
+    Returns ``(rows, text)``: one row per point (its flown overrides, outcome, contact x and
+    sink) and a one-paragraph summary."""
+    from harness.sweep.execute import plan_sweep
+
+    plan = plan_sweep(sweep_file)
+    seen, rows = set(), []
+    for point in plan.points:
+        flown = {k: v for k, v in point.overrides.items() if not k.startswith(_NOT_FLOWN)}
+        key = (json.dumps(flown, sort_keys=True, default=str), point.seed)
+        if key in seen:
+            continue
+        seen.add(key)
+        overrides = [(k.split("."), v) for k, v in flown.items()] + [(["seed"], point.seed), *extra]
+        try:
+            ref = track(overrides)
+        except Exception as exc:          # a point the plant cannot start (no trim): said, counted
+            ref = {"outcome": "no_start", "outcome_reason": f"{type(exc).__name__}: {exc}"}
+        rows.append({"run_id": point.run_id, "seed": point.seed, **{k: json.dumps(v) if isinstance(v, dict) else v
+                                                                       for k, v in flown.items()},
+                     "reference_outcome": ref["outcome"], "reference_x_m": ref.get("x_m"),
+                     "reference_sink_mps": ref.get("sink_mps"), "reason": ref.get("outcome_reason", "")})
+    landed = sum(r["reference_outcome"] == str(Outcome.LANDED) for r in rows)
+    text = (f"True-state reference over `{plan.name}` ({' '.join(map(str, extra)) or 'as the sweep says'}): "
+            f"landed at {rate_text(landed, len(rows))} of its {len(rows)} points; outcomes "
+            + ", ".join(f"{o} {n}" for o, n in sorted(Counter(r["reference_outcome"] for r in rows).items())))
+    return rows, text
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="what", required=True)
@@ -211,7 +254,19 @@ def main(argv=None) -> int:
     t.add_argument("overrides", nargs="*")
     e = sub.add_parser("envelope")
     e.add_argument("sweep_dir", type=Path)
+    p = sub.add_parser("plan", help="the reference at every point of a sweep file (no sweep flown)")
+    p.add_argument("sweep_file", type=Path)
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--out", type=Path, help="write the points' rows here (CSV)")
     args = ap.parse_args(argv)
+    if args.what == "plan":
+        rows, text = plan_reference(args.sweep_file, args.set)
+        if args.out is not None:
+            from harness.runfolder.storage import write_csv_atomic
+
+            write_csv_atomic(args.out, rows)
+        print(text)
+        return 0
     if args.what == "glide":
         for r in glide(args.weight_lb, args.headwind_mps, args.airspeeds):
             print(f"TRUE STATE: V {r['airspeed_mps']:.2f} m/s, sink {r['sink_mps']:.2f} m/s, air L/D "
