@@ -1,6 +1,6 @@
 # The landing envelope grown to what a stabilized, powered approach can reach: headwind5's
 # landing controller with plant.power: trim (the throttle, with flaps where needed, that holds
-# the start airspeed on the slope), starts out to 3,000 m, weights over the c172p's range,
+# the start airspeed, 40 m/s, on the slope), starts out to 3,000 m, weights over the c172p's range,
 # winds from a 5 m/s tailwind to a 10 m/s headwind. 100 points drawn by a Latin hypercube,
 # each flown with the quantized estimator and with the oracle; `envelope-landing` stays the
 # power-off baseline on its own points. The true-state reference at every point, power on
@@ -12,6 +12,9 @@ base: ../headwind5.yaml
 name: envelope-approach-power
 grid:
   plant.power: [trim]
+  # 40 m/s (78 kt): on the front side of the c172p's power curve, where a constant throttle
+  # holds the airspeed under a pitch-for-path pilot (at 36 m/s it decays on long approaches)
+  start.airspeed_mps: [40.0]
   estimator.kind: [quantized, oracle]
   # 3,000 m against a 10 m/s headwind takes about 115 s to the threshold
   stop.max_time_s: [150.0]
