@@ -19,7 +19,7 @@ are printed for completeness. Output: YAML for ``aircraft/<name>.yaml``'s
 
 Usage::
 
-    python scripts/identify_linear_model.py [scenarios/headwind5.yaml] [--seconds 6]
+    python scripts/identify_linear_model.py [scenarios/headwind5.yaml] [--seconds 6] [--set key=value ...]
 """
 
 from __future__ import annotations
@@ -49,9 +49,9 @@ def doublets(t_s: float, amplitude_deg: float) -> float:
 
 
 def fly(scenario, seconds: float, amplitude_deg: float):
-    from harness.plants.jsbsim import JSBSimPlant
+    from harness.flight.runner import make_component
 
-    plant = JSBSimPlant()
+    plant = make_component(scenario.plant)       # the scenario's plant, its power setting too
     state = plant.reset(context_for(scenario))
     trim_deg = state.elevator_deg
     gamma_r = scenario.glide_slope.gamma_r_rad
@@ -95,8 +95,10 @@ def main(argv=None):
     ap.add_argument("scenario", nargs="?", default="scenarios/headwind5.yaml")
     ap.add_argument("--seconds", type=float, default=6.0)
     ap.add_argument("--amplitude-deg", type=float, default=2.0)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="scenario overrides (plant.power=trim identifies the powered approach)")
     args = ap.parse_args(argv)
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, args.set)
     x, u = fly(scenario, args.seconds, args.amplitude_deg)
     dyn, r2 = fit(x, u, scenario.frame_period_s)
     full = true_params(scenario, ModelParams(t_f=1.0, C_w=1.0, **dyn))

@@ -15,6 +15,8 @@ grid:
   # 40 m/s (78 kt): on the front side of the c172p's power curve, where a constant throttle
   # holds the airspeed under a pitch-for-path pilot (at 36 m/s it decays on long approaches)
   start.airspeed_mps: [40.0]
+  # the estimator's offline prior identified for this approach (power on, 40 m/s)
+  aircraft: [c172p-approach]
   estimator.kind: [quantized, oracle]
   # 3,000 m against a 10 m/s headwind takes about 115 s to the threshold
   stop.max_time_s: [150.0]
