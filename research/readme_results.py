@@ -69,6 +69,18 @@ def _envelope_lines(name: str) -> list[str]:
     return lines
 
 
+def _reference_lines(name: str) -> list[str]:
+    """The true-state reference over a sweep file's points, power on and off."""
+    folder = REPORT / name
+    parts = []
+    for power in ("trim", "idle"):
+        with open(folder / f"reference-{power}.csv", newline="") as fh:
+            rows = list(csv.DictReader(fh))
+        parts.append(f"`plant.power: {power}` {_rate(sum(r['reference_outcome'] == 'landed' for r in rows), len(rows))}")
+    return [f"| `{name}` (to 3,000 m, tailwind 5 to headwind 10 m/s, 40 m/s), the TRUE-STATE reference flight: "
+            f"landed | {'; '.join(parts)} | `results/report/{name}/reference-trim.csv`, `reference-idle.csv` |"]
+
+
 def table() -> str:
     """The README's results block (Markdown), from the committed files."""
     h5, paper, lq, lb = (_summary(n) for n in ("headwind5", "headwind5-paper-mpc", "linear-quantized",
@@ -85,6 +97,7 @@ def table() -> str:
         f"| quantized {100 * _mean_error(lq):.1f} %, basic {100 * _mean_error(lb):.1f} % "
         f"| `results/report/runs/linear-*/summary.json` |",
         *_envelope_lines("envelope-landing"),
+        *_reference_lines("envelope-approach-power"),
     ]
     return "\n".join(lines) + "\n"
 
