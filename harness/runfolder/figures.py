@@ -848,6 +848,16 @@ def figure_trajectory(runs: list[RunData], path: Path, title: str) -> Path:
             ax.axhline(0.0, color="k", ls=":", lw=1.0)
         if key in ("theta_p_rad", "theta_v_rad", "theta_rad", "q_radps"):
             _approach_limits(ax, [(r.t, r.col(key) * scale) for r in runs], unit)
+        if key == "airspeed_mps" and any("throttle" in r.cols for r in runs):
+            # a powered approach (plant.power: trim): its throttle beside the airspeed
+            twin = ax.twinx()
+            for r in runs:
+                if "throttle" in r.cols:
+                    twin.plot(r.t, r.col("throttle"), lw=1.2, ls="--", color=(r.color or "C2"),
+                              drawstyle="steps-post")
+            twin.set_ylim(-0.05, 1.05)
+            twin.set_ylabel("throttle (dashed) [0-1]")
+            name = name + " and throttle"
         ax.set_title(name, fontsize=12)
         ax.set_xlim(0.0, t_end)
         ax.set_ylabel(f"[{unit}]")
