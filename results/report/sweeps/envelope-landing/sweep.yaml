@@ -1,5 +1,7 @@
-# The landing envelope of the landing controller (headwind5-landing: landing_mpc and
-# the exp_sink flare), sampled as envelope.yaml samples the paper's controller. 100 points drawn by a Latin hypercube (each range cut
+# The landing envelope of the landing controller (headwind5, the defaults: landing_mpc,
+# the exp_sink flare, trim until the runway is measured; before they were the defaults
+# this base was headwind5-landing.yaml, which resolved to the same scenario and run ids),
+# sampled as envelope.yaml samples the paper's controller. 100 points drawn by a Latin hypercube (each range cut
 # into 100 strata, one point in each; the choices split as evenly as the draw
 # allows), every point flown with the quantized estimator and with the oracle
 # (true outputs), so a failure is told apart as estimation or control.
@@ -7,7 +9,7 @@
 # results in results/sweeps/envelope-landing/ (summary.csv with every sampled value,
 # rate_by_key.png, scatter_outcomes.png, report.md with the rate of each
 # outcome and its Wilson 95 % interval per estimator).
-base: ../headwind5-landing.yaml
+base: ../headwind5.yaml
 name: envelope-landing
 grid:
   estimator.kind: [quantized, oracle]
@@ -27,7 +29,7 @@ samples:
       - {width_px: 320, height_px: 240}
       - {width_px: 640, height_px: 480}
       - {width_px: 1920, height_px: 1440}
-    # light turbulence on or off (JSBSim 1.3.3 gives the same gusts for every seed)
+    # light turbulence on or off (its gusts follow the run's seed: a point's two estimators fly different gusts)
     wind.turbulence:
       - {enabled: false}
       - {enabled: true, severity: 1, wind_at_20ft_mps: 2.0}
