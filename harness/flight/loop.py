@@ -76,7 +76,8 @@ class Counters:
         self.fallbacks[key] = self.fallbacks.get(key, 0) + 1
 
 
-def _observation_intervals(outputs) -> dict | None:
+def observation_intervals(outputs) -> dict | None:
+    """The CG-referenced output intervals as the controller sees them (None: not measured)."""
     if outputs is None:
         return None
     return {"y1": Interval(outputs.y1_lo, outputs.y1_hi), "y2": Interval(outputs.y2_lo, outputs.y2_hi),
@@ -276,7 +277,7 @@ class Loop:
             # the oracle comparison flies on true outputs throughout: its controller's
             # measurement (the landing MPC's state filter and guards read it) too
             seen = (_truth_intervals(truth_cg) if self.oracle and outputs is not None
-                    else _observation_intervals(outputs))
+                    else observation_intervals(outputs))
             obs = Observation(t=tc, k=kc, phase=phase.value, elevator_deg=self._u_deg,
                               estimate=est if est.ok else None, measurement=seen,
                               frame_period_s=tau, height=_height_intervals(height),

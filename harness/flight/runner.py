@@ -21,7 +21,7 @@ from harness import registry
 from harness.estimation.schedule import ScheduledEstimator
 from harness.flight import metrics
 from harness.runfolder import storage
-from harness.flight.loop import Components, Loop, Pacer
+from harness.flight.loop import Components, Loop, Pacer, observation_intervals
 from harness.runfolder.provenance import provenance
 from harness.flight.recorders import Progress, TimeseriesRecorder, theta_p_of
 from harness.runfolder.folder import RunFolder
@@ -29,7 +29,7 @@ from harness.scenario.loader import resolved_settings, scenario_to_yaml, setting
 from harness.scenario.sections import GivenInstance
 from harness.scenario.sections import Scenario
 from harness.flight.supervisor import Supervisor
-from harness.interfaces import Interval, RunContext, member
+from harness.interfaces import RunContext, member
 from harness.vision.detector import ImageTolerance
 from harness.vision.faults import FaultInjector
 from harness.vision.height import HeightBound
@@ -336,7 +336,7 @@ class Flight:
     def _seen(self) -> Seen:
         v = self._view
         return Seen(k=v.k, t_s=v.t, phase=v.phase.value, image=v.image, detection=v.detection,
-                    measurement=_intervals(v.outputs), estimate=v.estimate, observation=v.observation,
+                    measurement=observation_intervals(v.outputs), estimate=v.estimate, observation=v.observation,
                     elevator_deg=self._loop.elevator_deg, asks_controller=v.asks_controller and not self.done)
 
     def _build(self) -> None:
@@ -392,13 +392,6 @@ class Flight:
                             loop.counters.fallbacks, time.perf_counter() - self._wall0)
         summary["realtime"] = self._pacer.summary() if self._pacer is not None else None
         self._result = RunResult(self.scenario, summary, rec.rows, rec.timings)
-
-
-def _intervals(outputs) -> dict | None:
-    if outputs is None:
-        return None
-    return {"y1": Interval(outputs.y1_lo, outputs.y1_hi), "y2": Interval(outputs.y2_lo, outputs.y2_hi),
-            "z": Interval(outputs.z_lo, outputs.z_hi)}
 
 
 def fly_scenario(s: Scenario, observers=(), progress: bool = False, where=None,

@@ -148,7 +148,6 @@ class JSBSimPlant:
         self.throttle_close_s = float(throttle_close_s)
         self.trim_throttle = 0.0
         self.trim_pitch_deg = None
-        self._throttle = 0.0
         self._closing_from_s = None
         self.scenario = None
         self.aircraft = None
@@ -201,7 +200,6 @@ class JSBSimPlant:
         else:
             self.trim_elevator_deg, self.trim_alpha_deg = self._trim(fdm)
             self.trim_throttle = 0.0
-        self._throttle = self.trim_throttle
         self._closing_from_s = None
 
         height_m = s.start.distance_m / s.glide_slope.ratio + s.start.height_offset_m
@@ -494,8 +492,7 @@ class JSBSimPlant:
         fdm["fcs/elevator-cmd-norm"] = self._elevator_norm(absolute)
         for _ in range(self._n_sub):
             if self.power == "trim":
-                self._throttle = self._throttle_now()
-                fdm["fcs/throttle-cmd-norm"] = self._throttle
+                fdm["fcs/throttle-cmd-norm"] = self._throttle_now()
             self._start_gusts()
             self._lateral_hold()
             self._check(fdm.run(), "run()")
