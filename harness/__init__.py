@@ -73,8 +73,12 @@ def run(scenario, out=None, *, progress: bool = False, figures: bool = True, vid
     return execute(scenario, out, progress=progress, video=video, figures=figures, realtime=realtime)
 
 
-def run_sweep(sweep, out, *, workers: int = 1, progress: bool = False):
+def run_sweep(sweep, out, *, workers: int = 1, progress: bool = False, set=(), where=()):
     """Fly a sweep file (a path or a shipped sweep's name, ``"smoke"``) into the folder ``out``.
+
+    ``set`` and ``where`` (``"key.path=value"`` texts) are ``harness sweep --set`` and
+    ``--where``: an override every point takes and a filter of the points flown, neither
+    changing the points, their seeds or their run ids (the arms of a paired comparison).
 
     Returns
     -------
@@ -83,9 +87,10 @@ def run_sweep(sweep, out, *, workers: int = 1, progress: bool = False):
         summary metric as columns), ``rows``, ``n_ok``, ``n_failed``, ``out_dir``.
     """
     from harness.scenario.loader import sweep_path
-    from harness.sweep.execute import sweep as _sweep
+    from harness.sweep.execute import plan_sweep, sweep as _sweep
 
-    return _sweep(sweep_path(sweep), out, workers=workers, progress=progress)
+    plan = plan_sweep(sweep_path(sweep), set_texts=tuple(set), where_texts=tuple(where))
+    return _sweep(plan, out, workers=workers, progress=progress)
 
 
 def open_run(folder):

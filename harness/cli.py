@@ -227,7 +227,14 @@ def build_parser() -> argparse.ArgumentParser:
                     help="runs at a time (default 1; capped, with a warning, at the CPUs this machine offers)")
     sw.add_argument("--max-points", type=int, default=None, metavar="N",
                     help="refuse a sweep of more than N points, counted before any is built (default 10000)")
-    sw.add_argument("--out", help="sweep folder (default results/sweeps/<name>/)")
+    sw.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
+                    help="every point also takes this override, outside its identity: the same points, seeds "
+                         "and run ids as without it (the file's set section; repeatable)")
+    sw.add_argument("--where", action="append", metavar="KEY.PATH=VALUE",
+                    help="fly only the points whose resolved value of the key is VALUE (a YAML list: any of "
+                         "them; the file's where section; repeatable)")
+    sw.add_argument("--out", help="sweep folder (default results/sweeps/<name>/; with --set or --where, "
+                                  "results/sweeps/<name>--<8 hex digits of them>/)")
     sw.add_argument("--resume", action="store_true", help="skip completed runs, redo incomplete ones")
     sw.add_argument("--dask", metavar="ADDRESS", help="submit runs to a Dask distributed scheduler")
     sw.add_argument("--timeout", type=float, default=None, help="per-run timeout [s]")

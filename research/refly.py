@@ -1,7 +1,7 @@
 """Re-fly chosen runs of a finished sweep with overrides, and merge them into its table.
 
-``harness sweep`` has no ``--set``: to measure a setting on some of a sweep's points without
-flying the whole sweep again, each chosen run is flown again from its own ``scenario.yaml``
+To measure a setting on chosen runs of a finished sweep without flying the whole sweep
+again (``harness sweep FILE --set KEY=VALUE --where KEY=VALUE`` flies a whole arm), each chosen run is flown again from its own ``scenario.yaml``
 (``harness run RUN/scenario.yaml --set KEY=VALUE ...``, in its own process, so one crash costs
 one run) into ``OUT/runs/RUN_ID``. ``OUT/summary.csv`` is the sweep's ``summary.csv`` with
 each re-flown row replaced by the new run's values (the sampled point's columns kept) and a

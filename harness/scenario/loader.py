@@ -843,10 +843,10 @@ def keys_markdown() -> str:
 # ------------------------------------------------------------------- sweep files
 
 #: The keys a sweep document may hold (everything else is a typo).
-SWEEP_KEYS = ("base", "name", "grid", "points", "samples")
+SWEEP_KEYS = ("base", "name", "grid", "points", "samples", "set", "where")
 
 
-def load_sweep_file(path) -> dict:
+def load_sweep_file(path, text: str | None = None) -> dict:
     """Read and check a sweep file's own keys (the scenarios it makes are
     validated by :mod:`harness.sweep`, point by point).
 
@@ -856,15 +856,26 @@ def load_sweep_file(path) -> dict:
     optional ``points`` (a list of override mappings, crossed with the grid)
     and an optional ``samples`` (points drawn from ranges and choices, crossed
     with both; see :mod:`harness.scenario.sampling`); at least one of
-    ``grid``, ``points`` and ``samples`` must be present.
+    ``grid``, ``points`` and ``samples`` must be present. Two optional keys
+    change what is flown without changing the points: ``set`` (a mapping of
+    key paths to values every point takes on top of its own overrides) and
+    ``where`` (a mapping of key paths to a value or a list of values: only the
+    points whose resolved value is among them are flown). Neither enters a
+    point's identity, so a sweep with them flies the same points, seeds and run
+    ids as the file without them: the arms of a paired comparison.
+
+    ``text``: read this instead of the file (the file's text amended; ``path`` still places
+    the sweep: relative paths and the default name).
 
     Returns
     -------
     dict
         ``path`` (the resolved sweep file), ``text`` (its contents), ``name``,
         ``base`` (the resolved base scenario path), ``grid`` (key path ->
-        list, in file order), ``points`` (list of mappings; ``[]`` if absent)
-        and ``samples`` (the checked section, or None if absent).
+        list, in file order), ``points`` (list of mappings; ``[]`` if absent),
+        ``samples`` (the checked section, or None if absent), ``set`` (key path
+        -> value, flattened; ``{}`` if absent) and ``where`` (key path -> list
+        of values; ``{}`` if absent).
 
     Raises
     ------
@@ -872,7 +883,12 @@ def load_sweep_file(path) -> dict:
         One line per problem, naming the key and the offending value.
     """
     path = sweep_path(path)
-    data, text = _load_yaml_mapping_text(path)
+    if text is None:
+        data, text = _load_yaml_mapping_text(path)
+    else:                      # the file's text as amended (harness sweep --set): read as if it were the file's
+        data = parse_yaml_text(text, short_path(path))
+        if not isinstance(data, dict):
+            raise ScenarioError(f"{path}: top level must be a mapping of keys, got {type(data).__name__}")
     sweep_dir = safe_resolve(path).parent
     problems: list[str] = []
     for key in data:
@@ -985,6 +1001,9 @@ def load_sweep_file(path) -> dict:
     elif "samples" in data:
         problems.append("samples: empty (give n and ranges or choices, or remove it)")
 
+    set_overrides, where = _set_and_where(data, grid, points, samples)
+    problems.extend(set_overrides.pop(_PROBLEMS, []) + where.pop(_PROBLEMS, []))
+
     if not grid and not points and not samples and not any(k in data for k in ("grid", "points", "samples")):
         problems.append("grid: missing (a sweep needs grid, points or samples)")
     elif not grid and not points and not samples and not problems:
@@ -999,4 +1018,54 @@ def load_sweep_file(path) -> dict:
         "grid": dict(grid),
         "points": list(points),
         "samples": samples,
+        "set": set_overrides,
+        "where": where,
     }
+
+
+_PROBLEMS = object()
+
+
+def _set_and_where(data: dict, grid: dict, points: list, samples: dict | None) -> tuple[dict, dict]:
+    """A sweep file's ``set`` (flattened key path -> value) and ``where`` (key path -> list of
+    values), each with its problems under the key :data:`_PROBLEMS`."""
+    taken = {k: "a grid key" for k in grid if isinstance(k, str)}
+    for i, point in enumerate(points):
+        if isinstance(point, dict):
+            taken.update({k: f"set by points[{i}]" for k in point if isinstance(k, str) and k not in taken})
+    if samples:
+        taken.update({k: "sampled" for k in list(samples.get("ranges", {})) + list(samples.get("choices", {}))
+                      if k not in taken})
+    out_set, out_where = {_PROBLEMS: []}, {_PROBLEMS: []}
+    raw = data.get("set")
+    if "set" in data and (not isinstance(raw, dict) or not raw):
+        out_set[_PROBLEMS].append(f"set: expected a non-empty mapping of key paths to values, got {_describe(raw)}")
+    elif raw:
+        out_set[_PROBLEMS].extend(bounds_problems(raw, "set"))
+        flat = {".".join(map(str, path)): value for path, value in _leaves([], raw)} if not out_set[_PROBLEMS] else {}
+        for key, value in flat.items():
+            bad = _sweep_key_problem(f"set.{key}", key)
+            clash = next((f"{where_} ({t})" for t, where_ in taken.items()
+                          if t == key or key.startswith(t + ".") or t.startswith(key + ".")), None)
+            if bad:
+                out_set[_PROBLEMS].append(bad)
+            elif clash:
+                out_set[_PROBLEMS].append(f"set.{key}: also {clash}: the sweep varies it (set it in one place)")
+            else:
+                out_set[key] = value
+    raw = data.get("where")
+    if "where" in data and (not isinstance(raw, dict) or not raw):
+        out_where[_PROBLEMS].append(f"where: expected a non-empty mapping of key paths to values, got {_describe(raw)}")
+    elif raw:
+        out_where[_PROBLEMS].extend(bounds_problems(raw, "where"))
+        for key, value in (raw.items() if not out_where[_PROBLEMS] else ()):
+            bad = _sweep_key_problem(f"where.{key}", key) if isinstance(key, str) else \
+                f"where: {_describe(key)}: expected a key path"
+            values = value if isinstance(value, list) else [value]
+            if bad:
+                out_where[_PROBLEMS].append(bad)
+            elif not values:
+                out_where[_PROBLEMS].append(f"where.{key}: empty list (no point would be flown)")
+            else:
+                out_where[key] = values
+    return out_set, out_where

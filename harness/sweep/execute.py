@@ -111,8 +111,14 @@ def count_points(doc: dict) -> int:
     return n
 
 
-def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS) -> SweepPlan:
+def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS, *, set_texts=(), where_texts=()) -> SweepPlan:
     """Read a sweep file and expand and validate all its points.
+
+    ``set_texts`` and ``where_texts`` (``harness sweep --set KEY=VALUE`` and ``--where
+    KEY=VALUE``) are the file's ``set`` and ``where`` given on the command line (a file that
+    has the key already refuses them): the points, their seeds and run ids stay the file's,
+    and the plan's text (the sweep folder's ``sweep.yaml``) gains them as sections, so the
+    folder re-runs as it was flown.
 
     The points are counted first and a sweep of more than ``max_points`` is
     refused before any is built (or sampled); points are then made one at a
@@ -132,7 +138,11 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS) -> SweepPlan:
                                              load_sweep_file, scenario_to_dict)
 
     doc = load_sweep_file(path)
+    if set_texts or where_texts:
+        doc = _with_command_line(doc, set_texts, where_texts)
     name, base = doc["name"], doc["base"]
+    set_items = [(k.split("."), v) for k, v in doc["set"].items()]
+    wanted = {k: [canonical_text({"v": v}) for v in values] for k, values in doc["where"].items()}
     n_points = count_points(doc)
     if n_points > max_points:
         what = "grid x points x samples" if doc.get("samples") else "grid"
@@ -185,7 +195,7 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS) -> SweepPlan:
                 data = apply_override(base_data, ["name"], f"{name}-{run_id}")
                 if "seed" not in overrides:
                     data = apply_override(data, ["seed"], seed)
-                data = apply_overrides(data, [(k.split("."), v) for k, v in overrides.items()])
+                data = apply_overrides(data, [(k.split("."), v) for k, v in overrides.items()] + set_items)
                 try:
                     scenario = build_scenario(data, base.parent)
                 except ScenarioError as exc:
@@ -209,15 +219,43 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS) -> SweepPlan:
                                         f"{seen[same]} (dropped)")
                         continue
                     seen[same] = _short_label(overrides)
-                points.append(SweepPoint(index, run_id, overrides, seed, data, resolved, sample_index))
                 index += 1
+                if wanted and resolved and not all(canonical_text({"v": _lookup(resolved, k)}) in vs
+                                                   for k, vs in wanted.items()):
+                    continue         # not flown; the index still counts it, so run ids stay the file's
+                points.append(SweepPoint(index - 1, run_id, overrides, seed, data, resolved, sample_index))
                 if len(problems) > 200:  # enough to fix the file by; stop building points
                     problems.append("... (stopped after 200 problems)")
                     raise ScenarioError(_sample_lines(sample_problems, samples, n_points) + problems)
     problems = _sample_lines(sample_problems, samples, n_points) + problems
     if problems:
         raise ScenarioError(problems)
-    return SweepPlan(name, doc["path"], doc["text"], base, doc["grid"], points, warnings, samples, sampled_keys)
+    if wanted and not points:
+        raise ScenarioError(f"{short_path(doc['path'])}: where: no point of the sweep matches "
+                            + _short_label({k: v for k, v in doc['where'].items()}))
+    return SweepPlan(name, doc["path"], doc["text"], base, doc["grid"], points, warnings, samples, sampled_keys,
+                     dict(doc["set"]), dict(doc["where"]))
+
+
+def _with_command_line(doc: dict, set_texts, where_texts) -> dict:
+    """``doc`` with ``--set`` / ``--where`` as its ``set`` / ``where`` sections, and its text
+    with them appended (checked by reading the result again as a sweep file)."""
+    from harness.scenario.loader import dump_yaml, load_sweep_file, parse_override
+
+    added = {}
+    for flag, key, texts in (("--set", "set", set_texts), ("--where", "where", where_texts)):
+        if not texts:
+            continue
+        if doc[key]:
+            raise ScenarioError(f"{flag}: {short_path(doc['path'])} has a {key} section already (put the "
+                                "values there, or give them on the command line only)")
+        section = {}
+        for text in texts:
+            path_, value = parse_override(text)
+            section[".".join(path_)] = value
+        added[key] = section
+    text = doc["text"].rstrip("\n") + "\n# added on the command line (harness sweep --set / --where)\n" + dump_yaml(added)
+    return load_sweep_file(doc["path"], text=text)
 
 
 def _sample_lines(sample_problems: dict, samples: dict | None, n_points: int) -> list[str]:
@@ -981,6 +1019,16 @@ def cores_per_run(plan: SweepPlan) -> int:
     return max((run_cores(_lookup(p.resolved, "estimator.latency_frames", 0)) for p in plan.points), default=1)
 
 
+def default_sweep_dir(plan: SweepPlan, amended: bool = False) -> Path:
+    """``results/sweeps/<name>/``; a plan amended on the command line (``--set``, ``--where``)
+    goes to ``results/sweeps/<name>--<hash>/``, so that it never resumes into the plain sweep's
+    folder."""
+    if not amended:
+        return Path("results") / "sweeps" / plan.name
+    digest = hashlib.sha256(canonical_text({"set": plan.set_overrides, "where": plan.where}).encode()).hexdigest()
+    return Path("results") / "sweeps" / f"{plan.name}--{digest[:8]}"
+
+
 def run_sweep(args) -> int:
     """``harness sweep``: 0 when every run finished, 1 when some failed (their
     reasons are in summary.csv), 2 for bad input."""
@@ -989,8 +1037,9 @@ def run_sweep(args) -> int:
         raise ScenarioError(f"--max-points: expected an integer >= 1, got {max_points!r}")
     if getattr(args, "out", None) is not None and not str(args.out).strip():
         raise ScenarioError("--out: empty path (give a folder)")
-    plan = plan_sweep(args.file, max_points=max_points)
-    out = Path(args.out) if getattr(args, "out", None) else Path("results") / "sweeps" / plan.name
+    extra_set, extra_where = getattr(args, "set", None) or (), getattr(args, "where", None) or ()
+    plan = plan_sweep(args.file, max_points=max_points, set_texts=extra_set, where_texts=extra_where)
+    out = Path(args.out) if getattr(args, "out", None) else default_sweep_dir(plan, bool(extra_set or extra_where))
     timeout = args.timeout if getattr(args, "timeout", None) is not None else DEFAULT_TIMEOUT_S
     workers = cap_workers(args.workers, cores_per_run(plan))
     formats = check_formats(getattr(args, "format", None) or ())

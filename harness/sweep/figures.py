@@ -757,7 +757,14 @@ def write_report(plan: SweepPlan, rows: list[dict], out_dir: Path, heatmap_axes=
     n_failed = sum(r.get("status") == FAILED for r in rows)
     violations = [int(v) for v in (r.get("interval_violations") for r in rows) if _is_number(v) and v > 0]
     lines = [f"# Sweep `{plan.name}`", "",
-             f"- sweep file: `{plan.path}`", f"- base scenario: `{plan.base}`",
+             f"- sweep file: `{plan.path}`", f"- base scenario: `{plan.base}`"]
+    if plan.set_overrides:
+        lines.append("- every point also takes (`set`, outside the points' identity): "
+                     + ", ".join(f"`{k}={json.dumps(v, default=str)}`" for k, v in plan.set_overrides.items()))
+    if plan.where:
+        lines.append("- flown only where (`where`): "
+                     + ", ".join(f"`{k}` in {json.dumps(v, default=str)}" for k, v in plan.where.items()))
+    lines += [
              f"- runs: {len(plan.points)} planned, {len(rows)} finished, {n_failed} failed",
              f"- interval violations (frames where a truth fell outside its interval; must be 0): "
              f"{sum(violations)} frames in {len(violations)} runs"]

@@ -68,6 +68,10 @@ class SweepPlan:
     samples: dict | None = None
     #: flattened key paths the samples set (``camera.width_px`` for a ``camera`` choice), in order
     sampled_keys: list[str] = field(default_factory=list)
+    #: the file's ``set``: key path -> value every point takes, outside the points' identity
+    set_overrides: dict = field(default_factory=dict)
+    #: the file's ``where``: key path -> the values a flown point's resolved value is among
+    where: dict = field(default_factory=dict)
 
     @property
     def scenario_dir(self) -> Path:
