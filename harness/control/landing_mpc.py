@@ -271,6 +271,9 @@ class LandingMPC:
         self.y1_max = half - gamma_r_rad - m
         self.settings = settings if settings is not None else qp.default_settings()
         self.counters = _counters()
+        #: the model's terms and the condensed QP's Hessian, kept while the model is the same
+        self._terms = None
+        self._hessian = None
 
     def _hold(self, u_prev, status, reason, counter, t0, n=0, solve_ms=0.0):
         self.counters["fallbacks"] += 1
@@ -285,13 +288,24 @@ class LandingMPC:
         in ``z_j = f_j + S_j (V - e0)``, V the plan's n_u block inputs (n_u = N without
         move blocking)."""
         A, B, e0 = lti_matrices(params, self.tau)
+        Ap, S = self._model_terms(A, B)
+        f = Ap @ (A @ x0 + B * (u_prev - e0))
+        return f, S, e0
+
+    def _model_terms(self, A, B):
+        """The powers ``A^i`` (i = 0..N) and the input map ``S`` of :meth:`predictions`: they
+        depend on the model alone, so they are kept while it stays the same (an estimator on
+        its own clock holds its parameters for several frames) and computed again, by the same
+        operations, when it changes."""
+        key = (A.tobytes(), B.tobytes())
+        if self._terms is not None and self._terms[0] == key:
+            return self._terms[1]
         N = self.N
         # powers A^i, i = 0..N, and the input's responses G_i = A^i B
         Ap = np.empty((N + 1, 4, 4))
         Ap[0] = np.eye(4)
         for i in range(1, N + 1):
             Ap[i] = A @ Ap[i - 1]
-        f = Ap @ (A @ x0 + B * (u_prev - e0))
         # S_j's block b: the sum of G_{j-1-i} over the block's frames i < j, a difference of
         # the cumulative sums C_t = G_0 + ... + G_t (C_{-1} = 0)
         C = np.zeros((N + 1, 4))
@@ -301,7 +315,9 @@ class LandingMPC:
         hi = np.maximum(jj - self.block_start, 0)
         lo = np.maximum(jj - self.block_stop, 0)
         S = (C[hi] - C[lo]).transpose(0, 2, 1)
-        return f, S, e0
+        self._terms = (key, (Ap, S))
+        self._hessian = None
+        return Ap, S
 
     def step(self, k: int, params: ModelParams, theta_p, theta, u_prev_rad: float,
              measured=None) -> ControlResult:
@@ -622,27 +638,37 @@ class LandingMPC:
         Sz = S[1:]                     # (N, 4, n_u)
         wj = np.ones(N)
         wj[-1] += c.q_term
-        H = np.zeros((nu, nu))
         g = np.zeros(nu)
         ones = np.ones(nu)
-        for w, a in row_defs:
-            Lr = np.einsum("c,jcn->jn", a, Sz)           # (N, n_u)
+        # the Hessian and the stage rows' maps depend on the model and the weights alone
+        # (kept while both are the same, see _model_terms)
+        key = tuple((np.asarray(w).tobytes(), a.tobytes()) for w, a in row_defs)
+        if self._hessian is None or self._hessian[0] != key:
+            H = np.zeros((nu, nu))
+            maps = []
+            for w, a in row_defs:
+                Lr = np.einsum("c,jcn->jn", a, Sz)           # (N, n_u)
+                W = w * wj
+                H += Lr.T @ (W[:, None] * Lr)
+                maps.append(Lr)
+            # input change (deg per frame; held inputs change from block to block) and input offset
+            D = np.eye(nu) - np.eye(nu, k=-1)
+            H += (c.r_du / DEG**2) * D.T @ D
+            if c.r_u > 0:
+                H += (c.r_u / DEG**2) * np.diag(self.block_len)
+            self._hessian = (key, maps, D, 2.0 * H)
+        _, maps, D, P = self._hessian
+        for (w, a), Lr in zip(row_defs, maps):
             lr = fz @ a - Lr @ (ones * e0)              # value = Lr U + lr
             W = w * wj
-            H += Lr.T @ (W[:, None] * Lr)
             g += Lr.T @ (W * lr)
-        # input change (deg per frame; held inputs change from block to block) and input offset
-        D = np.eye(nu) - np.eye(nu, k=-1)
         d = np.zeros(nu)
         d[0] = u_prev
         r = c.r_du / DEG**2
-        H += r * D.T @ D
         g += -r * D.T @ d
         if c.r_u > 0:
             ru = c.r_u / DEG**2
-            H += ru * np.diag(self.block_len)
             g += -ru * self.block_len * e0
-        P = 2.0 * H
         q = 2.0 * g
 
         # soft rows lo <= L V + l <= hi (degrees), one slack each: [L V - s <= hi - l; -L V - s <= l - lo]
