@@ -139,7 +139,9 @@ class EstimatorSettings(Settings):
     """Settings of the built-in estimators (``basic`` and ``oracle`` do one a-step
     per frame, whatever ``iterations``)."""
 
-    iterations: int = setting(2, lo=1, hi=100, doc="alternating iterations per new frame")
+    iterations: int = setting(2, lo=1, hi=100, doc=(
+        "alternating iterations per new frame (a fit on the estimator's own clock does those of every "
+        "frame since the last fit)"))
     observability_index: int = setting(2, lo=2, hi=2, doc="r of eq. (3) (2 for this model)")
     window: object = setting("all", unit="frames", doc=(
         f"'all' (full batch, the paper) or a window length W >= {MIN_WINDOW} (bounded per-frame cost)"))
@@ -262,6 +264,7 @@ class Estimator:
         self._store = _Store()
         self._u = np.zeros(1024)
         self._last_k = -1
+        self._deferred = 0               # new frames since the last fit (estimator.period_frames)
         self._b = None                   # estimate in offset form (see harness.estimation.model)
         self._a_out = None               # the same in ModelParams order
         self._weights = None
@@ -344,9 +347,12 @@ class Estimator:
         if t < self.start_s - 1e-9:
             return self._report(k, False, status + ["collecting"], 0, 0.0, 0.0)
         if not fit:
+            if intervals is not None and not status:
+                self._deferred += 1     # a new frame the next fit iterates for
             return self._report(k, False, status + ["deferred"], 0, 0.0, 0.0)
         if self._b is None:
             if not self._initialize():
+                self._deferred = 0      # a synchronous estimator would not have iterated either
                 return self._report(k, False, status + ["waiting_for_data"], 0, 0.0, 0.0)
         if intervals is None or status:
             # nothing new to fit; the estimate stands
@@ -355,7 +361,10 @@ class Estimator:
         steps = self._steps
         steps.slide()
         a_ms = y_ms = 0.0
-        iters = self.cfg.iterations if self.alternating else 1
+        # iterations per new frame: a fit on the estimator's own clock does the work of the
+        # frames it was deferred for as well, so a clock moves the work and does not cut it
+        iters = self.cfg.iterations * (1 + self._deferred) if self.alternating else 1
+        self._deferred = 0
         for _ in range(iters):
             t0 = time.perf_counter()
             status.append(steps.a_step())

@@ -214,3 +214,28 @@ def test_the_time_inside_clarabel_is_the_sum_of_the_calls_y_step_solves(monkeypa
     e = est.step(n, _iv(d, n), d["u"][n - 1])
     assert len(times) >= 2 and e.y_qp_ms == pytest.approx(1e3 * sum(times), rel=1e-12)
     assert est.step(n + 1, None, d["u"][n]).y_qp_ms == 0.0
+
+
+def test_a_fit_on_the_estimators_clock_iterates_for_every_frame_it_was_deferred_for():
+    """``iterations`` is per new frame: a fit after four deferred frames does five frames'
+    iterations; a frame without a measurement adds none; the a-step-only kinds do one a-step."""
+    d = make_data(T_s=3.0, seed=2)
+    d["missing"][[112, 113]] = True
+
+    def iterations(kind, period):
+        est = E.standalone(kind, d["tau"], window=40, iterations=2)
+        out = {}
+        for k in range(len(d["Y"])):
+            iv = None if d["missing"][k] else _iv(d, k)
+            e = est.step(k, iv, d["u"][k - 1] if k else 0.0, fit=k % period == 0)
+            if k % period == 0:
+                out[k] = e.iterations
+        return out
+
+    every = iterations("quantized", 1)
+    assert set(every[k] for k in range(101, 150) if k not in (112, 113)) == {2}
+    clock = iterations("quantized", 5)
+    assert clock[100] == 2               # the first fit: nothing deferred before it
+    assert clock[105] == clock[110] == 10 and clock[120] == 10
+    assert clock[115] == 2 * (5 - 2)     # frames 112 and 113 were not measured
+    assert set(iterations("basic", 5)[k] for k in range(105, 150, 5)) == {1}
