@@ -14,6 +14,9 @@ Three estimators share one cost, the ``f`` of eq. (4) built by
     The a-step alone with ``Y`` at the interval centres.
 ``oracle``
     The a-step alone with the true, unquantized ``y`` and ``z``.
+``prior``
+    No online estimation of the dynamics: the aircraft's offline-identified model, with
+    only ``t_f`` and ``C_w`` fitted to the interval centres.
 
 Safety: a QP whose status is not Solved/AlmostSolved, a failed a-step, or a
 non-finite result never feeds downstream: the last estimate is kept, the event
@@ -514,8 +517,39 @@ class OracleEstimator(Estimator):
     needs_truth = True
 
 
+class PriorEstimator(Estimator):
+    """No online estimation of the dynamics: the eight dynamic parameters are the aircraft's
+    offline-identified model (``aircraft.linear_model``), held for the whole run; only the
+    approach's geometry, ``t_f`` and ``C_w``, is fitted (the a-step over those two, with the
+    outputs at the interval centres, as the basic estimator takes them). The arm that shows
+    what online estimation adds to a landing. Its fit is over every measured frame whatever
+    ``window`` says (two parameters: a few vector operations per frame)."""
+
+    kind = "prior"
+    alternating = False
+    #: the entries of ``b`` (offset form) the fit moves
+    FREE = (M.I_TF, M.I_CW)
+
+    def reset(self, context) -> None:
+        prior = getattr(getattr(context, "aircraft", None), "linear_model", None)
+        if prior is None:
+            raise EstimatorInputError("the prior estimator needs the aircraft's linear_model (aircraft file)")
+        super().reset(context)
+        self._prior_b = M.to_offset_form(prior.as_array())
+        self._steps = PriorSteps(self)
+
+    def _initialize(self) -> bool:
+        if not super()._initialize():
+            return False
+        b = self._prior_b.copy()
+        b[list(self.FREE)] = self._b[list(self.FREE)]      # the data-driven (or given) t_f and C_w
+        self._b = b
+        self._a_out = M.from_offset_form(b)
+        return True
+
+
 #: the built-in estimators by kind
-KINDS = {cls.kind: cls for cls in (QuantizedEstimator, BasicEstimator, OracleEstimator)}
+KINDS = {cls.kind: cls for cls in (QuantizedEstimator, BasicEstimator, OracleEstimator, PriorEstimator)}
 
 
 def standalone(kind: str, frame_period_s: float, start_s: float = 2.0, **settings) -> Estimator:
@@ -633,6 +667,48 @@ class FullBatchSteps:
             return "y:kept"
         st.Y[win] = Y_new
         return status
+
+
+class PriorSteps(FullBatchSteps):
+    """:class:`PriorEstimator`'s a-step: ``t_f`` and ``C_w`` over every measured frame, the
+    rest of ``b`` held at the prior."""
+
+    def a_step(self) -> str:
+        est = self.est
+        free = list(PriorEstimator.FREE)
+        lay = est._layout()
+        Y = est._store.Y[:est._store.n]
+        u, tau, w = est._u, est.tau, est._weights
+        x0 = est._b[free].copy()
+        t_lo = est._t_f_lower()
+        if x0[0] <= t_lo:
+            x0[0] = t_lo + est.tau
+        f_old = est._full_cost(est._b, Y)
+
+        def full(x):
+            b = est._prior_b.copy()
+            b[free] = x
+            return b
+
+        def fun(x):
+            return M.residuals(full(x), Y, lay, u, tau, w, offsets=True)
+
+        def jac(x):
+            return M.jacobian_a(full(x), Y, lay, u, tau, w, offsets=True)[:, free]
+
+        try:
+            sol = least_squares(fun, x0, jac=jac, bounds=([t_lo, -np.inf], [np.inf, np.inf]), method="trf",
+                                x_scale="jac", ftol=1e-10, xtol=1e-10, gtol=1e-10, max_nfev=50)
+        except (M.ModelError, ValueError, np.linalg.LinAlgError, FloatingPointError) as exc:
+            est._count("a_step_failed")
+            return f"a:failed({type(exc).__name__})"
+        if sol.status < 0 or not (np.all(np.isfinite(sol.x)) and math.isfinite(sol.cost)):
+            est._count("a_step_failed")
+            return "a:failed(status)"
+        if 2.0 * float(sol.cost) > f_old:
+            return "a:kept"
+        est._b = full(np.asarray(sol.x, dtype=float))
+        return "a:ok"
 
 
 class WindowedSteps:

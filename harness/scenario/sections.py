@@ -108,7 +108,9 @@ class DetectorSection(Settings):
 @dataclass(frozen=True)
 class EstimatorSection(Settings):
     ROLE = "estimator"
-    kind: str = setting("quantized", doc="`quantized`, `basic`, `oracle` or 'module:Class'")
+    kind: str = setting("quantized", doc=(
+        "`quantized`, `basic`, `oracle` (true outputs), `prior` (the aircraft's offline model, no online "
+        "estimation of the dynamics) or 'module:Class'"))
     start_s: float = setting(2.0, unit="s", lo=0, doc="estimation starts (data collected from t = 0)")
     period_frames: int = setting(1, unit="frames", lo=1, hi=500, doc=(
         "the estimator's own clock: a fit starts after every period_frames-th frame (1: every frame)"))

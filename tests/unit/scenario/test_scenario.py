@@ -79,7 +79,7 @@ def test_wrong_type_message_names_key_and_value():
         ("weight_lb=3000", "weight_lb: 3000.0 is outside the c172p limits [1880, 2600] lb"),
         ("wind.headwind_mps=.nan", "wind.headwind_mps: expected a finite number, got nan"),
         ("wind.headwind_mps=.inf", "wind.headwind_mps: expected a finite number, got inf"),
-        ("estimator.kind=magic", "estimator.kind: expected one of 'quantized', 'basic', 'oracle' or "
+        ("estimator.kind=magic", "estimator.kind: expected one of 'quantized', 'basic', 'oracle', 'prior' or "
                                  "'package.module:ClassName', got 'magic'"),
         ("plant.kind=xplane", "plant.kind: expected one of 'jsbsim', 'linear' or 'package.module:ClassName', "
                               "got 'xplane'"),
