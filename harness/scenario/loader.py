@@ -1029,13 +1029,27 @@ _PROBLEMS = object()
 def _set_and_where(data: dict, grid: dict, points: list, samples: dict | None) -> tuple[dict, dict]:
     """A sweep file's ``set`` (flattened key path -> value) and ``where`` (key path -> list of
     values), each with its problems under the key :data:`_PROBLEMS`."""
-    taken = {k: "a grid key" for k in grid if isinstance(k, str)}
+    def leaf_keys(key, values):
+        """The key paths a swept key sets: a section's partial mappings set their leaves."""
+        out = [f"{key}.{'.'.join(map(str, path))}" for v in values if isinstance(v, dict)
+               for path, _ in _leaves([], v)]
+        return out or [key]
+
+    taken = {}
+    for k, values in grid.items():
+        if isinstance(k, str):
+            taken.update({leaf: "a grid key" for leaf in leaf_keys(k, values if isinstance(values, list) else [])})
     for i, point in enumerate(points):
         if isinstance(point, dict):
-            taken.update({k: f"set by points[{i}]" for k in point if isinstance(k, str) and k not in taken})
+            for k, v in point.items():
+                if isinstance(k, str):
+                    taken.update({leaf: f"set by points[{i}]" for leaf in leaf_keys(k, [v]) if leaf not in taken})
     if samples:
-        taken.update({k: "sampled" for k in list(samples.get("ranges", {})) + list(samples.get("choices", {}))
-                      if k not in taken})
+        for k in samples.get("ranges", {}):
+            taken.setdefault(k, "sampled")
+        for k, values in samples.get("choices", {}).items():
+            for leaf in leaf_keys(k, values):
+                taken.setdefault(leaf, "sampled")
     out_set, out_where = {_PROBLEMS: []}, {_PROBLEMS: []}
     raw = data.get("set")
     if "set" in data and (not isinstance(raw, dict) or not raw):

@@ -144,3 +144,17 @@ def test_an_amended_sweep_gets_a_folder_of_its_own():
     assert sw.default_sweep_dir(arm, True).name.startswith(plan.name + "--")
     other = sw.plan_sweep(ROOT / "scenarios" / "sweeps" / "smoke.yaml", set_texts=["seed=4"])
     assert sw.default_sweep_dir(other, True) != sw.default_sweep_dir(arm, True)
+
+
+def test_set_may_add_a_leaf_to_a_section_the_grid_sweeps_by_other_leaves(tmp_path):
+    f = write(tmp_path, """\
+        grid:
+          estimator:
+            - {window: all, iterations: 2}
+            - {window: 100, iterations: 3}
+        """)
+    plan = sw.plan_sweep(f, set_texts=["estimator.period_frames=5"], where_texts=["estimator.window=100"])
+    assert [(p.resolved["estimator"]["window"], p.resolved["estimator"]["period_frames"])
+            for p in plan.points] == [(100, 5)]
+    with pytest.raises(ScenarioError, match="set.estimator.iterations: also a grid key"):
+        sw.plan_sweep(f, set_texts=["estimator.iterations=5"])
