@@ -110,6 +110,7 @@ from __future__ import annotations
 
 import math
 import time
+import dataclasses
 from dataclasses import dataclass
 from types import MappingProxyType, SimpleNamespace
 
@@ -142,9 +143,7 @@ class EstimatorSettings(Settings):
     """Settings of the built-in estimators (``basic`` and ``oracle`` do one a-step
     per frame, whatever ``iterations``)."""
 
-    iterations: int = setting(2, lo=1, hi=100, doc=(
-        "alternating iterations per new frame (a fit on the estimator's own clock does those of every "
-        "frame since the last fit)"))
+    iterations: int = setting(2, lo=1, hi=100, doc="alternating iterations per new frame")
     observability_index: int = setting(2, lo=2, hi=2, doc="r of eq. (3) (2 for this model)")
     window: object = setting("all", unit="frames", doc=(
         f"'all' (full batch, the paper) or a window length W >= {MIN_WINDOW} (bounded per-frame cost)"))
@@ -267,7 +266,8 @@ class Estimator:
         self._store = _Store()
         self._u = np.zeros(1024)
         self._last_k = -1
-        self._deferred = 0               # new frames since the last fit (estimator.period_frames)
+        #: the calls deferred to the next fit (estimator.period_frames), in frame order
+        self._deferred: list[tuple] = []
         self._b = None                   # estimate in offset form (see harness.estimation.model)
         self._a_out = None               # the same in ModelParams order
         self._weights = None
@@ -315,16 +315,42 @@ class Estimator:
             true outputs at frame ``k``; required by ``oracle`` with every
             measured frame, ignored otherwise.
         fit : bool
-            False: take the measurement only, and fit at a later call (the estimator's own
-            clock, :mod:`harness.estimation.schedule`); the estimate is not ``ok``.
+            False: take the measurement and defer its processing to the next call with
+            ``fit=True`` (the estimator's own clock, :mod:`harness.estimation.schedule`); the
+            estimate is not ``ok``. That call processes every deferred frame in order, exactly
+            as if each had been fitted in its own frame, and then its own: the estimate it
+            gives at frame ``k`` is, bit for bit, the one fitting every frame gives at ``k``.
+            The work is replayed, not merged, because the alternation's result depends on the
+            order it sees the frames in (merged fits of five frames at once, with five frames'
+            iterations, left the parameters 2-4 times further from the truth on synthetic
+            flights).
         """
         if k != self._last_k + 1:
             raise EstimatorInputError(f"frame {k} follows frame {self._last_k}: calls must be consecutive")
+        if k >= 1 and not math.isfinite(u_prev_rad):
+            raise EstimatorInputError(f"u_prev_rad {u_prev_rad!r} is not finite")
         self._last_k = k
+        if self.needs_truth and intervals is not None and truth is None:
+            raise EstimatorInputError("the oracle estimator needs the truth of every measured frame")
+        if not fit:
+            self._deferred.append((k, intervals, u_prev_rad, truth))
+            return self._report(k, False, ["deferred"], 0, 0.0, 0.0)
+        queued, self._deferred = self._deferred, []
+        a_ms = y_ms = qp_s = 0.0
+        iters = 0
+        for args in queued:
+            e = self._process(*args)
+            a_ms, y_ms, qp_s, iters = a_ms + e.a_step_ms, y_ms + e.y_step_ms, qp_s + self._qp_s, iters + e.iterations
+        if not queued:
+            return self._process(k, intervals, u_prev_rad, truth)
+        e = self._process(k, intervals, u_prev_rad, truth)
+        return dataclasses.replace(e, a_step_ms=e.a_step_ms + a_ms, y_step_ms=e.y_step_ms + y_ms,
+                                   y_qp_ms=e.y_qp_ms + 1e3 * qp_s, iterations=e.iterations + iters)
+
+    def _process(self, k: int, intervals, u_prev_rad: float, truth) -> Estimate:
+        """Frame ``k``'s measurement taken and fitted (what :meth:`step` does for a frame)."""
         self._qp_s = 0.0
         if k >= 1:
-            if not math.isfinite(u_prev_rad):
-                raise EstimatorInputError(f"u_prev_rad {u_prev_rad!r} is not finite")
             if k - 1 >= self._u.size:
                 self._u = np.concatenate([self._u, np.zeros(self._u.size)])
             self._u[k - 1] = u_prev_rad
@@ -349,13 +375,8 @@ class Estimator:
         t = k * self.tau
         if t < self.start_s - 1e-9:
             return self._report(k, False, status + ["collecting"], 0, 0.0, 0.0)
-        if not fit:
-            if intervals is not None and not status:
-                self._deferred += 1     # a new frame the next fit iterates for
-            return self._report(k, False, status + ["deferred"], 0, 0.0, 0.0)
         if self._b is None:
             if not self._initialize():
-                self._deferred = 0      # a synchronous estimator would not have iterated either
                 return self._report(k, False, status + ["waiting_for_data"], 0, 0.0, 0.0)
         if intervals is None or status:
             # nothing new to fit; the estimate stands
@@ -364,10 +385,7 @@ class Estimator:
         steps = self._steps
         steps.slide()
         a_ms = y_ms = 0.0
-        # iterations per new frame: a fit on the estimator's own clock does the work of the
-        # frames it was deferred for as well, so a clock moves the work and does not cut it
-        iters = self.cfg.iterations * (1 + self._deferred) if self.alternating else 1
-        self._deferred = 0
+        iters = self.cfg.iterations if self.alternating else 1
         for _ in range(iters):
             t0 = time.perf_counter()
             status.append(steps.a_step())

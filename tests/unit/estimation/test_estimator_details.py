@@ -17,6 +17,7 @@ from harness.scenario.sections import Scenario
 from harness.config import StartConfig, WindConfig
 from harness.estimation import estimator as E
 from harness.estimation import model as M
+from harness.vision.measurement import OutputTruth
 from harness.vision.measurement import OutputIntervals
 
 from estimator_data import make_data, run
@@ -216,26 +217,32 @@ def test_the_time_inside_clarabel_is_the_sum_of_the_calls_y_step_solves(monkeypa
     assert est.step(n + 1, None, d["u"][n]).y_qp_ms == 0.0
 
 
-def test_a_fit_on_the_estimators_clock_iterates_for_every_frame_it_was_deferred_for():
-    """``iterations`` is per new frame: a fit after four deferred frames does five frames'
-    iterations; a frame without a measurement adds none; the a-step-only kinds do one a-step."""
+
+@pytest.mark.parametrize("kind, settings", [("quantized", {}), ("quantized", {"window": 40, "iterations": 3}),
+                                            ("basic", {}), ("oracle", {"window": 40})])
+@pytest.mark.parametrize("period", [2, 5])
+def test_a_fit_on_the_estimators_clock_is_the_estimate_of_fitting_every_frame(kind, settings, period):
+    """A fit after deferred frames replays them in order: its estimate at frame k is, bit for
+    bit, the one the estimator fitting every frame gives at k (frames 112 and 113 unmeasured)."""
     d = make_data(T_s=3.0, seed=2)
     d["missing"][[112, 113]] = True
 
-    def iterations(kind, period):
-        est = E.standalone(kind, d["tau"], window=40, iterations=2)
+    def fly(p):
+        est = E.standalone(kind, d["tau"], **settings)
         out = {}
         for k in range(len(d["Y"])):
             iv = None if d["missing"][k] else _iv(d, k)
-            e = est.step(k, iv, d["u"][k - 1] if k else 0.0, fit=k % period == 0)
-            if k % period == 0:
-                out[k] = e.iterations
+            e = est.step(k, iv, d["u"][k - 1] if k else 0.0, OutputTruth(*d["Y"][k]), fit=k % p == 0)
+            out[k] = e
         return out
 
-    every = iterations("quantized", 1)
-    assert set(every[k] for k in range(101, 150) if k not in (112, 113)) == {2}
-    clock = iterations("quantized", 5)
-    assert clock[100] == 2               # the first fit: nothing deferred before it
-    assert clock[105] == clock[110] == 10 and clock[120] == 10
-    assert clock[115] == 2 * (5 - 2)     # frames 112 and 113 were not measured
-    assert set(iterations("basic", 5)[k] for k in range(105, 150, 5)) == {1}
+    every, clock = fly(1), fly(period)
+    fits = [k for k in clock if k % period == 0 and clock[k].ok]
+    assert len(fits) >= 8
+    for k in fits:
+        assert np.array_equal(clock[k].params.as_array(), every[k].params.as_array()), k
+        assert np.array_equal(clock[k].y_hat, every[k].y_hat) and clock[k].cost == every[k].cost
+    assert all(not clock[k].ok and clock[k].status == ("deferred",) for k in clock if k % period)
+    # the fit reports the work of the frames it replayed
+    k = fits[-1]
+    assert clock[k].iterations == sum(every[j].iterations for j in range(k - period + 1, k + 1))
