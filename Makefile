@@ -39,6 +39,7 @@ bench: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[test,bench]'
 	$(PY) scripts/bench.py $(ARGS)
 	$(PY) scripts/bench_env.py
+	$(PY) scripts/realtime_load.py
 
 report: $(STAMP)
 	$(PY) scripts/make_report.py $(ARGS)
