@@ -860,7 +860,9 @@ def load_sweep_file(path, text: str | None = None) -> dict:
     change what is flown without changing the points: ``set`` (a mapping of
     key paths to values every point takes on top of its own overrides) and
     ``where`` (a mapping of key paths to a value or a list of values: only the
-    points whose resolved value is among them are flown). Neither enters a
+    points whose resolved value is among them are flown; a grid or points key
+    that ``where`` pins may be ``set``: the arm replaces that value on the
+    points, ``estimator.kind: prior`` on the quantized points, say). Neither enters a
     point's identity, so a sweep with them flies the same points, seeds and run
     ids as the file without them: the arms of a paired comparison.
 
@@ -1051,6 +1053,8 @@ def _set_and_where(data: dict, grid: dict, points: list, samples: dict | None) -
             for leaf in leaf_keys(k, values):
                 taken.setdefault(leaf, "sampled")
     out_set, out_where = {_PROBLEMS: []}, {_PROBLEMS: []}
+    #: grid or points keys the where section pins: set may replace their value (an arm)
+    pinned = set(data["where"]) if isinstance(data.get("where"), dict) else set()
     raw = data.get("set")
     if "set" in data and (not isinstance(raw, dict) or not raw):
         out_set[_PROBLEMS].append(f"set: expected a non-empty mapping of key paths to values, got {_describe(raw)}")
@@ -1063,8 +1067,10 @@ def _set_and_where(data: dict, grid: dict, points: list, samples: dict | None) -
                           if t == key or key.startswith(t + ".") or t.startswith(key + ".")), None)
             if bad:
                 out_set[_PROBLEMS].append(bad)
-            elif clash:
-                out_set[_PROBLEMS].append(f"set.{key}: also {clash}: the sweep varies it (set it in one place)")
+            elif clash and (clash.startswith("sampled") or key not in pinned):
+                hint = "" if clash.startswith("sampled") else \
+                    f"; with where: {{{key}: VALUE}} the arm replaces that value on its points"
+                out_set[_PROBLEMS].append(f"set.{key}: also {clash}: the sweep varies it (set it in one place{hint})")
             else:
                 out_set[key] = value
     raw = data.get("where")

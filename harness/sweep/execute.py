@@ -195,7 +195,8 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS, *, set_texts=(), where_
                 data = apply_override(base_data, ["name"], f"{name}-{run_id}")
                 if "seed" not in overrides:
                     data = apply_override(data, ["seed"], seed)
-                data = apply_overrides(data, [(k.split("."), v) for k, v in overrides.items()] + set_items)
+                own = apply_overrides(data, [(k.split("."), v) for k, v in overrides.items()])
+                data = apply_overrides(own, set_items) if set_items else own
                 try:
                     scenario = build_scenario(data, base.parent)
                 except ScenarioError as exc:
@@ -211,7 +212,9 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS, *, set_texts=(), where_
                 else:
                     resolved = scenario_to_dict(scenario)
                     seed = scenario.seed
-                    same = _resolved_key(overrides, resolved)
+                    # the point's identity and where are judged on its own values, before set
+                    own_resolved = _own_resolved(own, base) if set_items else resolved
+                    same = _resolved_key(overrides, own_resolved)
                     if sample_index is not None:
                         same += f"\nsample {sample_index}"
                     if same in seen:
@@ -220,7 +223,7 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS, *, set_texts=(), where_
                         continue
                     seen[same] = _short_label(overrides)
                 index += 1
-                if wanted and resolved and not all(canonical_text({"v": _lookup(resolved, k)}) in vs
+                if wanted and resolved and not all(canonical_text({"v": _lookup(own_resolved, k)}) in vs
                                                    for k, vs in wanted.items()):
                     continue         # not flown; the index still counts it, so run ids stay the file's
                 points.append(SweepPoint(index - 1, run_id, overrides, seed, data, resolved, sample_index))
@@ -235,6 +238,17 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS, *, set_texts=(), where_
                             + _short_label({k: v for k, v in doc['where'].items()}))
     return SweepPlan(name, doc["path"], doc["text"], base, doc["grid"], points, warnings, samples, sampled_keys,
                      dict(doc["set"]), dict(doc["where"]))
+
+
+def _own_resolved(own_data: dict, base: Path) -> dict:
+    """A point's resolved values before the sweep's ``set`` (its identity, and what ``where``
+    judges); {} when they do not build (the point with set is what gets reported)."""
+    from harness.scenario.loader import build_scenario, scenario_to_dict
+
+    try:
+        return scenario_to_dict(build_scenario(own_data, base.parent))
+    except ScenarioError:
+        return {}
 
 
 def _with_command_line(doc: dict, set_texts, where_texts) -> dict:

@@ -158,3 +158,14 @@ def test_set_may_add_a_leaf_to_a_section_the_grid_sweeps_by_other_leaves(tmp_pat
             for p in plan.points] == [(100, 5)]
     with pytest.raises(ScenarioError, match="set.estimator.iterations: also a grid key"):
         sw.plan_sweep(f, set_texts=["estimator.iterations=5"])
+
+
+def test_an_arm_may_replace_a_pinned_grid_value_on_the_same_points_and_seeds(tmp_path):
+    f = write(tmp_path, SAMPLED)
+    quantized = sw.plan_sweep(f, where_texts=["estimator.kind=quantized"])
+    prior = sw.plan_sweep(f, where_texts=["estimator.kind=quantized"], set_texts=["estimator.kind=prior"])
+    assert ids_seeds_overrides(prior) == ids_seeds_overrides(quantized)
+    assert {p.resolved["estimator"]["kind"] for p in prior.points} == {"prior"}
+    with pytest.raises(ScenarioError, match=r"set.estimator.kind: also a grid key .*with where: "
+                                            r"\{estimator.kind: VALUE\} the arm replaces"):
+        sw.plan_sweep(f, set_texts=["estimator.kind=prior"])
