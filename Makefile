@@ -13,7 +13,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: install run test smoke sweep bench report docs mutate clean
+.PHONY: install run test smoke sweep bench report attribution docs mutate clean
 
 $(STAMP): pyproject.toml setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -44,6 +44,11 @@ bench: $(STAMP)
 report: $(STAMP)
 	$(PY) scripts/make_report.py $(ARGS)
 	$(PY) scripts/readme_results.py
+
+# which part of the landing lands the aircraft: every estimator x controller variant on the
+# same points and seeds (16 arms of 60 runs: hours on 2 cores; ARGS="--arms ..." for some)
+attribution: $(STAMP)
+	$(PY) scripts/attribution.py --workers 2 $(ARGS)
 
 # the documentation site, warnings as errors (mkdocs.yml: strict), into build/site/
 docs: $(STAMP)

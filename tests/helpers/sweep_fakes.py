@@ -51,6 +51,7 @@ def fake_run(task: dict) -> None:
         "scenario": sc["name"], "seed": seed, "estimator": kind,
         "outcome": "landed" if wind < 8 or kind == "quantized" else "crash",
         "gs_error_rms_deg": gs,
+        "detected_frames": 0 if width < 200 else 120,
         "gs_error_max_deg": 2 * gs,
         "mean_interval_width": {"y1": 0.01 * seed, "z": None},
         "fallbacks": {},
