@@ -139,12 +139,18 @@ def reference_outcomes(sweep_file: Path, out: Path) -> dict[str, str]:
         from research.reference_flight import plan_reference
 
         rows, _ = plan_reference(sweep_file)
-        with open(path, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+        _write_csv(path, rows)
     with open(path, newline="", encoding="utf-8-sig") as fh:
         return {r["run_id"]: r["reference_outcome"] for r in csv.DictReader(fh)}
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    """Rows whose keys differ (a calm point has no turbulence columns) under their union."""
+    fields = list(dict.fromkeys(k for r in rows for k in r))
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=fields)
+        w.writeheader()
+        w.writerows(rows)
 
 
 def main(argv=None) -> int:
@@ -161,11 +167,10 @@ def main(argv=None) -> int:
         fly_arms(args.sweep, args.out, chosen, workers=args.workers, progress=True)
     reference = reference_outcomes(args.sweep, args.out)
     chosen = {n: s for n, s in chosen.items() if (args.out / "arms" / n / "summary.csv").exists()}
+    if not chosen:
+        raise SystemExit(f"no arm folder in {args.out / 'arms'}: fly the arms first (without --report)")
     rows, md = table(args.out, chosen, reference)
-    with open(args.out / "attribution.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    _write_csv(args.out / "attribution.csv", rows)
     write_text_atomic(args.out / "attribution.md", md)
     print(md, end="")
     return 0

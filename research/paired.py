@@ -50,23 +50,26 @@ def sign_test_p(b: int, c: int) -> float:
     return min(1.0, 2.0 * tail)
 
 
-def _flyable_points(folder: Path) -> set[tuple] | None:
-    """The points (``reference.csv``'s key columns, as written) where the reference landed."""
+def _flyable_points(folder: Path, columns) -> tuple[set[tuple], list[str]] | None:
+    """The points where the reference landed, by the ``reference.csv`` columns that are also
+    summary.csv's ``columns`` (its point's keys, or ``run_id`` and ``seed`` where it has them)."""
     path = Path(folder) / "reference.csv"
     if not path.exists():
         return None
     with open(path, newline="", encoding="utf-8-sig") as fh:
         rows = list(csv.DictReader(fh))
-    keys = [k for k in rows[0] if not k.startswith("reference_")] if rows else []
+    keys = [k for k in (rows[0] if rows else ()) if not k.startswith("reference_") and k in columns]
+    if "run_id" in keys:
+        keys = [k for k in ("run_id", "seed") if k in keys]
     return {tuple(_same(r[k]) for k in keys) for r in rows if r["reference_outcome"] == LANDED}, keys
 
 
 def _same(text: str) -> str:
     """A value as both files write it (``1`` and ``True``, ``866`` and ``866.0``)."""
     if text in ("True", "true"):
-        return "1"
-    if text in ("False", "false"):
-        return "0"
+        text = "1"
+    elif text in ("False", "false"):
+        text = "0"
     try:
         return repr(float(text))
     except ValueError:
@@ -95,7 +98,7 @@ def compare(base_dir: Path, arm_dir: Path, labels=("base", "arm")) -> str:
     lines = [f"# `{b}` against `{a}`, point by point", "",
              f"- `{a}`: `{base_dir}` ({len(base)} runs); `{b}`: `{arm_dir}` ({len(arm)} runs); "
              f"{len(ids)} points flown by both (same run ids and seeds)", ""]
-    flyable = _flyable_points(base_dir)
+    flyable = _flyable_points(base_dir, set(next(iter(base.values()))))
 
     def landed(rows, i):
         return rows[i].get("outcome") == LANDED and rows[i].get("status", "ok") == "ok"

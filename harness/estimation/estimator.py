@@ -329,21 +329,22 @@ class Estimator:
             raise EstimatorInputError(f"frame {k} follows frame {self._last_k}: calls must be consecutive")
         if k >= 1 and not math.isfinite(u_prev_rad):
             raise EstimatorInputError(f"u_prev_rad {u_prev_rad!r} is not finite")
-        self._last_k = k
         if self.needs_truth and intervals is not None and truth is None:
             raise EstimatorInputError("the oracle estimator needs the truth of every measured frame")
+        self._last_k = k
+        self._deferred.append((k, intervals, u_prev_rad, truth))
         if not fit:
-            self._deferred.append((k, intervals, u_prev_rad, truth))
             return self._report(k, False, ["deferred"], 0, 0.0, 0.0)
-        queued, self._deferred = self._deferred, []
         a_ms = y_ms = qp_s = 0.0
         iters = 0
-        for args in queued:
-            e = self._process(*args)
+        # one frame at a time off the front of the queue: a frame that raises leaves the frames
+        # after it queued, none processed twice and none lost
+        while len(self._deferred) > 1:
+            e = self._process(*self._deferred.pop(0))
             a_ms, y_ms, qp_s, iters = a_ms + e.a_step_ms, y_ms + e.y_step_ms, qp_s + self._qp_s, iters + e.iterations
-        if not queued:
-            return self._process(k, intervals, u_prev_rad, truth)
-        e = self._process(k, intervals, u_prev_rad, truth)
+        e = self._process(*self._deferred.pop(0))
+        if not (a_ms or y_ms or qp_s or iters):
+            return e
         return dataclasses.replace(e, a_step_ms=e.a_step_ms + a_ms, y_step_ms=e.y_step_ms + y_ms,
                                    y_qp_ms=e.y_qp_ms + 1e3 * qp_s, iterations=e.iterations + iters)
 

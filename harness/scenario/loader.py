@@ -1063,6 +1063,9 @@ def _set_and_where(data: dict, grid: dict, points: list, samples: dict | None) -
         flat = {".".join(map(str, path)): value for path, value in _leaves([], raw)} if not out_set[_PROBLEMS] else {}
         for key, value in flat.items():
             bad = _sweep_key_problem(f"set.{key}", key)
+            if not bad and key.split(".")[0] in ("seed", "name", "extends"):
+                bad = (f"set.{key}: not settable for every point (the points keep the file's seeds and names; "
+                       "sweep seed in the grid instead)")
             clash = next((f"{where_} ({t})" for t, where_ in taken.items()
                           if t == key or key.startswith(t + ".") or t.startswith(key + ".")), None)
             if bad:

@@ -142,7 +142,7 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS, *, set_texts=(), where_
         doc = _with_command_line(doc, set_texts, where_texts)
     name, base = doc["name"], doc["base"]
     set_items = [(k.split("."), v) for k, v in doc["set"].items()]
-    wanted = {k: [canonical_text({"v": v}) for v in values] for k, values in doc["where"].items()}
+    wanted = {k: [_where_text(v) for v in values] for k, values in doc["where"].items()}
     n_points = count_points(doc)
     if n_points > max_points:
         what = "grid x points x samples" if doc.get("samples") else "grid"
@@ -213,7 +213,7 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS, *, set_texts=(), where_
                     resolved = scenario_to_dict(scenario)
                     seed = scenario.seed
                     # the point's identity and where are judged on its own values, before set
-                    own_resolved = _own_resolved(own, base) if set_items else resolved
+                    own_resolved = (_own_resolved(own, base) if set_items else {}) or resolved
                     same = _resolved_key(overrides, own_resolved)
                     if sample_index is not None:
                         same += f"\nsample {sample_index}"
@@ -223,7 +223,7 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS, *, set_texts=(), where_
                         continue
                     seen[same] = _short_label(overrides)
                 index += 1
-                if wanted and resolved and not all(canonical_text({"v": _lookup(own_resolved, k)}) in vs
+                if wanted and resolved and not all(_where_text(_lookup(own_resolved, k)) in vs
                                                    for k, vs in wanted.items()):
                     continue         # not flown; the index still counts it, so run ids stay the file's
                 points.append(SweepPoint(index - 1, run_id, overrides, seed, data, resolved, sample_index))
@@ -240,9 +240,17 @@ def plan_sweep(path, max_points: int = MAX_SWEEP_POINTS, *, set_texts=(), where_
                      dict(doc["set"]), dict(doc["where"]))
 
 
+def _where_text(value) -> str:
+    """A value as ``where`` compares it: numbers by value (``5`` matches ``5.0``)."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        value = float(value)
+    return canonical_text({"v": value})
+
+
 def _own_resolved(own_data: dict, base: Path) -> dict:
     """A point's resolved values before the sweep's ``set`` (its identity, and what ``where``
-    judges); {} when they do not build (the point with set is what gets reported)."""
+    judges); {} when they do not build without the set (the caller then judges the point
+    with it)."""
     from harness.scenario.loader import build_scenario, scenario_to_dict
 
     try:

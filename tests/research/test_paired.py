@@ -67,3 +67,21 @@ def test_compare_refuses_folders_that_are_not_arms_of_one_sweep(tmp_path):
     reseeded = _folder(tmp_path / "reseeded", [[*_row(0, "landed")[:1], "7", *_row(0, "landed")[2:]]])
     with pytest.raises(SystemExit, match="different seeds"):
         paired.compare(base, reseeded)
+
+
+def test_a_reference_of_the_planned_form_joins_on_run_ids(tmp_path):
+    """reference_flight plan's rows carry run_id, seed and a reason column summary.csv lacks."""
+    base = _folder(tmp_path / "base", [_row(0, "landed"), _row(1, "landed", wind="9.0")])
+    with open(base / "reference.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["run_id", "seed", "wind.headwind_mps", "reference_outcome", "reference_x_m", "reason"])
+        w.writerow(["p0000-aa", "1000", "1.5", "landed", "50", "main gear first"])
+        w.writerow(["p0001-aa", "1001", "9.0", "undershoot", "-5", "short"])
+    arm = _folder(tmp_path / "arm", [_row(0, "undershoot"), _row(1, "landed", wind="9.0")])
+    text = paired.compare(base, arm)
+    assert "| flyable points (the true-state reference lands; runway detected in both) | 1 | 1/1" in text
+
+
+def test_booleans_match_whichever_way_a_file_wrote_them():
+    assert paired._same("True") == paired._same("1") == paired._same("1.0")
+    assert paired._same("False") == paired._same("0")

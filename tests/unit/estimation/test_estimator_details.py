@@ -246,3 +246,19 @@ def test_a_fit_on_the_estimators_clock_is_the_estimate_of_fitting_every_frame(ki
     # the fit reports the work of the frames it replayed
     k = fits[-1]
     assert clock[k].iterations == sum(every[j].iterations for j in range(k - period + 1, k + 1))
+
+
+def test_a_frame_that_raises_in_a_replay_loses_no_other_frame():
+    """An unusable initial guess raises at the first fit; the frames after the one that raised
+    stay queued, and the next call must follow the last one given."""
+    d = make_data(T_s=3.0, seed=2)
+    bad = E.ModelParams.from_array(np.array([0.5, 1, 0, 1, 0, -10, -3, -10, 0, 800.0]))   # t_f in the past
+    est = E.standalone("basic", d["tau"], initial=bad)
+    for k in range(104):
+        est.step(k, _iv(d, k), d["u"][k - 1] if k else 0.0, fit=k < 100)
+    with pytest.raises(E.EstimatorInputError, match="unusable"):
+        est.step(104, _iv(d, 104), d["u"][103], fit=True)
+    assert est._last_k == 104
+    assert [a[0] for a in est._deferred] == [101, 102, 103, 104]   # 100 raised; none lost
+    with pytest.raises(E.EstimatorInputError, match="follows frame 104"):
+        est.step(106, _iv(d, 106), d["u"][105])
