@@ -233,7 +233,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--where", action="append", metavar="KEY.PATH=VALUE",
                     help="fly only the points whose resolved value of the key is VALUE (a YAML list: any of "
                          "them; the file's where section; repeatable)")
-    sw.add_argument("--out", help="sweep folder (default results/sweeps/<name>/; with --set or --where, "
+    sw.add_argument("--out", help="sweep folder (default results/sweeps/<name>/; with a set or where, "
                                   "results/sweeps/<name>--<8 hex digits of them>/)")
     sw.add_argument("--resume", action="store_true", help="skip completed runs, redo incomplete ones")
     sw.add_argument("--dask", metavar="ADDRESS", help="submit runs to a Dask distributed scheduler")

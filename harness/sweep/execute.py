@@ -1041,11 +1041,11 @@ def cores_per_run(plan: SweepPlan) -> int:
     return max((run_cores(_lookup(p.resolved, "estimator.latency_frames", 0)) for p in plan.points), default=1)
 
 
-def default_sweep_dir(plan: SweepPlan, amended: bool = False) -> Path:
-    """``results/sweeps/<name>/``; a plan amended on the command line (``--set``, ``--where``)
-    goes to ``results/sweeps/<name>--<hash>/``, so that it never resumes into the plain sweep's
-    folder."""
-    if not amended:
+def default_sweep_dir(plan: SweepPlan) -> Path:
+    """``results/sweeps/<name>/``; a plan with a ``set`` or ``where`` (the file's or the
+    command line's) goes to ``results/sweeps/<name>--<hash of them>/``, so that an arm never
+    resumes into the plain sweep's folder or another arm's."""
+    if not (plan.set_overrides or plan.where):
         return Path("results") / "sweeps" / plan.name
     digest = hashlib.sha256(canonical_text({"set": plan.set_overrides, "where": plan.where}).encode()).hexdigest()
     return Path("results") / "sweeps" / f"{plan.name}--{digest[:8]}"
@@ -1061,7 +1061,7 @@ def run_sweep(args) -> int:
         raise ScenarioError("--out: empty path (give a folder)")
     extra_set, extra_where = getattr(args, "set", None) or (), getattr(args, "where", None) or ()
     plan = plan_sweep(args.file, max_points=max_points, set_texts=extra_set, where_texts=extra_where)
-    out = Path(args.out) if getattr(args, "out", None) else default_sweep_dir(plan, bool(extra_set or extra_where))
+    out = Path(args.out) if getattr(args, "out", None) else default_sweep_dir(plan)
     timeout = args.timeout if getattr(args, "timeout", None) is not None else DEFAULT_TIMEOUT_S
     workers = cap_workers(args.workers, cores_per_run(plan))
     formats = check_formats(getattr(args, "format", None) or ())
