@@ -148,3 +148,52 @@ def test_an_amended_sweep_gets_a_folder_of_its_own(tmp_path):
     saved = tmp_path / "sweep.yaml"
     saved.write_text(arm.text.replace("base: ../", f"base: {ROOT / 'scenarios'}/"))
     assert sw.default_sweep_dir(sw.plan_sweep(saved)) == sw.default_sweep_dir(arm)
+
+
+def test_set_may_add_a_leaf_to_a_section_the_grid_sweeps_by_other_leaves(tmp_path):
+    f = write(tmp_path, """\
+        grid:
+          estimator:
+            - {window: all, iterations: 2}
+            - {window: 100, iterations: 3}
+        """)
+    plan = sw.plan_sweep(f, set_texts=["estimator.period_frames=5"], where_texts=["estimator.window=100"])
+    assert [(p.resolved["estimator"]["window"], p.resolved["estimator"]["period_frames"])
+            for p in plan.points] == [(100, 5)]
+    with pytest.raises(ScenarioError, match="set.estimator.iterations: also a grid key"):
+        sw.plan_sweep(f, set_texts=["estimator.iterations=5"])
+
+
+def test_an_arm_may_replace_a_pinned_grid_value_on_the_same_points_and_seeds(tmp_path):
+    f = write(tmp_path, SAMPLED)
+    quantized = sw.plan_sweep(f, where_texts=["estimator.kind=quantized"])
+    prior = sw.plan_sweep(f, where_texts=["estimator.kind=quantized"], set_texts=["estimator.kind=prior"])
+    assert ids_seeds_overrides(prior) == ids_seeds_overrides(quantized)
+    assert {p.resolved["estimator"]["kind"] for p in prior.points} == {"prior"}
+    with pytest.raises(ScenarioError, match=r"set.estimator.kind: also a grid key .*with where: "
+                                            r"\{estimator.kind: VALUE\} the arm replaces"):
+        sw.plan_sweep(f, set_texts=["estimator.kind=prior"])
+
+
+def test_where_compares_numbers_by_value_and_set_keeps_the_seeds(tmp_path):
+    f = write(tmp_path, """\
+        grid:
+          wind.headwind_mps: [3.0, 5.0]
+        """)
+    assert [p.resolved["wind"]["headwind_mps"] for p in sw.plan_sweep(f, where_texts=["wind.headwind_mps=5"]).points] \
+        == [5.0]
+    for key in ("seed=5", "name=other"):
+        with pytest.raises(ScenarioError, match="not settable for every point"):
+            sw.plan_sweep(f, set_texts=[key])
+
+
+def test_a_point_that_builds_only_with_the_set_keeps_its_own_identity(tmp_path):
+    # estimator.start_s after controller.engage_s does not build; the set moves the engagement
+    f = write(tmp_path, """\
+        grid:
+          estimator.start_s: [4.0, 5.0]
+        """)
+    plan = sw.plan_sweep(f, set_texts=["controller.engage_s=6.0"])
+    assert [p.resolved["estimator"]["start_s"] for p in plan.points] == [4.0, 5.0]
+    picked = sw.plan_sweep(f, set_texts=["controller.engage_s=6.0"], where_texts=["estimator.start_s=5.0"])
+    assert [p.run_id for p in picked.points] == [plan.points[1].run_id]
