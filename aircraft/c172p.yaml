@@ -18,11 +18,6 @@ max_weight_lb: 2600.0
 cg_height_on_ground_m: 1.5
 # main gear (c172p.xml contact units 1-2, x = 58.2 in) ahead of the CG (x = 41.0 in), body x; the flare's gear height
 main_gear_x_m: -0.437
-wing_leveler:
-  roll_p: 2.0
-  roll_d: 0.5
-  heading_p: 1.0
-  yaw_rate_d: 0.5
 # Reduced-order model (§IV-B) identified against this airframe by
 # scripts/identify_linear_model.py on headwind5 (6 s of elevator doublets; fit R^2
 # 0.944 on the theta_v row, 0.984 on the q row). The linear plant takes its 8

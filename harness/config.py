@@ -115,16 +115,21 @@ class GustConfig(Settings):
 
     t_s: float = setting(doc="time the gust starts", unit="s", lo=0)
     magnitude_mps: float = setting(doc="peak speed of the gust", unit="m/s", lo=0, hi=30)
-    direction: str = setting("head", choices=("head", "tail", "up", "down"),
-                             doc="against the flight, with it, up or down")
+    direction: str = setting("head", choices=("head", "tail", "up", "down", "left", "right"),
+                             doc="against the flight, with it, up, down, or across it from the left or the right")
     ramp_s: float = setting(0.5, unit="s", lo=0, lo_open=True, hi=60, doc="ramp-up and ramp-down time")
     steady_s: float = setting(1.0, unit="s", lo=0, hi=60, doc="time at the peak")
 
 
 @dataclass(frozen=True)
 class WindConfig(Settings):
+    """The steady wind as its components along and across the runway, turbulence and gusts."""
+
     headwind_mps: float = setting(0.0, unit="m/s", lo=-30, hi=30,
                                   doc="steady horizontal wind against the flight; negative = tailwind")
+    crosswind_mps: float = setting(0.0, unit="m/s", lo=-15, hi=15, doc=(
+        "steady horizontal wind across the runway, from the right positive (it blows toward the left, +y); "
+        "the c172p's maximum demonstrated crosswind is 7.7 m/s (15 kt)"))
     turbulence: TurbulenceConfig = setting(factory=TurbulenceConfig, doc="JSBSim turbulence")
     gusts: tuple[GustConfig, ...] = setting((), doc="JSBSim cosine gusts, in time order")
 
@@ -137,6 +142,12 @@ class StartConfig(Settings):
     height_offset_m: float = setting(0.0, unit="m", doc="CG height above the glide slope at t = 0")
     pitch_deg: float = setting(0.0, unit="deg", lo=-30, hi=30, doc="initial pitch")
     pitch_rate_degps: float = setting(0.0, unit="deg/s", lo=-30, hi=30, doc="initial pitch rate")
+    lateral_offset_m: float = setting(0.0, unit="m", lo=-100, hi=100, doc=(
+        "CG offset from the runway's centre line at t = 0, to the left positive (the runway's beginning "
+        "must be inside the camera's horizontal field of view)"))
+    heading_deg: float = setting(0.0, unit="deg", lo=-20, hi=20,
+                                 doc="heading from the runway axis at t = 0, nose left positive")
+    bank_deg: float = setting(0.0, unit="deg", lo=-15, hi=15, doc="bank at t = 0, right wing down positive")
     wait_for_runway: bool = setting(True, doc=(
         "false: the phases are timed from t = 0 (the paper); true: the elevator holds trim (phase "
         "acquiring) until the first frame with a measurement, and the excitation, the estimator, the "
@@ -167,16 +178,6 @@ class SimConfig(Settings):
 
 
 @dataclass(frozen=True)
-class WingLevelerGains(Settings):
-    """True-state lateral hold (outside the paper's scope)."""
-
-    roll_p: float = setting(2.0, doc="aileron per rad of roll")
-    roll_d: float = setting(0.5, unit="s", doc="aileron per rad/s of roll rate")
-    heading_p: float = setting(1.0, doc="rudder per rad of heading")
-    yaw_rate_d: float = setting(0.5, unit="s", doc="rudder per rad/s of yaw rate")
-
-
-@dataclass(frozen=True)
 class AircraftConfig(Settings):
     """An airframe. The defaults are JSBSim's stock c172p as flown here;
     ``aircraft/c172p.yaml`` documents the same values (a test keeps them equal)."""
@@ -196,7 +197,6 @@ class AircraftConfig(Settings):
     cg_height_on_ground_m: float = setting(1.5, unit="m", lo=0, doc="CG height with the gear on the ground")
     main_gear_x_m: float = setting(-0.437, unit="m", lo=-10, hi=10,
                                    doc="main gear ahead of the CG, body x (c172p.xml: 58.2 in vs the CG's 41.0 in)")
-    wing_leveler: WingLevelerGains = setting(factory=WingLevelerGains, doc="true-state lateral hold gains")
     linear_model: ModelParams | None = setting(
         factory=lambda: ModelParams(t_f=8.11414, C_v_to_v=1.46534, C_v_to_q=15.4033, C_theta_to_v=1.81655,
                                     theta_0=0.0328818, C_theta_to_q=-18.0005, C_q_to_q=-3.47621,
@@ -244,6 +244,8 @@ class PlantState:
     camera: Pose
     on_ground: bool = False
     py_m: float = 0.0
+    #: velocity across the runway [m/s], to the left positive
+    vy_mps: float = 0.0
     roll_rad: float = 0.0
     yaw_rad: float = 0.0
     #: elevator deflection actually applied [deg]

@@ -9,13 +9,18 @@ its section as keyword arguments, then :meth:`reset` receives the
 ========== ============================== =====================================
 role       verb                           built-ins
 ========== ============================== =====================================
-Plant      ``step(elevator_deg)``         ``jsbsim``, ``linear``
+Plant      ``step(command)``              ``jsbsim``, ``linear``
 Camera     ``render(pose)``               ``pinhole``
 Detector   ``detect(image)``              ``interval``
 Estimator  ``step(k, measurement, u)``    ``quantized``, ``basic``, ``oracle``
 Controller ``step(obs)``                  ``paper_mpc``, ``landing_mpc``
 Flare      ``step(obs)``                  ``none``, ``exp_sink``
+Lateral    ``step(obs)``                  ``true_state_hold``
 ========== ============================== =====================================
+
+The plant's :class:`Command` carries the whole frame's command: the longitudinal
+elevator (from the controller, the flare or the excitation) and the lateral axis's
+:class:`LateralCommand` (aileron and rudder, from the ``lateral`` component, every frame).
 
 Optional members the loop uses when a component has them:
 
@@ -27,6 +32,9 @@ Optional members the loop uses when a component has them:
     frames where the controller did not run.
 ``info() -> Mapping[str, object]``
     (plant) facts for ``summary.json`` (the trim, a linear plant's parameters).
+``lateral_axis = False``
+    (plant) the plant has no lateral axis (the reduced-order ``linear`` plant): it flies
+    the command's elevator and ignores its aileron and rudder.
 ``trim_elevator_deg`` and ``camera_lever_arm_m``
     (plant, after ``reset``) the trimmed elevator [deg] the run's commands are about, and the
     camera's distance ahead of the CG [m] (default: the aircraft's ``camera_offset_x_m``).
@@ -375,13 +383,90 @@ class Estimate:
         return propagated[0], propagated[1], "propagated"
 
 
+class LateralTruth(NamedTuple):
+    """The true lateral state a true-state reference law is evaluated on (runway frame,
+    :class:`~harness.config.Pose`'s signs): bank [rad, right wing down positive], roll rate
+    [rad/s, the same sign], heading from the runway axis [rad, nose left positive] and yaw
+    rate [rad/s, the same sign]."""
+
+    roll_rad: float
+    roll_rate_radps: float
+    yaw_rad: float
+    yaw_rate_radps: float
+
+
+class LateralCommand(NamedTuple):
+    """The lateral axis's command for one frame: aileron and rudder, normalized to [-1, 1]
+    (positive aileron rolls right, positive rudder yaws right), held over the frame.
+
+    ``law``, when given, replaces the held values: a callable ``law(truth) -> (aileron,
+    rudder)`` that the plant evaluates on its own :class:`LateralTruth` at every physics
+    step of the frame. Only a component whose name and docs say it is a true-state
+    reference returns one (``true_state_hold``).
+    """
+
+    aileron_norm: float = 0.0
+    rudder_norm: float = 0.0
+    law: Any = None
+
+
+#: aileron and rudder centred: what a plant flies when no lateral component commands it
+NEUTRAL = LateralCommand()
+
+
+class Command(NamedTuple):
+    """What the plant flies for one frame: the elevator [deg from trim] and the lateral
+    axis's :class:`LateralCommand` (the throttle is the plant's own: its trim and the
+    flare's schedule)."""
+
+    elevator_deg: float
+    lateral: LateralCommand = NEUTRAL
+
+
+def as_command(command) -> Command:
+    """``command`` as a :class:`Command`: a bare number is an elevator command [deg from trim]
+    with the lateral axis neutral (a plant's tests, a script that flies the elevator only)."""
+    if isinstance(command, Command):
+        return command
+    if isinstance(command, (int, float, np.floating, np.integer)) and not isinstance(command, bool):
+        return Command(float(command))
+    raise TypeError(f"a plant flies a Command (or an elevator in degrees), not {type(command).__name__}: "
+                    f"{command!r:.60}")
+
+
+@dataclass(frozen=True)
+class LateralObservation:
+    """What the lateral component sees at frame ``k`` (never a true state).
+
+    Attributes
+    ----------
+    t : float
+        time [s] of the frame (the run's own clock: the lateral axis flies from frame 0).
+    k : int
+        frame index.
+    phase : str
+        the supervisor's phase.
+    frame_period_s : float
+        tau [s].
+    intervals : Mapping[str, Interval] or None
+        the lateral quantities the camera bounded in this frame: ``roll`` [rad] (the
+        detector's bank interval); None when the runway was not detected.
+    """
+
+    t: float
+    k: int
+    phase: str
+    frame_period_s: float
+    intervals: Mapping[str, Interval] | None = None
+
+
 @runtime_checkable
 class Plant(Protocol):
-    """Flight dynamics. ``step`` holds the elevator [deg from trim] for one frame."""
+    """Flight dynamics. ``step`` flies one frame's :class:`Command` and returns the new state."""
 
     def reset(self, context: RunContext) -> PlantState: ...
 
-    def step(self, elevator_deg: float) -> PlantState: ...
+    def step(self, command: Command) -> PlantState: ...
 
 
 @runtime_checkable
@@ -434,6 +519,14 @@ class Controller(Protocol):
     def step(self, obs: Observation) -> float | None: ...
 
 
+@runtime_checkable
+class Lateral(Protocol):
+    """The lateral axis: aileron and rudder (a :class:`LateralCommand`) for the next frame,
+    from a :class:`LateralObservation`, every frame of the run."""
+
+    def step(self, obs: LateralObservation) -> LateralCommand: ...
+
+
 #: the methods a class must define to fill each role (its stepping verb, and ``reset`` where
 #: the loop calls it unconditionally)
 REQUIRED_METHODS: Mapping[str, tuple[str, ...]] = {
@@ -443,6 +536,7 @@ REQUIRED_METHODS: Mapping[str, tuple[str, ...]] = {
     "estimator": ("step",),
     "controller": ("step",),
     "flare": ("step",),
+    "lateral": ("step",),
 }
 
 
@@ -451,12 +545,13 @@ REQUIRED_METHODS: Mapping[str, tuple[str, ...]] = {
 #: component whether it has one.
 OPTIONAL_MEMBERS: Mapping[str, Mapping[str, Any]] = {
     "plant": {"info": None, "trim_elevator_deg": None, "camera_lever_arm_m": None, "counters": None,
-              "state_columns": (), "start_flare": None},
+              "state_columns": (), "start_flare": None, "lateral_axis": True},
     "camera": {"reset": None, "counters": None},
     "detector": {"reset": None, "counters": None},
     "estimator": {"reset": None, "counters": None, "needs_truth": False, "fitted_frames": None},
     "controller": {"reset": None, "counters": None, "log": None, "log_columns": {}, "stats": None},
     "flare": {"reset": None, "counters": None, "log": None, "log_columns": {}, "active": True},
+    "lateral": {"reset": None, "counters": None},
 }
 
 
@@ -500,5 +595,7 @@ def check_component(role: str, cls) -> None:
                           f"(a {role} defines {', '.join(REQUIRED_METHODS[role])}; see harness.interfaces)")
 
 
-__all__ = ["Camera", "Controller", "Detection", "Detector", "Estimate", "Estimator", "Flare", "Interval", "Observation", "OPTIONAL_MEMBERS",
+__all__ = ["Camera", "Command", "Controller", "Detection", "Detector", "Estimate", "Estimator", "Flare", "Interval",
+           "Lateral", "LateralCommand", "LateralObservation", "LateralTruth", "NEUTRAL", "Observation", "as_command",
+           "OPTIONAL_MEMBERS",
            "NotSeen", "Plant", "REQUIRED_METHODS", "RunContext", "Why", "check_component", "member"]

@@ -1,7 +1,7 @@
 """Component kinds: built-in names and ``"package.module:ClassName"`` plug-ins.
 
 Every component section of a scenario (``plant``, ``camera``, ``detector``,
-``estimator``, ``controller``) has ``kind``. The built-ins are registered here
+``estimator``, ``controller``, ``flare``, ``lateral``) has ``kind``. The built-ins are registered here
 by entry point, exactly as a user's class is named in a scenario, and
 imported only when used (so JSBSim is imported only by a JSBSim run)::
 
@@ -24,7 +24,7 @@ from harness.errors import PluginError
 from harness.interfaces import check_component
 
 #: the roles a scenario names by ``kind``
-SECTIONS = ("plant", "camera", "detector", "estimator", "controller", "flare")
+SECTIONS = ("plant", "camera", "detector", "estimator", "controller", "flare", "lateral")
 
 _REGISTRY: dict[str, dict[str, str]] = {
     "plant": {"jsbsim": "harness.plants.jsbsim:JSBSimPlant",
@@ -39,6 +39,7 @@ _REGISTRY: dict[str, dict[str, str]] = {
                    "landing_mpc": "harness.control.landing_mpc:LandingMPCController"},
     "flare": {"none": "harness.control.flare:NoFlare",
               "exp_sink": "harness.control.flare:ExpSinkFlare"},
+    "lateral": {"true_state_hold": "harness.control.lateral:TrueStateHold"},
 }
 
 _ENTRY_POINT = re.compile(r"^[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)*:[A-Za-z_][\w]*$")

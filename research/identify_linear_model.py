@@ -35,6 +35,8 @@ from harness.flight.runner import context_for  # noqa: E402
 from harness.plants.linear import true_params  # noqa: E402
 from harness.scenario.loader import load_scenario  # noqa: E402
 from harness.config import ModelParams  # noqa: E402
+from harness.control.lateral import reference_command  # noqa: E402
+from harness.interfaces import Command  # noqa: E402
 
 
 def doublets(t_s: float, amplitude_deg: float) -> float:
@@ -53,6 +55,7 @@ def fly(scenario, seconds: float, amplitude_deg: float):
 
     plant = make_component(scenario.plant)       # the scenario's plant, its power setting too
     state = plant.reset(context_for(scenario))
+    lateral = reference_command(scenario.lateral)   # the run's wing leveler, on the true state
     trim_deg = state.elevator_deg
     gamma_r = scenario.glide_slope.gamma_r_rad
     n = int(round(seconds / scenario.frame_period_s))
@@ -62,7 +65,7 @@ def fly(scenario, seconds: float, amplitude_deg: float):
                      math.atan2(state.vz_mps, state.vx_mps) - gamma_r,
                      state.theta_rad, state.q_radps))
         de = trim_deg + doublets(k * scenario.frame_period_s, amplitude_deg)
-        state = plant.step(de)
+        state = plant.step(Command(de, lateral))
         us.append(math.radians(state.elevator_deg))
         if state.on_ground:
             break

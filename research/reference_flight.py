@@ -46,7 +46,8 @@ from harness.runfolder.storage import write_text_atomic
 from harness.flight.supervisor import contact_outcome
 from harness.interfaces import member, Outcome
 from harness.sweep.figures import rate_text
-from harness.interfaces import Interval
+from harness.interfaces import Command, Interval
+from harness.control.lateral import reference_command
 from harness.plants.jsbsim import JSBSimPlant
 
 #: the pitch loop both flights share: elevator deg per deg of pitch error, per deg/s, per deg s
@@ -74,12 +75,13 @@ def glide(weight_lb: float, headwind_mps: float, airspeeds) -> list[dict]:
         s = load_scenario("base", [f"weight_lb={weight_lb}", f"wind.headwind_mps={headwind_mps}",
                                    "start.distance_m=3000", f"start.airspeed_mps={v}"])
         plant, hold = JSBSimPlant(), PitchHold(s.frame_period_s)
+        lateral = reference_command(s.lateral)
         st = plant.reset(context_for(s))
         i_v, samples = 0.0, []
         for k in range(int(40 / s.frame_period_s)):
             ev = st.airspeed_mps - v
             i_v += ev * s.frame_period_s
-            st = plant.step(hold.command(st, math.radians(0.8 * ev + 0.1 * i_v)))
+            st = plant.step(Command(hold.command(st, math.radians(0.8 * ev + 0.1 * i_v)), lateral))
             if k * s.frame_period_s > 25:
                 samples.append((-st.vz_mps, st.airspeed_mps, st.vx_mps))
         sink, va, vg = np.mean(samples, axis=0)
@@ -98,6 +100,7 @@ def track(overrides) -> dict:
     ctx = context_for(s)
     # the scenario's plant (its power setting too), as a run builds it
     plant, hold = make_component(s.plant), PitchHold(s.frame_period_s)
+    lateral = reference_command(s.lateral)   # the wings level and the nose on the axis, on the true state
     st = plant.reset(ctx)
     flare = make_component(s.flare)
     flare.reset(ctx)
@@ -123,7 +126,7 @@ def track(overrides) -> dict:
                 if start_flare is not None:
                     start_flare()            # a powered approach closes its throttle, as in a run
             u = float(np.clip(command, -s.flare.elevator_limit_deg, s.flare.elevator_limit_deg))
-        st = plant.step(u)
+        st = plant.step(Command(u, lateral))
         if st.on_ground:
             outcome, why = contact_outcome({"parts": st.contact_parts, "vz_mps": st.vz_mps, "px_m": st.px_m},
                                            s.stop, s.runway.length_m)

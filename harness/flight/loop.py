@@ -18,7 +18,8 @@ from dataclasses import dataclass, field
 from harness.config import PlantState
 from harness.flight.supervisor import Supervisor
 from harness.interfaces import Phase
-from harness.interfaces import Estimate, Interval, NotSeen, Observation, RunContext, Why, member
+from harness.interfaces import (NEUTRAL, Command, Estimate, Interval, LateralObservation, NotSeen, Observation,
+                                RunContext, Why, member)
 
 
 @dataclass
@@ -37,6 +38,8 @@ class Components:
     #: the flare and the height bound it flies on (None: no flare, the paper's held elevator)
     flare: object = None
     height: object = None
+    #: the lateral axis's component (None: aileron and rudder held neutral)
+    lateral: object = None
 
 
 @dataclass
@@ -319,6 +322,7 @@ class Loop:
                     start_flare()            # a powered approach closes its throttle
         else:
             log = {}
+        lateral = self._lateral(view)
         c5 = time.perf_counter()
         if self.pacer is not None:
             self.pacer.command_ready(view.k)
@@ -341,13 +345,22 @@ class Loop:
             self.done = True
             return
         p0 = time.perf_counter()
-        self.state = c.plant.step(u_deg)
+        self.state = c.plant.step(Command(u_deg, lateral))
         frame.timing_s["physics"] = time.perf_counter() - p0
         self._u_prev_rad = math.radians(u_deg)
         sup.after_step(view.t + self.tau, self.state)
         self.k += 1
         if self.k >= self._frames:
             self._stop_at_time_limit()
+
+    def _lateral(self, view: View):
+        """The lateral component's command for frame ``k`` (every frame, every phase)."""
+        if self.c.lateral is None:
+            return NEUTRAL
+        d = view.detection
+        seen = None if isinstance(d, NotSeen) or d is None else {"roll": Interval(d.roll_lo, d.roll_hi)}
+        return self.c.lateral.step(LateralObservation(t=view.t, k=view.k, phase=view.phase.value,
+                                                      frame_period_s=self.tau, intervals=seen))
 
     def _stop_at_time_limit(self) -> None:
         self.sup.time_limit()

@@ -352,8 +352,9 @@ class Flight:
             self._closers.append(estimator.close)
         flare = make_component(s.flare, where)
         flare = flare if member("flare", flare, "active") else None
+        lateral = make_component(s.lateral, where)
         for role, component in (("camera", camera), ("detector", detector), ("estimator", estimator),
-                                ("controller", controller), ("flare", flare)):
+                                ("controller", controller), ("flare", flare), ("lateral", lateral)):
             if component is not None:
                 _reset(role, component, ctx)
         gamma_r = s.glide_slope.gamma_r_rad
@@ -368,7 +369,8 @@ class Flight:
             reference=ReferencePoint(s.camera, s.runway, gamma_r, lever_m),
             estimator=estimator, controller=controller, excitation=s.excitation.for_seed(s.seed),
             faults=FaultInjector(s.faults, s.seed, s.runway) if s.faults.any_active else None,
-            flare=flare, height=HeightBound(s.camera, s.runway, tolerance=tolerance) if flare is not None else None)
+            flare=flare, height=HeightBound(s.camera, s.runway, tolerance=tolerance) if flare is not None else None,
+            lateral=lateral)
         supervisor = Supervisor(s.stop, s.estimator.start_s, s.controller.engage_s, s.runway.length_m,
                                 flare=flare is not None, wait_for_runway=s.start.wait_for_runway)
         columns = {**member("controller", controller, "log_columns"), **member("flare", flare, "log_columns")}
@@ -413,13 +415,13 @@ def summarize(s: Scenario, rows, timings, events, parts: Components, loop_counts
     plant_info = dict(info()) if info is not None else {}
     columns = {key: [r.get(key) for r in rows] for key in storage.columns_of(rows)}
     summary = {"scenario": s.name, "seed": s.seed, "plant": s.plant.kind, "estimator": s.estimator.kind,
-               "controller": s.controller.kind, "flare": s.flare.kind}
+               "controller": s.controller.kind, "flare": s.flare.kind, "lateral": s.lateral.kind}
     summary.update(metrics.run_metrics(
         columns, events, engage_s=s.controller.engage_s, gamma_r_rad=s.glide_slope.gamma_r_rad,
         true_params=plant_info.pop("true_params", None)))
     summary.update(plant_info)
     fb = dict(loop_counts)
-    for role in ("estimator", "controller", "flare", "detector", "camera"):
+    for role in ("estimator", "controller", "flare", "lateral", "detector", "camera"):
         part = getattr(parts, role)
         counters = member(role, part, "counters") if part is not None else None
         if counters is not None:
@@ -594,7 +596,7 @@ def write_run_folder(folder: RunFolder, result: RunResult) -> None:
 #: how it tracked, soundness, estimation, health, then the machine-dependent timing and the
 #: provenance; keys not listed follow the health group in alphabetical order
 SUMMARY_ORDER = (
-    ("scenario", "seed", "plant", "estimator", "controller", "flare"),
+    ("scenario", "seed", "plant", "estimator", "controller", "flare", "lateral"),
     ("outcome", "outcome_reason", "first_contact", "touchdown_on_runway", "touchdown_x_m", "touchdown_sink_mps",
      "touchdown_airspeed_mps", "touchdown_pitch_deg", "t_end_s"),
     ("gs_error_rms_deg", "gs_error_max_deg", "height_error_at_disengage_m", "x_at_disengage_m", "acquired_t_s",

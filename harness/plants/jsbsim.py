@@ -34,6 +34,7 @@ import numpy as np
 
 from harness.config import PlantState, Pose
 from harness.errors import PlantError
+from harness.interfaces import Command, LateralCommand, LateralTruth, as_command
 from harness.resources import data_dir
 from harness.settings import Settings, setting
 
@@ -208,8 +209,13 @@ class JSBSimPlant:
         fdm["ic/lat-geod-deg"] = _LAT0_DEG
         fdm["ic/long-gc-deg"] = _LON0_DEG
         fdm["ic/h-agl-ft"] = height_m / FT
-        fdm["ic/psi-true-deg"] = 0.0
-        fdm["ic/phi-deg"] = 0.0
+        st = s.start
+        # the runway heads north; the harness's heading is positive nose left, JSBSim's to the right
+        fdm["ic/psi-true-deg"] = -st.heading_deg if st.heading_deg else 0.0
+        fdm["ic/phi-deg"] = st.bank_deg if st.bank_deg else 0.0
+        if st.lateral_offset_m:
+            # y (left) is west: a longitude west of the runway's
+            fdm["ic/long-gc-deg"] = _LON0_DEG - math.degrees(st.lateral_offset_m / self._m_per_rad_lon)
         if self.power == "trim":
             # A stabilized approach: on the slope in the trim just found, the velocity along
             # the glide slope over the ground (the wind is set after run_ic, so the initial
@@ -240,7 +246,8 @@ class JSBSimPlant:
         self._set_flaps(fdm)
         self._check(fdm.run_ic(), "run_ic()")
         fdm["atmosphere/wind-north-fps"] = -s.wind.headwind_mps / FT
-        fdm["atmosphere/wind-east-fps"] = 0.0
+        # a crosswind from the right (east) blows toward the west, the runway frame's +y
+        fdm["atmosphere/wind-east-fps"] = -s.wind.crosswind_mps / FT if s.wind.crosswind_mps else 0.0
         fdm["atmosphere/wind-down-fps"] = 0.0
         turb = s.wind.turbulence
         if turb.enabled:
@@ -267,6 +274,7 @@ class JSBSimPlant:
         self._lat_origin = fdm["position/lat-geod-rad"]
         self._lon_origin = fdm["position/long-gc-rad"]
         self._x_offset = -s.start.distance_m
+        self._y_offset = st.lateral_offset_m
         return self.state()
 
     def _load_model(self, fdm, model: str) -> None:
@@ -446,8 +454,9 @@ class JSBSimPlant:
             return elevator_deg / ac.elevator_max_deg
         return -elevator_deg / ac.elevator_min_deg
 
+    # local NED components of where each gust blows (the runway heads north, its left is west)
     _GUST_AXES = {"head": (-1.0, 0.0, 0.0), "tail": (1.0, 0.0, 0.0), "up": (0.0, 0.0, -1.0),
-                  "down": (0.0, 0.0, 1.0)}  # local NED components (the runway heads north)
+                  "down": (0.0, 0.0, 1.0), "left": (0.0, 1.0, 0.0), "right": (0.0, -1.0, 0.0)}
 
     def _start_gusts(self):
         gusts = self.scenario.wind.gusts
@@ -466,26 +475,37 @@ class JSBSimPlant:
             fdm["atmosphere/cosine-gust/start"] = 1
             self._next_gust += 1
 
-    def _lateral_hold(self):
+    def lateral_truth(self) -> LateralTruth:
+        """The true bank, roll rate, heading from the runway axis and yaw rate (runway frame's
+        signs), on which a true-state reference's lateral law is evaluated."""
         fdm = self._fdm
-        g = self.aircraft.wing_leveler
-        roll = fdm["attitude/phi-rad"]
-        p = fdm["velocities/p-rad_sec"]
         psi = fdm["attitude/psi-rad"]
-        psi_err = math.atan2(math.sin(psi), math.cos(psi))
-        r = fdm["velocities/r-rad_sec"]
-        # Positive aileron rolls right (field notes); bank slightly against the
-        # heading error so that the heading hold does not fight the leveler.
-        roll_ref = -0.5 * psi_err
-        fdm["fcs/aileron-cmd-norm"] = float(np.clip(-(g.roll_p * (roll - roll_ref) + g.roll_d * p), -1, 1))
-        fdm["fcs/rudder-cmd-norm"] = float(np.clip(g.heading_p * psi_err + g.yaw_rate_d * r, -1, 1))
+        return LateralTruth(fdm["attitude/phi-rad"], fdm["velocities/p-rad_sec"],
+                            -math.atan2(math.sin(psi), math.cos(psi)), -fdm["velocities/r-rad_sec"])
 
-    def step(self, elevator_deg: float) -> PlantState:
-        """Hold ``elevator_deg`` (from trim) for one frame; return the new state."""
+    def _lateral(self, lateral: LateralCommand) -> None:
+        fdm = self._fdm
+        if lateral.law is not None:
+            aileron, rudder = lateral.law(self.lateral_truth())
+        else:
+            aileron, rudder = lateral.aileron_norm, lateral.rudder_norm
+        # positive aileron rolls right (field notes)
+        fdm["fcs/aileron-cmd-norm"] = float(aileron)
+        fdm["fcs/rudder-cmd-norm"] = float(rudder)
+
+    def step(self, command: Command) -> PlantState:
+        """Fly ``command`` for one frame: its elevator [deg from trim] held, its lateral
+        command held (or its law evaluated at every physics step); return the new state."""
         if self._fdm is None:
             raise PlantError("step() before reset()")
+        command = as_command(command)
+        elevator_deg = command.elevator_deg
         if not math.isfinite(elevator_deg):
             raise PlantError(f"elevator command is not finite: {elevator_deg!r}")
+        lateral = command.lateral
+        if lateral.law is None and not (math.isfinite(lateral.aileron_norm) and math.isfinite(lateral.rudder_norm)):
+            raise PlantError(f"lateral command is not finite: aileron {lateral.aileron_norm!r}, "
+                             f"rudder {lateral.rudder_norm!r}")
         ac = self.aircraft
         absolute = float(np.clip(self.trim_elevator_deg + elevator_deg, ac.elevator_min_deg, ac.elevator_max_deg))
         fdm = self._fdm
@@ -494,7 +514,7 @@ class JSBSimPlant:
             if self.power == "trim":
                 fdm["fcs/throttle-cmd-norm"] = self._throttle_now()
             self._start_gusts()
-            self._lateral_hold()
+            self._lateral(lateral)
             self._check(fdm.run(), "run()")
             self._t += self.scenario.sim_dt_s
         return self.state()
@@ -507,8 +527,11 @@ class JSBSimPlant:
         lon = fdm["position/long-gc-rad"]
         x = (lat - self._lat_origin) * self._m_per_rad_lat + self._x_offset
         y = -(lon - self._lon_origin) * self._m_per_rad_lon
+        if self._y_offset:
+            y += self._y_offset
         z = fdm["position/h-agl-ft"] * FT
         vx = fdm["velocities/v-north-fps"] * FT
+        vy = -fdm["velocities/v-east-fps"] * FT
         vz = -fdm["velocities/v-down-fps"] * FT
         theta = fdm["attitude/theta-rad"]
         roll = fdm["attitude/phi-rad"]
@@ -528,8 +551,12 @@ class JSBSimPlant:
         alpha = fdm["aero/alpha-rad"]
         if self._t == 0.0:
             # JSBSim sees the wind written after run_ic() only from the first step on
-            vxa = vx + self.scenario.wind.headwind_mps
-            airspeed = math.hypot(vxa, vz)
+            wind = self.scenario.wind
+            vxa = vx + wind.headwind_mps
+            if wind.crosswind_mps or self.scenario.start.heading_deg:
+                airspeed = math.sqrt(vxa * vxa + (vy - wind.crosswind_mps) ** 2 + vz * vz)
+            else:
+                airspeed = math.hypot(vxa, vz)
             alpha = theta - math.atan2(vz, vxa)
         return PlantState(
             t_s=self._t,
@@ -544,6 +571,7 @@ class JSBSimPlant:
             camera=Pose(float(cam[0]), float(cam[1]), float(cam[2]), roll, theta, yaw),
             on_ground=wow,
             py_m=y,
+            vy_mps=vy,
             roll_rad=roll,
             yaw_rad=yaw,
             elevator_deg=fdm["fcs/elevator-pos-deg"] - self.trim_elevator_deg,

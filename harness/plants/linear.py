@@ -34,6 +34,7 @@ import numpy as np
 from harness.estimation import model as M
 from harness.config import ModelParams, PlantState, Pose
 from harness.errors import PlantError
+from harness.interfaces import Command, as_command
 from harness.settings import Settings, setting
 
 
@@ -89,6 +90,8 @@ class LinearPlant:
 
     kind = "linear"
     Settings = LinearPlantSettings
+    #: the reduced-order model is longitudinal: a lateral command is not flown
+    lateral_axis = False
     #: the camera sits at the model's reference point
     camera_lever_arm_m = 0.0
 
@@ -137,11 +140,13 @@ class LinearPlant:
         self._arrived = False
         return self.state()
 
-    def step(self, elevator_deg: float) -> PlantState:
-        """Hold ``elevator_deg`` (clipped to the aircraft's range) for one frame period
-        (the model is exact only at its own period)."""
+    def step(self, command: Command) -> PlantState:
+        """Hold the command's elevator (clipped to the aircraft's range) for one frame period
+        (the model is exact only at its own period); the model has no lateral axis, so its
+        aileron and rudder are not flown (:attr:`lateral_axis`)."""
         if self._x is None:
             raise PlantError("reset() has not been called")
+        elevator_deg = as_command(command).elevator_deg
         if not math.isfinite(elevator_deg):
             raise PlantError(f"elevator command {elevator_deg} is not finite")
         ac = self.scenario.aircraft

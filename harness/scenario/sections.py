@@ -14,6 +14,7 @@ Every bound lives next to its setting (:func:`harness.settings.setting`);
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any, Mapping
@@ -154,9 +155,19 @@ class FlareSection(Settings):
     settings: Any = None
 
 
+@dataclass(frozen=True)
+class LateralSection(Settings):
+    ROLE = "lateral"
+    kind: str = setting("true_state_hold", doc=(
+        "`true_state_hold` (a TRUE-STATE reference: wing leveler and heading hold on the plant's true "
+        "bank and heading) or 'module:Class'"))
+    settings: Any = None
+
+
 #: the component sections, by role
 SECTION_CLASSES = MappingProxyType({cls.ROLE: cls for cls in (
-    PlantSection, CameraSection, DetectorSection, EstimatorSection, ControllerSection, FlareSection)})
+    PlantSection, CameraSection, DetectorSection, EstimatorSection, ControllerSection, FlareSection,
+    LateralSection)})
 
 
 @dataclass(frozen=True)
@@ -181,6 +192,7 @@ class Scenario(Settings):
     estimator: EstimatorSection = setting(factory=EstimatorSection, doc="parameter and output estimator")
     controller: ControllerSection = setting(factory=ControllerSection, doc="elevator controller")
     flare: FlareSection = setting(factory=FlareSection, doc="from the slope to touchdown")
+    lateral: LateralSection = setting(factory=LateralSection, doc="aileron and rudder, every frame")
     excitation: ExcitationConfig = setting(factory=ExcitationConfig, doc="open-loop elevator steps")
     sim: SimConfig = setting(factory=SimConfig, doc="physics")
     stop: StopConfig = setting(factory=StopConfig, doc="end of a run and its outcome")
@@ -242,6 +254,19 @@ class Scenario(Settings):
             if h0 <= 2.0:
                 p.append(f"start.height_offset_m: {st.height_offset_m!r} puts the aircraft {h0:.3g} m "
                          "above the ground (must be > 2 m)")
+            # the runway's beginning in the camera's field of view at t = 0 (a lateral start)
+            bearing_deg = math.degrees(math.atan2(-st.lateral_offset_m, st.distance_m)) - st.heading_deg
+            half_fov_deg = 0.5 * self.camera.hfov_deg
+            if abs(bearing_deg) >= half_fov_deg:
+                p.append(f"start.lateral_offset_m: {st.lateral_offset_m!r} with start.heading_deg = {st.heading_deg!r} "
+                         f"puts the runway's beginning {bearing_deg:+.3g} deg off the nose at "
+                         f"{st.distance_m:g} m (the camera sees +-{half_fov_deg:g} deg)")
+        lateral_start = {"wind.crosswind_mps": self.wind.crosswind_mps, "start.lateral_offset_m": st.lateral_offset_m,
+                         "start.heading_deg": st.heading_deg, "start.bank_deg": st.bank_deg}
+        if self.plant.kind == "linear":
+            for key, value in lateral_start.items():
+                if value != 0:
+                    p.append(f"{key}: {value!r} needs a lateral axis; the linear plant has none (must be 0)")
         ground_speed = st.airspeed_mps - self.wind.headwind_mps
         if ground_speed <= 5:
             p.append(f"wind.headwind_mps: {self.wind.headwind_mps!r} leaves a ground speed of "

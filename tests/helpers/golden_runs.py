@@ -278,10 +278,13 @@ class ForcedPlant:
         self._k = 0
         return self._plant.reset(context)
 
-    def step(self, elevator_deg: float):
+    def step(self, command):
+        from harness.interfaces import Command, as_command
+
         u = self._commands[self._k]
         self._k += 1
-        return self._plant.step(u)
+        # the recorded elevator; the lateral axis as the run commands it
+        return self._plant.step(Command(u, as_command(command).lateral))
 
     def __getattr__(self, name):
         return getattr(self._plant, name)

@@ -101,7 +101,7 @@ def test_unknown_key_is_rejected_by_path(tmp_path):
           headwnd_mps: 3
         """ % HEADWIND5)
     (problem,) = problems_of(p)
-    assert problem.startswith("wind.headwnd_mps: unknown key (known keys here: gusts, headwind_mps, turbulence)")
+    assert problem.startswith("wind.headwnd_mps: unknown key (known keys here: crosswind_mps, gusts, headwind_mps, turbulence)")
 
 
 def test_several_problems_reported_together():
