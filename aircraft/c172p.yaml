@@ -18,6 +18,8 @@ max_weight_lb: 2600.0
 cg_height_on_ground_m: 1.5
 # main gear (c172p.xml contact units 1-2, x = 58.2 in) ahead of the CG (x = 41.0 in), body x; the flare's gear height
 main_gear_x_m: -0.437
+# each main wheel 43 in from the centre line (c172p.xml LEFT_MAIN / RIGHT_MAIN)
+main_gear_half_track_m: 1.092
 # Reduced-order model (§IV-B) identified against this airframe by
 # scripts/identify_linear_model.py on headwind5 (6 s of elevator doublets; fit R^2
 # 0.944 on the theta_v row, 0.984 on the q row). The linear plant takes its 8

@@ -197,6 +197,8 @@ class AircraftConfig(Settings):
     cg_height_on_ground_m: float = setting(1.5, unit="m", lo=0, doc="CG height with the gear on the ground")
     main_gear_x_m: float = setting(-0.437, unit="m", lo=-10, hi=10,
                                    doc="main gear ahead of the CG, body x (c172p.xml: 58.2 in vs the CG's 41.0 in)")
+    main_gear_half_track_m: float = setting(1.092, unit="m", lo=0, hi=10,
+                                            doc="each main wheel's distance from the centre line, body y (c172p.xml: 43 in)")
     linear_model: ModelParams | None = setting(
         factory=lambda: ModelParams(t_f=8.11414, C_v_to_v=1.46534, C_v_to_q=15.4033, C_theta_to_v=1.81655,
                                     theta_0=0.0328818, C_theta_to_q=-18.0005, C_q_to_q=-3.47621,

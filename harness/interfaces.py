@@ -196,6 +196,9 @@ class Outcome(enum.StrEnum):
     HARD_LANDING = "hard_landing"
     UNDERSHOOT = "undershoot"
     NOSE_FIRST = "nose_first"
+    RUNWAY_EXCURSION = "runway_excursion"
+    SIDE_LOAD = "side_load"
+    BANKED_CONTACT = "banked_contact"
     CRASH = "crash"
     LOST_RUNWAY = "lost_runway"
     TIMEOUT = "timeout"
@@ -397,7 +400,8 @@ class LateralTruth(NamedTuple):
 
 class LateralCommand(NamedTuple):
     """The lateral axis's command for one frame: aileron and rudder, normalized to [-1, 1]
-    (positive aileron rolls right, positive rudder yaws right), held over the frame.
+    (JSBSim's signs, measured on the c172p: positive aileron rolls right, positive rudder
+    turns the nose left), held over the frame.
 
     ``law``, when given, replaces the held values: a callable ``law(truth) -> (aileron,
     rudder)`` that the plant evaluates on its own :class:`LateralTruth` at every physics

@@ -177,6 +177,12 @@ def run_metrics(columns: Mapping[str, Sequence], events: Mapping, *, engage_s: f
     out["touchdown_pitch_deg"] = math.degrees(cs["theta_rad"]) if cs else None
     out["touchdown_on_runway"] = bool(cs["px_m"] >= 0.0) if cs else None
     out["first_contact"] = _first_contact(cs["parts"]) if cs else None
+    if cs and "edge_margin_m" in cs:     # a plant with a lateral axis: the contact across the runway
+        out["touchdown_y_m"] = cs["py_m"]
+        out["touchdown_heading_deg"] = math.degrees(cs["yaw_rad"])
+        out["touchdown_bank_deg"] = math.degrees(cs["roll_rad"])
+        out["touchdown_drift_mps"] = cs["drift_mps"]
+        out["touchdown_edge_margin_m"] = cs["edge_margin_m"]
     out["interval_violations"], out["detected_frames"], out["mean_interval_width"] = soundness(columns)
     final = {k: _array(columns, f"est_{k}")[-1] for k in PARAM_KEYS} if t.size else None
     has_params = final is not None and all(math.isfinite(v) for v in final.values())

@@ -372,7 +372,10 @@ class Flight:
             flare=flare, height=HeightBound(s.camera, s.runway, tolerance=tolerance) if flare is not None else None,
             lateral=lateral)
         supervisor = Supervisor(s.stop, s.estimator.start_s, s.controller.engage_s, s.runway.length_m,
-                                flare=flare is not None, wait_for_runway=s.start.wait_for_runway)
+                                flare=flare is not None, wait_for_runway=s.start.wait_for_runway,
+                                lateral_geometry=(s.runway.width_m, s.aircraft.main_gear_x_m,
+                                                  s.aircraft.main_gear_half_track_m)
+                                if member("plant", plant, "lateral_axis") else None)
         columns = {**member("controller", controller, "log_columns"), **member("flare", flare, "log_columns")}
         self._recorder = TimeseriesRecorder(gamma_r, columns, height=parts.height is not None,
                                             state_columns=member("plant", plant, "state_columns"))

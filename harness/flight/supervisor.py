@@ -32,8 +32,16 @@ detection streaks; it never sees an estimate. Outcomes (:class:`~harness.interfa
     the same with a larger sink rate (up to ``stop.crash_sink_mps``);
 ``undershoot``
     the first contact is short of the runway;
+``runway_excursion``
+    the first contact puts the outboard main wheel less than ``stop.edge_margin_m`` inside
+    the runway's edge (or outside it);
 ``nose_first``
     the nose gear touches before the main gear;
+``side_load``
+    the main gear touches first with the nose more than ``stop.max_contact_heading_deg``
+    from the runway axis, or drifting sideways faster than ``stop.max_contact_drift_mps``;
+``banked_contact``
+    the main gear touches first banked more than ``stop.max_contact_bank_deg``;
 ``crash``
     a structure contact, a sink rate above ``stop.crash_sink_mps``, a contact
     past the runway's end, or the CG below ``stop.min_height_m``;
@@ -64,11 +72,41 @@ def contact_outcome(contact: dict, stop: StopConfig, runway_length_m: float) -> 
         return Outcome.UNDERSHOOT, f"first contact {-x:.1f} m short of the runway"
     if x > runway_length_m:
         return Outcome.CRASH, f"first contact {x - runway_length_m:.1f} m past the runway's end"
+    margin = contact.get("edge_margin_m")
+    if margin is not None and margin < stop.edge_margin_m:
+        where = f"{margin:.2f} m inside" if margin >= 0 else f"{-margin:.2f} m outside"
+        return Outcome.RUNWAY_EXCURSION, (f"outboard main wheel {where} the runway's edge at first contact "
+                                          f"(at least {stop.edge_margin_m:g} m inside)")
     if "main" not in parts:
         return Outcome.NOSE_FIRST, "the nose gear touched before the main gear"
     if sink > stop.hard_landing_sink_mps:
         return Outcome.HARD_LANDING, f"sink rate {sink:.2f} m/s at contact"
+    heading_deg = math.degrees(contact.get("yaw_rad", 0.0))
+    drift = contact.get("drift_mps", 0.0)
+    if abs(heading_deg) > stop.max_contact_heading_deg:
+        return Outcome.SIDE_LOAD, (f"nose {abs(heading_deg):.1f} deg from the runway axis at contact "
+                                   f"(at most {stop.max_contact_heading_deg:g})")
+    if abs(drift) > stop.max_contact_drift_mps:
+        return Outcome.SIDE_LOAD, (f"drifting sideways at {abs(drift):.2f} m/s at contact "
+                                   f"(at most {stop.max_contact_drift_mps:g})")
+    bank_deg = math.degrees(contact.get("roll_rad", 0.0))
+    if abs(bank_deg) > stop.max_contact_bank_deg:
+        return Outcome.BANKED_CONTACT, f"banked {abs(bank_deg):.1f} deg at contact (at most {stop.max_contact_bank_deg:g})"
     return Outcome.LANDED, f"main gear first, {x:.1f} m past the threshold, sink {sink:.2f} m/s"
+
+
+def lateral_contact(state: PlantState, runway_width_m: float, main_gear_x_m: float,
+                    half_track_m: float) -> dict:
+    """The lateral facts of a first contact: offset, heading, bank, the gear's sideways drift
+    (ground velocity across the nose) and the outboard main wheel's distance inside the
+    runway's edge (negative outside). The wheels are placed by heading only: a bank of a few
+    degrees moves them by centimetres."""
+    c, s_ = math.cos(state.yaw_rad), math.sin(state.yaw_rad)
+    gear_y = state.py_m + main_gear_x_m * s_
+    outboard = abs(gear_y) + half_track_m * c
+    return {"py_m": float(state.py_m), "yaw_rad": float(state.yaw_rad), "roll_rad": float(state.roll_rad),
+            "drift_mps": float(state.vy_mps * c - state.vx_mps * s_),
+            "edge_margin_m": float(0.5 * runway_width_m - outboard)}
 
 
 def _state_facts(state: PlantState, *keys: str) -> dict:
@@ -83,8 +121,12 @@ class Supervisor:
     """
 
     def __init__(self, stop: StopConfig, estimator_start_s: float, engage_s: float,
-                 runway_length_m: float, flare: bool = False, wait_for_runway: bool = False):
+                 runway_length_m: float, flare: bool = False, wait_for_runway: bool = False,
+                 lateral_geometry: tuple[float, float, float] | None = None):
         self.stop = stop
+        #: (runway width, main gear ahead of the CG, main gear half track) [m]: a first
+        #: contact is judged across the runway too (None: along it only)
+        self.lateral_geometry = lateral_geometry
         #: time [s] the phases are timed from: 0, or None until :meth:`acquire` (wait_for_runway)
         self.origin_s: float | None = None if wait_for_runway else 0.0
         #: a flare takes over at disengagement (else the elevator is held, §VII)
@@ -192,6 +234,8 @@ class Supervisor:
             ev["contact_t_s"] = t_next
             ev["contact"] = _state_facts(state, "px_m", "vz_mps", "airspeed_mps", "theta_rad")
             ev["contact"]["parts"] = list(state.contact_parts)
+            if self.lateral_geometry is not None:
+                ev["contact"].update(lateral_contact(state, *self.lateral_geometry))
             if "structure" in state.contact_parts:
                 self._end(*contact_outcome(ev["contact"], self.stop, self.runway_length_m))
 

@@ -212,7 +212,7 @@ class JSBSimPlant:
         st = s.start
         # the runway heads north; the harness's heading is positive nose left, JSBSim's to the right
         fdm["ic/psi-true-deg"] = -st.heading_deg if st.heading_deg else 0.0
-        fdm["ic/phi-deg"] = st.bank_deg if st.bank_deg else 0.0
+        fdm["ic/phi-deg"] = 0.0
         if st.lateral_offset_m:
             # y (left) is west: a longitude west of the runway's
             fdm["ic/long-gc-deg"] = _LON0_DEG - math.degrees(st.lateral_offset_m / self._m_per_rad_lon)
@@ -243,6 +243,10 @@ class JSBSimPlant:
             # Set the ground speed, run_ic, then set the wind before the first step.
             fdm["ic/vg-fps"] = ground_speed / FT
             fdm["ic/q-rad_sec"] = math.radians(s.start.pitch_rate_degps)
+        if st.bank_deg:
+            # last: JSBSim re-derives the heading from alpha, beta and gamma when they are set
+            # after a bank (a 7-deg bank set first turned the heading by 0.8 deg)
+            fdm["ic/phi-deg"] = st.bank_deg
         self._set_flaps(fdm)
         self._check(fdm.run_ic(), "run_ic()")
         fdm["atmosphere/wind-north-fps"] = -s.wind.headwind_mps / FT

@@ -127,3 +127,15 @@ class StopConfig(Settings):
     lost_frames: int = setting(50, unit="frames", lo=1,
                                doc="end (lost_runway) after this many frames without detection under the controller")
     min_height_m: float = setting(-1.0, unit="m", doc="the CG below this height without gear contact is a crash")
+    # the lateral touchdown box (after the logic of FAA AC 120-28D's): on the runway with a margin,
+    # aligned with it, wings level, no side load on the gear
+    edge_margin_m: float = setting(1.5, unit="m", lo=0, hi=50, doc=(
+        "the outboard main wheel at least this far inside the runway's edge at first contact (else "
+        "runway_excursion)"))
+    max_contact_heading_deg: float = setting(5.0, unit="deg", lo=0, lo_open=True, hi=90, doc=(
+        "the nose within this angle of the runway axis at first contact (else side_load)"))
+    max_contact_drift_mps: float = setting(1.0, unit="m/s", lo=0, lo_open=True, hi=20, doc=(
+        "sideways drift of the gear (ground velocity across the nose) at most this at first contact "
+        "(else side_load)"))
+    max_contact_bank_deg: float = setting(5.0, unit="deg", lo=0, lo_open=True, hi=90, doc=(
+        "bank within this angle at first contact (else banked_contact)"))

@@ -65,6 +65,7 @@ MAX_PANELS = 24
 OUTCOME_COLOURS = {
     "landed": "#2ca02c", "hard_landing": "#ff7f0e", "undershoot": "#9467bd", "nose_first": "#8c564b",
     "crash": "#d62728", "lost_runway": "#7f7f7f", "timeout": "#1f77b4",
+    "runway_excursion": "#e377c2", "side_load": "#bcbd22", "banked_contact": "#17becf",
 }
 #: the outcome a failed run (no summary) is counted under
 FAILED_OUTCOME = "failed (run error)"

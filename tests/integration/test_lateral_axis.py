@@ -1,0 +1,134 @@
+"""The lateral axis through the JSBSim plant and the loop: the plant flies a whole Command,
+the lateral start (offset, heading, bank) is the initial state, a crosswind and a side gust
+push the aircraft across the runway, the lateral component is stepped every frame with the
+camera's lateral intervals only, and bad lateral input fails validation in one line."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+import harness
+from harness.errors import ScenarioError
+from harness.flight.runner import context_for, make_component
+from harness.interfaces import Command, LateralCommand, LateralObservation
+from harness.scenario.loader import load_scenario
+
+
+def _plant(*overrides):
+    s = load_scenario("headwind5", list(overrides))
+    p = make_component(s.plant)
+    return p, p.reset(context_for(s)), s
+
+
+def _hold(s):
+    from harness.control.lateral import reference_command
+
+    return reference_command(s.lateral)
+
+
+def test_the_lateral_start_is_the_initial_state():
+    """Offset to 1e-6 m, heading and bank to 1e-9 rad (JSBSim's initial condition)."""
+    _, st, _ = _plant("start.lateral_offset_m=12.5", "start.heading_deg=4", "start.bank_deg=-7")
+    assert st.py_m == pytest.approx(12.5, abs=1e-6)
+    assert st.yaw_rad == pytest.approx(math.radians(4), abs=1e-9)
+    assert st.roll_rad == pytest.approx(math.radians(-7), abs=1e-9)
+    assert st.camera.y_m == pytest.approx(12.5 + 1.9 * math.sin(math.radians(4)), abs=0.05)
+    # flying along its heading (no sideslip): across the runway to the left at 31 m/s * sin(4 deg)
+    assert st.vy_mps == pytest.approx(31.0 * math.sin(math.radians(4)), rel=0.05)
+
+
+def test_the_true_state_hold_brings_the_wings_level_and_the_nose_to_the_axis():
+    p, st, s = _plant("start.heading_deg=5", "start.bank_deg=8")
+    hold = _hold(s)
+    for _ in range(400):
+        st = p.step(Command(0.0, hold))
+    assert abs(math.degrees(st.roll_rad)) < 1.0 and abs(math.degrees(st.yaw_rad)) < 1.0
+
+
+def test_a_crosswind_from_the_right_pushes_the_aircraft_left():
+    """The true-state hold keeps the nose on the axis and tracks no centre line: 4 m/s from the
+    right drifts the aircraft left (+y), by about the crosswind's speed after a few seconds."""
+    p, st, s = _plant("wind.crosswind_mps=4")
+    hold = _hold(s)
+    for _ in range(250):
+        st = p.step(Command(0.0, hold))
+    assert st.py_m > 5.0 and 2.0 < st.vy_mps < 5.0
+    q, st0, _ = _plant("wind.crosswind_mps=-4")
+    for _ in range(250):
+        st0 = q.step(Command(0.0, hold))
+    assert st0.py_m == pytest.approx(-st.py_m, rel=0.1)
+
+
+def test_a_gust_from_the_left_blows_to_the_right():
+    p, st, s = _plant("wind.gusts=[{t_s: 0.2, magnitude_mps: 6, direction: left, ramp_s: 0.3, steady_s: 2}]")
+    hold = _hold(s)
+    for _ in range(150):
+        st = p.step(Command(0.0, hold))
+    # (the aircraft weathervanes into it: the drift slows once the gust has turned the nose)
+    assert st.py_m < -1.0 and st.vy_mps < -0.5 and st.yaw_rad > 0
+
+
+def test_a_held_aileron_rolls_and_the_neutral_command_does_not_hold_the_wings():
+    """The plant holds a frame's aileron and rudder: no wing leveler is left inside it."""
+    p, st, _ = _plant()
+    for _ in range(50):
+        st = p.step(Command(0.0, LateralCommand(0.2, 0.0)))
+    assert math.degrees(st.roll_rad) > 3.0
+    with pytest.raises(Exception, match="lateral command is not finite"):
+        p.step(Command(0.0, LateralCommand(float("nan"), 0.0)))
+
+
+class _Recorder:
+    """A lateral plug-in: records what it is handed and holds a small left aileron."""
+
+    seen: list = []
+
+    def step(self, obs):
+        type(self).seen.append(obs)
+        return LateralCommand(-0.1, 0.0)
+
+
+def test_the_lateral_component_is_stepped_every_frame_with_vision_only():
+    _Recorder.seen = []
+    s = harness.load_scenario("smoke", {"lateral.kind": _Recorder(), "stop.max_time_s": 2.0})
+    run = harness.run(s, figures=False)
+    seen = _Recorder.seen
+    assert len(seen) == len(run.timeseries)
+    assert all(type(o) is LateralObservation for o in seen)
+    assert [o.k for o in seen] == list(range(len(seen)))
+    measured = [o for o in seen if o.intervals is not None]
+    assert measured and all(set(o.intervals) == {"roll"} for o in measured)
+    rows = run.timeseries
+    for o in measured:   # the detector's bank interval, beside the logged truth
+        assert o.intervals["roll"].lo <= rows["roll_rad"].iloc[o.k] <= o.intervals["roll"].hi
+    assert run.summary["lateral"].endswith("_Recorder") or run.summary["lateral"]
+    assert rows["roll_rad"].iloc[-1] < math.radians(-1.0)       # the held left aileron flew
+
+
+@pytest.mark.parametrize("key, value, says", [
+    ("wind.crosswind_mps", 16, "wind.crosswind_mps: 16"),
+    ("start.bank_deg", -20, "start.bank_deg: -20"),
+    ("start.heading_deg", 25, "start.heading_deg: 25"),
+    ("start.lateral_offset_m", 150, "start.lateral_offset_m: 150"),
+])
+def test_lateral_values_outside_their_bounds_fail_in_one_line(key, value, says):
+    with pytest.raises(ScenarioError) as err:
+        load_scenario("headwind5", [f"{key}={value}"])
+    text = str(err.value)
+    assert text.startswith(says) and "\n" not in text
+
+
+def test_a_start_that_puts_the_runway_out_of_view_is_refused():
+    with pytest.raises(ScenarioError) as err:
+        load_scenario("headwind5", ["start.lateral_offset_m=80", "start.distance_m=150"])
+    assert "off the nose" in str(err.value) and "\n" not in str(err.value)
+    # turned toward the runway it is in view
+    load_scenario("headwind5", ["start.lateral_offset_m=80", "start.distance_m=150", "start.heading_deg=-20"])
+
+
+def test_the_linear_plant_has_no_lateral_axis():
+    with pytest.raises(ScenarioError) as err:
+        load_scenario("linear-headwind5", ["wind.crosswind_mps=3"])
+    assert "the linear plant has none" in str(err.value)
