@@ -250,6 +250,8 @@ class Detection:
     uv_v_lo, uv_v_hi : box (u, v) of the vanishing point of the runway direction.
     corner_l_lo, corner_l_hi, corner_r_lo, corner_r_hi : boxes (u, v) of the two
         near corners of the runway (left/right in the image).
+    side_slope_l, side_slope_r : bounds (lo, hi) on the pixel slopes du/dv of the
+        left and right side lines (optional; :mod:`harness.vision.lateral` reads them).
     """
 
     phi_b_lo: float
@@ -281,6 +283,11 @@ class Detection:
     near_v_lo: np.ndarray = field(default=None, repr=False)
     near_v_hi: np.ndarray = field(default=None, repr=False)
     near_slope: tuple = (0.0, 0.0)
+    #: bounds ``(lo, hi)`` on the pixel slopes ``du/dv`` of the left and right side lines
+    #: (the exact slope range of the lines through every full row's edge interval);
+    #: None when the detector did not fill them (the lateral bounds need them)
+    side_slope_l: tuple | None = None
+    side_slope_r: tuple | None = None
 
 
 @dataclass(frozen=True)

@@ -801,6 +801,8 @@ class Detector:
             near_v_lo=y_lo,
             near_v_hi=y_hi,
             near_slope=(float(sn[0]), float(sn[1])),
+            side_slope_l=(float(f.qx_lo[0]), float(f.qx_hi[0])),
+            side_slope_r=(float(f.qx_lo[1]), float(f.qx_hi[1])),
         )
 
 
