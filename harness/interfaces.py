@@ -252,6 +252,9 @@ class Detection:
         near corners of the runway (left/right in the image).
     side_slope_l, side_slope_r : bounds (lo, hi) on the pixel slopes du/dv of the
         left and right side lines (optional; :mod:`harness.vision.lateral` reads them).
+    lit_top_row, border_clear : the top lit row and whether the lit pixels keep off the
+        image border (optional; the lateral bounds' check that the side lines are the
+        runway's side edges).
     """
 
     phi_b_lo: float
@@ -288,6 +291,10 @@ class Detection:
     #: None when the detector did not fill them (the lateral bounds need them)
     side_slope_l: tuple | None = None
     side_slope_r: tuple | None = None
+    #: the top lit row, and whether no lit pixel lies on the image border (the whole
+    #: runway polygon is in view); None when the detector did not fill them
+    lit_top_row: int | None = None
+    border_clear: bool | None = None
 
 
 @dataclass(frozen=True)

@@ -803,7 +803,16 @@ class Detector:
             near_slope=(float(sn[0]), float(sn[1])),
             side_slope_l=(float(f.qx_lo[0]), float(f.qx_hi[0])),
             side_slope_r=(float(f.qx_lo[1]), float(f.qx_hi[1])),
+            lit_top_row=int(f.v_top),
+            border_clear=self._border_clear(f),
         )
+
+    def _border_clear(self, f: SimpleNamespace) -> bool:
+        """No lit pixel on the image border: the whole runway polygon is in view (read by
+        :mod:`harness.vision.lateral`; the detection's other fields do not use it)."""
+        band = f.mask[f.v_top : f.v_bot + 1]
+        return bool(f.v_top >= 1 and f.v_bot <= self.height_px - 2 and not band[:, 0].any()
+                    and not band[:, self.width_px - 1].any())
 
 
 def _abs_max(iv):
