@@ -6,7 +6,8 @@ the 1:9 slope +-30 %, pitch +-10 deg) over a wider lateral box (bank, yaw, later
 in runway widths, defaults +-15 deg, +-20 deg, +-1.5 widths), runs the shipped camera,
 detector and measurement model (:class:`~harness.vision.pipeline.VisionPipeline`), the
 flare's height bound (:class:`~harness.vision.height.HeightBound`, its default
-``max_roll_deg``) and the lateral bounds (:class:`~harness.vision.lateral.LateralModel`),
+``max_roll_deg`` of 3: ``h``/``htheta`` on every frame it bounds, ``h_roll_le_max``/
+``htheta_roll_le_max`` on those within its hypothesis ``|roll| <= 3 deg``) and the lateral bounds (:class:`~harness.vision.lateral.LateralModel`),
 and counts, per interval, the detected frames whose truth lies outside it, by ``|bank|``
 and ``|yaw|`` bin, with the median widths by ``|bank|`` bin.
 
@@ -36,7 +37,8 @@ BANK_BINS = ((0.0, 5.0), (5.0, 10.0), (10.0, 15.0))
 YAW_BINS = ((0.0, 2.0), (2.0, 5.0), (5.0, 10.0), (10.0, 20.0))
 #: every interval checked: the measurement model's (Measurement / Truth), the height
 #: bound's, and the lateral ones
-EXISTING = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z", "h", "htheta", "roll_detector")
+EXISTING = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z", "h", "htheta", "h_roll_le_max", "htheta_roll_le_max",
+            "roll_detector")
 LATERAL = ("roll", "yaw", "offset", "offset_lines", "offset_corners", "yaw_corners")
 QUANTITIES = EXISTING + LATERAL
 
@@ -118,6 +120,9 @@ def evaluate(setups, key, pose):
         b = hb.bound(seen.image)
         if b is not None:
             checks.update(h=(b.h_lo, b.h_hi, pose.z_m), htheta=(b.theta_lo, b.theta_hi, pose.pitch_rad))
+            if abs(pose.roll_rad) <= hb.max_roll:
+                # the frames inside the height bound's own hypothesis |roll| <= max_roll_deg
+                checks.update(h_roll_le_max=checks["h"], htheta_roll_le_max=checks["htheta"])
     lat = lm.bound(d)
     if lat is not None:
         checks.update(lateral_checks(lat, pose))

@@ -174,6 +174,9 @@ from harness.vision.measurement import _add, _cos, _div, _mul, _scale, _sin, _sq
 ROLL_PIECES = 8
 #: fixed-point steps of the roll refinement
 ROLL_STEPS = 4
+#: outward padding [rad] of each refinement step (floating-point rounding of ~30 operations
+#: on values of order 1: ~1e-15)
+_PAD_STEP_RAD = 1e-12
 #: relative / absolute outward padding of every final bound (floating-point rounding)
 _PAD_REL = 1e-9
 _PAD_ABS_RAD = 1e-12
@@ -392,7 +395,9 @@ class LateralModel:
                 best = bp if best is None else (max(best[0], bp[0]), min(best[1], bp[1]))
             if best is None:
                 return None
-            new = (max(roll[0], best[0] - bn[1]), min(roll[1], best[1] - bn[0]))
+            # padded outward each step: at the limit the two corners' intervals shrink to
+            # one value, and rounding alone could make them disjoint
+            new = (max(roll[0], best[0] - bn[1] - _PAD_STEP_RAD), min(roll[1], best[1] - bn[0] + _PAD_STEP_RAD))
             if new[0] > new[1]:
                 return None  # empty: a premise broke; keep the detector's interval
             roll = new
