@@ -134,10 +134,13 @@ refuses every frame it cannot show to be read right:
    lie inside the image's columns at ``r`` (from the corner boxes and the slopes). It is
    not lit, so ``P`` is no corner: the lines are opposite edges;
 3. the lines are not the near and far edges (whose meeting point is the transverse
-   direction's vanishing point ``T``): for ``|yaw| < 45 deg``, ``|x'_V| cos(theta) =
-   |tan(psi)| < 1`` while ``T`` has ``|x'_T| cos(theta) = 1 / |tan(psi)| > 1`` on the same
-   horizon row (so the same ``theta``); a computed heading interval inside
-   ``(-45, 45) deg`` therefore rules ``T`` out, under the envelope hypothesis below.
+   direction's vanishing point ``T``). The angle ``a`` between the optical axis and the
+   direction to an image point ``(x, y)`` has ``cos a = 1 / sqrt(1 + x^2 + y^2)`` (roll
+   does not change ``x^2 + y^2``); the runway direction has ``cos a = cos(theta) cos(psi)``,
+   the transverse one ``cos(theta) |sin(psi)|``, below ``1 / sqrt 2`` for ``|yaw| < 45 deg``.
+   So a meeting-point box with ``x^2 + y^2 <= 1`` on all of it is not ``T``, under the
+   envelope hypothesis below (this costs frames with ``cos(theta) cos(psi) < 1/sqrt 2``
+   only, far outside the approach). The computed heading must also lie in ``(-45, 45) deg``.
 
 Not covered by the check: a side line that is two nearly collinear edges within the
 detector's straightness margins (the detector's own premise for every interval).
@@ -279,9 +282,12 @@ MAX_YAW_RAD = math.pi / 4
 _WEDGE_PX = 3.0
 
 
-def side_edges_identified(d, width_px: int) -> bool:
+def side_edges_identified(d, camera: CameraConfig) -> bool:
     """True when the detection's side lines are shown to be the runway's side edges
-    (checks 1 and 2 of the module docstring; check 3 is in :meth:`LateralModel.bound`)."""
+    (checks 1 to 3 of the module docstring; the heading's range is checked in
+    :meth:`LateralModel.bound`)."""
+    d_fx, d_fy, d_cx, d_cy = camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px
+    width_px = int(camera.width_px)
     if not d.border_clear or d.lit_top_row is None or d.side_slope_l is None or d.side_slope_r is None:
         return False
     r = float(d.lit_top_row) - 1.0
@@ -296,6 +302,11 @@ def side_edges_identified(d, width_px: int) -> bool:
                                        np.asarray(d.row_w_hi, dtype=float)[None])
         k_lo = max(k_lo, float(q_lo[0]))
     if not k_lo > 0.0:
+        return False
+    # check 3: the meeting point's normalized box within the unit circle (not T)
+    xs = [(float(u) - d_cx) / d_fx for u in (d.uv_v_lo[0], d.uv_v_hi[0])]
+    ys = [(float(v) - d_cy) / d_fy for v in (d.uv_v_lo[1], d.uv_v_hi[1])]
+    if max(abs(x) for x in xs) ** 2 + max(abs(y) for y in ys) ** 2 > 1.0:
         return False
     if k_lo * (r - float(d.uv_v_hi[1])) < _WEDGE_PX:
         return False
@@ -329,7 +340,7 @@ class LateralModel:
     def __init__(self, camera: CameraConfig, runway: RunwayConfig, roll_pieces: int = ROLL_PIECES):
         self.fx, self.fy, self.cx, self.cy = camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px
         self.width_m = float(runway.width_m)
-        self.width_px = int(camera.width_px)
+        self.camera = camera
         self.roll_pieces = max(1, int(roll_pieces))
 
     def _norm(self, lo, hi):
@@ -343,15 +354,15 @@ class LateralModel:
         interval reaches +-90 deg. The offset routes that cannot be bounded are
         None; the offset interval is then the other route's, or unbounded (``-inf, inf``)."""
         d = detection
-        if not side_edges_identified(d, self.width_px):
+        if not side_edges_identified(d, self.camera):
             return None
         roll = (float(d.roll_lo), float(d.roll_hi))
         if not (-0.5 * math.pi < roll[0] <= roll[1] < 0.5 * math.pi):
             return None
-        # check 3 on the detector's roll first: the refinement reads V as the runway's
+        # the heading on the detector's roll first: the refinement reads V as the runway's
         yaw, pitch = self.heading(d, roll)
         if not (-MAX_YAW_RAD < yaw[0] <= yaw[1] < MAX_YAW_RAD):
-            return None  # the lines may be the near and far edges
+            return None  # outside the envelope hypothesis
         refined = self.refined_roll(d)
         if refined is not None:
             roll = refined
