@@ -261,6 +261,11 @@ class Detection:
     uv_v_lo, uv_v_hi : box (u, v) of the vanishing point of the runway direction.
     corner_l_lo, corner_l_hi, corner_r_lo, corner_r_hi : boxes (u, v) of the two
         near corners of the runway (left/right in the image).
+    side_slope_l, side_slope_r : bounds (lo, hi) on the pixel slopes du/dv of the
+        left and right side lines (optional; :mod:`harness.vision.lateral` reads them).
+    lit_top_row, border_clear : the top lit row and whether the lit pixels keep off the
+        image border (optional; the lateral bounds' check that the side lines are the
+        runway's side edges).
     """
 
     phi_b_lo: float
@@ -292,6 +297,15 @@ class Detection:
     near_v_lo: np.ndarray = field(default=None, repr=False)
     near_v_hi: np.ndarray = field(default=None, repr=False)
     near_slope: tuple = (0.0, 0.0)
+    #: bounds ``(lo, hi)`` on the pixel slopes ``du/dv`` of the left and right side lines
+    #: (the exact slope range of the lines through every full row's edge interval);
+    #: None when the detector did not fill them (the lateral bounds need them)
+    side_slope_l: tuple | None = None
+    side_slope_r: tuple | None = None
+    #: the top lit row, and whether no lit pixel lies on the image border (the whole
+    #: runway polygon is in view); None when the detector did not fill them
+    lit_top_row: int | None = None
+    border_clear: bool | None = None
 
 
 @dataclass(frozen=True)
