@@ -49,6 +49,10 @@ Optional members the loop uses when a component has them:
 ``fitted_frames(keep) -> (frames, Y)``
     (estimator) its last fitted frames and output estimates, for the control path's state
     between updates on the estimator's own clock (:mod:`harness.estimation.schedule`).
+``reads_vision = True``
+    (lateral) the loop bounds the camera's bank, heading and offset from each image
+    (:mod:`harness.vision.lateral`) and hands them over in the
+    :class:`LateralObservation`; the timeseries records them beside their truth.
 ``needs_truth = True``
     (estimator) the comparison ``oracle``: the loop passes it the true outputs, and
     under it the controller's and the flare's :class:`Observation` carries them as its
@@ -468,7 +472,11 @@ class LateralObservation:
         tau [s].
     intervals : Mapping[str, Interval] or None
         the lateral quantities the camera bounded in this frame: ``roll`` [rad] (the
-        detector's bank interval); None when the runway was not detected.
+        detector's bank interval); for a component that ``reads_vision``, the image's
+        lateral bounds instead: ``roll`` [rad], ``yaw`` [rad] (the camera's heading from the
+        runway axis, nose left positive) and ``offset`` [m] (the camera's offset from the
+        centre line, left positive; infinite ends where it is not bounded). None when
+        nothing was bounded.
     """
 
     t: float
@@ -569,7 +577,7 @@ OPTIONAL_MEMBERS: Mapping[str, Mapping[str, Any]] = {
     "estimator": {"reset": None, "counters": None, "needs_truth": False, "fitted_frames": None},
     "controller": {"reset": None, "counters": None, "log": None, "log_columns": {}, "stats": None},
     "flare": {"reset": None, "counters": None, "log": None, "log_columns": {}, "active": True},
-    "lateral": {"reset": None, "counters": None},
+    "lateral": {"reset": None, "counters": None, "log": None, "log_columns": {}, "reads_vision": False},
 }
 
 

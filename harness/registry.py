@@ -39,7 +39,8 @@ _REGISTRY: dict[str, dict[str, str]] = {
                    "landing_mpc": "harness.control.landing_mpc:LandingMPCController"},
     "flare": {"none": "harness.control.flare:NoFlare",
               "exp_sink": "harness.control.flare:ExpSinkFlare"},
-    "lateral": {"true_state_hold": "harness.control.lateral:TrueStateHold"},
+    "lateral": {"true_state_hold": "harness.control.lateral:TrueStateHold",
+                "vision": "harness.control.lateral:VisionLateral"},
 }
 
 _ENTRY_POINT = re.compile(r"^[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)*:[A-Za-z_][\w]*$")

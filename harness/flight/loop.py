@@ -40,6 +40,8 @@ class Components:
     height: object = None
     #: the lateral axis's component (None: aileron and rudder held neutral)
     lateral: object = None
+    #: the image's lateral bounds (harness.vision.lateral) when the lateral component reads them
+    lateral_vision: object = None
 
 
 @dataclass
@@ -67,6 +69,9 @@ class Frame:
     row: dict | None = None
     #: run time [s] the components' clock starts at (start.wait_for_runway; else 0)
     clock_s: float = 0.0
+    #: the image's lateral bounds (None: none computed or unbounded) and the lateral log
+    lateral: object = None
+    lateral_log: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -181,6 +186,8 @@ class View:
     flare_command: float | None
     #: when each stage ended (perf_counter)
     clock: tuple
+    #: the image's lateral bounds (None: not computed, or unbounded)
+    lateral: object = None
 
     @property
     def asks_controller(self) -> bool:
@@ -255,6 +262,8 @@ class Loop:
         truth_cg = c.reference.truth(state)   # logged beside the estimates; used only by the oracle comparison
         # a frame delivered again bounds the pose it was taken at, not this one
         height = c.height.bound(image) if c.height is not None and taken_k == k else None
+        lateral = (c.lateral_vision.bound(detection) if c.lateral_vision is not None
+                   and not isinstance(detection, NotSeen) else None)
         c3 = time.perf_counter()
         if self._k0 is None and outputs is not None:
             self._k0 = k
@@ -290,7 +299,7 @@ class Loop:
                 phase = sup.start_flare(t, k, state)
         self._log = None
         return View(k, t, phase, state, image, taken_k, detection, meas, outputs, truth, truth_cg, height, est,
-                    obs, flare_command, (c0, c1, c2, c3, c4))
+                    obs, flare_command, (c0, c1, c2, c3, c4), lateral)
 
     def pilot(self, view: View) -> float | None:
         """The scenario's controller's command for ``view`` (None: hold), its log kept for the
@@ -322,7 +331,7 @@ class Loop:
                     start_flare()            # a powered approach closes its throttle
         else:
             log = {}
-        lateral = self._lateral(view)
+        lateral, lateral_log = self._lateral(view)
         c5 = time.perf_counter()
         if self.pacer is not None:
             self.pacer.command_ready(view.k)
@@ -338,7 +347,8 @@ class Loop:
                        "y_qp": est.y_qp_ms / 1e3, "control": c5 - c4,
                        "estimate_worker": est.worker_ms / 1e3},
                       height=view.height, height_truth=(view.state.camera.z_m, view.state.camera.pitch_rad),
-                      clock_s=0.0 if k0 is None else k0 * self.tau)
+                      clock_s=0.0 if k0 is None else k0 * self.tau, lateral=view.lateral,
+                      lateral_log=lateral_log)
         for obs_ in self.observers:
             obs_.on_frame(frame)
         if sup.should_stop(view.t, view.measurement is not None, view.state):
@@ -354,13 +364,20 @@ class Loop:
             self._stop_at_time_limit()
 
     def _lateral(self, view: View):
-        """The lateral component's command for frame ``k`` (every frame, every phase)."""
-        if self.c.lateral is None:
-            return NEUTRAL
-        d = view.detection
-        seen = None if isinstance(d, NotSeen) or d is None else {"roll": Interval(d.roll_lo, d.roll_hi)}
-        return self.c.lateral.step(LateralObservation(t=view.t, k=view.k, phase=view.phase.value,
-                                                      frame_period_s=self.tau, intervals=seen))
+        """The lateral component's command for frame ``k`` (every frame, every phase), and its log."""
+        lat = self.c.lateral
+        if lat is None:
+            return NEUTRAL, {}
+        d, b = view.detection, view.lateral
+        if self.c.lateral_vision is not None:
+            seen = None if b is None else {"roll": Interval(b.roll_lo_rad, b.roll_hi_rad),
+                                           "yaw": Interval(b.yaw_lo_rad, b.yaw_hi_rad),
+                                           "offset": Interval(b.offset_lo_m, b.offset_hi_m)}
+        else:
+            seen = None if isinstance(d, NotSeen) or d is None else {"roll": Interval(d.roll_lo, d.roll_hi)}
+        command = lat.step(LateralObservation(t=view.t, k=view.k, phase=view.phase.value,
+                                              frame_period_s=self.tau, intervals=seen))
+        return command, _log_of("lateral", lat)
 
     def _stop_at_time_limit(self) -> None:
         self.sup.time_limit()

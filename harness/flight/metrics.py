@@ -19,9 +19,10 @@ from harness.scenario.procedure import T_EPS
 
 #: interval columns ``<q>_lo, <q>_hi, <q>_true`` of timeseries.csv (``h``, ``htheta``: the
 #: flare's height and pitch bounds, present when a flare is configured)
-INTERVAL_QUANTITIES = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z", "y1cg", "zcg", "h", "htheta")
+INTERVAL_QUANTITIES = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z", "y1cg", "zcg", "h", "htheta",
+                       "lat_roll", "lat_yaw", "lat_y")
 #: quantities bounded on every frame the vision bound holds, whatever the detector says
-ALWAYS_CHECKED = ("h", "htheta")
+ALWAYS_CHECKED = ("h", "htheta", "lat_roll", "lat_yaw", "lat_y")
 #: the glide-slope error is scored from this long after the controller engages [s]
 GS_SETTLE_S = 2.0
 #: the image pipeline's stages (timing.csv columns): render, detect, measurement model

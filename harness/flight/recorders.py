@@ -36,7 +36,23 @@ def _height_columns(frame) -> dict:
             "htheta_lo": b.theta_lo if b else _NAN, "htheta_hi": b.theta_hi if b else _NAN, "htheta_true": th_true}
 
 
-def timeseries_row(frame, gamma_r: float, log_columns, height: bool = False, state_columns=()) -> dict:
+def _lateral_columns(frame, log_columns) -> dict:
+    """The image's lateral bounds (bank, heading, offset of the camera) beside their truth,
+    and the lateral component's log."""
+    b, cam = frame.lateral, frame.state.camera
+    row = {"lat_roll_lo": b.roll_lo_rad if b else _NAN, "lat_roll_hi": b.roll_hi_rad if b else _NAN,
+           "lat_roll_true": cam.roll_rad,
+           "lat_yaw_lo": b.yaw_lo_rad if b else _NAN, "lat_yaw_hi": b.yaw_hi_rad if b else _NAN,
+           "lat_yaw_true": cam.yaw_rad,
+           "lat_y_lo": b.offset_lo_m if b else _NAN, "lat_y_hi": b.offset_hi_m if b else _NAN,
+           "lat_y_true": cam.y_m}
+    for key, missing in log_columns.items():
+        row[key] = frame.lateral_log.get(key, missing)
+    return row
+
+
+def timeseries_row(frame, gamma_r: float, log_columns, height: bool = False, state_columns=(),
+                   lateral_columns=None) -> dict:
     """One ``timeseries.csv`` row of ``frame`` (column order is the file's)."""
     row = {"t": frame.t, "phase": frame.phase.value, "k": frame.k}
     meas, outputs, truth_cg, st = frame.measurement, frame.outputs, frame.truth_cg, frame.state
@@ -81,14 +97,19 @@ def timeseries_row(frame, gamma_r: float, log_columns, height: bool = False, sta
         row.update(_height_columns(frame))
     for key, missing in log_columns.items():
         row[key] = frame.controller_log.get(key, missing)
+    if lateral_columns is not None:
+        row.update(_lateral_columns(frame, lateral_columns))
     return row
 
 
 class TimeseriesRecorder:
     """Keeps every frame's row (and its stage timings) in memory."""
 
-    def __init__(self, gamma_r: float, log_columns=None, height: bool = False, state_columns=()):
+    def __init__(self, gamma_r: float, log_columns=None, height: bool = False, state_columns=(),
+                 lateral_columns=None):
         self.gamma_r = gamma_r
+        #: the lateral component's log columns when the image's lateral bounds are recorded (else None)
+        self.lateral_columns = None if lateral_columns is None else dict(lateral_columns)
         self.log_columns = dict(log_columns or {})
         self.height = height
         self.state_columns = tuple(state_columns)
@@ -96,7 +117,8 @@ class TimeseriesRecorder:
         self.frames: list = []
 
     def on_frame(self, frame) -> None:
-        row = timeseries_row(frame, self.gamma_r, self.log_columns, self.height, self.state_columns)
+        row = timeseries_row(frame, self.gamma_r, self.log_columns, self.height, self.state_columns,
+                             self.lateral_columns)
         frame.row = row
         self.rows.append(row)
         self.frames.append(frame.timing_s)

@@ -33,6 +33,7 @@ from harness.interfaces import RunContext, member
 from harness.vision.detector import ImageTolerance
 from harness.vision.faults import FaultInjector
 from harness.vision.height import HeightBound
+from harness.vision.lateral import LateralModel
 from harness.vision.measurement import MeasurementModel
 from harness.vision.reference_point import ReferencePoint
 
@@ -370,7 +371,8 @@ class Flight:
             estimator=estimator, controller=controller, excitation=s.excitation.for_seed(s.seed),
             faults=FaultInjector(s.faults, s.seed, s.runway) if s.faults.any_active else None,
             flare=flare, height=HeightBound(s.camera, s.runway, tolerance=tolerance) if flare is not None else None,
-            lateral=lateral)
+            lateral=lateral,
+            lateral_vision=LateralModel(s.camera, s.runway) if member("lateral", lateral, "reads_vision") else None)
         supervisor = Supervisor(s.stop, s.estimator.start_s, s.controller.engage_s, s.runway.length_m,
                                 flare=flare is not None, wait_for_runway=s.start.wait_for_runway,
                                 lateral_geometry=(s.runway.width_m, s.aircraft.main_gear_x_m,
@@ -378,7 +380,9 @@ class Flight:
                                 if member("plant", plant, "lateral_axis") else None)
         columns = {**member("controller", controller, "log_columns"), **member("flare", flare, "log_columns")}
         self._recorder = TimeseriesRecorder(gamma_r, columns, height=parts.height is not None,
-                                            state_columns=member("plant", plant, "state_columns"))
+                                            state_columns=member("plant", plant, "state_columns"),
+                                            lateral_columns=(member("lateral", lateral, "log_columns")
+                                                             if parts.lateral_vision is not None else None))
         observers = [self._recorder, *self._observers]
         if self._progress:
             bar = Progress(_expected_time(s), s.name)

@@ -243,10 +243,8 @@ class JSBSimPlant:
             # Set the ground speed, run_ic, then set the wind before the first step.
             fdm["ic/vg-fps"] = ground_speed / FT
             fdm["ic/q-rad_sec"] = math.radians(s.start.pitch_rate_degps)
-        if st.bank_deg:
-            # last: JSBSim re-derives the heading from alpha, beta and gamma when they are set
-            # after a bank (a 7-deg bank set first turned the heading by 0.8 deg)
-            fdm["ic/phi-deg"] = st.bank_deg
+        if st.heading_deg or st.bank_deg or s.wind.crosswind_mps:
+            self._lateral_start(fdm)
         self._set_flaps(fdm)
         self._check(fdm.run_ic(), "run_ic()")
         fdm["atmosphere/wind-north-fps"] = -s.wind.headwind_mps / FT
@@ -280,6 +278,37 @@ class JSBSimPlant:
         self._x_offset = -s.start.distance_m
         self._y_offset = st.lateral_offset_m
         return self.state()
+
+    def crab_rad(self, horizontal_airspeed_mps: float) -> float:
+        """The heading [rad, nose left positive] that holds the track along the runway with
+        the air-relative velocity along the nose (horizontally ``horizontal_airspeed_mps``) in
+        the run's crosswind (negative: into a wind from the right)."""
+        cw = self.scenario.wind.crosswind_mps
+        return -math.asin(max(-0.99, min(0.99, cw / horizontal_airspeed_mps)))
+
+    def _lateral_start(self, fdm) -> None:
+        """A start with a heading, a bank or a crosswind: the attitude (nose at the crab plus
+        ``start.heading_deg``, the bank) and the ground velocity of an air-relative velocity
+        along the nose (no sideslip) at the start airspeed and path (level power-off, the
+        trim's path with ``power: trim``), the steady wind added: with ``start.heading_deg`` 0
+        the track is the runway's axis."""
+        s, st = self.scenario, self.scenario.start
+        tas = st.airspeed_mps
+        if self.power == "trim":
+            gamma_air, theta_deg = math.radians(self._glide_path()[1]), self.trim_pitch_deg
+        else:
+            gamma_air, theta_deg = 0.0, st.pitch_deg
+        nose = math.radians(st.heading_deg) + self.crab_rad(tas * math.cos(gamma_air))
+        air = (tas * math.cos(gamma_air) * math.cos(nose), tas * math.cos(gamma_air) * math.sin(nose),
+               tas * math.sin(gamma_air))
+        ground = (air[0] - s.wind.headwind_mps, air[1] + s.wind.crosswind_mps, air[2])
+        # JSBSim's local frame: north (the runway's x), east (-y), down (-z); attitude first
+        fdm["ic/psi-true-deg"] = -math.degrees(nose)
+        fdm["ic/theta-deg"] = theta_deg
+        fdm["ic/phi-deg"] = st.bank_deg
+        fdm["ic/vn-fps"] = ground[0] / FT
+        fdm["ic/ve-fps"] = -ground[1] / FT
+        fdm["ic/vd-fps"] = -ground[2] / FT
 
     def _load_model(self, fdm, model: str) -> None:
         """The stock ``model``, or with ``ground_effect`` false its shipped no-ground-effect variant."""

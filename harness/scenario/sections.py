@@ -160,7 +160,8 @@ class LateralSection(Settings):
     ROLE = "lateral"
     kind: str = setting("true_state_hold", doc=(
         "`true_state_hold` (a TRUE-STATE reference: wing leveler and heading hold on the plant's true "
-        "bank and heading) or 'module:Class'"))
+        "bank and heading), `vision` (centre line, crab and decrab on the camera's lateral bounds) or "
+        "'module:Class'"))
     settings: Any = None
 
 

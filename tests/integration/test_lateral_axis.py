@@ -35,8 +35,26 @@ def test_the_lateral_start_is_the_initial_state():
     assert st.yaw_rad == pytest.approx(math.radians(4), abs=1e-9)
     assert st.roll_rad == pytest.approx(math.radians(-7), abs=1e-9)
     assert st.camera.y_m == pytest.approx(12.5 + 1.9 * math.sin(math.radians(4)), abs=0.05)
-    # flying along its heading (no sideslip): across the runway to the left at 31 m/s * sin(4 deg)
-    assert st.vy_mps == pytest.approx(31.0 * math.sin(math.radians(4)), rel=0.05)
+    # the air-relative velocity along the nose (no sideslip), the headwind added: 36 m/s * sin(4 deg)
+    # across the runway, the airspeed the scenario's
+    assert st.vy_mps == pytest.approx(36.0 * math.sin(math.radians(4)), abs=1e-6)
+    assert st.airspeed_mps == pytest.approx(36.0, abs=1e-6)
+
+
+def test_a_crosswind_start_is_crabbed_on_the_centre_line():
+    """start.heading_deg 0 in a crosswind: the nose into the wind by asin(crosswind / horizontal
+    airspeed) (level power-off: the airspeed; descending in the powered trim: a little more),
+    the track along the runway, no sideslip."""
+    for power in ("idle", "trim"):
+        p, st, s = _plant("wind.crosswind_mps=7.7", f"plant.power={power}")
+        if power == "idle":
+            assert st.yaw_rad == pytest.approx(-math.asin(7.7 / 36.0), abs=1e-9)
+        else:
+            assert -math.asin(7.7 / 35.0) < st.yaw_rad < -math.asin(7.7 / 36.0)
+        assert st.vy_mps == pytest.approx(0.0, abs=1e-6)
+        assert st.airspeed_mps == pytest.approx(36.0, abs=1e-6)
+        st = p.step(0.0)
+        assert abs(p.property("aero/beta-deg")) < 0.05
 
 
 def test_the_true_state_hold_brings_the_wings_level_and_the_nose_to_the_axis():
@@ -132,3 +150,26 @@ def test_the_linear_plant_has_no_lateral_axis():
     with pytest.raises(ScenarioError) as err:
         load_scenario("linear-headwind5", ["wind.crosswind_mps=3"])
     assert "the linear plant has none" in str(err.value)
+
+
+def test_the_vision_lateral_flies_on_the_image_s_bounds_only():
+    """smoke from 8 m left of the centre line with ``lateral.kind: vision``: the image's bank,
+    heading and offset bounds hold the truth in every frame they exist, the controller's
+    offset estimate stays within 1 m of the truth while measured, and the aircraft is closer
+    to the centre line at the end; a true-state-hold run records no lateral columns."""
+    import numpy as np
+
+    s = harness.load_scenario("smoke", {"lateral.kind": "vision", "start.lateral_offset_m": 8.0})
+    run = harness.run(s, figures=False)
+    ts = run.timeseries
+    for q in ("lat_roll", "lat_yaw", "lat_y"):
+        lo, hi, tr = ts[f"{q}_lo"], ts[f"{q}_hi"], ts[f"{q}_true"]
+        bounded = np.isfinite(lo) & np.isfinite(hi)
+        assert bounded.sum() > 100, q
+        assert ((lo[bounded] <= tr[bounded]) & (tr[bounded] <= hi[bounded])).all(), q
+    seen = np.isfinite(ts["lat_y_lo"])
+    assert (abs(ts["lat_y_est_m"][seen] - ts["py_m"][seen]) < 1.0).all()
+    assert abs(ts["py_m"].iloc[-1]) < 6.0
+    assert run.summary["lateral"] == "vision" and "touchdown_y_m" in run.summary
+    plain = harness.run(harness.load_scenario("smoke", {"stop.max_time_s": 1.0}), figures=False)
+    assert not [c for c in plain.timeseries.columns if c.startswith("lat_")]

@@ -67,3 +67,75 @@ def test_the_gains_are_declared_with_bounds():
     with pytest.raises(Exception) as err:
         load_scenario("headwind5", ["lateral.roll_p=-1"])
     assert "lateral.roll_p" in str(err.value)
+
+
+# ------------------------------------------------------------------ the vision controller
+
+from types import SimpleNamespace  # noqa: E402
+
+from harness.control.lateral import VisionLateral  # noqa: E402
+from harness.interfaces import Interval, LateralObservation  # noqa: E402
+
+G = 9.80665
+
+
+def _ctx(lever_m=1.9, speed_mps=36.0, tau=0.02):
+    return SimpleNamespace(frame_period_s=tau, aircraft=SimpleNamespace(camera_offset_x_m=lever_m),
+                           start=SimpleNamespace(airspeed_mps=speed_mps))
+
+
+def _obs(k, y_m, yaw_rad, roll_rad, phase="mpc", half=0.01):
+    iv = {"roll": Interval(roll_rad - half, roll_rad + half), "yaw": Interval(yaw_rad - half, yaw_rad + half),
+          "offset": Interval(y_m - 10 * half, y_m + 10 * half)}
+    return LateralObservation(t=0.02 * k, k=k, phase=phase, frame_period_s=0.02, intervals=iv)
+
+
+def _fly(ctrl, y0=10.0, crosswind_mps=0.0, seconds=40.0, phase="mpc", yaw0=0.0):
+    """A coordinated-turn point mass: bank from aileron (first order), heading rate -g tan(roll)/V,
+    drift V sin(yaw) + crosswind; the controller sees its true state as 0.02-wide intervals."""
+    V, tau = 36.0, 0.02
+    y, yaw, roll, p = y0, yaw0, 0.0, 0.0
+    ctrl.reset(_ctx(lever_m=0.0))
+    out = []
+    for k in range(int(seconds / tau)):
+        cmd = ctrl.step(_obs(k, y, yaw, roll, phase))
+        p += (6.0 * cmd.aileron_norm - 2.0 * p) * tau      # roll acceleration from aileron, damped
+        roll += p * tau
+        yaw += (-G * math.tan(roll) / V - 2.0 * cmd.rudder_norm * (phase != "mpc")) * tau
+        y += (V * math.sin(yaw) + crosswind_mps) * tau
+        out.append((y, yaw, roll))
+    return out
+
+
+def test_the_vision_controller_returns_to_the_centre_line_and_crabs_into_the_wind():
+    """From 10 m left: within 0.5 m after 40 s, banks at most 15 deg; in 7.7 m/s from the right
+    (the wind blows +y) the heading settles at the crab, -asin(7.7/36), within 1 deg."""
+    path = _fly(VisionLateral())
+    assert abs(path[-1][0]) < 0.5
+    assert max(abs(r) for _, _, r in path) <= math.radians(15.0) + 1e-3
+    path = _fly(VisionLateral(), y0=0.0, crosswind_mps=7.7, seconds=60.0)
+    assert abs(path[-1][0]) < 0.5
+    assert path[-1][1] == pytest.approx(-math.asin(7.7 / 36.0), abs=math.radians(1.0))
+
+
+def test_the_vision_controller_signs():
+    """Left of the centre line it banks right (positive aileron first); in the flare the rudder
+    turns a nose that points left back to the right (negative rudder)."""
+    c = VisionLateral()
+    c.reset(_ctx())
+    cmds = [c.step(_obs(k, 10.0, 0.0, 0.0)) for k in range(5)]
+    assert cmds[-1].aileron_norm > 0
+    c.reset(_ctx())
+    cmd = [c.step(_obs(k, 0.0, math.radians(5), 0.0, phase="flare")) for k in range(5)][-1]
+    assert cmd.rudder_norm < 0
+
+
+def test_without_intervals_it_holds_the_aileron_and_counts_the_frames():
+    c = VisionLateral()
+    c.reset(_ctx())
+    first = [c.step(_obs(k, 5.0, 0.0, 0.0)) for k in range(10)][-1]
+    blind = c.step(LateralObservation(t=0.2, k=10, phase="mpc", frame_period_s=0.02, intervals=None))
+    assert blind.aileron_norm == first.aileron_norm
+    assert c.counters() == {"lateral_unmeasured": 1, "lateral_roll_unmeasured": 1}
+    c.reset(_ctx())
+    assert c.step(LateralObservation(t=0.0, k=0, phase="mpc", frame_period_s=0.02)) == LateralCommand(0.0, 0.0)
