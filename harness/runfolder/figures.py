@@ -19,7 +19,11 @@ Files written into a run folder
     longitudinal state, elevator and airspeed against time, phases shaded;
 ``timing.png``
     each frame's compute by stage against the frame period: the control path, the
-    estimator's updates off it (on its own clock) and the deadlines missed (``--realtime``).
+    estimator's updates off it (on its own clock) and the deadlines missed (``--realtime``);
+``lateral.png``
+    (a run whose lateral component reads the image's lateral bounds) the top view: the
+    ground track over the runway, its edges and the first contact; and the offset, heading and
+    bank against time: the image's bounds, the controller's estimate, the truth.
 
 Pixel convention
 ----------------
@@ -978,6 +982,51 @@ def figure_timing(timings: list[dict], summary: dict, scenario: Scenario, path: 
     return _save_fig(fig, path)
 
 
+def figure_lateral(run: RunData, path: Path, title: str) -> Path:
+    """lateral.png: the top view (ground track, runway, first contact) and the lateral state
+    against time (the image's bounds shaded, the estimate, the truth), phases shaded."""
+    fig = Figure(figsize=(14, 11), dpi=DPI, layout="constrained")
+    fig.suptitle(title, fontsize=14)
+    gs = fig.add_gridspec(4, 1, height_ratios=[1.3, 1, 1, 1])
+    t, s = run.t, run.scenario
+    spans = _phase_spans(t, run.cols.get("phase", np.array([], dtype=object)))
+    top = fig.add_subplot(gs[0])
+    x, y = run.col("px_m"), run.col("py_m")
+    half = 0.5 * s.runway.width_m
+    length = s.runway.length_m
+    top.fill_between([0.0, length], -half, half, color="#d9d9d9", label="runway")
+    top.axhline(0.0, color="k", lw=0.6, ls="--")
+    top.plot(x, y, color="C0", lw=1.6, label="CG ground track (truth)")
+    cs = (run.summary.get("events") or {}).get("contact")
+    if cs:
+        top.plot([cs["px_m"]], [cs.get("py_m", 0.0)], "rv", ms=9,
+                 label=f"first contact ({run.summary.get('outcome', '?')})")
+    top.set_xlim(float(np.nanmin(x)) - 20.0, max(float(np.nanmax(x)) + 40.0, 100.0))
+    reach = max(half * 1.6, float(np.nanmax(np.abs(y))) * 1.2 if np.isfinite(y).any() else 0.0)
+    top.set_ylim(-reach, reach)
+    top.set_xlabel("x along the runway [m]")
+    top.set_ylabel("y, left positive [m]")
+    top.legend(loc="upper left", fontsize=9)
+    top.grid(alpha=0.3)
+    panels = (("lat_y", "lat_y_est_m", "offset, left [m]", 1.0),
+              ("lat_yaw", "lat_yaw_est_rad", "heading, nose left [deg]", 180.0 / math.pi),
+              ("lat_roll", "lat_roll_est_rad", "bank, right wing down [deg]", 180.0 / math.pi))
+    seen: set = set()
+    for i, (q, est, label, scale) in enumerate(panels):
+        ax = fig.add_subplot(gs[i + 1], sharex=None if i == 0 else fig.axes[1])
+        _shade_phases(ax, spans, seen)
+        lo, hi = run.col(f"{q}_lo") * scale, run.col(f"{q}_hi") * scale
+        ax.fill_between(t, lo, hi, color="C1", alpha=0.35, step="mid", label="image bound")
+        ax.plot(t, run.col(est) * scale, color="C0", lw=1.2, label="estimate (offset: of the CG)")
+        ax.plot(t, run.col(f"{q}_true") * scale, "k:", lw=1.2, label="truth (of the camera)")
+        ax.set_ylabel(label, fontsize=10)
+        ax.grid(alpha=0.3)
+        if i == 0:
+            ax.legend(loc="upper right", fontsize=9, ncol=3)
+    fig.axes[-1].set_xlabel("time t [s]", fontsize=11)
+    return _save_fig(fig, path)
+
+
 def run_figures(out_dir: Path, rows: list[dict], summary: dict, scenario: Scenario, timings=None) -> list[Path]:
     """Write estimates.png, trajectory.png and (with ``timings``) timing.png of one run
     (camera.png comes from :class:`FrameRecorder`). Returns the files written."""
@@ -992,6 +1041,8 @@ def run_figures(out_dir: Path, rows: list[dict], summary: dict, scenario: Scenar
     ]
     if timings:
         files.append(figure_timing(timings, summary, scenario, out_dir / "timing.png", f"per-frame compute - {title}"))
+    if "lat_y_lo" in run.cols:
+        files.append(figure_lateral(run, out_dir / "lateral.png", f"lateral axis ({scenario.lateral.kind}) - {title}"))
     if (out_dir / "camera.png").exists():
         files.append(out_dir / "camera.png")
     return files
