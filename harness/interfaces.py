@@ -475,8 +475,8 @@ class LateralObservation:
         detector's bank interval); for a component that ``reads_vision``, the image's
         lateral bounds instead: ``roll`` [rad], ``yaw`` [rad] (the camera's heading from the
         runway axis, nose left positive) and ``offset`` [m] (the camera's offset from the
-        centre line, left positive; infinite ends where it is not bounded). None when
-        nothing was bounded.
+        centre line, left positive; infinite ends where it is not bounded), and with a flare
+        ``h`` [m], the flare's bound on the camera's height. None when nothing was bounded.
     """
 
     t: float

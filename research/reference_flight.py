@@ -43,11 +43,12 @@ import numpy as np
 from harness.flight.runner import context_for, make_component
 from harness.scenario.loader import load_scenario
 from harness.runfolder.storage import write_text_atomic
-from harness.flight.supervisor import contact_outcome
+from harness.flight.supervisor import contact_outcome, lateral_contact
 from harness.interfaces import member, Outcome
 from harness.sweep.figures import rate_text
-from harness.interfaces import Command, Interval
-from harness.control.lateral import reference_command
+from harness.interfaces import Command, Interval, LateralObservation
+from harness.control.lateral import VisionLateral, reference_command
+from harness.scenario.sections import settings_kwargs
 from harness.plants.jsbsim import JSBSimPlant
 
 #: the pitch loop both flights share: elevator deg per deg of pitch error, per deg/s, per deg s
@@ -95,12 +96,20 @@ def track(overrides) -> dict:
     The scenario's ``flare`` section (``flare.kind`` forced to ``exp_sink``; its settings apply)
     is stepped every frame from ``controller.engage_s`` on, as the run loop steps it, so its
     height and pitch filters are warm when it takes over (its own height test) and its schedule
-    starts from the sink rate flown. The run's flare gets the vision bounds; this one the truth."""
+    starts from the sink rate flown. The run's flare gets the vision bounds; this one the truth.
+
+    The lateral axis: with ``lateral.kind: vision`` the vision controller's law on the true
+    bank, heading and offset (zero-width intervals: centre line, crab, decrab, roll-out), else
+    the scenario's ``true_state_hold``; the first contact is judged across the runway too."""
     s = load_scenario("headwind5", list(overrides) + ["flare.kind=exp_sink"])
     ctx = context_for(s)
     # the scenario's plant (its power setting too), as a run builds it
     plant, hold = make_component(s.plant), PitchHold(s.frame_period_s)
     lateral = reference_command(s.lateral)   # the wings level and the nose on the axis, on the true state
+    tracker = None
+    if s.lateral.kind == VisionLateral.kind:
+        tracker = VisionLateral(**settings_kwargs(s.lateral.settings))
+        tracker.reset(ctx)
     st = plant.reset(ctx)
     flare = make_component(s.flare)
     flare.reset(ctx)
@@ -126,20 +135,29 @@ def track(overrides) -> dict:
                 if start_flare is not None:
                     start_flare()            # a powered approach closes its throttle, as in a run
             u = float(np.clip(command, -s.flare.elevator_limit_deg, s.flare.elevator_limit_deg))
+        if tracker is not None:
+            cam = st.camera
+            truth = {"roll": Interval(cam.roll_rad, cam.roll_rad), "yaw": Interval(cam.yaw_rad, cam.yaw_rad),
+                     "offset": Interval(cam.y_m, cam.y_m), "h": Interval(cam.z_m, cam.z_m)}
+            lateral = tracker.step(LateralObservation(t=k * s.frame_period_s, k=k, frame_period_s=s.frame_period_s,
+                                                      phase="mpc" if flare_at is None else "flare", intervals=truth))
         st = plant.step(Command(u, lateral))
         if st.on_ground:
-            outcome, why = contact_outcome({"parts": st.contact_parts, "vz_mps": st.vz_mps, "px_m": st.px_m},
-                                           s.stop, s.runway.length_m)
+            contact = {"parts": st.contact_parts, "vz_mps": st.vz_mps, "px_m": st.px_m,
+                       **lateral_contact(st, s.runway.width_m, s.aircraft.main_gear_x_m,
+                                         s.aircraft.main_gear_half_track_m)}
+            outcome, why = contact_outcome(contact, s.stop, s.runway.length_m)
             return {"flare_start": flare_at, "first_contact": st.contact_parts, "x_m": st.px_m,
-                    "sink_mps": -st.vz_mps, "pitch_deg": math.degrees(st.theta_rad), "airspeed_mps": st.airspeed_mps,
-                    "outcome": str(outcome), "outcome_reason": why}
+                    "y_m": st.py_m, "sink_mps": -st.vz_mps, "pitch_deg": math.degrees(st.theta_rad),
+                    "airspeed_mps": st.airspeed_mps, "outcome": str(outcome), "outcome_reason": why}
     return {"flare_start": flare_at, "first_contact": None, "outcome": str(Outcome.TIMEOUT),
             "outcome_reason": "no ground contact in 120 s"}
 
 
 #: the sweep columns a reference flight takes (the camera, the estimator and the excitation do not fly it)
 POINT_KEYS = ("wind.headwind_mps", "start.distance_m", "weight_lb", "wind.turbulence.enabled",
-              "wind.turbulence.severity", "wind.turbulence.wind_at_20ft_mps")
+              "wind.turbulence.severity", "wind.turbulence.wind_at_20ft_mps", "wind.crosswind_mps",
+              "start.lateral_offset_m", "start.heading_deg", "start.bank_deg", "lateral.kind")
 
 
 def _overrides(point: dict) -> list[str]:

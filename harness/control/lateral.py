@@ -35,7 +35,8 @@ crosswind, the track held along the runway)::
     aileron  = clip(-(roll_p (roll - roll_ref) + roll_d p), -1, 1)
     rudder   = clip(-yaw_rate_d (r - r_turn), -1, 1),  r_turn = -g tan(roll) / V_start
 
-In the flare (and after disengagement) it decrabs: the rudder turns the nose to the runway
+Just before touchdown, once the image's bound on the camera's height (``intervals["h"]``, the
+flare's) lies below ``decrab_height_m``, it decrabs: the rudder turns the nose to the runway
 axis (``rudder = -heading_p yaw - yaw_rate_d r``) and the bank, within
 ``decrab_max_bank_deg``, holds the drift (a wing low into the wind); on the ground the rudder
 (and the nose wheel it steers) keeps the centre line, ``yaw_ref = atan(-y_cg /
@@ -124,12 +125,21 @@ class VisionLateralSettings(Settings):
     drift_time_s: float = setting(2.0, unit="s", lo=0.1, hi=30, doc="time constant of the drift loop through the bank")
     max_drift_mps: float = setting(3.0, unit="m/s", lo=0.1, hi=20, doc="largest drift commanded toward the centre line")
     max_bank_deg: float = setting(15.0, unit="deg", lo=0, lo_open=True, hi=30, doc="largest bank commanded on the approach")
-    decrab_max_bank_deg: float = setting(4.0, unit="deg", lo=0, hi=15, doc=(
-        "largest bank commanded in the flare (a wing low into the wind; the touchdown allows 5 deg)"))
-    roll_p: float = setting(2.0, unit="1/rad", lo=0, hi=100, doc="aileron per rad of bank error")
+    decrab_max_bank_deg: float = setting(4.5, unit="deg", lo=0, hi=15, doc=(
+        "largest bank commanded in the decrab (a wing low into the wind; the touchdown allows 5 deg)"))
+    decrab_bank_per_crab: float = setting(0.4, lo=0, hi=2, doc=(
+        "bank [deg] commanded into the wind per deg of the crab the decrab starts from (a wing low "
+        "at once, before the drift shows; within decrab_max_bank_deg)"))
+    decrab_height_m: float = setting(3.0, unit="m", lo=0, hi=30, doc=(
+        "the decrab starts when the image's bound on the camera's height (the flare's) lies below this; "
+        "the heading aimed at falls from the crab to the runway axis by decrab_end_height_m"))
+    decrab_end_height_m: float = setting(3.0, unit="m", lo=0, hi=30, doc=(
+        "camera height [m] by which the nose is aimed along the runway axis (equal to decrab_height_m: "
+        "kicked at once)"))
+    roll_p: float = setting(5.0, unit="1/rad", lo=0, hi=100, doc="aileron per rad of bank error")
     roll_d: float = setting(0.5, unit="s/rad", lo=0, hi=100, doc="aileron per rad/s of roll rate")
-    heading_p: float = setting(1.0, unit="1/rad", lo=0, hi=100, doc="rudder per rad of heading error (flare, ground)")
-    yaw_rate_d: float = setting(0.5, unit="s/rad", lo=0, hi=100, doc="rudder per rad/s of yaw rate")
+    heading_p: float = setting(20.0, unit="1/rad", lo=0, hi=100, doc="rudder per rad of heading error (decrab, ground)")
+    yaw_rate_d: float = setting(3.0, unit="s/rad", lo=0, hi=100, doc="rudder per rad/s of yaw rate")
     rollout_lookahead_m: float = setting(40.0, unit="m", lo=1, hi=1000, doc=(
         "on the ground the nose is steered at the centre line this far ahead"))
     filter_alpha: float = setting(0.3, lo=0, lo_open=True, hi=1, doc="alpha of the heading and offset filters")
@@ -169,6 +179,9 @@ class VisionLateral:
         self._yaw = AlphaBeta(dt, s.filter_alpha, s.filter_beta)
         self._roll = AlphaBeta(dt, s.roll_filter_alpha, s.roll_filter_beta)
         self._aileron = 0.0
+        self._decrab = False
+        self._crab0 = 0.0
+        self._done = 0.0
         self._log = dict(self.log_columns)
         self._counts = {k: 0 for k in self._counts}
 
@@ -190,6 +203,13 @@ class VisionLateral:
             return 0.5 * (b[0] + b[1])
 
         roll_m, yaw_m, y_m = centre("roll"), centre("yaw"), centre("offset")
+        h = iv.get("h")
+        if h is not None and math.isfinite(h[1]) and h[1] < s.decrab_height_m:
+            if not self._decrab:
+                self._decrab = True
+                self._crab0 = self._yaw.x if self._yaw.x is not None else 0.0
+            span = s.decrab_height_m - s.decrab_end_height_m
+            self._done = 1.0 if span <= 0 else min(max((s.decrab_height_m - h[1]) / span, self._done), 1.0)
         if yaw_m is None or y_m is None:
             self._counts["lateral_unmeasured"] += 1
         yaw, r = self._yaw.update(yaw_m)
@@ -206,10 +226,13 @@ class VisionLateral:
             roll_ref = 0.0
         else:
             vy_ref = float(np.clip(-y / s.offset_time_s, -s.max_drift_mps, s.max_drift_mps))
-            bank_limit = math.radians(s.decrab_max_bank_deg if phase in ("flare", "disengaged") else s.max_bank_deg)
-            roll_ref = float(np.clip(-math.atan((vy_ref - vy) / (s.drift_time_s * G_MPS2)), -bank_limit, bank_limit))
-            if phase in ("flare", "disengaged"):
-                rudder = -s.heading_p * yaw - s.yaw_rate_d * r
+            bank_limit = math.radians(s.decrab_max_bank_deg if self._decrab else s.max_bank_deg)
+            roll_ref = -math.atan((vy_ref - vy) / (s.drift_time_s * G_MPS2))
+            if self._decrab:
+                roll_ref -= s.decrab_bank_per_crab * self._crab0 * self._done
+            roll_ref = float(np.clip(roll_ref, -bank_limit, bank_limit))
+            if self._decrab:
+                rudder = -s.heading_p * (yaw - self._crab0 * (1.0 - self._done)) - s.yaw_rate_d * r
             else:
                 r_turn = -G_MPS2 * math.tan(roll if roll is not None else 0.0) / self._speed_mps
                 rudder = -s.yaw_rate_d * (r - r_turn)

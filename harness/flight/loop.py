@@ -370,9 +370,12 @@ class Loop:
             return NEUTRAL, {}
         d, b = view.detection, view.lateral
         if self.c.lateral_vision is not None:
-            seen = None if b is None else {"roll": Interval(b.roll_lo_rad, b.roll_hi_rad),
-                                           "yaw": Interval(b.yaw_lo_rad, b.yaw_hi_rad),
-                                           "offset": Interval(b.offset_lo_m, b.offset_hi_m)}
+            seen = {} if b is None else {"roll": Interval(b.roll_lo_rad, b.roll_hi_rad),
+                                         "yaw": Interval(b.yaw_lo_rad, b.yaw_hi_rad),
+                                         "offset": Interval(b.offset_lo_m, b.offset_hi_m)}
+            if view.height is not None:     # the flare's height bound: when to decrab
+                seen["h"] = Interval(view.height.h_lo, view.height.h_hi)
+            seen = seen or None
         else:
             seen = None if isinstance(d, NotSeen) or d is None else {"roll": Interval(d.roll_lo, d.roll_hi)}
         command = lat.step(LateralObservation(t=view.t, k=view.k, phase=view.phase.value,

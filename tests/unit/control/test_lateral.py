@@ -84,9 +84,11 @@ def _ctx(lever_m=1.9, speed_mps=36.0, tau=0.02):
                            start=SimpleNamespace(airspeed_mps=speed_mps))
 
 
-def _obs(k, y_m, yaw_rad, roll_rad, phase="mpc", half=0.01):
+def _obs(k, y_m, yaw_rad, roll_rad, phase="mpc", half=0.01, h_m=None):
     iv = {"roll": Interval(roll_rad - half, roll_rad + half), "yaw": Interval(yaw_rad - half, yaw_rad + half),
           "offset": Interval(y_m - 10 * half, y_m + 10 * half)}
+    if h_m is not None:
+        iv["h"] = Interval(h_m - 0.1, h_m + 0.1)
     return LateralObservation(t=0.02 * k, k=k, phase=phase, frame_period_s=0.02, intervals=iv)
 
 
@@ -119,14 +121,17 @@ def test_the_vision_controller_returns_to_the_centre_line_and_crabs_into_the_win
 
 
 def test_the_vision_controller_signs():
-    """Left of the centre line it banks right (positive aileron first); in the flare the rudder
-    turns a nose that points left back to the right (negative rudder)."""
+    """Left of the centre line it banks right (positive aileron first); below the decrab height the
+    rudder turns a nose that points left back to the right (negative rudder), above it the
+    rudder only damps the yaw rate (a held crab)."""
     c = VisionLateral()
     c.reset(_ctx())
     cmds = [c.step(_obs(k, 10.0, 0.0, 0.0)) for k in range(5)]
     assert cmds[-1].aileron_norm > 0
     c.reset(_ctx())
-    cmd = [c.step(_obs(k, 0.0, math.radians(5), 0.0, phase="flare")) for k in range(5)][-1]
+    cmd = [c.step(_obs(k, 0.0, math.radians(5), 0.0, phase="flare", h_m=10.0)) for k in range(5)][-1]
+    assert cmd.rudder_norm == pytest.approx(0.0, abs=1e-9)
+    cmd = [c.step(_obs(k, 0.0, math.radians(5), 0.0, phase="flare", h_m=2.0)) for k in range(5, 10)][-1]
     assert cmd.rudder_norm < 0
 
 
