@@ -70,6 +70,50 @@ class HeightInterval:
     theta_level: float | None = None
 
 
+@dataclass(frozen=True)
+class SideLines:
+    """The side edges' line bounds from one image (:meth:`HeightBound.side_lines`).
+
+    Pixel coordinates (``u`` column, ``v`` row); slopes ``q = du/dv`` [px/px]. Under the
+    bound's premises every box holds the true value.
+
+    Attributes
+    ----------
+    rows : int
+        side-edge rows read.
+    t : ndarray
+        those rows [px].
+    xl_lo, xl_hi, xr_lo, xr_hi : ndarray
+        the left / right side line's column at each row [px].
+    w_lo, w_hi : ndarray
+        the width between them along each row [px].
+    ql, qr, qw : (float, float)
+        slope boxes of the left and right side lines and of the width line.
+    v0 : (float, float)
+        the vanishing row (the width line's zero) [px].
+    u0 : (float, float)
+        the vanishing column (both side lines at rows ``v0``) [px].
+    xv, yv : (float, float)
+        the vanishing point in the normalized image, ``((u - c_x) / f_x, (v - c_y) / f_y)``.
+    """
+
+    rows: int
+    t: np.ndarray
+    xl_lo: np.ndarray
+    xl_hi: np.ndarray
+    xr_lo: np.ndarray
+    xr_hi: np.ndarray
+    w_lo: np.ndarray
+    w_hi: np.ndarray
+    ql: tuple
+    qr: tuple
+    qw: tuple
+    v0: tuple
+    u0: tuple
+    xv: tuple
+    yv: tuple
+
+
 class HeightBound:
     """The flare's height and pitch bound (module docstring).
 
@@ -106,6 +150,40 @@ class HeightBound:
 
     def bound(self, image) -> HeightInterval | None:
         """The bounds from ``image``, or None where too few clean side-edge rows are seen."""
+        s = self.side_lines(image)
+        if s is None:
+            return None
+        t, w_lo, w_hi, ql, qr, qw, v0, xv, yv = s.t, s.w_lo, s.w_hi, s.ql, s.qr, s.qw, s.v0, s.xv, s.yv
+        level = self._level(t, w_lo, w_hi, qw, v0, xv, yv)
+        # the same with the roll anywhere in [-max_roll, max_roll]
+        sr, cr = math.sin(self.max_roll), math.cos(self.max_roll)
+        xv_abs, yv_abs = max(abs(xv[0]), abs(xv[1])), max(abs(yv[0]), abs(yv[1]))
+        # theta = atan(sin(roll) x_v + cos(roll) y_v), interval arithmetic
+        g_lo = -sr * xv_abs + min(cr * yv[0], yv[0])
+        g_hi = sr * xv_abs + max(cr * yv[1], yv[1])
+        th_lo, th_hi = math.atan(g_lo), math.atan(g_hi)
+        # |tan psi| = |x'_v| cos(theta) <= |cos(roll) x_v - sin(roll) y_v|
+        h0 = self._rows_and_slope(t, w_lo, w_hi, qw, v0, th_lo, th_hi, xv_abs + sr * yv_abs)
+        if not (h0[0] <= h0[1]) or not math.isfinite(h0[0]):
+            return None
+        k_px = self.fy / self.fx
+        f_lo, f_hi = roll_factor_range((ql[0] * k_px, ql[1] * k_px), (qr[0] * k_px, qr[1] * k_px),
+                                       -math.tan(self.max_roll), math.tan(self.max_roll))
+        lo = h0[0] * f_lo if f_lo > 0.0 else 0.0
+        hi = h0[1] * f_hi
+        lo, hi = lo * (1 - 1e-9), hi * (1 + 1e-9)
+        th_lo, th_hi = th_lo - 1e-12, th_hi + 1e-12
+        h_level, th_level = level if level is not None else (None, None)
+        return HeightInterval(lo, hi, th_lo, th_hi, s.rows, h_level, th_level)
+
+    def side_lines(self, image) -> SideLines | None:
+        """The side edges' line bounds read from ``image`` (module docstring), or None
+        where too few clean side-edge rows are seen or the lines give no vanishing point.
+
+        The rows, margins and checks :meth:`bound` uses; every box holds the true value
+        under the bound's premises (side edges read row by row with OpenCV's fill rule,
+        ``|roll| <= max_roll_deg`` for the far- and near-end rows skipped).
+        """
         H, W, e = self.H, self.W, self.e
         d = self._detector
         if image.shape != (H, W):
@@ -181,27 +259,8 @@ class HeightBound:
             return None
         xv = ((u_lo - self.cx) / self.fx, (u_hi - self.cx) / self.fx)
         yv = ((v0[0] - self.cy) / self.fy, (v0[1] - self.cy) / self.fy)
-        level = self._level(t, w_lo, w_hi, qw, v0, xv, yv)
-        # the same with the roll anywhere in [-max_roll, max_roll]
-        sr, cr = math.sin(self.max_roll), math.cos(self.max_roll)
-        xv_abs, yv_abs = max(abs(xv[0]), abs(xv[1])), max(abs(yv[0]), abs(yv[1]))
-        # theta = atan(sin(roll) x_v + cos(roll) y_v), interval arithmetic
-        g_lo = -sr * xv_abs + min(cr * yv[0], yv[0])
-        g_hi = sr * xv_abs + max(cr * yv[1], yv[1])
-        th_lo, th_hi = math.atan(g_lo), math.atan(g_hi)
-        # |tan psi| = |x'_v| cos(theta) <= |cos(roll) x_v - sin(roll) y_v|
-        h0 = self._rows_and_slope(t, w_lo, w_hi, qw, v0, th_lo, th_hi, xv_abs + sr * yv_abs)
-        if not (h0[0] <= h0[1]) or not math.isfinite(h0[0]):
-            return None
-        k_px = self.fy / self.fx
-        f_lo, f_hi = roll_factor_range((ql[0] * k_px, ql[1] * k_px), (qr[0] * k_px, qr[1] * k_px),
-                                       -math.tan(self.max_roll), math.tan(self.max_roll))
-        lo = h0[0] * f_lo if f_lo > 0.0 else 0.0
-        hi = h0[1] * f_hi
-        lo, hi = lo * (1 - 1e-9), hi * (1 + 1e-9)
-        th_lo, th_hi = th_lo - 1e-12, th_hi + 1e-12
-        h_level, th_level = level if level is not None else (None, None)
-        return HeightInterval(lo, hi, th_lo, th_hi, len(rows), h_level, th_level)
+        return SideLines(len(rows), t, xl_lo, xl_hi, xr_lo, xr_hi, w_lo, w_hi, tuple(ql), tuple(qr), tuple(qw),
+                         tuple(v0), (u_lo, u_hi), xv, yv)
 
     def _rows_and_slope(self, t, w_lo, w_hi, qw, v0, th_lo, th_hi, tpsi):
         """Bound on ``W cos(theta) / (dp cos(psi))`` from every row and the width line's slope.

@@ -1,0 +1,149 @@
+"""Do the flare's side-line heading and offset bounds hold the truth, and how wide are they?
+
+Samples flare and roll-out poses (camera height 0.5-15 m, ``x`` from -150 m to +600 m past
+the runway's beginning, lateral offset within one runway width, yaw within 10 deg, roll
+within the bound's hypothesis, pitch -5..+12 deg, resolutions 160x120 to 1920x1440, runway
+widths 15-60 m, the default camera's 32 deg horizontal field of view with the vertical one
+from the aspect ratio), renders each with the shipped camera, runs
+:class:`~harness.vision.lateral_flare.SideLineLateralBound` and counts the frames whose true
+yaw or offset lies outside its interval, with the median widths by height and ``|roll|`` bin
+and the reasons the bound was None.
+
+``python scripts/lateral_flare_soundness.py --poses 6000 --out results/vision/lateral-flare-soundness.json``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+
+import numpy as np
+
+from harness.config import Pose, RunwayConfig
+from harness.vision.camera import Camera, CameraConfig
+from harness.vision.lateral_flare import SideLineLateralBound
+
+RESOLUTIONS = ((160, 120), (320, 240), (640, 480), (1024, 768), (1280, 960), (1920, 1440))
+#: camera height bins [m] and |roll| bins [deg]
+HEIGHT_BINS = ((0.0, 2.0), (2.0, 5.0), (5.0, 15.0))
+ROLL_BINS = ((0.0, 1.0), (1.0, 3.0), (3.0, 5.0))
+
+
+def vfov_deg(hfov_deg, w, h):
+    """Vertical field of view [deg] of square pixels for a horizontal one over ``w`` x ``h``."""
+    return math.degrees(2 * math.atan(math.tan(math.radians(hfov_deg) / 2) * h / w))
+
+
+def sample_flare_poses(n, seed, max_roll_deg=5.0, resolutions=RESOLUTIONS):
+    """``n`` tuples ``((width_px, height_px, runway_width_m), Pose)`` of the flare and roll-out."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        w, h = resolutions[rng.integers(len(resolutions))]
+        rw = float(np.round(rng.uniform(15, 60), 1))
+        pose = Pose(x_m=rng.uniform(-150.0, 600.0), y_m=rng.uniform(-1.0, 1.0) * rw, z_m=rng.uniform(0.5, 15.0),
+                    roll_rad=math.radians(rng.uniform(-max_roll_deg, max_roll_deg)),
+                    pitch_rad=math.radians(rng.uniform(-5.0, 12.0)), yaw_rad=math.radians(rng.uniform(-10.0, 10.0)))
+        out.append(((w, h, rw), pose))
+    return out
+
+
+class Setups:
+    """Camera and bound per ``(width_px, height_px, runway_width_m)``, built once."""
+
+    def __init__(self, max_roll_deg=5.0):
+        self.max_roll_deg = max_roll_deg
+        self._cache = {}
+
+    def __call__(self, key):
+        if key not in self._cache:
+            w, h, rw = key
+            cc = CameraConfig(width_px=w, height_px=h, hfov_deg=32.0, vfov_deg=vfov_deg(32.0, w, h))
+            rc = RunwayConfig(width_m=rw)
+            self._cache[key] = (Camera(cc, rc), SideLineLateralBound(cc, rc, max_roll_deg=self.max_roll_deg))
+        return self._cache[key]
+
+
+def evaluate(samples, max_roll_deg=5.0):
+    """Per sample a dict: the key, the pose, the bound (or None) and the reason it is None."""
+    setups = Setups(max_roll_deg)
+    rows = []
+    for key, pose in samples:
+        cam, lb = setups(key)
+        b = lb.bound(cam.render(pose))
+        rows.append({"key": key, "pose": pose, "bound": b, "reason": lb.last_reason})
+    return rows
+
+
+def violations(rows):
+    """The rows whose true yaw or offset lies outside the bound's interval."""
+    bad = []
+    for r in rows:
+        b, p = r["bound"], r["pose"]
+        if b is None:
+            continue
+        if not (b.yaw_lo_rad <= p.yaw_rad <= b.yaw_hi_rad) or not (b.offset_lo_m <= p.y_m <= b.offset_hi_m):
+            bad.append(r)
+    return bad
+
+
+def _median(x):
+    return float(np.median(x)) if len(x) else None
+
+
+def _widths(rows):
+    bounded = [r for r in rows if r["bound"] is not None]
+    yaw = [math.degrees(r["bound"].yaw_hi_rad - r["bound"].yaw_lo_rad) for r in bounded]
+    finite = [r for r in bounded if math.isfinite(r["bound"].offset_hi_m - r["bound"].offset_lo_m)]
+    off = [r["bound"].offset_hi_m - r["bound"].offset_lo_m for r in finite]
+    off_w = [(r["bound"].offset_hi_m - r["bound"].offset_lo_m) / r["key"][2] for r in finite]
+    return {"frames": len(rows), "bounded": len(bounded), "offset_finite": len(finite),
+            "median_yaw_width_deg": _median(yaw), "median_offset_width_m": _median(off),
+            "median_offset_width_runway_widths": _median(off_w)}
+
+
+def summarize(rows, max_roll_deg):
+    bad = violations(rows)
+    reasons: dict[str, int] = {}
+    for r in rows:
+        if r["bound"] is None:
+            reasons[r["reason"]] = reasons.get(r["reason"], 0) + 1
+    by_h = {f"{lo:g}-{hi:g} m": _widths([r for r in rows if lo <= r["pose"].z_m < hi]) for lo, hi in HEIGHT_BINS}
+    by_roll = {f"{lo:g}-{hi:g} deg": _widths([r for r in rows if lo <= abs(math.degrees(r["pose"].roll_rad)) <= hi])
+               for lo, hi in ROLL_BINS}
+    by_res = {f"{w}x{h}": _widths([r for r in rows if r["key"][:2] == (w, h)]) for w, h in RESOLUTIONS}
+    by_h_640 = {f"{lo:g}-{hi:g} m": _widths([r for r in rows if lo <= r["pose"].z_m < hi and r["key"][:2] == (640, 480)])
+                for lo, hi in HEIGHT_BINS}
+    return {"max_roll_deg": max_roll_deg, "poses": len(rows), "violations": len(bad),
+            "violation_examples": [{"key": list(r["key"]), "pose": vars(r["pose"]), "bound": vars(r["bound"])}
+                                   for r in bad[:10]],
+            "all": _widths(rows), "none_reasons": reasons, "by_height": by_h, "by_abs_roll": by_roll,
+            "by_resolution": by_res, "by_height_640x480": by_h_640}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--poses", type=int, default=6000)
+    ap.add_argument("--seed", type=int, default=20250601)
+    ap.add_argument("--max-roll-deg", type=float, default=5.0)
+    ap.add_argument("--out", default=None, help="write the summary as JSON here")
+    args = ap.parse_args(argv)
+    t0 = time.time()
+    rows = evaluate(sample_flare_poses(args.poses, args.seed, args.max_roll_deg), args.max_roll_deg)
+    out = summarize(rows, args.max_roll_deg)
+    out["command"] = ("python scripts/lateral_flare_soundness.py --poses {} --seed {} --max-roll-deg {:g}{}"
+                      .format(args.poses, args.seed, args.max_roll_deg, f" --out {args.out}" if args.out else ""))
+    out["seconds"] = round(time.time() - t0, 1)
+    text = json.dumps(out, indent=2, default=float)
+    if args.out:
+        with open(args.out, "w") as fh:
+            fh.write(text + "\n")
+    print(text)
+    return 1 if out["violations"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
