@@ -24,6 +24,7 @@ import numpy as np
 
 from harness.config import Pose, RunwayConfig
 from harness.vision.camera import Camera, CameraConfig
+from harness.vision.detector import MIN_ROWS
 from harness.vision.lateral_flare import SideLineLateralBound
 
 RESOLUTIONS = ((160, 120), (320, 240), (640, 480), (1024, 768), (1280, 960), (1920, 1440))
@@ -67,14 +68,32 @@ class Setups:
         return self._cache[key]
 
 
+def _why_no_side_lines(image, background):
+    """A coarse reason the side edges were not read: nothing in view, too few rows with both
+    side edges inside the image, or the reader's own checks (straightness, vanishing point,
+    occluder checks, the far and near rows skipped)."""
+    mask = image != background
+    if not mask.any():
+        return "no side lines: runway not in view"
+    rows = mask.any(axis=1)
+    inside = rows & ~mask[:, 0] & ~mask[:, -1]
+    if inside.sum() < 2 * MIN_ROWS:
+        return "no side lines: fewer than 8 rows with both side edges inside the image"
+    return "no side lines: the reader's checks (straightness, vanishing point, end rows)"
+
+
 def evaluate(samples, max_roll_deg=5.0):
     """Per sample a dict: the key, the pose, the bound (or None) and the reason it is None."""
     setups = Setups(max_roll_deg)
     rows = []
     for key, pose in samples:
         cam, lb = setups(key)
-        b = lb.bound(cam.render(pose))
-        rows.append({"key": key, "pose": pose, "bound": b, "reason": lb.last_reason})
+        img = cam.render(pose)
+        b = lb.bound(img)
+        reason = lb.last_reason
+        if b is None and reason == "no side lines":
+            reason = _why_no_side_lines(img, cam.runway.background_level)
+        rows.append({"key": key, "pose": pose, "bound": b, "reason": reason})
     return rows
 
 
@@ -111,6 +130,13 @@ def summarize(rows, max_roll_deg):
     for r in rows:
         if r["bound"] is None:
             reasons[r["reason"]] = reasons.get(r["reason"], 0) + 1
+    none_by_h = {}
+    for lo, hi in HEIGHT_BINS:
+        c: dict[str, int] = {}
+        for r in rows:
+            if r["bound"] is None and lo <= r["pose"].z_m < hi:
+                c[r["reason"]] = c.get(r["reason"], 0) + 1
+        none_by_h[f"{lo:g}-{hi:g} m"] = c
     by_h = {f"{lo:g}-{hi:g} m": _widths([r for r in rows if lo <= r["pose"].z_m < hi]) for lo, hi in HEIGHT_BINS}
     by_roll = {f"{lo:g}-{hi:g} deg": _widths([r for r in rows if lo <= abs(math.degrees(r["pose"].roll_rad)) <= hi])
                for lo, hi in ROLL_BINS}
@@ -120,7 +146,7 @@ def summarize(rows, max_roll_deg):
     return {"max_roll_deg": max_roll_deg, "poses": len(rows), "violations": len(bad),
             "violation_examples": [{"key": list(r["key"]), "pose": vars(r["pose"]), "bound": vars(r["bound"])}
                                    for r in bad[:10]],
-            "all": _widths(rows), "none_reasons": reasons, "by_height": by_h, "by_abs_roll": by_roll,
+            "all": _widths(rows), "none_reasons": reasons, "none_reasons_by_height": none_by_h, "by_height": by_h, "by_abs_roll": by_roll,
             "by_resolution": by_res, "by_height_640x480": by_h_640}
 
 

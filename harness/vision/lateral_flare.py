@@ -27,7 +27,9 @@ lines alone cannot tell the roll: the bounds are the union over every roll in
 this costs is not pixel error and does not shrink with resolution: at height ``Z`` on the
 centre line the offset moves by ``dY/dr = -W / sin(2 a)``, ``tan a = W cos(theta) / (2 Z
 cos(psi))``, about ``Z`` per radian high up, ``W^2 / (4 Z)`` near the ground; the heading by
-about ``tan(theta)`` per radian of roll.
+about ``tan(theta)`` per radian of roll. Measured (``results/vision/lateral-flare-soundness.json``,
+8,000 poses, roll within 5 deg): median widths 0.94 deg (heading) and 4.7 m, 0.17 runway
+widths (offset) over the frames bounded; 0.25 widths at 2-5 m, 0.17 at 5-15 m.
 
 What the image does check: a roll for which a side line's de-rolled direction would point at
 or above the horizon (below, *Feasible rolls*) is impossible; such rolls are dropped, and a
