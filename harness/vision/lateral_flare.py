@@ -111,8 +111,8 @@ a near edge, or a far edge cut by the image border, read as a side edge). A fram
    the run's end there would lie inside the polygon, off the side line by the two lines'
    divergence from the near corner; this check bounds how far a cut can reach into the rows
    read by the lines' own boxes, but does not exclude a cut smaller than them: checked, not
-   proven (zero violations in the study with it; six in 7,000 frames without checks 1-3, all
-   with the runway's bottom in view).
+   proven (zero violations in the study with it; six in 7,000 frames, roll within 5 or 10 deg,
+   without checks 1-3, all with the runway's bottom in view).
 
 Hypotheses
 ----------

@@ -9,7 +9,7 @@ view with the vertical one from the aspect ratio. Every bound returned must hold
 heading and offset, and the rolls it reports the true roll (zero violations). Widths: the
 median over the frames bounded at 640x480 (5,000 poses, seed 20250611: 2,301 bounded, 401 of them
 at 640x480) measured 0.82 deg (heading) and 4.75 m, 0.167 runway widths (offset): the roll
-hypothesis, not the pixels, sets them (module docstring); the tolerances below are 20-35 % above.
+hypothesis, not the pixels, sets them (module docstring); the tolerances below are about 20 % above.
 
 Cross-check: with the side lines' exact projections as inputs (zero-width boxes) and the roll
 fixed at the truth, the heading and offset formulas return the pose to 1e-9, over roll +-10 deg,
