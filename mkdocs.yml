@@ -21,6 +21,7 @@ nav:
   - The paper's experiments: results.md
   - Where it departs from the paper: paper-mode.md
   - Landing: landing.md
+  - Both axes: lateral.md
   - Faults, bad input and security: faults.md
   - Per-frame cost: performance.md
   - Architecture: architecture.md

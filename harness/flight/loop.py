@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from harness.config import PlantState
 from harness.flight.supervisor import Supervisor
 from harness.interfaces import Phase
+from harness.vision.lateral_flare import FlareLateralInterval
 from harness.interfaces import (NEUTRAL, Command, Estimate, Interval, LateralObservation, NotSeen, Observation,
                                 RunContext, Why, member)
 
@@ -40,8 +41,10 @@ class Components:
     height: object = None
     #: the lateral axis's component (None: aileron and rudder held neutral)
     lateral: object = None
-    #: the image's lateral bounds (harness.vision.lateral) when the lateral component reads them
+    #: the image's lateral bounds (harness.vision.lateral) when the lateral component reads them,
+    #: and from the side edges alone (harness.vision.lateral_flare) when those give none
     lateral_vision: object = None
+    lateral_side_lines: object = None
 
 
 @dataclass
@@ -264,6 +267,9 @@ class Loop:
         height = c.height.bound(image) if c.height is not None and taken_k == k else None
         lateral = (c.lateral_vision.bound(detection) if c.lateral_vision is not None
                    and not isinstance(detection, NotSeen) else None)
+        if lateral is None and c.lateral_side_lines is not None and taken_k == k:
+            # the runway's beginning out of the image (the flare, the roll-out): the side edges
+            lateral = c.lateral_side_lines.bound(image)
         c3 = time.perf_counter()
         if self._k0 is None and outputs is not None:
             self._k0 = k
@@ -370,9 +376,11 @@ class Loop:
             return NEUTRAL, {}
         d, b = view.detection, view.lateral
         if self.c.lateral_vision is not None:
-            seen = {} if b is None else {"roll": Interval(b.roll_lo_rad, b.roll_hi_rad),
-                                         "yaw": Interval(b.yaw_lo_rad, b.yaw_hi_rad),
+            seen = {} if b is None else {"yaw": Interval(b.yaw_lo_rad, b.yaw_hi_rad),
                                          "offset": Interval(b.offset_lo_m, b.offset_hi_m)}
+            if b is not None and not isinstance(b, FlareLateralInterval):
+                # (the side edges alone do not tell the bank: theirs is the hypothesis they hold under)
+                seen["roll"] = Interval(b.roll_lo_rad, b.roll_hi_rad)
             if view.height is not None:     # the flare's height bound: when to decrab
                 seen["h"] = Interval(view.height.h_lo, view.height.h_hi)
             seen = seen or None

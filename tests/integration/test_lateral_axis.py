@@ -154,8 +154,8 @@ def test_the_linear_plant_has_no_lateral_axis():
 
 def test_the_vision_lateral_flies_on_the_image_s_bounds_only():
     """smoke from 8 m left of the centre line with ``lateral.kind: vision``: the image's bank,
-    heading and offset bounds hold the truth in every frame they exist, the controller's
-    offset estimate stays within 1 m of the truth while measured, and the aircraft is closer
+    heading and offset bounds (the detector's, then the side edges') hold the truth in every
+    frame they exist, the controller's offset estimate stays near the truth, and the aircraft is closer
     to the centre line at the end; a true-state-hold run records no lateral columns."""
     import numpy as np
 
@@ -168,7 +168,10 @@ def test_the_vision_lateral_flies_on_the_image_s_bounds_only():
         assert bounded.sum() > 100, q
         assert ((lo[bounded] <= tr[bounded]) & (tr[bounded] <= hi[bounded])).all(), q
     seen = np.isfinite(ts["lat_y_lo"])
-    assert (abs(ts["lat_y_est_m"][seen] - ts["py_m"][seen]) < 1.0).all()
+    # the estimate (of the CG) stays within the bound's half width and 0.7 m of the truth (the
+    # flare's side-edge bounds are metres wide, the approach's decimetres)
+    half = 0.5 * (ts["lat_y_hi"] - ts["lat_y_lo"])[seen]
+    assert (abs(ts["lat_y_est_m"][seen] - ts["py_m"][seen]) <= half + 0.7).all()
     assert abs(ts["py_m"].iloc[-1]) < 6.0
     assert run.summary["lateral"] == "vision" and "touchdown_y_m" in run.summary
     plain = harness.run(harness.load_scenario("smoke", {"stop.max_time_s": 1.0}), figures=False)
