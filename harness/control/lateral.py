@@ -35,8 +35,8 @@ crosswind, the track held along the runway)::
     aileron  = clip(-(roll_p (roll - roll_ref) + roll_d p), -1, 1)
     rudder   = clip(-yaw_rate_d (r - r_turn), -1, 1),  r_turn = -g tan(roll) / V_start
 
-Just before touchdown, once the image's bound on the camera's height (``intervals["h"]``, the
-flare's) lies below ``decrab_height_m``, it decrabs: the rudder turns the nose to the runway
+Just before touchdown, once the centre of the image's bound on the camera's height
+(``intervals["h"]``, the flare's) is below ``decrab_height_m``, it decrabs: the rudder turns the nose to the runway
 axis (``rudder = -heading_p yaw - yaw_rate_d r``) and the bank, within
 ``decrab_max_bank_deg``, holds the drift (a wing low into the wind); on the ground the rudder
 (and the nose wheel it steers) keeps the centre line, ``yaw_ref = atan(-y_cg /
@@ -131,11 +131,15 @@ class VisionLateralSettings(Settings):
         "bank [deg] commanded into the wind per deg of the crab the decrab starts from (a wing low "
         "at once, before the drift shows; within decrab_max_bank_deg)"))
     decrab_height_m: float = setting(3.0, unit="m", lo=0, hi=30, doc=(
-        "the decrab starts when the image's bound on the camera's height (the flare's) lies below this; "
+        "the decrab starts when the centre of the image's bound on the camera's height (the flare's) is "
+        "below this; "
         "the heading aimed at falls from the crab to the runway axis by decrab_end_height_m"))
     decrab_end_height_m: float = setting(3.0, unit="m", lo=0, hi=30, doc=(
         "camera height [m] by which the nose is aimed along the runway axis (equal to decrab_height_m: "
         "kicked at once)"))
+    cross_control: float = setting(0.0, lo=0, hi=2, doc=(
+        "aileron added per unit of rudder in a decrab frame without a bank bound (the rudder's roll, "
+        "countered open loop: the side edges alone do not tell the bank)"))
     roll_p: float = setting(5.0, unit="1/rad", lo=0, hi=100, doc="aileron per rad of bank error")
     roll_d: float = setting(0.5, unit="s/rad", lo=0, hi=100, doc="aileron per rad/s of roll rate")
     heading_p: float = setting(20.0, unit="1/rad", lo=0, hi=100, doc="rudder per rad of heading error (decrab, ground)")
@@ -203,13 +207,13 @@ class VisionLateral:
             return 0.5 * (b[0] + b[1])
 
         roll_m, yaw_m, y_m = centre("roll"), centre("yaw"), centre("offset")
-        h = iv.get("h")
-        if h is not None and math.isfinite(h[1]) and h[1] < s.decrab_height_m:
+        h = centre("h")
+        if h is not None and h < s.decrab_height_m:
             if not self._decrab:
                 self._decrab = True
                 self._crab0 = self._yaw.x if self._yaw.x is not None else 0.0
             span = s.decrab_height_m - s.decrab_end_height_m
-            self._done = 1.0 if span <= 0 else min(max((s.decrab_height_m - h[1]) / span, self._done), 1.0)
+            self._done = 1.0 if span <= 0 else min(max((s.decrab_height_m - h) / span, self._done), 1.0)
         if yaw_m is None or y_m is None:
             self._counts["lateral_unmeasured"] += 1
         yaw, r = self._yaw.update(yaw_m)
@@ -236,12 +240,15 @@ class VisionLateral:
             else:
                 r_turn = -G_MPS2 * math.tan(roll if roll is not None else 0.0) / self._speed_mps
                 rudder = -s.yaw_rate_d * (r - r_turn)
+        rudder = float(np.clip(rudder, -1, 1))
+        aileron = self._aileron
         if roll_m is None:
             self._counts["lateral_roll_unmeasured"] += 1
+            if self._decrab:
+                aileron = float(np.clip(self._aileron + s.cross_control * rudder, -1, 1))
         elif roll is not None:
-            self._aileron = float(np.clip(-(s.roll_p * (roll - roll_ref) + s.roll_d * p), -1, 1))
-        rudder = float(np.clip(rudder, -1, 1))
+            aileron = self._aileron = float(np.clip(-(s.roll_p * (roll - roll_ref) + s.roll_d * p), -1, 1))
         self._log = {"lat_y_est_m": y, "lat_vy_est_mps": vy, "lat_yaw_est_rad": yaw,
                      "lat_roll_est_rad": roll if roll is not None else float("nan"),
-                     "lat_roll_ref_rad": roll_ref, "aileron_cmd": self._aileron, "rudder_cmd": rudder}
-        return LateralCommand(self._aileron, rudder)
+                     "lat_roll_ref_rad": roll_ref, "aileron_cmd": aileron, "rudder_cmd": rudder}
+        return LateralCommand(aileron, rudder)
