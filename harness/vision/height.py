@@ -41,6 +41,18 @@ it would show as an ``h`` or ``htheta`` violation). Near the ground the lines fl
 (``|p|`` large) and the roll's share of the width grows: measured median 6-9 % of the
 height over the flare's poses at 320-1280 px, 14 % at 2 m. ``h_level``,
 ``theta_level`` are the zero-roll bounds' centres, the point estimates the flare flies on.
+
+Measured roll. ``bound(image, roll=(lo, hi))`` takes a roll bound measured from the image
+(:class:`harness.vision.flare_roll.FlareRollBound`, from the marker bar's transverse edges)
+instead of the hypothesis: every formula above holds for any roll, and the roll enters only
+through ``sin r`` (increasing), ``cos r`` (largest at 0), ``tan r`` (the factor's range,
+:func:`roll_factor_range`) over ``[lo, hi]``, by interval arithmetic. The far- and near-end
+rows skipped then allow those edges an image tilt of ``|roll| + END_TILT_EXTRA_RAD``
+(5 deg): a transverse line's tilt is the roll plus the yaw's share
+``atan(d / (|x'_T| - |x'|))``, ``d`` its depression below the horizon, ``|x'_T| =
+1 / (|tan psi| cos theta)`` the transverse vanishing point's distance; the far end 850 m or
+more ahead, 15 m up or lower, ``|yaw| <= 15 deg``, ``hfov <= 50 deg``: below 0.3 deg (a
+premise of the reading, not checked). The zero-roll point estimates are unchanged.
 """
 
 from __future__ import annotations
@@ -52,6 +64,13 @@ import numpy as np
 
 from harness.vision.detector import (MIN_ROWS, Detector, _line_values, side_line_bounds, side_slopes_and_border,
                                      vanishing_row_bounds)
+from harness.vision.measurement import _mul
+
+#: with a measured roll, the far- and near-end rows skipped allow those edges an image tilt
+#: of the roll's plus this much (the yaw's share, module docstring) [rad]
+END_TILT_EXTRA_RAD = math.radians(5.0)
+#: a measured roll interval reaching beyond this gives no bound [rad]
+MAX_MEASURED_ROLL_RAD = math.radians(40.0)
 
 
 @dataclass(frozen=True)
@@ -148,8 +167,21 @@ class HeightBound:
         #: far-end / near-edge tilt bound |dv/du| for the rows skipped at either end
         self.far_slope = math.tan(self.max_roll)
 
-    def bound(self, image) -> HeightInterval | None:
-        """The bounds from ``image``, or None where too few clean side-edge rows are seen."""
+    def bound(self, image, roll=None) -> HeightInterval | None:
+        """The bounds from ``image``, or None where too few clean side-edge rows are seen.
+
+        Parameters
+        ----------
+        image : ndarray
+            the camera image.
+        roll : (float, float) or None
+            a bound ``(lo, hi)`` [rad] on the roll measured elsewhere (e.g.
+            :class:`harness.vision.flare_roll.FlareRollBound`), used instead of the hypothesis
+            ``|roll| <= max_roll_deg`` (module docstring, *Measured roll*). None (default): the
+            hypothesis, with outputs unchanged.
+        """
+        if roll is not None:
+            return self._bound_with_roll(image, roll)
         s = self.side_lines(image)
         if s is None:
             return None
@@ -176,13 +208,14 @@ class HeightBound:
         h_level, th_level = level if level is not None else (None, None)
         return HeightInterval(lo, hi, th_lo, th_hi, s.rows, h_level, th_level)
 
-    def side_lines(self, image) -> SideLines | None:
+    def side_lines(self, image, far_slope: float | None = None) -> SideLines | None:
         """The side edges' line bounds read from ``image`` (module docstring), or None
         where too few clean side-edge rows are seen or the lines give no vanishing point.
 
         The rows, margins and checks :meth:`bound` uses; every box holds the true value
         under the bound's premises (side edges read row by row with OpenCV's fill rule,
-        ``|roll| <= max_roll_deg`` for the far- and near-end rows skipped).
+        the far- and near-end rows skipped assuming those edges' image tilt ``|dv/du|`` is
+        at most ``far_slope``, by default :attr:`far_slope`, ``tan(max_roll_deg)``).
         """
         H, W, e = self.H, self.W, self.e
         d = self._detector
@@ -207,14 +240,14 @@ class HeightBound:
         width_obs = np.where(row_any, R - L + 1, 0)
         # the far end (world-horizontal, tilted by roll) occupies the top rows: the
         # smallest f with f >= s (w(v_top + f) + 2) + 3, s = tan(max_roll)
-        s_far = self.far_slope
+        s_far = self.far_slope if far_slope is None else float(far_slope)
         far = 3
         while v_top + far <= v_bot and far < s_far * (width_obs[v_top + far] + 2) + e + 3:
             far += 1
         top = max(v_top + far, 2)
         if v_bot < H - 1:
             # the runway beginning is in the image: skip the rows it may cross
-            bot = v_bot - int(math.ceil(self.far_slope * (width_obs.max() + 2) + e)) - 4
+            bot = v_bot - int(math.ceil(s_far * (width_obs.max() + 2) + e)) - 4
         else:
             bot = H - 3
         if bot - top + 1 < MIN_ROWS:
@@ -261,6 +294,40 @@ class HeightBound:
         yv = ((v0[0] - self.cy) / self.fy, (v0[1] - self.cy) / self.fy)
         return SideLines(len(rows), t, xl_lo, xl_hi, xr_lo, xr_hi, w_lo, w_hi, tuple(ql), tuple(qr), tuple(qw),
                          tuple(v0), (u_lo, u_hi), xv, yv)
+
+    def _bound_with_roll(self, image, roll) -> HeightInterval | None:
+        """:meth:`bound` with the roll in the measured interval ``roll`` [rad] (module
+        docstring, *Measured roll*)."""
+        r_lo, r_hi = float(roll[0]), float(roll[1])
+        if not (-MAX_MEASURED_ROLL_RAD <= r_lo <= r_hi <= MAX_MEASURED_ROLL_RAD):
+            return None
+        r_abs = max(abs(r_lo), abs(r_hi))
+        s = self.side_lines(image, far_slope=math.tan(r_abs + END_TILT_EXTRA_RAD))
+        if s is None:
+            return None
+        t, w_lo, w_hi, ql, qr, qw, v0, xv, yv = s.t, s.w_lo, s.w_hi, s.ql, s.qr, s.qw, s.v0, s.xv, s.yv
+        level = self._level(t, w_lo, w_hi, qw, v0, xv, yv)
+        # sin is increasing on [-pi/2, pi/2]; cos peaks at 0
+        sin_r = (math.sin(r_lo), math.sin(r_hi))
+        cos_r = (min(math.cos(r_lo), math.cos(r_hi)), 1.0 if r_lo <= 0.0 <= r_hi else max(math.cos(r_lo), math.cos(r_hi)))
+        sr_abs = max(abs(sin_r[0]), abs(sin_r[1]))
+        xv_abs, yv_abs = max(abs(xv[0]), abs(xv[1])), max(abs(yv[0]), abs(yv[1]))
+        # theta = atan(sin(roll) x_v + cos(roll) y_v), interval arithmetic
+        a, b = _mul(sin_r, xv), _mul(cos_r, yv)
+        th_lo, th_hi = math.atan(a[0] + b[0]), math.atan(a[1] + b[1])
+        # |tan psi| = |x'_v| cos(theta) <= |cos(roll) x_v - sin(roll) y_v| <= |x_v| + |sin(roll)| |y_v|
+        h0 = self._rows_and_slope(t, w_lo, w_hi, qw, v0, th_lo, th_hi, xv_abs + sr_abs * yv_abs)
+        if not (h0[0] <= h0[1]) or not math.isfinite(h0[0]):
+            return None
+        k_px = self.fy / self.fx
+        f_lo, f_hi = roll_factor_range((ql[0] * k_px, ql[1] * k_px), (qr[0] * k_px, qr[1] * k_px),
+                                       math.tan(r_lo), math.tan(r_hi))
+        lo = h0[0] * f_lo if f_lo > 0.0 else 0.0
+        hi = h0[1] * f_hi
+        lo, hi = lo * (1 - 1e-9), hi * (1 + 1e-9)
+        th_lo, th_hi = th_lo - 1e-12, th_hi + 1e-12
+        h_level, th_level = level if level is not None else (None, None)
+        return HeightInterval(lo, hi, th_lo, th_hi, s.rows, h_level, th_level)
 
     def _rows_and_slope(self, t, w_lo, w_hi, qw, v0, th_lo, th_hi, tpsi):
         """Bound on ``W cos(theta) / (dp cos(psi))`` from every row and the width line's slope.

@@ -116,7 +116,11 @@ a near edge, or a far edge cut by the image border, read as a side edge). A fram
 
 Hypotheses
 ----------
-* ``|roll| <= max_roll_deg`` (not checkable from the side lines beyond the feasible rolls above).
+* ``|roll| <= max_roll_deg`` (not checkable from the side lines beyond the feasible rolls above),
+  unless ``bound(image, roll=(lo, hi))`` is handed a roll bound measured from the image
+  (:class:`harness.vision.flare_roll.FlareRollBound`): every formula above holds for any roll,
+  so the pieces then cut ``[lo, hi]`` and the bounds need no roll hypothesis (the skipped end
+  rows allow the roll's tilt plus the yaw's share, :mod:`harness.vision.height`).
 * The camera looks forward along the runway: ``|yaw| < 45 deg``, ``|pitch| < 45 deg``
   (``|y'_V| <= 1`` checked; a camera looking back along the runway renders a similar image).
 * :meth:`~harness.vision.height.HeightBound.side_lines`' premises: flat runway, pinhole
@@ -138,7 +142,7 @@ import numpy as np
 from harness.config import RunwayConfig
 from harness.vision.camera import CameraConfig
 from harness.vision.detector import line_value, side_margins
-from harness.vision.height import HeightBound
+from harness.vision.height import END_TILT_EXTRA_RAD, MAX_MEASURED_ROLL_RAD, HeightBound
 from harness.vision.lateral import derolled, heading_range
 from harness.vision.measurement import _mul
 
@@ -261,11 +265,31 @@ class SideLineLateralBound:
         #: why the last call gave None (a short phrase), or None after a bound
         self.last_reason: str | None = None
 
-    def bound(self, image) -> FlareLateralInterval | None:
+    def bound(self, image, roll=None) -> FlareLateralInterval | None:
         """The bounds from ``image``, or None (reason in :attr:`last_reason`) where the side
         edges are not read, the rows are not shown to lie below the vanishing point, the
-        pitch check fails or no roll within the hypothesis fits the image."""
-        s = self.side.side_lines(image)
+        pitch check fails or no roll within the hypothesis fits the image.
+
+        Parameters
+        ----------
+        image : ndarray
+            the camera image.
+        roll : (float, float) or None
+            a roll bound ``(lo, hi)`` [rad] measured elsewhere
+            (:class:`harness.vision.flare_roll.FlareRollBound`), used instead of the
+            hypothesis ``|roll| <= max_roll_deg``: the pieces cut ``[lo, hi]``, and the side
+            lines' skipped end rows allow a tilt of ``|roll|`` plus
+            :data:`harness.vision.height.END_TILT_EXTRA_RAD`. None (default): the hypothesis,
+            outputs unchanged.
+        """
+        if roll is None:
+            s = self.side.side_lines(image)
+        else:
+            if not (-MAX_MEASURED_ROLL_RAD <= roll[0] <= roll[1] <= MAX_MEASURED_ROLL_RAD):
+                self.last_reason = "measured roll out of range"
+                return None
+            r_abs = max(abs(roll[0]), abs(roll[1]))
+            s = self.side.side_lines(image, far_slope=math.tan(r_abs + END_TILT_EXTRA_RAD))
         if s is None:
             self.last_reason = "no side lines"
             return None
@@ -273,7 +297,7 @@ class SideLineLateralBound:
         if why is not None:
             self.last_reason = why
             return None
-        return self.bound_lines(s)
+        return self.bound_lines(s, roll)
 
     def side_edges_unproven(self, image, s) -> str | None:
         """Why the rows read are not shown to be bounded by the side edges (module docstring,
@@ -314,8 +338,9 @@ class SideLineLateralBound:
                 return "bottom row off the side lines"
         return None
 
-    def bound_lines(self, s) -> FlareLateralInterval | None:
-        """The bounds from side-line boxes (:class:`~harness.vision.height.SideLines`)."""
+    def bound_lines(self, s, roll=None) -> FlareLateralInterval | None:
+        """The bounds from side-line boxes (:class:`~harness.vision.height.SideLines`), for
+        every roll within the hypothesis or, when given, within ``roll = (lo, hi)`` [rad]."""
         self.last_reason = None
         if not s.qw[0] > 0.0:
             # the rows may lie above the vanishing point: the directions are not shown
@@ -324,14 +349,21 @@ class SideLineLateralBound:
         k = self.fy / self.fx  # du/dv [px/px] -> dx/dy (normalized)
         a_l = (math.atan(s.ql[0] * k), math.atan(s.ql[1] * k))
         a_r = (math.atan(s.qr[0] * k), math.atan(s.qr[1] * k))
-        r_max, n = self.max_roll, self.roll_pieces if self.max_roll > 0.0 else 1
+        if roll is None:
+            r_max, n = self.max_roll, self.roll_pieces if self.max_roll > 0.0 else 1
+            r_lo, r_span = -r_max, 2.0 * r_max
+            r_hi = r_max
+        else:
+            r_lo, r_hi = float(roll[0]), float(roll[1])
+            r_span, n = r_hi - r_lo, self.roll_pieces if r_hi > r_lo else 1
         yaw = [math.inf, -math.inf]
         off = [math.inf, -math.inf]
         roll = [math.inf, -math.inf]
         for i in range(n):
             # piece ends computed so that consecutive pieces share their end exactly
-            r0 = -r_max + 2.0 * r_max * i / n if i else -r_max
-            r1 = -r_max + 2.0 * r_max * (i + 1) / n if i < n - 1 else r_max
+            # (with the hypothesis, -r_max + 2 r_max i / n as before)
+            r0 = r_lo + r_span * i / n if i else r_lo
+            r1 = r_lo + r_span * (i + 1) / n if i < n - 1 else r_hi
             piece = self._piece(s, a_l, a_r, (r0, r1))
             if piece is None:
                 continue
