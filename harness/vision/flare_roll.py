@@ -38,7 +38,7 @@ bound.
 Interval evaluation. ``V``'s box is the side lines' (:meth:`HeightBound.side_lines
 <harness.vision.height.HeightBound.side_lines>`); the edge's columns give row intervals
 that hold the true edge (below), so its slope box is the exact pairwise one
-(:func:`harness.detector._slope_bounds_sorted`) and ``y_m`` over a piece of ``V``'s column
+(:func:`harness.vision.detector._slope_bounds_sorted`) and ``y_m`` over a piece of ``V``'s column
 box is the line's enclosure there (:func:`harness.vision.detector.line_value`). Numerator
 and denominator are evaluated by interval arithmetic (sums, products, squares; every
 operation's range contains every value of its operands' boxes), the quotient with the

@@ -110,7 +110,6 @@ def test_tan_roll_range_holds_sampled_boxes():
 def test_edge_rows_within_the_margin():
     """On the columns the bound reads, the top/bottom marker pixel lies within MARGIN_PX + |sigma|/2
     of the exactly projected far/near edge (the pixel premise, checked on rendered frames)."""
-    rng = np.random.default_rng(13)
     seen, worst = 0, 0.0
     for key, pose in sample_poses(400, 14):
         w, h, rwm, hfov = key
