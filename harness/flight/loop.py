@@ -45,6 +45,9 @@ class Components:
     #: and from the side edges alone (harness.vision.lateral_flare) when those give none
     lateral_vision: object = None
     lateral_side_lines: object = None
+    #: the bank from the marker bar's edges, and the height and side-line bounds with it in place
+    #: of their roll hypotheses (harness.vision.flare_roll), for a lateral component that reads them
+    flare_bounds: object = None
 
 
 @dataclass
@@ -189,8 +192,9 @@ class View:
     flare_command: float | None
     #: when each stage ended (perf_counter)
     clock: tuple
-    #: the image's lateral bounds (None: not computed, or unbounded)
+    #: the image's lateral bounds (None: not computed, or unbounded), and the flare's bank bound
     lateral: object = None
+    flare_roll: object = None
 
     @property
     def asks_controller(self) -> bool:
@@ -267,9 +271,18 @@ class Loop:
         height = c.height.bound(image) if c.height is not None and taken_k == k else None
         lateral = (c.lateral_vision.bound(detection) if c.lateral_vision is not None
                    and not isinstance(detection, NotSeen) else None)
+        flare_roll = None
         if lateral is None and c.lateral_side_lines is not None and taken_k == k:
-            # the runway's beginning out of the image (the flare, the roll-out): the side edges
-            lateral = c.lateral_side_lines.bound(image)
+            # the runway's beginning out of the image (the flare, the roll-out): the side edges,
+            # with the bank the marker bar's edges give where they give one
+            measured = c.flare_bounds.bound(image) if c.flare_bounds is not None else None
+            if measured is not None and measured.roll is not None:
+                flare_roll = measured.roll
+                lateral = measured.lateral
+                if measured.height is not None and height is not None:
+                    height = measured.height
+            else:
+                lateral = c.lateral_side_lines.bound(image)
         c3 = time.perf_counter()
         if self._k0 is None and outputs is not None:
             self._k0 = k
@@ -305,7 +318,7 @@ class Loop:
                 phase = sup.start_flare(t, k, state)
         self._log = None
         return View(k, t, phase, state, image, taken_k, detection, meas, outputs, truth, truth_cg, height, est,
-                    obs, flare_command, (c0, c1, c2, c3, c4), lateral)
+                    obs, flare_command, (c0, c1, c2, c3, c4), lateral, flare_roll)
 
     def pilot(self, view: View) -> float | None:
         """The scenario's controller's command for ``view`` (None: hold), its log kept for the
@@ -379,8 +392,10 @@ class Loop:
             seen = {} if b is None else {"yaw": Interval(b.yaw_lo_rad, b.yaw_hi_rad),
                                          "offset": Interval(b.offset_lo_m, b.offset_hi_m)}
             if b is not None and not isinstance(b, FlareLateralInterval):
-                # (the side edges alone do not tell the bank: theirs is the hypothesis they hold under)
                 seen["roll"] = Interval(b.roll_lo_rad, b.roll_hi_rad)
+            elif view.flare_roll is not None:
+                # (the side edges alone do not tell the bank; the marker bar's edges do)
+                seen["roll"] = Interval(view.flare_roll.roll_lo_rad, view.flare_roll.roll_hi_rad)
             if view.height is not None:     # the flare's height bound: when to decrab
                 seen["h"] = Interval(view.height.h_lo, view.height.h_hi)
             seen = seen or None

@@ -34,6 +34,7 @@ from harness.vision.detector import ImageTolerance
 from harness.vision.faults import FaultInjector
 from harness.vision.height import HeightBound
 from harness.vision.lateral import LateralModel
+from harness.vision.flare_roll import FlareBounds
 from harness.vision.lateral_flare import SideLineLateralBound
 from harness.vision.measurement import MeasurementModel
 from harness.vision.reference_point import ReferencePoint
@@ -375,7 +376,9 @@ class Flight:
             lateral=lateral,
             lateral_vision=LateralModel(s.camera, s.runway) if member("lateral", lateral, "reads_vision") else None,
             lateral_side_lines=(SideLineLateralBound(s.camera, s.runway, tolerance=tolerance)
-                                if member("lateral", lateral, "reads_vision") else None))
+                                if member("lateral", lateral, "reads_vision") else None),
+            flare_bounds=(FlareBounds(s.camera, s.runway, tolerance=tolerance)
+                          if member("lateral", lateral, "reads_vision") else None))
         supervisor = Supervisor(s.stop, s.estimator.start_s, s.controller.engage_s, s.runway.length_m,
                                 flare=flare is not None, wait_for_runway=s.start.wait_for_runway,
                                 lateral_geometry=(s.runway.width_m, s.aircraft.main_gear_x_m,
