@@ -208,16 +208,21 @@ class FlareRollBound:
         widens every edge's pixel margin (as :class:`~harness.vision.height.HeightBound`).
     tolerance : ImageTolerance or None
         the detector's image policy, as :class:`~harness.vision.height.HeightBound`'s.
-    far_tilt_deg : float
-        the far end's image tilt the side lines' skipped far rows allow [deg] (premise).
+    far_tilts_deg : tuple of float
+        the far end's image tilts the side lines' skipped far rows allow, tried in turn [deg] (premise).
+    far_profile : bool
+        skip the far rows also from the lit region's column tops
+        (:func:`harness.vision.height.far_corner_row_bound`, the same tilt premise, checked
+        from the image); False reads the side lines as before it.
     """
 
     def __init__(self, camera, runway, extra_margin_px: float = 0.0, tolerance=None,
-                 far_tilts_deg: tuple = FAR_TILTS_DEG):
+                 far_tilts_deg: tuple = FAR_TILTS_DEG, far_profile: bool = True):
         #: the side-line reader and its side-edge checks (its roll hypothesis is not used)
         self.lateral = SideLineLateralBound(camera, runway, extra_margin_px=extra_margin_px, tolerance=tolerance)
         self.side: HeightBound = self.lateral.side
         self.far_tilts = tuple(math.radians(t) for t in far_tilts_deg)
+        self.far_profile = bool(far_profile)
         self.fx, self.fy, self.cx, self.cy = camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px
         self.runway_level = int(runway.runway_level)
         self.marker_level = int(runway.marker_level)
@@ -244,7 +249,7 @@ class FlareRollBound:
                 return None
         reason = "no side lines"
         for tilt in self.far_tilts:
-            s = hb.side_lines(image, far_slope=math.tan(tilt))
+            s = hb.side_lines(image, far_slope=math.tan(tilt), far_profile=self.far_profile)
             if s is None:
                 continue
             why = self.lateral.side_edges_unproven(image, s)
@@ -380,12 +385,14 @@ class FlareBounds:
 
     Parameters
     ----------
-    camera, runway, extra_margin_px, tolerance
-        as :class:`FlareRollBound`'s.
+    camera, runway, extra_margin_px, tolerance, far_profile
+        as :class:`FlareRollBound`'s (``far_profile`` also for the height and lateral bounds' side lines).
     """
 
-    def __init__(self, camera, runway, extra_margin_px: float = 0.0, tolerance=None):
-        self.roll = FlareRollBound(camera, runway, extra_margin_px=extra_margin_px, tolerance=tolerance)
+    def __init__(self, camera, runway, extra_margin_px: float = 0.0, tolerance=None, far_profile: bool = True):
+        self.far_profile = bool(far_profile)
+        self.roll = FlareRollBound(camera, runway, extra_margin_px=extra_margin_px, tolerance=tolerance,
+                                   far_profile=far_profile)
         self.height = HeightBound(camera, runway, extra_margin_px=extra_margin_px, tolerance=tolerance)
         self.lateral = SideLineLateralBound(camera, runway, extra_margin_px=extra_margin_px, tolerance=tolerance)
 
@@ -395,4 +402,6 @@ class FlareBounds:
         if r is None:
             return FlareBoundsResult(None, None, None)
         roll = (r.roll_lo_rad, r.roll_hi_rad)
-        return FlareBoundsResult(r, self.height.bound(image, roll=roll), self.lateral.bound(image, roll=roll))
+        fp = self.far_profile
+        return FlareBoundsResult(r, self.height.bound(image, roll=roll, far_profile=fp),
+                                 self.lateral.bound(image, roll=roll, far_profile=fp))

@@ -69,6 +69,11 @@ from harness.vision.measurement import _mul
 #: with a measured roll, the far- and near-end rows skipped allow those edges an image tilt
 #: of the roll's plus this much (the yaw's share, module docstring) [rad]
 END_TILT_EXTRA_RAD = math.radians(5.0)
+#: the far corner's bound from the column tops (:func:`far_corner_row_bound`): pixel margin
+#: besides the tilt's half and the extra margin [px], and rows skipped below that bound
+#: (the side edges' pixels beside the corner, as the tilt skip's 3 rows)
+FAR_CORNER_MARGIN_PX = 1.5
+FAR_CORNER_ROWS_BELOW = 3
 #: a measured roll interval reaching beyond this gives no bound [rad]
 MAX_MEASURED_ROLL_RAD = math.radians(40.0)
 
@@ -167,7 +172,7 @@ class HeightBound:
         #: far-end / near-edge tilt bound |dv/du| for the rows skipped at either end
         self.far_slope = math.tan(self.max_roll)
 
-    def bound(self, image, roll=None) -> HeightInterval | None:
+    def bound(self, image, roll=None, far_profile: bool = False) -> HeightInterval | None:
         """The bounds from ``image``, or None where too few clean side-edge rows are seen.
 
         Parameters
@@ -179,9 +184,12 @@ class HeightBound:
             :class:`harness.vision.flare_roll.FlareRollBound`), used instead of the hypothesis
             ``|roll| <= max_roll_deg`` (module docstring, *Measured roll*). None (default): the
             hypothesis, with outputs unchanged.
+        far_profile : bool
+            with ``roll``: the far rows skipped also from the column tops
+            (:meth:`side_lines`' option); ignored without ``roll``.
         """
         if roll is not None:
-            return self._bound_with_roll(image, roll)
+            return self._bound_with_roll(image, roll, far_profile)
         s = self.side_lines(image)
         if s is None:
             return None
@@ -208,7 +216,7 @@ class HeightBound:
         h_level, th_level = level if level is not None else (None, None)
         return HeightInterval(lo, hi, th_lo, th_hi, s.rows, h_level, th_level)
 
-    def side_lines(self, image, far_slope: float | None = None) -> SideLines | None:
+    def side_lines(self, image, far_slope: float | None = None, far_profile: bool = False) -> SideLines | None:
         """The side edges' line bounds read from ``image`` (module docstring), or None
         where too few clean side-edge rows are seen or the lines give no vanishing point.
 
@@ -216,6 +224,10 @@ class HeightBound:
         under the bound's premises (side edges read row by row with OpenCV's fill rule,
         the far- and near-end rows skipped assuming those edges' image tilt ``|dv/du|`` is
         at most ``far_slope``, by default :attr:`far_slope`, ``tan(max_roll_deg)``).
+
+        ``far_profile=True`` also bounds the far end's lower corner from the lit region's
+        column tops (:func:`far_corner_row_bound`, same tilt premise) and starts at the
+        higher of the two first rows allowed; False (default) reads exactly as before.
         """
         H, W, e = self.H, self.W, self.e
         d = self._detector
@@ -245,6 +257,11 @@ class HeightBound:
         while v_top + far <= v_bot and far < s_far * (width_obs[v_top + far] + 2) + e + 3:
             far += 1
         top = max(v_top + far, 2)
+        if far_profile:
+            corner = far_corner_row_bound(mask, v_top, s_far, e)
+            if corner is not None:
+                # rows below both far corners cross the side edges only (convex polygon)
+                top = min(top, max(int(math.floor(corner)) + 1 + int(math.ceil(e)) + FAR_CORNER_ROWS_BELOW, 2))
         if v_bot < H - 1:
             # the runway beginning is in the image: skip the rows it may cross
             bot = v_bot - int(math.ceil(s_far * (width_obs.max() + 2) + e)) - 4
@@ -295,14 +312,14 @@ class HeightBound:
         return SideLines(len(rows), t, xl_lo, xl_hi, xr_lo, xr_hi, w_lo, w_hi, tuple(ql), tuple(qr), tuple(qw),
                          tuple(v0), (u_lo, u_hi), xv, yv)
 
-    def _bound_with_roll(self, image, roll) -> HeightInterval | None:
+    def _bound_with_roll(self, image, roll, far_profile: bool = False) -> HeightInterval | None:
         """:meth:`bound` with the roll in the measured interval ``roll`` [rad] (module
         docstring, *Measured roll*)."""
         r_lo, r_hi = float(roll[0]), float(roll[1])
         if not (-MAX_MEASURED_ROLL_RAD <= r_lo <= r_hi <= MAX_MEASURED_ROLL_RAD):
             return None
         r_abs = max(abs(r_lo), abs(r_hi))
-        s = self.side_lines(image, far_slope=math.tan(r_abs + END_TILT_EXTRA_RAD))
+        s = self.side_lines(image, far_slope=math.tan(r_abs + END_TILT_EXTRA_RAD), far_profile=far_profile)
         if s is None:
             return None
         t, w_lo, w_hi, ql, qr, qw, v0, xv, yv = s.t, s.w_lo, s.w_hi, s.ql, s.qr, s.qw, s.v0, s.xv, s.yv
@@ -359,6 +376,62 @@ class HeightBound:
         if not (lo <= hi) or not math.isfinite(lo):
             return None
         return 0.5 * (lo + hi), 0.5 * (th_lo + th_hi)
+
+
+def far_corner_row_bound(mask, v_top: int, s: float, e: float = 0.0) -> float | None:
+    r"""Upper bound on the row of the far end's lower corner from the lit region's column
+    tops, or None where the image does not show one.
+
+    Parameters
+    ----------
+    mask : ndarray of bool
+        lit pixels (not background).
+    v_top : int
+        the first lit row.
+    s : float
+        the far end's image tilt bound ``|dv/du| <= s`` [px/px] (premise).
+    e : float
+        extra pixel margin.
+
+    Notes
+    -----
+    The lit region is the runway's image, a convex polygon; its upper boundary ``T(u)``
+    (the first row inside, per column) is a convex function of the column made of the
+    side edges and the far edge ``AB`` (``A`` the higher far corner, the minimum of ``T``;
+    ``B`` the lower one). Let ``u_t`` be a lit column of row ``v_top`` and ``B`` right of it.
+    On ``[u_t, u_B]``, ``T`` is on ``AB`` (slope ``sigma``, ``|sigma| <= s``) or, left of
+    ``u_A``, on a side edge descending to ``A``, so ``T(u) <= T(u_t) + s (u - u_t)`` there
+    (``T(u_A) <= T(u_t)``). Pixels (OpenCV's fill rule as :mod:`harness.vision.detector`
+    reads it, margin ``m = FAR_CORNER_MARGIN_PX + s / 2 + e``): a lit pixel has the region
+    within ``m`` rows in its column, so ``T(u_t) <= v_top + m``; a lit column's first lit
+    pixel lies within ``1 + m`` below ``T`` (a column thinner than a pixel is lit, if at
+    all, within ``1 + m``). Hence a lit column ``u* > u_t`` whose first lit row exceeds
+    ``v_top + 2 m + 1 + s (u* - u_t)`` is not in ``[u_t, u_B]``: ``u_B < u*`` and
+    ``v_B = T(u_B) < v_top + m + s (u* - u_t)``. The same to the left of the leftmost lit
+    column of row ``v_top``; if ``B`` lies between the two ``u_t``, convexity gives ``v_B
+    <= v_top + m``. The bound is the larger of the two sides' and needs an exit column on
+    both (else None: the image does not show where the far end stops, e.g. side edges
+    flatter than ``s``); row 0 lit (the far end maybe cut by the border) gives None too.
+    The premises beyond the pixel margin are the tilt bound and the far end in view
+    between the two exits (:meth:`SideLineLateralBound.side_edges_unproven
+    <harness.vision.lateral_flare.SideLineLateralBound.side_edges_unproven>` checks that
+    no lit pixel touches the left or right border in these rows).
+    """
+    if v_top < 1:
+        return None
+    H, W = mask.shape
+    has = mask.any(axis=0)
+    tops = np.where(has, np.argmax(mask, axis=0), H).astype(float)
+    row = np.flatnonzero(mask[v_top])
+    m = FAR_CORNER_MARGIN_PX + 0.5 * s + e
+    spans = []
+    for u_t, cols in ((int(row[-1]), np.arange(int(row[-1]) + 1, W)), (int(row[0]), np.arange(int(row[0]) - 1, -1, -1))):
+        lit = has[cols]
+        exit_ = lit & (tops[cols] > v_top + 2.0 * m + 1.0 + s * np.abs(cols - u_t))
+        if not exit_.any():
+            return None
+        spans.append(abs(int(cols[int(np.argmax(exit_))]) - u_t))
+    return v_top + m + s * max(spans)
 
 
 def roll_factor_range(p_l, p_r, t_lo: float, t_hi: float) -> tuple[float, float]:

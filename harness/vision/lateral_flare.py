@@ -265,7 +265,7 @@ class SideLineLateralBound:
         #: why the last call gave None (a short phrase), or None after a bound
         self.last_reason: str | None = None
 
-    def bound(self, image, roll=None) -> FlareLateralInterval | None:
+    def bound(self, image, roll=None, far_profile: bool = False) -> FlareLateralInterval | None:
         """The bounds from ``image``, or None (reason in :attr:`last_reason`) where the side
         edges are not read, the rows are not shown to lie below the vanishing point, the
         pitch check fails or no roll within the hypothesis fits the image.
@@ -281,6 +281,10 @@ class SideLineLateralBound:
             lines' skipped end rows allow a tilt of ``|roll|`` plus
             :data:`harness.vision.height.END_TILT_EXTRA_RAD`. None (default): the hypothesis,
             outputs unchanged.
+        far_profile : bool
+            with ``roll``: the far rows skipped also from the column tops
+            (:meth:`HeightBound.side_lines <harness.vision.height.HeightBound.side_lines>`' option);
+            ignored without ``roll``.
         """
         if roll is None:
             s = self.side.side_lines(image)
@@ -289,7 +293,7 @@ class SideLineLateralBound:
                 self.last_reason = "measured roll out of range"
                 return None
             r_abs = max(abs(roll[0]), abs(roll[1]))
-            s = self.side.side_lines(image, far_slope=math.tan(r_abs + END_TILT_EXTRA_RAD))
+            s = self.side.side_lines(image, far_slope=math.tan(r_abs + END_TILT_EXTRA_RAD), far_profile=far_profile)
         if s is None:
             self.last_reason = "no side lines"
             return None
