@@ -7,9 +7,9 @@ camera height 0.5-15 m, ``x`` from -150 m to +150 m past the runway's beginning,
 one runway width, yaw and roll within 15 deg, pitch -5..+12 deg, resolutions 160x120 to
 1920x1440, runway widths 15-60 m, hfov 32 and 50 deg (vfov from 4:3). Every interval returned
 must hold the truth (zero violations). Median widths over the frames bounded, measured on this
-sample (424 frames bounded; results/vision/flare-roll-soundness.json is the same sample): roll
-1.11 deg, height 8.0 % of h, pitch 0.216 deg, heading 0.155 deg, offset 0.49 m; the tolerances
-are 20 % above them.
+sample (535 frames bounded, with the far rows also skipped from the column tops;
+results/vision/flare-roll-soundness.json is the same sample): roll 1.09 deg, height 7.7 % of h,
+pitch 0.214 deg, heading 0.172 deg, offset 0.62 m; the tolerances are 20 % above them.
 """
 
 from __future__ import annotations
@@ -22,13 +22,13 @@ import pytest
 from harness.config import Pose, RunwayConfig
 from harness.vision.camera import Camera, CameraConfig
 from harness.vision.flare_roll import MARGIN_PX, FlareRollBound, tan_roll_range
-from harness.vision.height import HeightBound, SideLines
+from harness.vision.height import HeightBound, SideLines, far_corner_row_bound
 from harness.vision.lateral_flare import SideLineLateralBound
 from research.lateral_flare_roll_soundness import checks, evaluate, sample_poses, vfov_deg, violations
 
 N_POSES, SEED = 3000, 20250620
 #: measured median widths on the sample (roll, htheta, yaw [deg]; h [fraction of h]; offset [m])
-MEDIAN = {"roll": 1.11, "h": 0.080, "htheta": 0.216, "yaw": 0.155, "offset": 0.49}
+MEDIAN = {"roll": 1.09, "h": 0.077, "htheta": 0.214, "yaw": 0.172, "offset": 0.62}
 TOLERANCE = {k: 1.2 * v for k, v in MEDIAN.items()}
 
 
@@ -41,7 +41,7 @@ def test_every_bound_holds_the_truth(sweep):
     bad = violations(sweep)
     assert not bad, [(r["key"], vars(r["pose"]), k) for r, k in bad[:3]]
     rolled = [r for r in sweep if r["roll"] is not None]
-    assert len(rolled) >= 350
+    assert len(rolled) >= 500
     # with the roll measured, both side-line bounds exist on almost every such frame
     assert sum(r["height"] is not None for r in rolled) >= 0.9 * len(rolled)
     assert sum(r["lateral"] is not None for r in rolled) >= 0.9 * len(rolled)
@@ -214,3 +214,26 @@ def test_runway_bottom_in_view_is_refused():
     cam, rb = Camera(cc, rw), FlareRollBound(cc, rw)
     assert rb.bound(cam.render(Pose(-120.0, 0.0, 12.0, 0.0, math.radians(-2.0), 0.0))) is None
     assert rb.last_reason == "runway bottom in view"
+
+
+def test_far_corner_row_bound_holds_the_far_corners():
+    """The column-top bound on the far end's lower corner lies below both exactly projected far
+    corners (tilt premise: |roll| + 5 deg), on every rendered frame where it exists."""
+    seen, worst = 0, -math.inf
+    for key, pose in sample_poses(300, 21):
+        w, h, rwm, hfov = key
+        cc = CameraConfig(width_px=w, height_px=h, hfov_deg=hfov, vfov_deg=vfov_deg(hfov, w, h))
+        rw = RunwayConfig(width_m=rwm)
+        cam = Camera(cc, rw)
+        mask = cam.render(pose) != rw.background_level
+        lit = np.flatnonzero(mask.any(axis=1))
+        if len(lit) == 0:
+            continue
+        b = far_corner_row_bound(mask, int(lit[0]), math.tan(abs(pose.roll_rad) + math.radians(5.0)))
+        if b is None:
+            continue
+        uv, z = cam.project(np.array([[rw.length_m, -rwm / 2, 0.0], [rw.length_m, rwm / 2, 0.0]]), pose)
+        worst = max(worst, float(uv[:, 1].max()) - b)
+        seen += 1
+    assert seen >= 50
+    assert worst < 0.0, worst
