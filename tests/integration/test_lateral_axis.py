@@ -176,3 +176,11 @@ def test_the_vision_lateral_flies_on_the_image_s_bounds_only():
     assert run.summary["lateral"] == "vision" and "touchdown_y_m" in run.summary
     plain = harness.run(harness.load_scenario("smoke", {"stop.max_time_s": 1.0}), figures=False)
     assert not [c for c in plain.timeseries.columns if c.startswith("lat_")]
+
+
+def test_the_command_line_exits_2_on_a_lateral_value_out_of_bounds(capsys):
+    from harness.cli import main
+
+    assert main(["run", "headwind5", "--set", "wind.crosswind_mps=16", "--quiet", "--no-figures"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["error: wind.crosswind_mps: 16.0 is outside [-15, 15]"]
