@@ -137,7 +137,7 @@ def test_sweep_file_base_must_exist(tmp_path):
     p = tmp_path / "s.yaml"
     p.write_text("base: ../nowhere.yaml\ngrid: {seed: [1]}\n")
     with pytest.raises(ScenarioError, match=r"base: file not found: '../nowhere.yaml' \(from s.yaml; shipped "
-                                            r"scenarios: base, calm, headwind5"):
+                                            r"scenarios: base, calm, crosswind, headwind5"):
         load_sweep_file(p)
     p.write_text("grid: {seed: [1]}\n")
     with pytest.raises(ScenarioError, match="base: missing"):

@@ -76,10 +76,15 @@ def test_make_report_adds_the_reference_split_to_the_landing_envelope(tmp_path, 
 
 def test_approach_power_lands_where_the_power_off_glide_falls_short():
     """headwind5 from 1,500 m: the true-state reference undershoots power-off (by hundreds of
-    metres) and lands with the throttle trimmed for the slope."""
+    metres) and lands with the throttle trimmed for the slope, the lateral axis tracking the
+    centre line (the vision law on the true state). The wing leveler and heading hold alone
+    (true_state_hold) holds the heading, not the track: under power the aircraft drifts
+    across the runway (11.9 m at contact from 1,500 m) and runs off its edge."""
     from research.reference_flight import track
 
     idle = track(["start.distance_m=1500"])
-    trim = track(["start.distance_m=1500", "plant.power=trim"])
+    trim = track(["start.distance_m=1500", "plant.power=trim", "lateral.kind=vision"])
     assert idle["outcome"] == "undershoot" and idle["x_m"] < -100
-    assert trim["outcome"] == "landed"
+    assert trim["outcome"] == "landed" and abs(trim["y_m"]) < 2.0
+    held = track(["start.distance_m=1500", "plant.power=trim"])
+    assert held["outcome"] == "runway_excursion" and held["y_m"] > 5.0

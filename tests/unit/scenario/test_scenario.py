@@ -172,7 +172,7 @@ def test_extends_cycle_and_missing(tmp_path):
 
 def test_a_scenario_that_is_not_found_lists_the_shipped_names():
     with pytest.raises(ScenarioError, match=r"^'headwnd5': no such file or shipped scenario \(shipped scenarios: "
-                                            r"base, calm, headwind5"):
+                                            r"base, calm, crosswind, headwind5"):
         load_scenario("headwnd5")
 
 
