@@ -600,6 +600,37 @@ def _aircraft_mapping(value, scenario_dir: Path | None, problems: list[str]):
     return None
 
 
+#: the true-state lateral hold's gains, once ``aircraft.wing_leveler.*``
+_WING_LEVELER_GAINS = ("roll_p", "roll_d", "heading_p", "yaw_rate_d")
+
+
+def _legacy_wing_leveler(data: dict, problems: list[str]) -> None:
+    """``aircraft.wing_leveler`` (the spelling of run folders written before the lateral axis was
+    a component) moved to ``lateral.*`` of ``true_state_hold``, so that such a folder re-runs."""
+    ac = data.get("aircraft")
+    if not isinstance(ac, dict) or "wing_leveler" not in ac:
+        return
+    gains = ac.pop("wing_leveler")
+    lateral = data.setdefault("lateral", {})
+    if not isinstance(gains, dict) or not isinstance(lateral, dict):
+        problems.append(f"aircraft.wing_leveler: expected a mapping of {', '.join(_WING_LEVELER_GAINS)}, "
+                        f"got {_describe(gains)}")
+        return
+    if lateral.get("kind", "true_state_hold") != "true_state_hold":
+        problems.append(f"aircraft.wing_leveler: the gains of lateral.kind true_state_hold, given with "
+                        f"lateral.kind {_describe(lateral.get('kind'))} (set lateral.* instead)")
+        return
+    for key, value in gains.items():
+        if key not in _WING_LEVELER_GAINS:
+            problems.append(f"aircraft.wing_leveler.{key}: unknown key (known keys here: "
+                            f"{', '.join(sorted(_WING_LEVELER_GAINS))}; now lateral.{key})")
+        elif key in lateral and lateral[key] != value:
+            problems.append(f"aircraft.wing_leveler.{key}: {_describe(value)} and lateral.{key}: "
+                            f"{_describe(lateral[key])} set the same gain (lateral.{key} is its name now)")
+        else:
+            lateral[key] = value
+
+
 def build_scenario(data: dict, scenario_dir: Path | None = None) -> Scenario:
     """Validate a merged scenario mapping and build the frozen Scenario.
 
@@ -617,6 +648,7 @@ def build_scenario(data: dict, scenario_dir: Path | None = None) -> Scenario:
             data.pop("aircraft")
         else:
             data["aircraft"] = mapping
+    _legacy_wing_leveler(data, problems)
     dirs = data.get("plugin_dirs", ())
     dirs = [d for d in dirs if isinstance(d, str)] if isinstance(dirs, (list, tuple)) else []
     with registry.searching(dirs):      # plug-ins are resolved while the sections are built

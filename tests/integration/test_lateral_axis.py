@@ -184,3 +184,16 @@ def test_the_command_line_exits_2_on_a_lateral_value_out_of_bounds(capsys):
     assert main(["run", "headwind5", "--set", "wind.crosswind_mps=16", "--quiet", "--no-figures"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["error: wind.crosswind_mps: 16.0 is outside [-15, 15]"]
+
+
+def test_a_run_folder_with_the_old_wing_leveler_key_still_loads():
+    """``aircraft.wing_leveler`` (run folders written before the lateral component) reads as
+    ``true_state_hold``'s gains; set twice differently, or with another lateral kind, it is refused."""
+    s = harness.load_scenario({"extends": "headwind5", "aircraft": {"wing_leveler": {"roll_p": 3.0, "roll_d": 0.5}}})
+    assert s.lateral.kind == "true_state_hold" and s.lateral.settings.roll_p == 3.0
+    with pytest.raises(ScenarioError, match="set the same gain"):
+        harness.load_scenario({"extends": "headwind5", "aircraft": {"wing_leveler": {"roll_p": 3.0}},
+                               "lateral": {"roll_p": 2.5}})
+    with pytest.raises(ScenarioError, match="lateral.kind 'vision'"):
+        harness.load_scenario({"extends": "headwind5", "aircraft": {"wing_leveler": {"roll_p": 3.0}},
+                               "lateral": {"kind": "vision"}})
