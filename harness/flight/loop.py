@@ -269,20 +269,7 @@ class Loop:
         truth_cg = c.reference.truth(state)   # logged beside the estimates; used only by the oracle comparison
         # a frame delivered again bounds the pose it was taken at, not this one
         height = c.height.bound(image) if c.height is not None and taken_k == k else None
-        lateral = (c.lateral_vision.bound(detection) if c.lateral_vision is not None
-                   and not isinstance(detection, NotSeen) else None)
-        flare_roll = None
-        if lateral is None and c.lateral_side_lines is not None and taken_k == k:
-            # the runway's beginning out of the image (the flare, the roll-out): the side edges,
-            # with the bank the marker bar's edges give where they give one
-            measured = c.flare_bounds.bound(image) if c.flare_bounds is not None else None
-            if measured is not None and measured.roll is not None:
-                flare_roll = measured.roll
-                lateral = measured.lateral
-                if measured.height is not None and height is not None:
-                    height = measured.height
-            else:
-                lateral = c.lateral_side_lines.bound(image)
+        lateral, flare_roll, height = self._lateral_bounds(image, detection, height, fresh=taken_k == k)
         c3 = time.perf_counter()
         if self._k0 is None and outputs is not None:
             self._k0 = k
@@ -381,6 +368,23 @@ class Loop:
         self.k += 1
         if self.k >= self._frames:
             self._stop_at_time_limit()
+
+    def _lateral_bounds(self, image, detection, height, fresh: bool):
+        """The image's lateral bounds for a lateral component that reads them: the detector's
+        (on the approach), else the side edges' with the marker bar's bank where it gives one
+        (the flare, the roll-out), which then replaces the flare's height bound too. Returns
+        ``(lateral, flare_roll, height)``."""
+        c = self.c
+        if c.lateral_vision is None:
+            return None, None, height
+        lateral = None if isinstance(detection, NotSeen) else c.lateral_vision.bound(detection)
+        if lateral is not None or not fresh:
+            return lateral, None, height
+        measured = c.flare_bounds.bound(image)
+        if measured.roll is None:
+            return c.lateral_side_lines.bound(image), None, height
+        return measured.lateral, measured.roll, (measured.height if height is not None and measured.height
+                                                 is not None else height)
 
     def _lateral(self, view: View):
         """The lateral component's command for frame ``k`` (every frame, every phase), and its log."""
