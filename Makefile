@@ -13,7 +13,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: install run test smoke sweep bench report attribution docs mutate clean
+.PHONY: install run test smoke sweep bench report lateral attribution docs mutate clean
 
 $(STAMP): pyproject.toml setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -44,6 +44,17 @@ bench: $(STAMP)
 report: $(STAMP)
 	$(PY) scripts/make_report.py $(ARGS)
 	$(PY) scripts/readme_results.py
+	$(MAKE) lateral
+
+# the lateral axis's studies (docs/lateral.md): the vision bounds' containment over banked,
+# yawed and offset poses, and the true-state reference of both axes (a few minutes)
+lateral: $(STAMP)
+	$(PY) scripts/lateral_soundness.py --poses 8000 --out results/vision/lateral-soundness.json
+	$(PY) scripts/lateral_flare_soundness.py --poses 8000 --seed 20250601 --max-roll-deg 5 --out results/vision/lateral-flare-soundness.json
+	$(PY) scripts/lateral_flare_roll_soundness.py --poses 3000 --seed 20250620 --out results/vision/flare-roll-soundness.json
+	$(PY) scripts/lateral_reference.py --out results/lateral/reference-crosswind.json
+	$(PY) scripts/reference_flight.py plan scenarios/sweeps/envelope-crosswind.yaml --set lateral.kind=vision \
+	    --out results/lateral/reference-envelope-crosswind.csv
 
 # which part of the landing lands the aircraft: every estimator x controller variant on the
 # same points and seeds (16 arms of 60 runs: hours on 2 cores; ARGS="--arms ..." for some)
