@@ -178,7 +178,8 @@ class Scenario(Settings):
     name: str = setting("base", doc="scenario name (run folder `results/<name>/`): letters, digits, `.`, `_`, `-`, "
                                      "at most 100 characters, not starting with `.`")
     seed: int = setting(0, lo=0, hi=2**31 - 1, doc=(
-        "seed of every random draw (faults; JSBSim's random seeds, which its turbulence follows)"))
+        "seed of every random draw (faults; JSBSim's random seeds, which its turbulence follows: JSBSim's "
+        "generator takes seeds 0 and 1 to the same state, so their turbulence is the same)"))
     plant: PlantSection = setting(factory=PlantSection, doc="the flight dynamics")
     aircraft: AircraftConfig = setting(factory=AircraftConfig,
                                        doc="a file in `aircraft/` (name) or an inline mapping")

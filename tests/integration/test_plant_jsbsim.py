@@ -7,7 +7,7 @@ import pytest
 
 from harness.errors import PlantError
 from harness.plants.jsbsim import JSBSimPlant
-from harness.flight.runner import context_for
+from harness.flight.runner import context_for, make_component
 from harness.scenario.loader import load_scenario
 
 from testpaths import ROOT
@@ -162,3 +162,22 @@ def test_without_ground_effect_changes_only_the_two_tables():
     assert all(b.split()[0] == a.split()[0] and b.split()[1] == "1.0000" for a, b in changed)
     with pytest.raises(PlantError, match="kCLge"):
         without_ground_effect("<fdm_config/>")
+
+
+def test_seeds_0_and_1_fly_the_same_turbulence_and_2_does_not():
+    """JSBSim's generator takes seeds 0 and 1 to one state (the scenario reference says so):
+    two scenarios that differ only there fly the same gusts; seed 2 flies others."""
+    from harness.control.lateral import reference_command
+    from harness.interfaces import Command
+
+    ends = {}
+    for seed in (0, 1, 2):
+        s = load_scenario("headwind5", [f"seed={seed}", "wind.turbulence.enabled=true",
+                                        "wind.turbulence.severity=3", "wind.turbulence.wind_at_20ft_mps=7.7"])
+        p = make_component(s.plant)
+        st = p.reset(context_for(s))
+        hold = reference_command(s.lateral)
+        for _ in range(100):
+            st = p.step(Command(0.0, hold))
+        ends[seed] = (st.px_m, st.pz_m, st.roll_rad)
+    assert ends[0] == ends[1] and ends[1] != ends[2]
