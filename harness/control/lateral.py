@@ -218,7 +218,7 @@ class VisionLateral:
             self._counts["lateral_unmeasured"] += 1
         yaw, r = self._yaw.update(yaw_m)
         # the CG's offset: the camera is ahead of it along the heading
-        y_cg = None if y_m is None else y_m - self._lever_m * math.sin(yaw if yaw is not None else yaw_m or 0.0)
+        y_cg = None if y_m is None else y_m - self._lever_m * math.sin(yaw or 0.0)
         y, vy = self._y.update(y_cg)
         roll, p = self._roll.update(roll_m)
         if yaw is None or y is None:

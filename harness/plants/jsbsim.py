@@ -210,8 +210,8 @@ class JSBSimPlant:
         fdm["ic/long-gc-deg"] = _LON0_DEG
         fdm["ic/h-agl-ft"] = height_m / FT
         st = s.start
-        # the runway heads north; the harness's heading is positive nose left, JSBSim's to the right
-        fdm["ic/psi-true-deg"] = -st.heading_deg if st.heading_deg else 0.0
+        # the runway heads north (a lateral start sets its heading and bank last, _lateral_start)
+        fdm["ic/psi-true-deg"] = 0.0
         fdm["ic/phi-deg"] = 0.0
         if st.lateral_offset_m:
             # y (left) is west: a longitude west of the runway's

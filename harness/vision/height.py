@@ -193,8 +193,7 @@ class HeightBound:
         s = self.side_lines(image)
         if s is None:
             return None
-        t, w_lo, w_hi, ql, qr, qw, v0, xv, yv = s.t, s.w_lo, s.w_hi, s.ql, s.qr, s.qw, s.v0, s.xv, s.yv
-        level = self._level(t, w_lo, w_hi, qw, v0, xv, yv)
+        xv, yv = s.xv, s.yv
         # the same with the roll anywhere in [-max_roll, max_roll]
         sr, cr = math.sin(self.max_roll), math.cos(self.max_roll)
         xv_abs, yv_abs = max(abs(xv[0]), abs(xv[1])), max(abs(yv[0]), abs(yv[1]))
@@ -203,12 +202,20 @@ class HeightBound:
         g_hi = sr * xv_abs + max(cr * yv[1], yv[1])
         th_lo, th_hi = math.atan(g_lo), math.atan(g_hi)
         # |tan psi| = |x'_v| cos(theta) <= |cos(roll) x_v - sin(roll) y_v|
-        h0 = self._rows_and_slope(t, w_lo, w_hi, qw, v0, th_lo, th_hi, xv_abs + sr * yv_abs)
+        return self._interval(s, th_lo, th_hi, xv_abs + sr * yv_abs,
+                              (-math.tan(self.max_roll), math.tan(self.max_roll)))
+
+    def _interval(self, s: SideLines, th_lo, th_hi, tpsi, tan_roll) -> HeightInterval | None:
+        """The height and pitch interval from the side lines ``s``, the pitch bounds, the bound
+        ``tpsi`` on ``|tan psi|`` and the roll's tangent range ``tan_roll`` (module docstring),
+        with the zero-roll point estimates."""
+        level = self._level(s.t, s.w_lo, s.w_hi, s.qw, s.v0, s.xv, s.yv)
+        h0 = self._rows_and_slope(s.t, s.w_lo, s.w_hi, s.qw, s.v0, th_lo, th_hi, tpsi)
         if not (h0[0] <= h0[1]) or not math.isfinite(h0[0]):
             return None
         k_px = self.fy / self.fx
-        f_lo, f_hi = roll_factor_range((ql[0] * k_px, ql[1] * k_px), (qr[0] * k_px, qr[1] * k_px),
-                                       -math.tan(self.max_roll), math.tan(self.max_roll))
+        ql, qr = s.ql, s.qr
+        f_lo, f_hi = roll_factor_range((ql[0] * k_px, ql[1] * k_px), (qr[0] * k_px, qr[1] * k_px), *tan_roll)
         lo = h0[0] * f_lo if f_lo > 0.0 else 0.0
         hi = h0[1] * f_hi
         lo, hi = lo * (1 - 1e-9), hi * (1 + 1e-9)
@@ -322,8 +329,7 @@ class HeightBound:
         s = self.side_lines(image, far_slope=math.tan(r_abs + END_TILT_EXTRA_RAD), far_profile=far_profile)
         if s is None:
             return None
-        t, w_lo, w_hi, ql, qr, qw, v0, xv, yv = s.t, s.w_lo, s.w_hi, s.ql, s.qr, s.qw, s.v0, s.xv, s.yv
-        level = self._level(t, w_lo, w_hi, qw, v0, xv, yv)
+        xv, yv = s.xv, s.yv
         # sin is increasing on [-pi/2, pi/2]; cos peaks at 0
         sin_r = (math.sin(r_lo), math.sin(r_hi))
         cos_r = (min(math.cos(r_lo), math.cos(r_hi)), 1.0 if r_lo <= 0.0 <= r_hi else max(math.cos(r_lo), math.cos(r_hi)))
@@ -333,18 +339,7 @@ class HeightBound:
         a, b = _mul(sin_r, xv), _mul(cos_r, yv)
         th_lo, th_hi = math.atan(a[0] + b[0]), math.atan(a[1] + b[1])
         # |tan psi| = |x'_v| cos(theta) <= |cos(roll) x_v - sin(roll) y_v| <= |x_v| + |sin(roll)| |y_v|
-        h0 = self._rows_and_slope(t, w_lo, w_hi, qw, v0, th_lo, th_hi, xv_abs + sr_abs * yv_abs)
-        if not (h0[0] <= h0[1]) or not math.isfinite(h0[0]):
-            return None
-        k_px = self.fy / self.fx
-        f_lo, f_hi = roll_factor_range((ql[0] * k_px, ql[1] * k_px), (qr[0] * k_px, qr[1] * k_px),
-                                       math.tan(r_lo), math.tan(r_hi))
-        lo = h0[0] * f_lo if f_lo > 0.0 else 0.0
-        hi = h0[1] * f_hi
-        lo, hi = lo * (1 - 1e-9), hi * (1 + 1e-9)
-        th_lo, th_hi = th_lo - 1e-12, th_hi + 1e-12
-        h_level, th_level = level if level is not None else (None, None)
-        return HeightInterval(lo, hi, th_lo, th_hi, s.rows, h_level, th_level)
+        return self._interval(s, th_lo, th_hi, xv_abs + sr_abs * yv_abs, (math.tan(r_lo), math.tan(r_hi)))
 
     def _rows_and_slope(self, t, w_lo, w_hi, qw, v0, th_lo, th_hi, tpsi):
         """Bound on ``W cos(theta) / (dp cos(psi))`` from every row and the width line's slope.
