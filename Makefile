@@ -47,14 +47,18 @@ report: $(STAMP)
 	$(MAKE) lateral
 
 # the lateral axis's studies (docs/lateral.md): the vision bounds' containment over banked,
-# yawed and offset poses, and the true-state reference of both axes (a few minutes)
+# yawed and offset poses, the true-state reference of both axes, and the crosswind scenario's point
+# at nine crosswinds on the camera alone (a few minutes)
 lateral: $(STAMP)
 	$(PY) scripts/lateral_soundness.py --poses 8000 --out results/vision/lateral-soundness.json
-	$(PY) scripts/lateral_flare_soundness.py --poses 8000 --seed 20250601 --max-roll-deg 5 --out results/vision/lateral-flare-soundness.json
+	$(PY) scripts/lateral_flare_soundness.py --poses 8000 --seed 20250601 --max-roll-deg 5 --max-yaw-deg 20 --hfov-deg 32 50 \
+	    --out results/vision/lateral-flare-soundness.json
 	$(PY) scripts/lateral_flare_roll_soundness.py --poses 3000 --seed 20250620 --out results/vision/flare-roll-soundness.json
 	$(PY) scripts/lateral_reference.py --out results/lateral/reference-crosswind.json
 	$(PY) scripts/reference_flight.py plan scenarios/sweeps/envelope-crosswind.yaml --set lateral.kind=vision \
 	    --out results/lateral/reference-envelope-crosswind.csv
+	rm -rf results/lateral/crosswind-family
+	$(VENV)/bin/harness sweep scenarios/sweeps/crosswind-family.yaml --workers 2 --quiet --out results/lateral/crosswind-family
 
 # which part of the landing lands the aircraft: every estimator x controller variant on the
 # same points and seeds (16 arms of 60 runs: hours on 2 cores; ARGS="--arms ..." for some)

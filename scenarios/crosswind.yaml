@@ -5,8 +5,9 @@
 # of heading), and decrabs just before the wheels touch; the start is stabilized in the crab.
 # The camera sees 50x38.6 deg: with headwind5's 32x24 deg the runway's beginning leaves the
 # image's side at about 180 m in a 12-deg crab, and the flare would start 20 m up.
-# Where it stands (docs/lateral.md): the first contact misses the touchdown box (too much drift or
-# bank: below about 3 m the bank is rarely bounded, and the decrab's rudder rolls the aircraft).
+# Where it stands (docs/lateral.md): this point lands (first contact on the centre line, the nose
+# within a degree of the axis); most of its neighbours at other crosswinds do not
+# (scenarios/sweeps/crosswind-family.yaml: below about 3 m the bank is rarely bounded).
 extends: headwind5.yaml
 name: crosswind
 wind:

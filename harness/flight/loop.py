@@ -382,7 +382,7 @@ class Loop:
             return lateral, None, height
         measured = c.flare_bounds.bound(image)
         if measured.roll is None:
-            return c.lateral_side_lines.bound(image), None, height
+            return c.lateral_side_lines.bound(image, far_profile=True), None, height
         return measured.lateral, measured.roll, (measured.height if height is not None and measured.height
                                                  is not None else height)
 

@@ -282,12 +282,14 @@ class SideLineLateralBound:
             :data:`harness.vision.height.END_TILT_EXTRA_RAD`. None (default): the hypothesis,
             outputs unchanged.
         far_profile : bool
-            with ``roll``: the far rows skipped also from the column tops
-            (:meth:`HeightBound.side_lines <harness.vision.height.HeightBound.side_lines>`' option);
-            ignored without ``roll``.
+            the far rows skipped also from the column tops
+            (:meth:`HeightBound.side_lines <harness.vision.height.HeightBound.side_lines>`' option,
+            under the same tilt premise: the roll hypothesis's, or the measured roll's). Near the
+            ground the side edges splay, and without it the far-end skip reaches past the rows
+            where both edges are in view (no bound below about 2 m).
         """
         if roll is None:
-            s = self.side.side_lines(image)
+            s = self.side.side_lines(image, far_profile=far_profile)
         else:
             if not (-MAX_MEASURED_ROLL_RAD <= roll[0] <= roll[1] <= MAX_MEASURED_ROLL_RAD):
                 self.last_reason = "measured roll out of range"

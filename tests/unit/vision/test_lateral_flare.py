@@ -11,6 +11,9 @@ median over the frames bounded at 640x480 (5,000 poses, seed 20250611: 2,301 bou
 at 640x480) measured 0.82 deg (heading) and 4.75 m, 0.167 runway widths (offset): the roll
 hypothesis, not the pixels, sets them (module docstring); the tolerances below are about 20 % above.
 
+The same over yaw within 20 deg and the 32 and 50 deg fields of view, read as the loop reads
+the flare (``far_profile``: the far rows skipped from the column tops too).
+
 Cross-check: with the side lines' exact projections as inputs (zero-width boxes) and the roll
 fixed at the truth, the heading and offset formulas return the pose to 1e-9, over roll +-10 deg,
 yaw +-20 deg, pitch -5..+15 deg and offsets up to 1.5 widths.
@@ -43,6 +46,32 @@ def sweep():
         b = lb.bound(cam.render(pose))
         rows.append((key, pose, b))
     return rows
+
+
+@pytest.fixture(scope="module")
+def far_profile_sweep():
+    """As the loop reads the flare (``far_profile``), over yaw within 20 deg and the 32 and
+    50 deg fields of view; each pose's bound with and without the far profile."""
+    setups = Setups(5.0)
+    rows = []
+    for key, pose in sample_flare_poses(2500, SEED + 1, 5.0, max_yaw_deg=20.0, hfovs_deg=(32.0, 50.0)):
+        cam, lb = setups(key)
+        img = cam.render(pose)
+        rows.append((key, pose, lb.bound(img, far_profile=True), lb.bound(img)))
+    return rows
+
+
+def test_far_profile_bounds_hold_the_truth_and_reach_lower(far_profile_sweep):
+    """The far rows skipped from the column tops too: every bound holds the truth, at least
+    as many frames are bounded as without, and more below 2 m (where the side edges splay and
+    the width-based skip reaches past the rows both edges are in view)."""
+    rows = [{"key": k, "pose": p, "bound": b} for k, p, b, _ in far_profile_sweep]
+    assert not violations(rows), violations(rows)[:3]
+    with_fp = [p for _, p, b, _ in far_profile_sweep if b is not None]
+    without = [p for _, p, _, b0 in far_profile_sweep if b0 is not None]
+    assert len(with_fp) >= len(without) >= 800
+    low = lambda poses: sum(p.z_m < 2.0 for p in poses)  # noqa: E731
+    assert low(with_fp) > low(without)
 
 
 def test_bounds_hold_the_truth(sweep):
