@@ -372,19 +372,38 @@ class Loop:
     def _lateral_bounds(self, image, detection, height, fresh: bool):
         """The image's lateral bounds for a lateral component that reads them: the detector's
         (on the approach), else the side edges' with the marker bar's bank where it gives one
-        (the flare, the roll-out), which then replaces the flare's height bound too. Returns
-        ``(lateral, flare_roll, height)``."""
+        (the flare, the roll-out), which then replaces the flare's height bound too. Where the
+        image's bank interval reaches beyond the height bound's roll hypothesis, the height
+        bound is the measured bank's, or None. Returns ``(lateral, flare_roll, height)``."""
         c = self.c
         if c.lateral_vision is None:
             return None, None, height
         lateral = None if isinstance(detection, NotSeen) else c.lateral_vision.bound(detection)
+        if lateral is not None and fresh:
+            return lateral, None, self._height_for_roll(image, height, (lateral.roll_lo_rad, lateral.roll_hi_rad))
         if lateral is not None or not fresh:
             return lateral, None, height
         measured = c.flare_bounds.bound(image)
         if measured.roll is None:
             return c.lateral_side_lines.bound(image, far_profile=True), None, height
-        return measured.lateral, measured.roll, (measured.height if height is not None and measured.height
-                                                 is not None else height)
+        if height is None or measured.height is not None:
+            return measured.lateral, measured.roll, measured.height if height is not None else None
+        # the bound with the measured bank is None here: the hypothesis's, if the bank allows it
+        return measured.lateral, measured.roll, height if self._within_hypothesis(measured.roll) else None
+
+    def _within_hypothesis(self, roll) -> bool:
+        """Whether the bank interval ``roll`` [rad] lies within the flare height bound's roll
+        hypothesis (``harness.vision.height``: ``|roll| <= max_roll_deg``)."""
+        return max(abs(roll[0]), abs(roll[1])) <= self.c.height.max_roll
+
+    def _height_for_roll(self, image, height, roll):
+        """The flare's height bound ``height`` (its roll hypothesis's) where the image's bank
+        interval ``roll`` [rad] lies within that hypothesis; else the bound with the measured
+        bank in its place, or None where the image gives none: a hypothesis the image
+        contradicts is never used."""
+        if height is None or self._within_hypothesis(roll):
+            return height
+        return self.c.height.bound(image, roll=roll, far_profile=True)
 
     def _lateral(self, view: View):
         """The lateral component's command for frame ``k`` (every frame, every phase), and its log."""

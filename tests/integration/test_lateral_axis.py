@@ -197,3 +197,37 @@ def test_a_run_folder_with_the_old_wing_leveler_key_still_loads():
     with pytest.raises(ScenarioError, match="lateral.kind 'vision'"):
         harness.load_scenario({"extends": "headwind5", "aircraft": {"wing_leveler": {"roll_p": 3.0}},
                                "lateral": {"kind": "vision"}})
+
+
+class _BankHolder:
+    """A lateral plug-in that reads the image's lateral bounds and holds 4.5 deg of bank on the
+    centre of their bank interval (the last aileron where there is none)."""
+
+    reads_vision = True
+    bank_rad = math.radians(4.5)
+
+    def __init__(self):
+        self.aileron = 0.0
+
+    def step(self, obs):
+        roll = (obs.intervals or {}).get("roll")
+        if roll is not None:
+            self.aileron = max(-1.0, min(1.0, -5.0 * (0.5 * (roll.lo + roll.hi) - self.bank_rad)))
+        return LateralCommand(self.aileron, 0.0)
+
+
+def test_a_bank_beyond_the_height_bound_s_hypothesis_takes_the_image_s_bank():
+    """smoke flown banked 4.5 deg (a plug-in holding it on the image's bank interval): where the
+    detector's bank interval reaches beyond the height bound's 3-deg hypothesis, the height and
+    pitch intervals (``h``, ``htheta``) are the bound with that measured bank, and hold the
+    truth in every frame, the banked ones included (with the hypothesis they missed it)."""
+    import numpy as np
+
+    s = harness.load_scenario("smoke", {"lateral.kind": _BankHolder(), "stop.max_time_s": 2.0})
+    ts = harness.run(s, figures=False).timeseries
+    banked = np.abs(ts["roll_rad"]) > math.radians(3.5)
+    for q in ("h", "htheta"):
+        lo, hi, tr = ts[f"{q}_lo"], ts[f"{q}_hi"], ts[f"{q}_true"]
+        bounded = np.isfinite(lo) & np.isfinite(hi)
+        assert (bounded & banked).sum() >= 30, q
+        assert ((lo[bounded] <= tr[bounded]) & (tr[bounded] <= hi[bounded])).all(), q
