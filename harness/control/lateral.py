@@ -40,8 +40,10 @@ Just before touchdown, once the centre of the image's bound on the camera's heig
 axis (``rudder = -heading_p yaw - yaw_rate_d r``) and the bank, within
 ``decrab_max_bank_deg``, holds the drift (a wing low into the wind); on the ground the rudder
 (and the nose wheel it steers) keeps the centre line, ``yaw_ref = atan(-y_cg /
-rollout_lookahead_m)``. A frame without a bank bound holds the last aileron; one without
-heading or offset predicts them with the filters' rates.
+rollout_lookahead_m)``. A frame without a bank bound flies the mean aileron of the bounded
+frames before it (over ``blind_aileron_time_s``: the aileron that held the bank, not the last
+frame's correction, which held blind is a steady roll rate); one without heading or offset
+predicts them with the filters' rates.
 """
 
 from __future__ import annotations
@@ -137,6 +139,10 @@ class VisionLateralSettings(Settings):
     decrab_end_height_m: float = setting(3.0, unit="m", lo=0, hi=30, doc=(
         "camera height [m] by which the nose is aimed along the runway axis (equal to decrab_height_m: "
         "kicked at once)"))
+    blind_aileron_time_s: float = setting(1.0, unit="s", lo=0, hi=30, doc=(
+        "a frame without a bank bound flies the mean aileron of the bounded frames before it, "
+        "averaged over this time constant (0: the last bounded frame's aileron, which is a "
+        "transient's roll rate as often as the wings-level trim)"))
     cross_control: float = setting(0.0, lo=0, hi=2, doc=(
         "aileron added per unit of rudder in a decrab frame without a bank bound (the rudder's roll, "
         "countered open loop: the side edges alone do not tell the bank)"))
@@ -183,6 +189,8 @@ class VisionLateral:
         self._yaw = AlphaBeta(dt, s.filter_alpha, s.filter_beta)
         self._roll = AlphaBeta(dt, s.roll_filter_alpha, s.roll_filter_beta)
         self._aileron = 0.0
+        self._blind_gain = 1.0 if s.blind_aileron_time_s <= 0 else min(dt / s.blind_aileron_time_s, 1.0)
+        self._aileron_mean = None
         self._decrab = False
         self._crab0 = 0.0
         self._done = 0.0
@@ -244,10 +252,14 @@ class VisionLateral:
         aileron = self._aileron
         if roll_m is None:
             self._counts["lateral_roll_unmeasured"] += 1
+            if self._aileron_mean is not None:
+                aileron = self._aileron_mean
             if self._decrab:
-                aileron = float(np.clip(self._aileron + s.cross_control * rudder, -1, 1))
+                aileron = float(np.clip(aileron + s.cross_control * rudder, -1, 1))
         elif roll is not None:
             aileron = self._aileron = float(np.clip(-(s.roll_p * (roll - roll_ref) + s.roll_d * p), -1, 1))
+            m, g = self._aileron_mean, self._blind_gain
+            self._aileron_mean = aileron if m is None else m + g * (aileron - m)
         self._log = {"lat_y_est_m": y, "lat_vy_est_mps": vy, "lat_yaw_est_rad": yaw,
                      "lat_roll_est_rad": roll if roll is not None else float("nan"),
                      "lat_roll_ref_rad": roll_ref, "aileron_cmd": aileron, "rudder_cmd": rudder}

@@ -136,7 +136,8 @@ def test_the_vision_controller_signs():
 
 
 def test_without_intervals_it_holds_the_aileron_and_counts_the_frames():
-    c = VisionLateral()
+    """``blind_aileron_time_s: 0``: a frame without bounds holds the last bounded frame's aileron."""
+    c = VisionLateral(blind_aileron_time_s=0.0)
     c.reset(_ctx())
     first = [c.step(_obs(k, 5.0, 0.0, 0.0)) for k in range(10)][-1]
     blind = c.step(LateralObservation(t=0.2, k=10, phase="mpc", frame_period_s=0.02, intervals=None))
@@ -144,3 +145,21 @@ def test_without_intervals_it_holds_the_aileron_and_counts_the_frames():
     assert c.counters() == {"lateral_unmeasured": 1, "lateral_roll_unmeasured": 1}
     c.reset(_ctx())
     assert c.step(LateralObservation(t=0.0, k=0, phase="mpc", frame_period_s=0.02)) == LateralCommand(0.0, 0.0)
+
+
+@pytest.mark.parametrize("time_s", [0.2, 1.0, 5.0])
+def test_a_frame_without_a_bank_bound_flies_the_mean_aileron(time_s):
+    """By default a frame whose bounds hold no bank flies the exponential mean (time constant
+    ``blind_aileron_time_s``, one frame's weight ``tau / time_s``) of the bounded frames'
+    ailerons, recomputed here from the commands; not the last one, a transient's roll rate."""
+    c = VisionLateral(blind_aileron_time_s=time_s)
+    c.reset(_ctx())
+    rolls = [math.radians(3.0 * math.sin(0.3 * k)) for k in range(60)]
+    ailerons = [c.step(_obs(k, 2.0, 0.0, r)).aileron_norm for k, r in enumerate(rolls)]
+    g, mean = 0.02 / time_s, ailerons[0]
+    for a in ailerons[1:]:
+        mean += g * (a - mean)
+    iv = {"yaw": Interval(-0.01, 0.01), "offset": Interval(1.9, 2.1)}   # no bank bound
+    blind = c.step(LateralObservation(t=1.2, k=60, phase="mpc", frame_period_s=0.02, intervals=iv))
+    assert blind.aileron_norm == pytest.approx(mean, abs=1e-12)
+    assert abs(blind.aileron_norm - ailerons[-1]) > 1e-3
