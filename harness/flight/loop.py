@@ -373,11 +373,14 @@ class Loop:
         """The image's lateral bounds for a lateral component that reads them: the detector's
         (on the approach), else the side edges' with the marker bar's bank where it gives one
         (the flare, the roll-out), which then replaces the flare's height bound too. Where the
-        image's bank interval reaches beyond the height bound's roll hypothesis, the height
-        bound is the measured bank's, or None. Returns ``(lateral, flare_roll, height)``."""
+        image's bank interval (the detector's, in every run) reaches beyond the height bound's
+        roll hypothesis, the height bound is the measured bank's, or None. Returns ``(lateral,
+        flare_roll, height)``."""
         c = self.c
         if c.lateral_vision is None:
-            return None, None, height
+            if not fresh or isinstance(detection, NotSeen) or detection is None:
+                return None, None, height
+            return None, None, self._height_for_roll(image, height, (detection.roll_lo, detection.roll_hi))
         lateral = None if isinstance(detection, NotSeen) else c.lateral_vision.bound(detection)
         if lateral is not None and fresh:
             return lateral, None, self._height_for_roll(image, height, (lateral.roll_lo_rad, lateral.roll_hi_rad))

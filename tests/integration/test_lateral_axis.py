@@ -216,14 +216,22 @@ class _BankHolder:
         return LateralCommand(self.aileron, 0.0)
 
 
-def test_a_bank_beyond_the_height_bound_s_hypothesis_takes_the_image_s_bank():
-    """smoke flown banked 4.5 deg (a plug-in holding it on the image's bank interval): where the
-    detector's bank interval reaches beyond the height bound's 3-deg hypothesis, the height and
-    pitch intervals (``h``, ``htheta``) are the bound with that measured bank, and hold the
-    truth in every frame, the banked ones included (with the hypothesis they missed it)."""
+class _DetectorBankHolder(_BankHolder):
+    """The same on the detector's bank interval alone (no lateral bounds: ``reads_vision`` False)."""
+
+    reads_vision = False
+
+
+@pytest.mark.parametrize("holder", [_BankHolder, _DetectorBankHolder])
+def test_a_bank_beyond_the_height_bound_s_hypothesis_takes_the_image_s_bank(holder):
+    """smoke flown banked 4.5 deg (a plug-in holding it on the image's bank interval, with and
+    without the lateral bounds): where the detector's bank interval reaches beyond the height
+    bound's 3-deg hypothesis, the height and pitch intervals (``h``, ``htheta``) are the bound
+    with that measured bank, and hold the truth in every frame, the banked ones included (with
+    the hypothesis they missed it)."""
     import numpy as np
 
-    s = harness.load_scenario("smoke", {"lateral.kind": _BankHolder(), "stop.max_time_s": 2.0})
+    s = harness.load_scenario("smoke", {"lateral.kind": holder(), "stop.max_time_s": 2.0})
     ts = harness.run(s, figures=False).timeseries
     banked = np.abs(ts["roll_rad"]) > math.radians(3.5)
     for q in ("h", "htheta"):
