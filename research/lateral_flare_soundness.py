@@ -24,6 +24,7 @@ import time
 import numpy as np
 
 from harness.config import Pose, RunwayConfig
+from harness.runfolder.storage import write_text_atomic
 from harness.vision.camera import Camera, CameraConfig
 from harness.vision.detector import MIN_ROWS
 from harness.vision.lateral_flare import SideLineLateralBound
@@ -185,8 +186,7 @@ def main(argv=None) -> int:
     out["seconds"] = round(time.time() - t0, 1)
     text = json.dumps(out, indent=2, default=float)
     if args.out:
-        with open(args.out, "w") as fh:
-            fh.write(text + "\n")
+        write_text_atomic(args.out, text + "\n")
     print(text)
     return 1 if out["violations"] else 0
 

@@ -377,22 +377,23 @@ class Loop:
         roll hypothesis, the height bound is the measured bank's, or None. Returns ``(lateral,
         flare_roll, height)``."""
         c = self.c
+        if not fresh:   # a frame delivered again: its detection is NotSeen, its image not this frame's
+            return None, None, height
+        seen = not isinstance(detection, NotSeen)
         if c.lateral_vision is None:
-            if not fresh or isinstance(detection, NotSeen) or detection is None:
-                return None, None, height
-            return None, None, self._height_for_roll(image, height, (detection.roll_lo, detection.roll_hi))
-        lateral = None if isinstance(detection, NotSeen) else c.lateral_vision.bound(detection)
-        if lateral is not None and fresh:
+            return None, None, (self._height_for_roll(image, height, (detection.roll_lo, detection.roll_hi))
+                                if seen else height)
+        lateral = c.lateral_vision.bound(detection) if seen else None
+        if lateral is not None:
             return lateral, None, self._height_for_roll(image, height, (lateral.roll_lo_rad, lateral.roll_hi_rad))
-        if lateral is not None or not fresh:
-            return lateral, None, height
         measured = c.flare_bounds.bound(image)
         if measured.roll is None:
             return c.lateral_side_lines.bound(image, far_profile=True), None, height
-        if height is None or measured.height is not None:
-            return measured.lateral, measured.roll, measured.height if height is not None else None
-        # the bound with the measured bank is None here: the hypothesis's, if the bank allows it
-        return measured.lateral, measured.roll, height if self._within_hypothesis(measured.roll) else None
+        if height is not None:
+            # the bound with the marker bar's bank; without one, the hypothesis's where the bank allows it
+            height = measured.height if measured.height is not None else (
+                height if self._within_hypothesis(measured.roll) else None)
+        return measured.lateral, measured.roll, height
 
     def _within_hypothesis(self, roll) -> bool:
         """Whether the bank interval ``roll`` [rad] lies within the flare height bound's roll
