@@ -54,6 +54,8 @@ lateral: $(STAMP)
 	$(PY) scripts/lateral_flare_soundness.py --poses 8000 --seed 20250601 --max-roll-deg 5 --max-yaw-deg 20 --hfov-deg 32 50 \
 	    --out results/vision/lateral-flare-soundness.json
 	$(PY) scripts/lateral_flare_roll_soundness.py --poses 3000 --seed 20250620 --out results/vision/flare-roll-soundness.json
+	$(PY) scripts/horizon_soundness.py --poses 20000 --seed 20251225 --out results/vision/horizon-soundness.json
+	$(PY) scripts/turbulence_horizon.py --workers 2 --out results/lateral/turbulence-horizon.json
 	$(PY) scripts/lateral_reference.py --out results/lateral/reference-crosswind.json
 	$(PY) scripts/reference_flight.py plan scenarios/sweeps/envelope-crosswind.yaml --set lateral.kind=vision \
 	    --out results/lateral/reference-envelope-crosswind.csv

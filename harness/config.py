@@ -86,6 +86,8 @@ class RunwayConfig(Settings):
     background_level: int = setting(0, lo=0, hi=255, doc="grey level of the ground")
     runway_level: int = setting(255, lo=0, hi=255, doc="grey level of the runway surface")
     marker_level: int = setting(128, lo=0, hi=255, doc="grey level of the marker bar")
+    sky_level: int = setting(200, lo=0, hi=255, doc=(
+        "grey level of the sky above the horizon (painted with `camera.horizon: true`)"))
 
     def problems(self) -> list[str]:
         out = []

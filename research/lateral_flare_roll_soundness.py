@@ -16,29 +16,22 @@ its violations (the truth outside) and median widths, and why the roll was not b
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 import sys
-import time
 
 import numpy as np
 
-from harness.config import Pose, RunwayConfig
-from harness.runfolder.storage import write_text_atomic
-from harness.vision.camera import Camera, CameraConfig
+from harness.config import Pose
+from harness.vision.camera import Camera
 from harness.vision.flare_roll import FlareBounds
 from harness.vision.height import HeightBound
+from research.studyio import Setups, pose_study
 
 RESOLUTIONS = ((160, 120), (320, 240), (640, 480), (1024, 768), (1280, 960), (1920, 1440))
 HFOVS_DEG = (32.0, 50.0)
 #: camera height bins [m]
 HEIGHT_BINS = ((0.0, 2.0), (2.0, 5.0), (5.0, 15.0))
 
-
-def vfov_deg(hfov_deg, w, h):
-    """Vertical field of view [deg] of square pixels for a horizontal one over ``w`` x ``h``."""
-    return math.degrees(2 * math.atan(math.tan(math.radians(hfov_deg) / 2) * h / w))
 
 
 def sample_poses(n, seed, resolutions=RESOLUTIONS):
@@ -56,25 +49,11 @@ def sample_poses(n, seed, resolutions=RESOLUTIONS):
     return out
 
 
-class Setups:
-    """Camera, the measured-roll bounds and the 3-deg height bound per key, built once."""
-
-    def __init__(self):
-        self._cache = {}
-
-    def __call__(self, key):
-        if key not in self._cache:
-            w, h, rw, hfov = key
-            cc = CameraConfig(width_px=w, height_px=h, hfov_deg=hfov, vfov_deg=vfov_deg(hfov, w, h))
-            rc = RunwayConfig(width_m=rw)
-            self._cache[key] = (Camera(cc, rc), FlareBounds(cc, rc), HeightBound(cc, rc))
-        return self._cache[key]
-
 
 def evaluate(samples, hypothesis=True):
     """Per sample a dict: key, pose, the measured-roll bounds, the roll's reason for None and
     (``hypothesis``) the 3-deg height bound."""
-    setups = Setups()
+    setups = Setups(lambda cc, rc: (Camera(cc, rc), FlareBounds(cc, rc), HeightBound(cc, rc)))
     rows = []
     for key, pose in samples:
         cam, fb, hb = setups(key)
@@ -165,21 +144,8 @@ def summarize(rows):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--poses", type=int, default=6000)
-    ap.add_argument("--seed", type=int, default=20250620)
-    ap.add_argument("--out", default=None, help="write the summary as JSON here")
-    args = ap.parse_args(argv)
-    t0 = time.time()
-    out = summarize(evaluate(sample_poses(args.poses, args.seed)))
-    out["command"] = ("python scripts/lateral_flare_roll_soundness.py --poses {} --seed {}{}"
-                      .format(args.poses, args.seed, f" --out {args.out}" if args.out else ""))
-    out["seconds"] = round(time.time() - t0, 1)
-    text = json.dumps(out, indent=2, default=float)
-    if args.out:
-        write_text_atomic(args.out, text + "\n")
-    print(text)
-    return 1 if out["violations_measured_roll"] else 0
+    return pose_study(argv, __doc__, "lateral_flare_roll_soundness", 6000, 20250620,
+                      lambda n, seed: summarize(evaluate(sample_poses(n, seed))), "violations_measured_roll")
 
 
 if __name__ == "__main__":

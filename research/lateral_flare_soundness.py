@@ -16,7 +16,6 @@ and the reasons the bound was None.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -24,10 +23,10 @@ import time
 import numpy as np
 
 from harness.config import Pose, RunwayConfig
-from harness.runfolder.storage import write_text_atomic
 from harness.vision.camera import Camera, CameraConfig
 from harness.vision.detector import MIN_ROWS
 from harness.vision.lateral_flare import SideLineLateralBound
+from research.studyio import finish
 
 RESOLUTIONS = ((160, 120), (320, 240), (640, 480), (1024, 768), (1280, 960), (1920, 1440))
 #: camera height bins [m] and |roll| bins [deg]
@@ -183,11 +182,7 @@ def main(argv=None) -> int:
                       .format(args.poses, args.seed, args.max_roll_deg, args.max_yaw_deg,
                               " ".join(f"{f:g}" for f in args.hfov_deg), "" if far_profile else " --no-far-profile",
                               f" --out {args.out}" if args.out else ""))
-    out["seconds"] = round(time.time() - t0, 1)
-    text = json.dumps(out, indent=2, default=float)
-    if args.out:
-        write_text_atomic(args.out, text + "\n")
-    print(text)
+    finish(out, args.out, t0)
     return 1 if out["violations"] else 0
 
 

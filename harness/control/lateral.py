@@ -230,7 +230,12 @@ class VisionLateral:
         y, vy = self._y.update(y_cg)
         roll, p = self._roll.update(roll_m)
         if yaw is None or y is None:
-            return LateralCommand(self._aileron, 0.0)   # nothing seen yet: controls centred
+            # the runway not seen yet: wings level on a measured bank (the horizon's), else centred
+            if roll is not None and roll_m is not None:
+                self._aileron = float(np.clip(-(s.roll_p * roll + s.roll_d * p), -1, 1))
+                self._log = {**self.log_columns, "lat_roll_est_rad": roll, "lat_roll_ref_rad": 0.0,
+                             "aileron_cmd": self._aileron, "rudder_cmd": 0.0}
+            return LateralCommand(self._aileron, 0.0)
         phase = obs.phase
         if phase == "ground":
             yaw_ref = math.atan2(-y, s.rollout_lookahead_m)

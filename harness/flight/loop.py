@@ -18,7 +18,6 @@ from dataclasses import dataclass, field
 from harness.config import PlantState
 from harness.flight.supervisor import Supervisor
 from harness.interfaces import Phase
-from harness.vision.lateral_flare import FlareLateralInterval
 from harness.interfaces import (NEUTRAL, Command, Estimate, Interval, LateralObservation, NotSeen, Observation,
                                 RunContext, Why, member)
 
@@ -48,6 +47,8 @@ class Components:
     #: the bank from the marker bar's edges, and the height and side-line bounds with it in place
     #: of their roll hypotheses (harness.vision.flare_roll), for a lateral component that reads them
     flare_bounds: object = None
+    #: the bank and pitch from the sky's edge (harness.vision.horizon) when the camera paints the sky
+    horizon: object = None
 
 
 @dataclass
@@ -78,6 +79,8 @@ class Frame:
     #: the image's lateral bounds (None: none computed or unbounded) and the lateral log
     lateral: object = None
     lateral_log: dict = field(default_factory=dict)
+    #: the horizon's bank and pitch bounds (None: no horizon painted, or not in view)
+    horizon: object = None
 
 
 @dataclass
@@ -195,6 +198,9 @@ class View:
     #: the image's lateral bounds (None: not computed, or unbounded), and the flare's bank bound
     lateral: object = None
     flare_roll: object = None
+    #: the horizon's bounds, and the bank interval every bank bound of the frame allows [rad]
+    horizon: object = None
+    bank: tuple | None = None
 
     @property
     def asks_controller(self) -> bool:
@@ -253,12 +259,14 @@ class Loop:
         taken_k = k
         if c.faults is not None:
             image, taken_k = c.faults.deliver(k, image)
+        # the runway's readers are written for a sky-less image: theirs is the sky painted as ground
+        ground = image if c.horizon is None else c.horizon.ground(image)
         if taken_k != k:
             # a frame delivered twice bounds the pose of the frame it was taken at, not this one
             detection = NotSeen(Why.STALE_FRAME, f"stale frame (taken at frame {taken_k}, delivered again)")
             self.counters.count("stale_frame")
         else:
-            detection = c.detector.detect(image)
+            detection = c.detector.detect(ground)
         c2 = time.perf_counter()
         meas = None if isinstance(detection, NotSeen) else c.measurement.measure(detection)
         outputs = c.reference.to_cg(meas.outputs) if meas is not None else None
@@ -268,8 +276,10 @@ class Loop:
         truth = c.measurement.truth(state.camera, wbp_row=getattr(detection, "wbp_row", None))
         truth_cg = c.reference.truth(state)   # logged beside the estimates; used only by the oracle comparison
         # a frame delivered again bounds the pose it was taken at, not this one
-        height = c.height.bound(image) if c.height is not None and taken_k == k else None
-        lateral, flare_roll, height = self._lateral_bounds(image, detection, height, fresh=taken_k == k)
+        height = c.height.bound(ground) if c.height is not None and taken_k == k else None
+        horizon = c.horizon.bound(image) if c.horizon is not None and taken_k == k else None
+        lateral, flare_roll, height, bank = self._lateral_bounds(ground, detection, height, horizon,
+                                                                 fresh=taken_k == k)
         c3 = time.perf_counter()
         if self._k0 is None and outputs is not None:
             self._k0 = k
@@ -305,7 +315,7 @@ class Loop:
                 phase = sup.start_flare(t, k, state)
         self._log = None
         return View(k, t, phase, state, image, taken_k, detection, meas, outputs, truth, truth_cg, height, est,
-                    obs, flare_command, (c0, c1, c2, c3, c4), lateral, flare_roll)
+                    obs, flare_command, (c0, c1, c2, c3, c4), lateral, flare_roll, horizon, bank)
 
     def pilot(self, view: View) -> float | None:
         """The scenario's controller's command for ``view`` (None: hold), its log kept for the
@@ -354,7 +364,7 @@ class Loop:
                        "estimate_worker": est.worker_ms / 1e3},
                       height=view.height, height_truth=(view.state.camera.z_m, view.state.camera.pitch_rad),
                       clock_s=0.0 if k0 is None else k0 * self.tau, lateral=view.lateral,
-                      lateral_log=lateral_log)
+                      lateral_log=lateral_log, horizon=view.horizon)
         for obs_ in self.observers:
             obs_.on_frame(frame)
         if sup.should_stop(view.t, view.measurement is not None, view.state):
@@ -369,65 +379,82 @@ class Loop:
         if self.k >= self._frames:
             self._stop_at_time_limit()
 
-    def _lateral_bounds(self, image, detection, height, fresh: bool):
+    def _lateral_bounds(self, image, detection, height, horizon, fresh: bool):
         """The image's lateral bounds for a lateral component that reads them: the detector's
-        (on the approach), else the side edges' with the marker bar's bank where it gives one
-        (the flare, the roll-out), which then replaces the flare's height bound too. Where the
-        image's bank interval (the detector's, in every run) reaches beyond the height bound's
-        roll hypothesis, the height bound is the measured bank's, or None. Returns ``(lateral,
-        flare_roll, height)``."""
+        (on the approach), else the side edges' with a measured bank where there is one (the
+        horizon's, else the marker bar's: the flare, the roll-out), which then replaces the
+        flare's height bound too. Where the frame's bank interval (the detector's and the
+        horizon's, in every run) reaches beyond the height bound's roll hypothesis, the height
+        bound is the measured bank's, or None. Returns ``(lateral, flare_roll, height, bank)``,
+        ``bank`` the interval every bank bound of the frame allows (None: none)."""
         c = self.c
         if not fresh:   # a frame delivered again: its detection is NotSeen, its image not this frame's
-            return None, None, height
+            return None, None, height, None
         seen = not isinstance(detection, NotSeen)
+        sky = None if horizon is None else (horizon.roll_lo_rad, horizon.roll_hi_rad)
+        pitch = None if horizon is None else (horizon.pitch_lo_rad, horizon.pitch_hi_rad)
         if c.lateral_vision is None:
-            return None, None, (self._height_for_roll(image, height, (detection.roll_lo, detection.roll_hi))
-                                if seen else height)
+            bank = self._meet((detection.roll_lo, detection.roll_hi) if seen else None, sky)
+            return None, None, (height if bank is None else self._height_for_roll(image, height, bank, pitch)), bank
         lateral = c.lateral_vision.bound(detection) if seen else None
         if lateral is not None:
-            return lateral, None, self._height_for_roll(image, height, (lateral.roll_lo_rad, lateral.roll_hi_rad))
+            bank = self._meet((lateral.roll_lo_rad, lateral.roll_hi_rad), sky)
+            return lateral, None, self._height_for_roll(image, height, bank, pitch), bank
+        if sky is not None:
+            return (c.lateral_side_lines.bound(image, roll=sky, far_profile=True, pitch=pitch), None,
+                    self._height_for_roll(image, height, sky, pitch), sky)
         measured = c.flare_bounds.bound(image)
         if measured.roll is None:
-            return c.lateral_side_lines.bound(image, far_profile=True), None, height
+            return c.lateral_side_lines.bound(image, far_profile=True), None, height, None
         if height is not None:
             # the bound with the marker bar's bank; without one, the hypothesis's where the bank allows it
             height = measured.height if measured.height is not None else (
                 height if self._within_hypothesis(measured.roll) else None)
-        return measured.lateral, measured.roll, height
+        return measured.lateral, measured.roll, height, (measured.roll.roll_lo_rad, measured.roll.roll_hi_rad)
+
+    def _meet(self, a, b):
+        """The bank interval two bank bounds allow together (either None: the other). Two
+        bounds that do not meet cannot both hold: counted, and their hull is kept."""
+        if a is None or b is None:
+            return a if b is None else b
+        lo, hi = max(a[0], b[0]), min(a[1], b[1])
+        if lo > hi:
+            self.counters.count("bank_bounds_disjoint")
+            return min(a[0], b[0]), max(a[1], b[1])
+        return lo, hi
 
     def _within_hypothesis(self, roll) -> bool:
         """Whether the bank interval ``roll`` [rad] lies within the flare height bound's roll
         hypothesis (``harness.vision.height``: ``|roll| <= max_roll_deg``)."""
         return max(abs(roll[0]), abs(roll[1])) <= self.c.height.max_roll
 
-    def _height_for_roll(self, image, height, roll):
+    def _height_for_roll(self, image, height, roll, pitch=None):
         """The flare's height bound ``height`` (its roll hypothesis's) where the image's bank
         interval ``roll`` [rad] lies within that hypothesis; else the bound with the measured
-        bank in its place, or None where the image gives none: a hypothesis the image
-        contradicts is never used."""
+        bank in its place (checked against the horizon's ``pitch`` where there is one), or
+        None where the image gives none: a hypothesis the image contradicts is never used."""
         if height is None or self._within_hypothesis(roll):
             return height
-        return self.c.height.bound(image, roll=roll, far_profile=True)
+        return self.c.height.bound(image, roll=roll, far_profile=True, pitch=pitch)
 
     def _lateral(self, view: View):
         """The lateral component's command for frame ``k`` (every frame, every phase), and its log."""
         lat = self.c.lateral
         if lat is None:
             return NEUTRAL, {}
-        d, b = view.detection, view.lateral
+        b = view.lateral
         if self.c.lateral_vision is not None:
             seen = {} if b is None else {"yaw": Interval(b.yaw_lo_rad, b.yaw_hi_rad),
                                          "offset": Interval(b.offset_lo_m, b.offset_hi_m)}
-            if b is not None and not isinstance(b, FlareLateralInterval):
-                seen["roll"] = Interval(b.roll_lo_rad, b.roll_hi_rad)
-            elif view.flare_roll is not None:
-                # (the side edges alone do not tell the bank; the marker bar's edges do)
-                seen["roll"] = Interval(view.flare_roll.roll_lo_rad, view.flare_roll.roll_hi_rad)
+            if view.bank is not None:
+                # the detector's, the horizon's or the marker bar's (the side edges alone do not tell it)
+                seen["roll"] = Interval(*view.bank)
             if view.height is not None:     # the flare's height bound: when to decrab
                 seen["h"] = Interval(view.height.h_lo, view.height.h_hi)
             seen = seen or None
         else:
-            seen = None if isinstance(d, NotSeen) or d is None else {"roll": Interval(d.roll_lo, d.roll_hi)}
+            # the bank every bound of the frame allows (the detector's; with the horizon, both)
+            seen = None if view.bank is None else {"roll": Interval(*view.bank)}
         command = lat.step(LateralObservation(t=view.t, k=view.k, phase=view.phase.value,
                                               frame_period_s=self.tau, intervals=seen))
         return command, _log_of("lateral", lat)

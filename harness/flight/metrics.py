@@ -18,11 +18,12 @@ from harness.config import PARAM_KEYS
 from harness.scenario.procedure import T_EPS
 
 #: interval columns ``<q>_lo, <q>_hi, <q>_true`` of timeseries.csv (``h``, ``htheta``: the
-#: flare's height and pitch bounds, present when a flare is configured)
+#: flare's height and pitch bounds, present when a flare is configured; ``hz_roll``, ``hz_pitch``:
+#: the horizon's, present when the camera paints the sky)
 INTERVAL_QUANTITIES = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z", "y1cg", "zcg", "h", "htheta",
-                       "lat_roll", "lat_yaw", "lat_y")
+                       "lat_roll", "lat_yaw", "lat_y", "hz_roll", "hz_pitch")
 #: quantities bounded on every frame the vision bound holds, whatever the detector says
-ALWAYS_CHECKED = ("h", "htheta", "lat_roll", "lat_yaw", "lat_y")
+ALWAYS_CHECKED = ("h", "htheta", "lat_roll", "lat_yaw", "lat_y", "hz_roll", "hz_pitch")
 #: the glide-slope error is scored from this long after the controller engages [s]
 GS_SETTLE_S = 2.0
 #: the image pipeline's stages (timing.csv columns): render, detect, measurement model

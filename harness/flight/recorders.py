@@ -36,6 +36,15 @@ def _height_columns(frame) -> dict:
             "htheta_lo": b.theta_lo if b else _NAN, "htheta_hi": b.theta_hi if b else _NAN, "htheta_true": th_true}
 
 
+def _horizon_columns(frame) -> dict:
+    """The horizon's bank and pitch bounds beside their truth (the camera's pose)."""
+    b, cam = frame.horizon, frame.state.camera
+    return {"hz_roll_lo": b.roll_lo_rad if b else _NAN, "hz_roll_hi": b.roll_hi_rad if b else _NAN,
+            "hz_roll_true": cam.roll_rad,
+            "hz_pitch_lo": b.pitch_lo_rad if b else _NAN, "hz_pitch_hi": b.pitch_hi_rad if b else _NAN,
+            "hz_pitch_true": cam.pitch_rad}
+
+
 def _lateral_columns(frame, log_columns) -> dict:
     """The image's lateral bounds (bank, heading, offset of the camera) beside their truth,
     and the lateral component's log."""
@@ -52,7 +61,7 @@ def _lateral_columns(frame, log_columns) -> dict:
 
 
 def timeseries_row(frame, gamma_r: float, log_columns, height: bool = False, state_columns=(),
-                   lateral_columns=None) -> dict:
+                   lateral_columns=None, horizon: bool = False) -> dict:
     """One ``timeseries.csv`` row of ``frame`` (column order is the file's)."""
     row = {"t": frame.t, "phase": frame.phase.value, "k": frame.k}
     meas, outputs, truth_cg, st = frame.measurement, frame.outputs, frame.truth_cg, frame.state
@@ -99,6 +108,8 @@ def timeseries_row(frame, gamma_r: float, log_columns, height: bool = False, sta
         row[key] = frame.controller_log.get(key, missing)
     if lateral_columns is not None:
         row.update(_lateral_columns(frame, lateral_columns))
+    if horizon:
+        row.update(_horizon_columns(frame))
     return row
 
 
@@ -106,8 +117,10 @@ class TimeseriesRecorder:
     """Keeps every frame's row (and its stage timings) in memory."""
 
     def __init__(self, gamma_r: float, log_columns=None, height: bool = False, state_columns=(),
-                 lateral_columns=None):
+                 lateral_columns=None, horizon: bool = False):
         self.gamma_r = gamma_r
+        #: whether the horizon's bounds are recorded (the camera paints the sky)
+        self.horizon = bool(horizon)
         #: the lateral component's log columns when the image's lateral bounds are recorded (else None)
         self.lateral_columns = None if lateral_columns is None else dict(lateral_columns)
         self.log_columns = dict(log_columns or {})
@@ -118,7 +131,7 @@ class TimeseriesRecorder:
 
     def on_frame(self, frame) -> None:
         row = timeseries_row(frame, self.gamma_r, self.log_columns, self.height, self.state_columns,
-                             self.lateral_columns)
+                             self.lateral_columns, self.horizon)
         frame.row = row
         self.rows.append(row)
         self.frames.append(frame.timing_s)

@@ -33,6 +33,7 @@ from harness.interfaces import RunContext, member
 from harness.vision.detector import ImageTolerance
 from harness.vision.faults import FaultInjector
 from harness.vision.height import HeightBound
+from harness.vision.horizon import HorizonBound
 from harness.vision.lateral import LateralModel
 from harness.vision.flare_roll import FlareBounds
 from harness.vision.lateral_flare import SideLineLateralBound
@@ -378,7 +379,8 @@ class Flight:
             lateral_side_lines=(SideLineLateralBound(s.camera, s.runway, tolerance=tolerance)
                                 if member("lateral", lateral, "reads_vision") else None),
             flare_bounds=(FlareBounds(s.camera, s.runway, tolerance=tolerance)
-                          if member("lateral", lateral, "reads_vision") else None))
+                          if member("lateral", lateral, "reads_vision") else None),
+            horizon=HorizonBound(s.camera, s.runway) if s.camera.horizon else None)
         supervisor = Supervisor(s.stop, s.estimator.start_s, s.controller.engage_s, s.runway.length_m,
                                 flare=flare is not None, wait_for_runway=s.start.wait_for_runway,
                                 lateral_geometry=(s.runway.width_m, s.aircraft.main_gear_x_m,
@@ -388,7 +390,8 @@ class Flight:
         self._recorder = TimeseriesRecorder(gamma_r, columns, height=parts.height is not None,
                                             state_columns=member("plant", plant, "state_columns"),
                                             lateral_columns=(member("lateral", lateral, "log_columns")
-                                                             if parts.lateral_vision is not None else None))
+                                                             if parts.lateral_vision is not None else None),
+                                            horizon=parts.horizon is not None)
         observers = [self._recorder, *self._observers]
         if self._progress:
             bar = Progress(_expected_time(s), s.name)

@@ -250,6 +250,10 @@ class Scenario(Settings):
         if t_max * cam.fps > L.MAX_FRAMES * (1 + 1e-9):
             p.append(f"stop.max_time_s: {t_max!r} at camera.fps = {cam.fps!r} asks for {t_max * cam.fps:.6g} "
                      f"camera frames (at most {L.MAX_FRAMES:,})")
+        rw = self.runway
+        if cam.horizon and rw.sky_level in (rw.background_level, rw.runway_level, rw.marker_level):
+            p.append(f"runway.sky_level: {rw.sky_level!r} is also the ground's, the runway's or the marker's grey "
+                     "level (camera.horizon paints the sky: its level must differ)")
         st = self.start
         if st.distance_m > 0:
             h0 = st.distance_m / self.glide_slope.ratio + st.height_offset_m

@@ -38,6 +38,7 @@ import numpy as np
 
 from harness.config import Pose, RunwayConfig
 from harness.settings import Settings, setting
+from harness.vision.horizon import paint_sky
 
 #: fractional bits of the vertex coordinates handed to cv2.fillPoly
 FILL_SHIFT = 8
@@ -148,6 +149,9 @@ class CameraConfig(Settings):
                               doc="horizontal field of view")
     vfov_deg: float = setting(24.0, unit="deg", lo=0, hi=180, lo_open=True, hi_open=True,
                               doc="vertical field of view")
+    horizon: bool = setting(False, doc=(
+        "paint the sky (`runway.sky_level`) above the horizon of the flat ground, so that the image "
+        "bounds the bank and pitch wherever the horizon is in view (harness.vision.horizon)"))
     fps: float = setting(50.0, unit="1/s", lo=0, lo_open=True, hi=1000,
                          doc=(
         "frame rate; its period must be a whole number of `sim.dt_s`; `stop.max_time_s` x fps at most 200,000 frames"))
@@ -199,6 +203,7 @@ class Camera:
         self._background_level = runway.background_level
         self._runway_level = int(runway.runway_level)
         self._marker_u8 = np.uint8(runway.marker_level)
+        self._sky_level = int(runway.sky_level) if camera.horizon else None
 
     @property
     def K(self) -> np.ndarray:
@@ -298,6 +303,9 @@ class Camera:
         H, W = self.height_px, self.width_px
         # a fresh image each call (callers keep frames), copied from a template
         img = self._background.copy()
+        if self._sky_level is not None:
+            # first: the runway and its marker lie on the ground, below the horizon
+            paint_sky(img, self.config, pose, self._sky_level)
         scale = float(1 << FILL_SHIFT)
         # one rotation for both polygons (same function, same matrix)
         rot = cam_from_runway(pose)
@@ -321,7 +329,8 @@ class Camera:
         pts = np.round(mp * scale).astype(np.int32).reshape(1, -1, 2)
         cv2.fillPoly(band, pts, 1, lineType=cv2.LINE_8, shift=FILL_SHIFT)
         sub = img[r0:r1]
-        np.copyto(sub, self._marker_u8, where=(band != 0) & (sub != self._background_level))
+        lit = (sub != self._background_level) if self._sky_level is None else (sub == self._runway_level)
+        np.copyto(sub, self._marker_u8, where=(band != 0) & lit)
         return img
 
 

@@ -53,6 +53,19 @@ rows skipped then allow those edges an image tilt of ``|roll| + END_TILT_EXTRA_R
 1 / (|tan psi| cos theta)`` the transverse vanishing point's distance; the far end 850 m or
 more ahead, 15 m up or lower, ``|yaw| <= 15 deg``, ``hfov <= 50 deg``: below 0.3 deg (a
 premise of the reading, not checked). The zero-roll point estimates are unchanged.
+
+Which lines are read, with a measured roll. Banked beside the runway the lit region leans
+sideways, and a far end whose lower corner is out of the image (below the bottom row, or off
+a side border) spans more columns than any row is wide: the width-based skip would stop inside
+it and read the far end as a side edge (seen in ``scripts/horizon_soundness.py``'s study: a
+height interval far below the truth). With a measured roll the skip therefore takes the far
+end's span from the top row's lit run to the farthest lit column above each row (``far_span``:
+if the far end reached a row, its span to that row would be at least the rows it crossed over
+the tilt bound, and it runs along lit pixels), and the near end's skip the lit region's whole
+column extent. With the horizon's pitch too (``bound(..., pitch=...)``) the side lines'
+vanishing point must lie on the horizon (:func:`vanishing_point_meets_horizon`; the lines
+of a far end and a side edge meet at a ground point below it), and the pitch bound is
+intersected with the horizon's.
 """
 
 from __future__ import annotations
@@ -62,8 +75,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.vision.detector import (MIN_ROWS, Detector, _line_values, side_line_bounds, side_slopes_and_border,
-                                     vanishing_row_bounds)
+from harness.vision.detector import (MIN_ROWS, Detector, _line_values, line_value, side_line_bounds, side_margins,
+                                     side_slopes_and_border, vanishing_row_bounds)
 from harness.vision.measurement import _mul
 
 #: with a measured roll, the far- and near-end rows skipped allow those edges an image tilt
@@ -136,6 +149,9 @@ class SideLines:
     u0: tuple
     xv: tuple
     yv: tuple
+    #: with ``far_profile``: the far end's lower corner's row bound [px], or None where the
+    #: image does not show where the far end stops (:func:`far_corner_row_bound`)
+    far_corner_row: float | None = None
 
 
 class HeightBound:
@@ -172,7 +188,7 @@ class HeightBound:
         #: far-end / near-edge tilt bound |dv/du| for the rows skipped at either end
         self.far_slope = math.tan(self.max_roll)
 
-    def bound(self, image, roll=None, far_profile: bool = False) -> HeightInterval | None:
+    def bound(self, image, roll=None, far_profile: bool = False, pitch=None) -> HeightInterval | None:
         """The bounds from ``image``, or None where too few clean side-edge rows are seen.
 
         Parameters
@@ -187,9 +203,14 @@ class HeightBound:
         far_profile : bool
             with ``roll``: the far rows skipped also from the column tops
             (:meth:`side_lines`' option); ignored without ``roll``.
+        pitch : (float, float) or None
+            with ``roll``, both from the horizon (:class:`harness.vision.horizon.HorizonBound`):
+            a pitch bound ``(lo, hi)`` [rad]; side lines whose vanishing point is off that
+            horizon give no bound (:func:`vanishing_point_meets_horizon`), and the pitch
+            bound is the intersection of both. Ignored without ``roll``.
         """
         if roll is not None:
-            return self._bound_with_roll(image, roll, far_profile)
+            return self._bound_with_roll(image, roll, far_profile, pitch)
         s = self.side_lines(image)
         if s is None:
             return None
@@ -223,7 +244,8 @@ class HeightBound:
         h_level, th_level = level if level is not None else (None, None)
         return HeightInterval(lo, hi, th_lo, th_hi, s.rows, h_level, th_level)
 
-    def side_lines(self, image, far_slope: float | None = None, far_profile: bool = False) -> SideLines | None:
+    def side_lines(self, image, far_slope: float | None = None, far_profile: bool = False,
+                   far_span: bool = False) -> SideLines | None:
         """The side edges' line bounds read from ``image`` (module docstring), or None
         where too few clean side-edge rows are seen or the lines give no vanishing point.
 
@@ -235,6 +257,12 @@ class HeightBound:
         ``far_profile=True`` also bounds the far end's lower corner from the lit region's
         column tops (:func:`far_corner_row_bound`, same tilt premise) and starts at the
         higher of the two first rows allowed; False (default) reads exactly as before.
+
+        ``far_span=True`` measures the far end's span for its rows' skip from the top row's
+        lit run to the farthest lit column above (not only by the row's width): with the
+        lit region leaning sideways (banked, beside the runway) a far end whose lower corner
+        is out of the image spans more columns than any row is wide, and would otherwise be
+        read as a side edge. False (default) reads exactly as before.
         """
         H, W, e = self.H, self.W, self.e
         d = self._detector
@@ -257,6 +285,15 @@ class HeightBound:
         R = W - 1 - np.argmax(mask[:, ::-1], axis=1)
         counts = mask.sum(axis=1)
         width_obs = np.where(row_any, R - L + 1, 0)
+        if far_span:
+            # the far end runs from its higher corner (in the top row's lit run) along lit
+            # pixels: its span to row v is at most the farthest lit column from that run
+            run = np.flatnonzero(mask[v_top])
+            big = np.iinfo(np.int64).max // 4
+            reach = np.maximum(np.maximum.accumulate(np.where(row_any, R, -big)[v_top:]) - run[0],
+                               run[-1] - np.minimum.accumulate(np.where(row_any, L, big)[v_top:]))
+            width_obs = width_obs.copy()
+            width_obs[v_top:] = np.maximum(width_obs[v_top:], reach + 1)
         # the far end (world-horizontal, tilted by roll) occupies the top rows: the
         # smallest f with f >= s (w(v_top + f) + 2) + 3, s = tan(max_roll)
         s_far = self.far_slope if far_slope is None else float(far_slope)
@@ -264,6 +301,7 @@ class HeightBound:
         while v_top + far <= v_bot and far < s_far * (width_obs[v_top + far] + 2) + e + 3:
             far += 1
         top = max(v_top + far, 2)
+        corner = None
         if far_profile:
             corner = far_corner_row_bound(mask, v_top, s_far, e)
             if corner is not None:
@@ -271,7 +309,9 @@ class HeightBound:
                 top = min(top, max(int(math.floor(corner)) + 1 + int(math.ceil(e)) + FAR_CORNER_ROWS_BELOW, 2))
         if v_bot < H - 1:
             # the runway beginning is in the image: skip the rows it may cross
-            bot = v_bot - int(math.ceil(s_far * (width_obs.max() + 2) + e)) - 4
+            # (with far_span, the beginning may span the whole lit extent, as the far end)
+            span = int(R[row_any].max() - L[row_any].min() + 1) if far_span else width_obs.max()
+            bot = v_bot - int(math.ceil(s_far * (span + 2) + e)) - 4
         else:
             bot = H - 3
         if bot - top + 1 < MIN_ROWS:
@@ -317,17 +357,20 @@ class HeightBound:
         xv = ((u_lo - self.cx) / self.fx, (u_hi - self.cx) / self.fx)
         yv = ((v0[0] - self.cy) / self.fy, (v0[1] - self.cy) / self.fy)
         return SideLines(len(rows), t, xl_lo, xl_hi, xr_lo, xr_hi, w_lo, w_hi, tuple(ql), tuple(qr), tuple(qw),
-                         tuple(v0), (u_lo, u_hi), xv, yv)
+                         tuple(v0), (u_lo, u_hi), xv, yv, corner)
 
-    def _bound_with_roll(self, image, roll, far_profile: bool = False) -> HeightInterval | None:
+    def _bound_with_roll(self, image, roll, far_profile: bool = False, pitch=None) -> HeightInterval | None:
         """:meth:`bound` with the roll in the measured interval ``roll`` [rad] (module
         docstring, *Measured roll*)."""
         r_lo, r_hi = float(roll[0]), float(roll[1])
         if not (-MAX_MEASURED_ROLL_RAD <= r_lo <= r_hi <= MAX_MEASURED_ROLL_RAD):
             return None
         r_abs = max(abs(r_lo), abs(r_hi))
-        s = self.side_lines(image, far_slope=math.tan(r_abs + END_TILT_EXTRA_RAD), far_profile=far_profile)
+        s = self.side_lines(image, far_slope=math.tan(r_abs + END_TILT_EXTRA_RAD), far_profile=far_profile,
+                            far_span=True)
         if s is None:
+            return None
+        if pitch is not None and not vanishing_point_meets_horizon(s, (r_lo, r_hi), pitch):
             return None
         xv, yv = s.xv, s.yv
         # sin is increasing on [-pi/2, pi/2]; cos peaks at 0
@@ -338,8 +381,57 @@ class HeightBound:
         # theta = atan(sin(roll) x_v + cos(roll) y_v), interval arithmetic
         a, b = _mul(sin_r, xv), _mul(cos_r, yv)
         th_lo, th_hi = math.atan(a[0] + b[0]), math.atan(a[1] + b[1])
+        if pitch is not None:
+            th_lo, th_hi = max(th_lo, float(pitch[0])), min(th_hi, float(pitch[1]))
         # |tan psi| = |x'_v| cos(theta) <= |cos(roll) x_v - sin(roll) y_v| <= |x_v| + |sin(roll)| |y_v|
         return self._interval(s, th_lo, th_hi, xv_abs + sr_abs * yv_abs, (math.tan(r_lo), math.tan(r_hi)))
+
+    def side_edges_unproven(self, image, s) -> str | None:
+        """Why the rows of the side lines ``s`` read from ``image`` are not shown to be bounded
+        by the side edges, or None when the checks pass.
+
+        The checks (:mod:`harness.vision.lateral_flare`, *Which lines are the side edges*):
+        the lit region reaches the bottom row; no lit pixel on the left or right border from
+        the top lit row to the last row read (the far end in view from corner to corner, the
+        premise of :func:`far_corner_row_bound`); the bottom row lit in one run whose ends the
+        side lines reach. Banked, yawed or beside the runway, a far edge cut by the border or
+        a near edge can otherwise be read as a side edge.
+        """
+        hb = self
+        d = hb._detector
+        if d.tolerance is not None:
+            image = d._clean(image)
+            if image is None:
+                return "image not cleaned"
+        mask = image != hb.background
+        H, W = mask.shape
+        lit = np.flatnonzero(mask.any(axis=1))
+        if lit[-1] != H - 1:
+            return "runway bottom in view"
+        last = int(s.t[-1])
+        if mask[lit[0]:last + 1, 0].any() or mask[lit[0]:last + 1, W - 1].any():
+            return "far end not wholly in view"
+        bottom = np.flatnonzero(mask[H - 1])
+        if bottom[-1] - bottom[0] + 1 != len(bottom):
+            return "bottom row not one run"
+        if bottom[0] == 0 and bottom[-1] == W - 1:
+            return None  # the whole bottom row lit: the beginning is out of view (proven)
+        v = float(H - 1)
+        for end, lo, hi, q, left in ((bottom[0], s.xl_lo, s.xl_hi, s.ql, True),
+                                     (bottom[-1], s.xr_lo, s.xr_hi, s.qr, False)):
+            a, c = line_value(s.t, lo, hi, q[0], q[1], v, v)
+            k = max(abs(q[0]), abs(q[1]))
+            m_lo_l, m_hi_l, m_lo_r, m_hi_r = side_margins(k)
+            m_lo, m_hi = (float(m_lo_l), float(m_hi_l)) if left else (float(m_lo_r), float(m_hi_r))
+            m_lo, m_hi = m_lo + hb.e, m_hi + hb.e
+            at_border = end == 0 if left else end == W - 1
+            if at_border:
+                # the line must be able to pass at or beyond the border
+                if (left and a > m_hi) or (not left and c < W - 1 - m_lo):
+                    return "bottom row off the side lines"
+            elif c < end - m_lo or a > end + m_hi:
+                return "bottom row off the side lines"
+        return None
 
     def _rows_and_slope(self, t, w_lo, w_hi, qw, v0, th_lo, th_hi, tpsi):
         """Bound on ``W cos(theta) / (dp cos(psi))`` from every row and the width line's slope.
@@ -427,6 +519,24 @@ def far_corner_row_bound(mask, v_top: int, s: float, e: float = 0.0) -> float | 
             return None
         spans.append(abs(int(cols[int(np.argmax(exit_))]) - u_t))
     return v_top + m + s * max(spans)
+
+
+def vanishing_point_meets_horizon(s: SideLines, roll, pitch) -> bool:
+    """Whether the side lines' vanishing point can lie on the horizon the image shows.
+
+    Every horizontal direction's vanishing point lies on the horizon: de-rolled by the roll
+    ``r`` its normalized row is ``tan(theta)``, so ``sin r x_v + cos r y_v = tan(theta)``
+    (module docstring). With ``roll`` and ``pitch`` bounds ``(lo, hi)`` [rad] from the
+    horizon (:class:`harness.vision.horizon.HorizonBound`), side lines whose vanishing
+    point box ``(s.xv, s.yv)`` cannot meet it are not the runway's side edges (a far end or
+    a near edge read as one: banked, yawed or beside the runway). True side edges always
+    pass: their box holds the true vanishing point, and the bounds the true roll and pitch.
+    """
+    sin_r = (math.sin(roll[0]), math.sin(roll[1]))
+    cos_r = (min(math.cos(roll[0]), math.cos(roll[1])),
+             1.0 if roll[0] <= 0.0 <= roll[1] else max(math.cos(roll[0]), math.cos(roll[1])))
+    a, b = _mul(sin_r, s.xv), _mul(cos_r, s.yv)
+    return a[0] + b[0] <= math.tan(pitch[1]) and math.tan(pitch[0]) <= a[1] + b[1]
 
 
 def roll_factor_range(p_l, p_r, t_lo: float, t_hi: float) -> tuple[float, float]:

@@ -114,6 +114,13 @@ a near edge, or a far edge cut by the image border, read as a side edge). A fram
    proven (zero violations in the study with it; six in 7,000 frames, roll within 5 or 10 deg,
    without checks 1-3, all with the runway's bottom in view).
 
+With a measured roll, besides: the far end's rows are skipped by its span from the top row
+(:meth:`HeightBound.side_lines <harness.vision.height.HeightBound.side_lines>`' ``far_span``):
+banked beside the runway, a far end leaving the image through the bottom row passes checks 2
+and 3 and reads as a side edge; and with the horizon's pitch (``bound(..., pitch=...)``) the
+side lines' vanishing point must lie on the horizon
+(:func:`~harness.vision.height.vanishing_point_meets_horizon`).
+
 Hypotheses
 ----------
 * ``|roll| <= max_roll_deg`` (not checkable from the side lines beyond the feasible rolls above),
@@ -141,8 +148,7 @@ import numpy as np
 
 from harness.config import RunwayConfig
 from harness.vision.camera import CameraConfig
-from harness.vision.detector import line_value, side_margins
-from harness.vision.height import END_TILT_EXTRA_RAD, MAX_MEASURED_ROLL_RAD, HeightBound
+from harness.vision.height import END_TILT_EXTRA_RAD, MAX_MEASURED_ROLL_RAD, HeightBound, vanishing_point_meets_horizon
 from harness.vision.lateral import derolled, heading_range
 from harness.vision.measurement import _mul
 
@@ -265,7 +271,7 @@ class SideLineLateralBound:
         #: why the last call gave None (a short phrase), or None after a bound
         self.last_reason: str | None = None
 
-    def bound(self, image, roll=None, far_profile: bool = False) -> FlareLateralInterval | None:
+    def bound(self, image, roll=None, far_profile: bool = False, pitch=None) -> FlareLateralInterval | None:
         """The bounds from ``image``, or None (reason in :attr:`last_reason`) where the side
         edges are not read, the rows are not shown to lie below the vanishing point, the
         pitch check fails or no roll within the hypothesis fits the image.
@@ -287,6 +293,11 @@ class SideLineLateralBound:
             under the same tilt premise: the roll hypothesis's, or the measured roll's). Near the
             ground the side edges splay, and without it the far-end skip reaches past the rows
             where both edges are in view (no bound below about 2 m).
+        pitch : (float, float) or None
+            with ``roll``, both from the horizon (:class:`harness.vision.horizon.HorizonBound`):
+            a pitch bound ``(lo, hi)`` [rad]; side lines whose vanishing point is off that
+            horizon are not the side edges and give no bound
+            (:func:`harness.vision.height.vanishing_point_meets_horizon`). Ignored without ``roll``.
         """
         if roll is None:
             s = self.side.side_lines(image, far_profile=far_profile)
@@ -295,7 +306,8 @@ class SideLineLateralBound:
                 self.last_reason = "measured roll out of range"
                 return None
             r_abs = max(abs(roll[0]), abs(roll[1]))
-            s = self.side.side_lines(image, far_slope=math.tan(r_abs + END_TILT_EXTRA_RAD), far_profile=far_profile)
+            s = self.side.side_lines(image, far_slope=math.tan(r_abs + END_TILT_EXTRA_RAD), far_profile=far_profile,
+                                     far_span=True)
         if s is None:
             self.last_reason = "no side lines"
             return None
@@ -303,46 +315,16 @@ class SideLineLateralBound:
         if why is not None:
             self.last_reason = why
             return None
+        if roll is not None and pitch is not None and not vanishing_point_meets_horizon(s, roll, pitch):
+            self.last_reason = "vanishing point off the horizon"
+            return None
         return self.bound_lines(s, roll)
 
     def side_edges_unproven(self, image, s) -> str | None:
         """Why the rows read are not shown to be bounded by the side edges (module docstring,
-        Which lines are the side edges), or None when the checks pass."""
-        hb = self.side
-        d = hb._detector
-        if d.tolerance is not None:
-            image = d._clean(image)
-            if image is None:
-                return "image not cleaned"
-        mask = image != hb.background
-        H, W = mask.shape
-        lit = np.flatnonzero(mask.any(axis=1))
-        if lit[-1] != H - 1:
-            return "runway bottom in view"
-        last = int(s.t[-1])
-        if mask[lit[0]:last + 1, 0].any() or mask[lit[0]:last + 1, W - 1].any():
-            return "far end not wholly in view"
-        bottom = np.flatnonzero(mask[H - 1])
-        if bottom[-1] - bottom[0] + 1 != len(bottom):
-            return "bottom row not one run"
-        if bottom[0] == 0 and bottom[-1] == W - 1:
-            return None  # the whole bottom row lit: the beginning is out of view (proven)
-        v = float(H - 1)
-        for end, lo, hi, q, left in ((bottom[0], s.xl_lo, s.xl_hi, s.ql, True),
-                                     (bottom[-1], s.xr_lo, s.xr_hi, s.qr, False)):
-            a, c = line_value(s.t, lo, hi, q[0], q[1], v, v)
-            k = max(abs(q[0]), abs(q[1]))
-            m_lo_l, m_hi_l, m_lo_r, m_hi_r = side_margins(k)
-            m_lo, m_hi = (float(m_lo_l), float(m_hi_l)) if left else (float(m_lo_r), float(m_hi_r))
-            m_lo, m_hi = m_lo + hb.e, m_hi + hb.e
-            at_border = end == 0 if left else end == W - 1
-            if at_border:
-                # the line must be able to pass at or beyond the border
-                if (left and a > m_hi) or (not left and c < W - 1 - m_lo):
-                    return "bottom row off the side lines"
-            elif c < end - m_lo or a > end + m_hi:
-                return "bottom row off the side lines"
-        return None
+        Which lines are the side edges), or None when the checks pass
+        (:meth:`HeightBound.side_edges_unproven <harness.vision.height.HeightBound.side_edges_unproven>`)."""
+        return self.side.side_edges_unproven(image, s)
 
     def bound_lines(self, s, roll=None) -> FlareLateralInterval | None:
         """The bounds from side-line boxes (:class:`~harness.vision.height.SideLines`), for

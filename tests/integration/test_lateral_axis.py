@@ -239,3 +239,25 @@ def test_a_bank_beyond_the_height_bound_s_hypothesis_takes_the_image_s_bank(hold
         bounded = np.isfinite(lo) & np.isfinite(hi)
         assert (bounded & banked).sum() >= 30, q
         assert ((lo[bounded] <= tr[bounded]) & (tr[bounded] <= hi[bounded])).all(), q
+
+
+def test_the_horizon_bounds_the_bank_and_keeps_the_flare_sound():
+    """smoke flown banked 4.5 deg to the ground (the plug-in holding it on the frame's bank
+    interval): without the horizon the flare has no bank bound, its height bound stands on
+    the 3-deg hypothesis and misses the truth; with ``camera.horizon`` the sky's edge bounds
+    the bank in every frame, the flare's height and pitch bounds take it, and every interval
+    of every frame holds the truth."""
+    import numpy as np
+
+    def fly(horizon):
+        s = harness.load_scenario("smoke", {"lateral.kind": _DetectorBankHolder(), "camera.horizon": horizon})
+        return harness.run(s, figures=False)
+
+    off, on = fly(False), fly(True)
+    assert off.summary["interval_violations"] > 0
+    assert on.summary["interval_violations"] == 0
+    ts = on.timeseries
+    assert np.isfinite(ts["hz_roll_lo"]).all()
+    flare = (ts["phase"] == "flare") & (np.abs(ts["roll_rad"]) > math.radians(3.5))
+    bounded = flare & np.isfinite(ts["h_lo"])
+    assert flare.sum() >= 20 and bounded.sum() >= 0.5 * flare.sum(), (flare.sum(), bounded.sum())

@@ -24,7 +24,8 @@ from harness.vision.camera import Camera, CameraConfig
 from harness.vision.flare_roll import MARGIN_PX, FlareRollBound, tan_roll_range
 from harness.vision.height import HeightBound, SideLines, far_corner_row_bound
 from harness.vision.lateral_flare import SideLineLateralBound
-from research.lateral_flare_roll_soundness import checks, evaluate, sample_poses, vfov_deg, violations
+from research.lateral_flare_roll_soundness import checks, evaluate, sample_poses, violations
+from research.studyio import vfov_deg
 
 N_POSES, SEED = 3000, 20250620
 #: measured median widths on the sample (roll, htheta, yaw [deg]; h [fraction of h]; offset [m])
