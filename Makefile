@@ -50,7 +50,8 @@ report: $(STAMP)
 # yawed and offset poses, the true-state reference of both axes, and the crosswind scenario's point
 # at nine crosswinds on the camera alone (a few minutes)
 lateral: $(STAMP)
-	$(PY) scripts/lateral_soundness.py --poses 8000 --out results/vision/lateral-soundness.json
+	$(PY) scripts/lateral_soundness.py --poses 20000 --out results/vision/lateral-soundness.json
+	$(PY) scripts/lateral_soundness.py --poses 20000 --horizon --out results/vision/lateral-soundness-horizon.json
 	$(PY) scripts/lateral_flare_soundness.py --poses 8000 --seed 20250601 --max-roll-deg 5 --max-yaw-deg 20 --hfov-deg 32 50 \
 	    --out results/vision/lateral-flare-soundness.json
 	$(PY) scripts/lateral_flare_roll_soundness.py --poses 3000 --seed 20250620 --out results/vision/flare-roll-soundness.json

@@ -11,7 +11,12 @@ flare's height bound (:class:`~harness.vision.height.HeightBound`, its default
 and counts, per interval, the detected frames whose truth lies outside it, by ``|bank|``
 and ``|yaw|`` bin, with the median widths by ``|bank|`` bin.
 
-``python scripts/lateral_soundness.py --poses 6000 --out results/vision/lateral-soundness.json``
+With ``--horizon`` the camera paints the sky, as ``camera.horizon`` does in the loop: the
+detector reads the image with the sky painted as ground, a detection whose side lines'
+vanishing point is off the horizon is refused, and the horizon's bank and pitch and the flare's
+height bound with the frame's bank (as the loop takes it) are checked too.
+
+``python scripts/lateral_soundness.py --poses 20000 [--horizon] --out results/vision/lateral-soundness.json``
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ import time
 import numpy as np
 
 from harness.config import GlideSlopeConfig, Pose, RunwayConfig
+from harness.runfolder.storage import write_text_atomic
 from harness.vision.camera import CameraConfig
 from harness.vision.detector import NotSeen
 from harness.vision.height import HeightBound
@@ -39,8 +45,12 @@ YAW_BINS = ((0.0, 2.0), (2.0, 5.0), (5.0, 10.0), (10.0, 20.0))
 #: bound's, and the lateral ones
 EXISTING = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z", "h", "htheta", "h_roll_le_max", "htheta_roll_le_max",
             "roll_detector")
+#: with ``--horizon``: the horizon's bank and pitch, and the flare's height bound as the loop
+#: takes it (the hypothesis's where the frame's bank interval lies within it, else the bound
+#: with that bank, checked against the horizon's pitch)
+HORIZON = ("hz_roll", "hz_pitch", "h_bank", "htheta_bank")
 LATERAL = ("roll", "yaw", "offset", "offset_lines", "offset_corners", "yaw_corners")
-QUANTITIES = EXISTING + LATERAL
+QUANTITIES = EXISTING + LATERAL + HORIZON
 
 
 def _vfov_deg(hfov_deg, w, h):
@@ -73,15 +83,17 @@ def sample_poses(n, seed, roll_deg=15.0, yaw_deg=20.0, offset_widths=1.5, dist_m
 class Setups:
     """One pipeline, height bound and lateral model per (resolution, runway width)."""
 
-    def __init__(self, height: bool = True):
+    def __init__(self, height: bool = True, horizon: bool = False):
         self._cache = {}
         self.height = height
+        self.horizon = horizon
 
     def __call__(self, key):
         s = self._cache.get(key)
         if s is None:
             w, h, rw = key
-            cc = CameraConfig(width_px=w, height_px=h, hfov_deg=32.0, vfov_deg=_vfov_deg(32.0, w, h))
+            cc = CameraConfig(width_px=w, height_px=h, hfov_deg=32.0, vfov_deg=_vfov_deg(32.0, w, h),
+                              horizon=self.horizon)
             rc = RunwayConfig(width_m=rw)
             s = self._cache[key] = (VisionPipeline(cc, rc), HeightBound(cc, rc) if self.height else None,
                                     LateralModel(cc, rc))
@@ -116,6 +128,10 @@ def evaluate(setups, key, pose):
                       wbp=(m.wbp_lo, m.wbp_hi, tr.w_bp), phi_e=(m.phi_e_lo, m.phi_e_hi, tr.phi_e),
                       we=(m.we_lo, m.we_hi, tr.w_e), theta=(m.theta_lo, m.theta_hi, tr.theta),
                       y1=(o.y1_lo, o.y1_hi, tr.y1), z=(o.z_lo, o.z_hi, tr.z))
+    hz = seen.horizon
+    if hz is not None:
+        checks.update(hz_roll=(hz.roll_lo_rad, hz.roll_hi_rad, pose.roll_rad),
+                      hz_pitch=(hz.pitch_lo_rad, hz.pitch_hi_rad, pose.pitch_rad))
     if hb is not None:
         b = hb.bound(seen.image)
         if b is not None:
@@ -123,6 +139,14 @@ def evaluate(setups, key, pose):
             if abs(pose.roll_rad) <= hb.max_roll:
                 # the frames inside the height bound's own hypothesis |roll| <= max_roll_deg
                 checks.update(h_roll_le_max=checks["h"], htheta_roll_le_max=checks["htheta"])
+            if hz is not None:
+                lo, hi = max(d.roll_lo, hz.roll_lo_rad), min(d.roll_hi, hz.roll_hi_rad)
+                bank = (lo, hi) if lo <= hi else (min(d.roll_lo, hz.roll_lo_rad), max(d.roll_hi, hz.roll_hi_rad))
+                hm = b if max(abs(bank[0]), abs(bank[1])) <= hb.max_roll else hb.bound(
+                    seen.image, roll=bank, far_profile=True, pitch=(hz.pitch_lo_rad, hz.pitch_hi_rad))
+                if hm is not None:
+                    checks.update(h_bank=(hm.h_lo, hm.h_hi, pose.z_m),
+                                  htheta_bank=(hm.theta_lo, hm.theta_hi, pose.pitch_rad))
     lat = lm.bound(d)
     if lat is not None:
         checks.update(lateral_checks(lat, pose))
@@ -140,9 +164,9 @@ def _label(b):
     return f"{b[0]:g}-{b[1]:g}"
 
 
-def run(n, seed, roll_deg=15.0, yaw_deg=20.0, offset_widths=1.5, height=True, examples=3):
+def run(n, seed, roll_deg=15.0, yaw_deg=20.0, offset_widths=1.5, height=True, examples=3, horizon=False):
     """The study's tables (see :func:`main`)."""
-    setups = Setups(height)
+    setups = Setups(height, horizon)
     nb, ny = len(BANK_BINS), len(YAW_BINS)
     poses_in = np.zeros((nb, ny), dtype=int)
     detected = np.zeros((nb, ny), dtype=int)
@@ -196,8 +220,8 @@ def run(n, seed, roll_deg=15.0, yaw_deg=20.0, offset_widths=1.5, height=True, ex
         "distance_m": [30.0, 1500.0], "pitch_deg": 10.0, "height": "distance / 9 x U(0.7, 1.3)",
         "resolutions": [list(r) for r in RESOLUTIONS], "runway_width_m": [10.0, 60.0],
         "elapsed_s": round(elapsed, 1),
-        "units": "widths: phi_b, phi_e, theta, y1, htheta, roll_detector, roll, yaw, yaw_corners [rad]; wb, wbp, we, z [px]; "
-                 "h, offset, offset_lines, offset_corners [m]",
+        "units": "widths: phi_b, phi_e, theta, y1, htheta, roll_detector, roll, yaw, yaw_corners, hz_roll, hz_pitch, "
+                 "htheta_bank [rad]; wb, wbp, we, z [px]; h, h_bank, offset, offset_lines, offset_corners [m]",
         "bank_bins_deg": [_label(b) for b in BANK_BINS], "abs_yaw_bins_deg": [_label(b) for b in YAW_BINS],
         "poses_bank_x_yaw": poses_in.tolist(), "detected_bank_x_yaw": detected.tolist(),
         "not_seen_by_bank_deg": {r: c for r, c in sorted(reasons.items(), key=lambda kv: -sum(kv[1]))},
@@ -227,16 +251,18 @@ def main(argv=None) -> int:
     ap.add_argument("--yaw-deg", type=float, default=20.0)
     ap.add_argument("--offset-widths", type=float, default=1.5)
     ap.add_argument("--no-height", action="store_true", help="skip the flare's height bound")
+    ap.add_argument("--horizon", action="store_true", help=(
+        "the camera paints the sky (camera.horizon): the detector reads the image with it painted "
+        "as ground and the horizon refuses side lines whose vanishing point is off it, as in the loop"))
     ap.add_argument("--out", default=None, help="write the JSON here (else stdout)")
     a = ap.parse_args(argv)
-    res = run(a.poses, a.seed, a.roll_deg, a.yaw_deg, a.offset_widths, height=not a.no_height)
+    res = run(a.poses, a.seed, a.roll_deg, a.yaw_deg, a.offset_widths, height=not a.no_height, horizon=a.horizon)
     res = {"command": "python scripts/lateral_soundness.py " + " ".join(sys.argv[1:] if argv is None else argv),
            **res}
     res["summary"] = summary_lines(res)
     text = json.dumps(res, indent=1)
     if a.out:
-        with open(a.out, "w") as fh:
-            fh.write(text + "\n")
+        write_text_atomic(a.out, text + "\n")
     else:
         print(text)
     print("\n".join(res["summary"]), file=sys.stderr)

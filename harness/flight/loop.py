@@ -261,12 +261,18 @@ class Loop:
             image, taken_k = c.faults.deliver(k, image)
         # the runway's readers are written for a sky-less image: theirs is the sky painted as ground
         ground = image if c.horizon is None else c.horizon.ground(image)
+        horizon = c.horizon.bound(image) if c.horizon is not None and taken_k == k else None
         if taken_k != k:
             # a frame delivered twice bounds the pose of the frame it was taken at, not this one
             detection = NotSeen(Why.STALE_FRAME, f"stale frame (taken at frame {taken_k}, delivered again)")
             self.counters.count("stale_frame")
         else:
             detection = c.detector.detect(ground)
+            if c.horizon is not None:
+                seen = detection
+                detection = c.horizon.check(detection, horizon)
+                if detection is not seen:    # other edges were read as the side lines
+                    self.counters.count("detection_off_horizon")
         c2 = time.perf_counter()
         meas = None if isinstance(detection, NotSeen) else c.measurement.measure(detection)
         outputs = c.reference.to_cg(meas.outputs) if meas is not None else None
@@ -277,7 +283,6 @@ class Loop:
         truth_cg = c.reference.truth(state)   # logged beside the estimates; used only by the oracle comparison
         # a frame delivered again bounds the pose it was taken at, not this one
         height = c.height.bound(ground) if c.height is not None and taken_k == k else None
-        horizon = c.horizon.bound(image) if c.horizon is not None and taken_k == k else None
         lateral, flare_roll, height, bank = self._lateral_bounds(ground, detection, height, horizon,
                                                                  fresh=taken_k == k)
         c3 = time.perf_counter()

@@ -63,7 +63,7 @@ end's span from the top row's lit run to the farthest lit column above each row 
 if the far end reached a row, its span to that row would be at least the rows it crossed over
 the tilt bound, and it runs along lit pixels), and the near end's skip the lit region's whole
 column extent. With the horizon's pitch too (``bound(..., pitch=...)``) the side lines'
-vanishing point must lie on the horizon (:func:`vanishing_point_meets_horizon`; the lines
+vanishing point must lie on the horizon (:func:`~harness.vision.horizon.vanishing_point_meets_horizon`; the lines
 of a far end and a side edge meet at a ground point below it), and the pitch bound is
 intersected with the horizon's.
 """
@@ -77,6 +77,7 @@ import numpy as np
 
 from harness.vision.detector import (MIN_ROWS, Detector, _line_values, line_value, side_line_bounds, side_margins,
                                      side_slopes_and_border, vanishing_row_bounds)
+from harness.vision.horizon import vanishing_point_meets_horizon
 from harness.vision.measurement import _mul
 
 #: with a measured roll, the far- and near-end rows skipped allow those edges an image tilt
@@ -206,7 +207,7 @@ class HeightBound:
         pitch : (float, float) or None
             with ``roll``, both from the horizon (:class:`harness.vision.horizon.HorizonBound`):
             a pitch bound ``(lo, hi)`` [rad]; side lines whose vanishing point is off that
-            horizon give no bound (:func:`vanishing_point_meets_horizon`), and the pitch
+            horizon give no bound (:func:`~harness.vision.horizon.vanishing_point_meets_horizon`), and the pitch
             bound is the intersection of both. Ignored without ``roll``.
         """
         if roll is not None:
@@ -370,7 +371,7 @@ class HeightBound:
                             far_span=True)
         if s is None:
             return None
-        if pitch is not None and not vanishing_point_meets_horizon(s, (r_lo, r_hi), pitch):
+        if pitch is not None and not vanishing_point_meets_horizon(s.xv, s.yv, (r_lo, r_hi), pitch):
             return None
         xv, yv = s.xv, s.yv
         # sin is increasing on [-pi/2, pi/2]; cos peaks at 0
@@ -519,24 +520,6 @@ def far_corner_row_bound(mask, v_top: int, s: float, e: float = 0.0) -> float | 
             return None
         spans.append(abs(int(cols[int(np.argmax(exit_))]) - u_t))
     return v_top + m + s * max(spans)
-
-
-def vanishing_point_meets_horizon(s: SideLines, roll, pitch) -> bool:
-    """Whether the side lines' vanishing point can lie on the horizon the image shows.
-
-    Every horizontal direction's vanishing point lies on the horizon: de-rolled by the roll
-    ``r`` its normalized row is ``tan(theta)``, so ``sin r x_v + cos r y_v = tan(theta)``
-    (module docstring). With ``roll`` and ``pitch`` bounds ``(lo, hi)`` [rad] from the
-    horizon (:class:`harness.vision.horizon.HorizonBound`), side lines whose vanishing
-    point box ``(s.xv, s.yv)`` cannot meet it are not the runway's side edges (a far end or
-    a near edge read as one: banked, yawed or beside the runway). True side edges always
-    pass: their box holds the true vanishing point, and the bounds the true roll and pitch.
-    """
-    sin_r = (math.sin(roll[0]), math.sin(roll[1]))
-    cos_r = (min(math.cos(roll[0]), math.cos(roll[1])),
-             1.0 if roll[0] <= 0.0 <= roll[1] else max(math.cos(roll[0]), math.cos(roll[1])))
-    a, b = _mul(sin_r, s.xv), _mul(cos_r, s.yv)
-    return a[0] + b[0] <= math.tan(pitch[1]) and math.tan(pitch[0]) <= a[1] + b[1]
 
 
 def roll_factor_range(p_l, p_r, t_lo: float, t_hi: float) -> tuple[float, float]:

@@ -34,6 +34,11 @@ noise or blur moved off the sky's and the ground's levels) is left out; a
 frame with fewer than two usable columns, or with their span under a quarter of the width, has
 no bound.
 
+What the loop does with it: every horizontal direction's vanishing point lies on the horizon,
+so side lines whose vanishing point box cannot meet it are other edges read as side lines
+(:func:`vanishing_point_meets_horizon`; :meth:`HorizonBound.check` refuses such a detection,
+and the flare's side-edge readers such lines).
+
 What it leaves out: a real horizon lies below the vanishing line by the dip ``sqrt(2 h / R)``
 (0.3 deg at 100 m) and terrain or haze move it; the rendered world is flat and clear, so the
 bounds hold there, and nowhere else without a margin for both.
@@ -48,6 +53,10 @@ import cv2
 import numpy as np
 
 from harness.config import Pose, RunwayConfig
+from harness.interfaces import NotSeen, Why
+
+#: the reason of a detection the horizon refuses
+OFF_HORIZON = "side lines' vanishing point off the horizon"
 
 #: columns read for the bound (evenly spaced, the image's first and last included)
 BOUND_COLUMNS = 48
@@ -101,6 +110,26 @@ class HorizonInterval:
     columns: int
 
 
+def vanishing_point_meets_horizon(xv, yv, roll, pitch) -> bool:
+    """Whether a horizontal direction's vanishing point can lie on the horizon.
+
+    Every horizontal direction's vanishing point lies on the horizon: de-rolled by the roll
+    ``r`` its normalized row is ``tan(pitch)``, so ``sin r x + cos r y = tan(pitch)``. With
+    the normalized boxes ``xv``, ``yv`` of a vanishing point and the ``roll`` and ``pitch``
+    bounds ``(lo, hi)`` [rad] of a :class:`HorizonInterval`, lines whose vanishing point box
+    cannot meet the horizon are not the runway's side edges (a far end, a near edge or the
+    runway's beginning read as one: banked, yawed or beside the runway). True side edges
+    always pass: their box holds the true vanishing point, the bounds the true roll and pitch.
+    """
+    sin_r = (math.sin(roll[0]), math.sin(roll[1]))
+    cos_r = (min(math.cos(roll[0]), math.cos(roll[1])),
+             1.0 if roll[0] <= 0.0 <= roll[1] else max(math.cos(roll[0]), math.cos(roll[1])))
+    # (the camera imports this module: the measurement model's interval product would be a circle)
+    a = [p * q for p in sin_r for q in xv]
+    b = [p * q for p in cos_r for q in yv]
+    return min(a) + min(b) <= math.tan(pitch[1]) and math.tan(pitch[0]) <= max(a) + max(b)
+
+
 class HorizonBound:
     """The camera's bank and pitch from the sky's edge (module docstring).
 
@@ -122,6 +151,23 @@ class HorizonBound:
         self._pairs = (i, j)
         self._lut = np.arange(256, dtype=np.uint8)
         self._lut[self.sky] = self.background
+
+    def meets(self, detection, bound: HorizonInterval) -> bool:
+        """Whether ``detection``'s vanishing point box (its side lines') can lie on the horizon
+        ``bound`` (:func:`vanishing_point_meets_horizon`): False, the detector read other
+        edges as the side lines."""
+        cam = self.camera
+        xv = ((detection.uv_v_lo[0] - cam.cx_px) / cam.fx_px, (detection.uv_v_hi[0] - cam.cx_px) / cam.fx_px)
+        yv = ((detection.uv_v_lo[1] - cam.cy_px) / cam.fy_px, (detection.uv_v_hi[1] - cam.cy_px) / cam.fy_px)
+        return vanishing_point_meets_horizon(xv, yv, (bound.roll_lo_rad, bound.roll_hi_rad),
+                                             (bound.pitch_lo_rad, bound.pitch_hi_rad))
+
+    def check(self, detection, bound: HorizonInterval | None):
+        """``detection``, or :class:`~harness.interfaces.NotSeen` (reason :data:`OFF_HORIZON`)
+        where the horizon ``bound`` shows that its side lines are other edges (:meth:`meets`)."""
+        if bound is None or isinstance(detection, NotSeen) or self.meets(detection, bound):
+            return detection
+        return NotSeen(Why.GEOMETRY_UNBOUNDED, OFF_HORIZON)
 
     def ground(self, image: np.ndarray) -> np.ndarray:
         """``image`` with the sky painted as ground: what the runway's readers (detector, height

@@ -119,7 +119,7 @@ With a measured roll, besides: the far end's rows are skipped by its span from t
 banked beside the runway, a far end leaving the image through the bottom row passes checks 2
 and 3 and reads as a side edge; and with the horizon's pitch (``bound(..., pitch=...)``) the
 side lines' vanishing point must lie on the horizon
-(:func:`~harness.vision.height.vanishing_point_meets_horizon`).
+(:func:`~harness.vision.horizon.vanishing_point_meets_horizon`).
 
 Hypotheses
 ----------
@@ -148,7 +148,8 @@ import numpy as np
 
 from harness.config import RunwayConfig
 from harness.vision.camera import CameraConfig
-from harness.vision.height import END_TILT_EXTRA_RAD, MAX_MEASURED_ROLL_RAD, HeightBound, vanishing_point_meets_horizon
+from harness.vision.height import END_TILT_EXTRA_RAD, MAX_MEASURED_ROLL_RAD, HeightBound
+from harness.vision.horizon import vanishing_point_meets_horizon
 from harness.vision.lateral import derolled, heading_range
 from harness.vision.measurement import _mul
 
@@ -297,7 +298,7 @@ class SideLineLateralBound:
             with ``roll``, both from the horizon (:class:`harness.vision.horizon.HorizonBound`):
             a pitch bound ``(lo, hi)`` [rad]; side lines whose vanishing point is off that
             horizon are not the side edges and give no bound
-            (:func:`harness.vision.height.vanishing_point_meets_horizon`). Ignored without ``roll``.
+            (:func:`harness.vision.horizon.vanishing_point_meets_horizon`). Ignored without ``roll``.
         """
         if roll is None:
             s = self.side.side_lines(image, far_profile=far_profile)
@@ -315,7 +316,7 @@ class SideLineLateralBound:
         if why is not None:
             self.last_reason = why
             return None
-        if roll is not None and pitch is not None and not vanishing_point_meets_horizon(s, roll, pitch):
+        if roll is not None and pitch is not None and not vanishing_point_meets_horizon(s.xv, s.yv, roll, pitch):
             self.last_reason = "vanishing point off the horizon"
             return None
         return self.bound_lines(s, roll)

@@ -15,6 +15,7 @@ import numpy as np
 from harness.config import GlideSlopeConfig, Pose, RunwayConfig
 from harness.vision.camera import Camera, CameraConfig
 from harness.vision.detector import Detector, ImageTolerance, NotSeen
+from harness.vision.horizon import HorizonBound, HorizonInterval
 from harness.vision.measurement import Measurement, MeasurementConfig, MeasurementModel, Truth, violations
 
 
@@ -27,6 +28,9 @@ class Seen:
     #: None when the detector said NotSeen or the measurement could not be bounded
     measurement: Measurement | None
     truth: Truth
+    #: the horizon's bank and pitch (None: the camera paints no sky, or none in view); with a
+    #: horizon, ``image`` is the camera's with the sky painted as ground, as the detector reads it
+    horizon: HorizonInterval | None = None
 
     @property
     def violations(self) -> list[str]:
@@ -51,6 +55,8 @@ class VisionPipeline:
         self.camera = Camera(camera, runway)
         self.detector = Detector(camera, runway, tolerance)
         self.measurement = MeasurementModel(camera, runway, glide_slope or GlideSlopeConfig(), measurement)
+        #: the horizon's reader when the camera paints the sky (``camera.horizon``), as in the loop
+        self.horizon = HorizonBound(camera, runway) if getattr(camera, "horizon", False) else None
 
     def render(self, pose: Pose) -> np.ndarray:
         return self.camera.render(pose)
@@ -58,6 +64,12 @@ class VisionPipeline:
     def see(self, pose: Pose, image: np.ndarray | None = None, two_row: bool = False) -> Seen:
         """The pipeline on ``pose`` (or on ``image``, a rendering of it, e.g. with faults)."""
         image = self.camera.render(pose) if image is None else image
+        hz = None
+        if self.horizon is not None:
+            hz = self.horizon.bound(image)
+            image = self.horizon.ground(image)
         d = self.detector.detect(image)
+        if self.horizon is not None:
+            d = self.horizon.check(d, hz)
         m = None if isinstance(d, NotSeen) else self.measurement.measure(d, two_row=two_row)
-        return Seen(image, d, m, self.measurement.truth(pose, wbp_row=getattr(d, "wbp_row", None)))
+        return Seen(image, d, m, self.measurement.truth(pose, wbp_row=getattr(d, "wbp_row", None)), hz)

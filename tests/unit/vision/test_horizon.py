@@ -23,9 +23,12 @@ from harness.config import Pose, RunwayConfig
 from harness.vision.camera import Camera, CameraConfig, cam_from_runway
 from harness.vision.detector import Detector, NotSeen
 from harness.vision.faults import FaultInjector, FaultsConfig
-from harness.vision.height import END_TILT_EXTRA_RAD, HeightBound, vanishing_point_meets_horizon
-from harness.vision.horizon import BOUND_COLUMNS, HorizonBound, horizon_rows
+from harness.vision.height import END_TILT_EXTRA_RAD, HeightBound
+from harness.vision.horizon import (OFF_HORIZON, BOUND_COLUMNS, HorizonBound, horizon_rows,
+                                    vanishing_point_meets_horizon)
 from harness.vision.lateral_flare import SideLineLateralBound
+from harness.vision.pipeline import VisionPipeline
+from research.lateral_soundness import sample_poses as lateral_poses
 
 N_POSES, SEED = 4000, 20251225
 #: low poses for the flare's bounds read with the horizon
@@ -214,7 +217,7 @@ def test_a_far_end_read_as_a_side_edge_is_refused():
     # two lines leaning the same way, meeting at the far corner, under the horizon
     s = hb.side_lines(ground, far_slope=slope, far_profile=True)
     assert s is not None and s.ql[0] > 0 and s.qr[0] > 0
-    assert not vanishing_point_meets_horizon(s, roll, pitch)
+    assert not vanishing_point_meets_horizon(s.xv, s.yv, roll, pitch)
     # skipped by its span from the top row, no rows are left to read
     assert hb.side_lines(ground, far_slope=slope, far_profile=True, far_span=True) is None
     assert hb.bound(ground, roll=roll, far_profile=True, pitch=pitch) is None
@@ -258,3 +261,48 @@ def test_the_flare_bounds_with_the_horizon_hold_the_truth_beside_and_over_the_ru
             assert lb.offset_lo_m <= pose.y_m <= lb.offset_hi_m, pose
     # the bounds exist often enough for the check to mean something
     assert counts["h"] >= 60 and counts["side"] >= 60, counts
+
+
+#: 17.6 m beside a 22.2-m runway's edge, 45 m before it, banked 13.9 deg: the detector reads
+#: the runway's beginning as a side line and the near side edge as the beginning
+BEGINNING_AS_SIDE = ((1920, 1440, 22.2),
+                     Pose(x_m=-44.602, y_m=-28.688, z_m=4.178, roll_rad=-0.242013,
+                          pitch_rad=0.085063, yaw_rad=0.232510))
+
+
+def test_a_detection_whose_side_lines_miss_the_horizon_is_refused():
+    (w, h, rw_m), pose = BEGINNING_AS_SIDE
+    vfov = math.degrees(2 * math.atan(math.tan(math.radians(16.0)) * h / w))
+    # without the sky the detection stands, and its bank interval misses the truth
+    plain = VisionPipeline(CameraConfig(width_px=w, height_px=h, hfov_deg=32.0, vfov_deg=vfov),
+                           RunwayConfig(width_m=rw_m))
+    d = plain.see(pose).detection
+    assert not isinstance(d, NotSeen) and not (d.roll_lo <= pose.roll_rad <= d.roll_hi)
+    # with it, the side lines' vanishing point is off the horizon: no detection
+    sky = VisionPipeline(CameraConfig(width_px=w, height_px=h, hfov_deg=32.0, vfov_deg=vfov, horizon=True),
+                         RunwayConfig(width_m=rw_m))
+    seen = sky.see(pose)
+    assert seen.horizon is not None and seen.horizon.roll_lo_rad <= pose.roll_rad <= seen.horizon.roll_hi_rad
+    assert isinstance(seen.detection, NotSeen) and seen.detection.reason == OFF_HORIZON
+    # the image the detector read is the sky-less one, bit for bit
+    assert np.array_equal(seen.image, plain.render(pose))
+
+
+def test_true_side_lines_always_meet_the_horizon():
+    """On approach poses banked to 15 deg, yawed to 20 deg and offset to 1.5 runway widths
+    (the lateral study's generator), every detection the sky-less image gives passes the
+    horizon's check, with the same vanishing point box: the check refuses misreadings only."""
+    dets = 0
+    for (w, h, rw_m), pose in lateral_poses(1000, 20251227):
+        vfov = math.degrees(2 * math.atan(math.tan(math.radians(16.0)) * h / w))
+        cfg = CameraConfig(width_px=w, height_px=h, hfov_deg=32.0, vfov_deg=vfov, horizon=True)
+        cam, hz = Camera(cfg, RunwayConfig(width_m=rw_m)), HorizonBound(cfg, RunwayConfig(width_m=rw_m))
+        img = cam.render(pose)
+        b = hz.bound(img)
+        d = Detector(cfg, RunwayConfig(width_m=rw_m)).detect(hz.ground(img))
+        if b is None or isinstance(d, NotSeen):
+            continue
+        dets += 1
+        assert d.roll_lo <= pose.roll_rad <= d.roll_hi, pose
+        assert hz.meets(d, b), pose
+    assert dets >= 150, dets
