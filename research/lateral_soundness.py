@@ -31,7 +31,7 @@ import numpy as np
 
 from harness.config import GlideSlopeConfig, Pose, RunwayConfig
 from harness.runfolder.storage import write_text_atomic
-from harness.vision.camera import CameraConfig
+from harness.vision.camera import CameraConfig, cam_from_runway
 from harness.vision.detector import NotSeen
 from harness.vision.height import HeightBound
 from harness.vision.lateral import LateralModel
@@ -44,7 +44,7 @@ YAW_BINS = ((0.0, 2.0), (2.0, 5.0), (5.0, 10.0), (10.0, 20.0))
 #: every interval checked: the measurement model's (Measurement / Truth), the height
 #: bound's, and the lateral ones
 EXISTING = ("phi_b", "wb", "wbp", "phi_e", "we", "theta", "y1", "z", "h", "htheta", "h_roll_le_max", "htheta_roll_le_max",
-            "roll_detector")
+            "roll_detector", "vp_u", "vp_v")
 #: with ``--horizon``: the horizon's bank and pitch, and the flare's height bound as the loop
 #: takes it (the hypothesis's where the frame's bank interval lies within it, else the bound
 #: with that bank, checked against the horizon's pitch)
@@ -113,6 +113,13 @@ def lateral_checks(lat, pose):
     return out
 
 
+def _vanishing_point(camera, pose):
+    """The runway direction's vanishing point ``(u, v)`` [px]: the direction ``(1, 0, 0)`` in
+    camera axes through the intrinsics (the detector's ``uv_v`` box must hold it)."""
+    d = cam_from_runway(pose) @ np.array([1.0, 0.0, 0.0])
+    return camera.fx * d[0] / d[2] + camera.cx, camera.fy * d[1] / d[2] + camera.cy
+
+
 def evaluate(setups, key, pose):
     """``(why, checks)``: ``why`` the NotSeen reason (or ``measure: unbounded``) and no checks,
     or None and ``{name: (lo, hi, truth)}`` of every interval bounded on this frame."""
@@ -121,7 +128,9 @@ def evaluate(setups, key, pose):
     d, m, tr = seen.detection, seen.measurement, seen.truth
     if isinstance(d, NotSeen):
         return d.reason, {}
-    checks = {"roll_detector": (d.roll_lo, d.roll_hi, pose.roll_rad)}
+    u_v, v_v = _vanishing_point(pipe.camera, pose)
+    checks = {"roll_detector": (d.roll_lo, d.roll_hi, pose.roll_rad),
+              "vp_u": (d.uv_v_lo[0], d.uv_v_hi[0], u_v), "vp_v": (d.uv_v_lo[1], d.uv_v_hi[1], v_v)}
     if m is not None:
         o = m.outputs
         checks.update(phi_b=(m.phi_b_lo, m.phi_b_hi, tr.phi_b), wb=(m.wb_lo, m.wb_hi, tr.w_b),
@@ -221,7 +230,7 @@ def run(n, seed, roll_deg=15.0, yaw_deg=20.0, offset_widths=1.5, height=True, ex
         "resolutions": [list(r) for r in RESOLUTIONS], "runway_width_m": [10.0, 60.0],
         "elapsed_s": round(elapsed, 1),
         "units": "widths: phi_b, phi_e, theta, y1, htheta, roll_detector, roll, yaw, yaw_corners, hz_roll, hz_pitch, "
-                 "htheta_bank [rad]; wb, wbp, we, z [px]; h, h_bank, offset, offset_lines, offset_corners [m]",
+                 "htheta_bank [rad]; wb, wbp, we, z, vp_u, vp_v [px]; h, h_bank, offset, offset_lines, offset_corners [m]",
         "bank_bins_deg": [_label(b) for b in BANK_BINS], "abs_yaw_bins_deg": [_label(b) for b in YAW_BINS],
         "poses_bank_x_yaw": poses_in.tolist(), "detected_bank_x_yaw": detected.tolist(),
         "not_seen_by_bank_deg": {r: c for r, c in sorted(reasons.items(), key=lambda kv: -sum(kv[1]))},
