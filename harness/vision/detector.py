@@ -577,11 +577,19 @@ class Detector:
         full_bot = v_bot - near_rows
         if mask[full_bot:, 0].any() or mask[full_bot:, W - 1].any():
             return NotSeen(Why.BEGINNING_BEYOND_WIDTH, "runway beginning not fully within image width")
-        # the far end (also world-horizontal) occupies the top rows
+        # the far end (also world-horizontal) occupies the top rows. It runs from its higher
+        # corner, in the top row's lit run, along lit pixels, so its span down to a row is at
+        # most that row's width or, where the lit region leans sideways (beside the runway,
+        # banked), the farthest lit column above it from that run
         far = 3
+        top_run = np.flatnonzero(mask[v_top])
+        big = W + H
+        lit_r = np.maximum.accumulate(np.where(row_any[v_top:], R[v_top:], -big))
+        lit_l = np.minimum.accumulate(np.where(row_any[v_top:], L[v_top:], big))
         for _ in range(3):
             probe = min(v_top + far, v_bot)
-            far = int(math.ceil(MAX_NEAR_SLOPE * (width_obs[probe] + 2) + e)) + 3
+            reach = max(lit_r[probe - v_top] - top_run[0], top_run[-1] - lit_l[probe - v_top]) + 1
+            far = int(math.ceil(MAX_NEAR_SLOPE * (max(width_obs[probe], reach) + 2) + e)) + 3
         full_top = max(v_top + far, 2)
         if full_bot - full_top + 1 < MIN_ROWS:
             return NotSeen(Why.GEOMETRY_UNBOUNDED, "too few rows")

@@ -15,7 +15,7 @@ EXITS = [
     ('too few rows', 'cc', (-982.593641596, 9.53443737, 213.486429411, -0.095684949, -0.212384843, 0.14664136), ('stretch', 1.744280426)),  # _full_rows: third (after the border rows)
     ('side edge is a vertical image line (occluder?)', 'cc', (-934.923586004, -9.148790649, 110.032809401, 0.170112392, 0.072059086, 0.05716108), None),  # _full_rows: vertical side edge
     ('side edges are not straight lines', 'cc', (-732.934551903, 38.458975984, 157.566044324, 0.125546387, -0.036529901, -0.272578816), ('stretch', 0.737369218)),  # _side_lines: side lines
-    ('runway does not widen toward the beginning', 'small', (-72.49097184, -11.561599799, 3.109657338, -0.220003892, 0.053547663, 0.162497861), ('stretch', 0.54954754)),  # _side_lines: not widening
+    ('runway does not widen toward the beginning', 'small', (-85.944211436, 30.097504649, 14.101749091, -0.018022847, -0.022848455, -0.217268504), ('flip', None)),  # _side_lines: not widening (upside down)
     ('vanishing point cannot be bounded', 'cc', (-1206.701064457, -10.598399643, 243.097350575, -0.096910437, -0.209058279, 0.280873631), None),  # _side_lines: vanishing point
     ('too few columns on the runway beginning', 'cc', (-67.426670331, -32.662821029, 4.922096053, 0.274609376, 0.034580943, 0.449643358), None),  # _near_edge: columns
     ('runway beginning not contiguous', 'cc', (-362.636031794, -4.770922777, 64.273828763, -0.190591512, -0.148643911, -0.109633423), ('occlude', (160, 545, 131, 404))),  # _near_edge: contiguity

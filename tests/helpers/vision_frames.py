@@ -19,7 +19,8 @@ CAMERAS = {"cc": CameraConfig(), "small": CameraConfig(width_px=320, height_px=2
 
 def frame(camera: str, pose: tuple, modification) -> np.ndarray:
     """The rendered image of ``pose`` (x, y, h [m], roll, pitch, yaw [rad]) on camera
-    ``camera``, then ``modification``: None, ``("stretch", s)``, ``("vstretch", s)`` or
+    ``camera``, then ``modification``: None, ``("stretch", s)``, ``("vstretch", s)``,
+    ``("flip", None)`` (upside down: a lit region that narrows toward the image's bottom) or
     ``("occlude", (x0, x1, y0, y1))``."""
     image = Camera(CAMERAS[camera], RC).render(Pose(*pose))
     if modification is None:
@@ -28,6 +29,8 @@ def frame(camera: str, pose: tuple, modification) -> np.ndarray:
     H, W = image.shape
     if kind == "stretch":
         return image[:, np.clip(((np.arange(W) - W / 2) / arg + W / 2).round().astype(int), 0, W - 1)]
+    if kind == "flip":
+        return image[::-1]
     if kind == "vstretch":
         return image[np.clip(((np.arange(H) - H / 2) / arg + H / 2).round().astype(int), 0, H - 1), :]
     x0, x1, y0, y1 = arg
