@@ -144,8 +144,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 from harness.config import RunwayConfig
 from harness.vision.camera import CameraConfig
 from harness.vision.height import END_TILT_EXTRA_RAD, MAX_MEASURED_ROLL_RAD, HeightBound
