@@ -47,8 +47,9 @@ report: $(STAMP)
 	$(MAKE) lateral
 
 # the lateral axis's studies (docs/lateral.md): the vision bounds' containment over banked,
-# yawed and offset poses, the true-state reference of both axes, and the crosswind scenario's point
-# at nine crosswinds on the camera alone (a few minutes)
+# yawed and offset poses (with and without the horizon), headwind5 in strong turbulence with and
+# without it, the true-state reference of both axes, and the crosswind scenario's point at nine
+# crosswinds on the camera alone, with and without the horizon (about 15 minutes on 2 cores)
 lateral: $(STAMP)
 	$(PY) scripts/lateral_soundness.py --poses 20000 --out results/vision/lateral-soundness.json
 	$(PY) scripts/lateral_soundness.py --poses 20000 --horizon --out results/vision/lateral-soundness-horizon.json
