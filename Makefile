@@ -63,9 +63,9 @@ lateral: $(STAMP)
 	    --out results/lateral/reference-envelope-crosswind.csv
 	rm -rf results/lateral/crosswind-family
 	$(VENV)/bin/harness sweep scenarios/sweeps/crosswind-family.yaml --workers 2 --quiet --out results/lateral/crosswind-family
-	rm -rf results/lateral/crosswind-family-horizon
-	$(VENV)/bin/harness sweep scenarios/sweeps/crosswind-family.yaml --workers 2 --quiet --set camera.horizon=true \
-	    --out results/lateral/crosswind-family-horizon
+	rm -rf results/lateral/crosswind-family-no-horizon
+	$(VENV)/bin/harness sweep scenarios/sweeps/crosswind-family.yaml --workers 2 --quiet --set camera.horizon=false \
+	    --out results/lateral/crosswind-family-no-horizon
 
 # which part of the landing lands the aircraft: every estimator x controller variant on the
 # same points and seeds (16 arms of 60 runs: hours on 2 cores; ARGS="--arms ..." for some)

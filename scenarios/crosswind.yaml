@@ -5,9 +5,10 @@
 # of heading), and decrabs just before the wheels touch; the start is stabilized in the crab.
 # The camera sees 50x38.6 deg: with headwind5's 32x24 deg the runway's beginning leaves the
 # image's side at about 180 m in a 12-deg crab, and the flare would start 20 m up.
-# Where it stands (docs/lateral.md): the decrab is marginal. This point landed on one processor
-# and ends side_load on another (the nose still 6 deg off the axis at contact), and most of its
-# neighbours at other crosswinds do not land (scenarios/sweeps/crosswind-family.yaml: 3 of 9).
+# Where it stands (docs/lateral.md): the decrab is marginal and processor-dependent. With the
+# horizon (headwind5's camera) this point ends side_load at 1.03 m/s across the nose (the limit
+# is 1) on the machine that flew results/lateral/, and 3 of its 9 neighbours land
+# (scenarios/sweeps/crosswind-family.yaml).
 extends: headwind5.yaml
 name: crosswind
 wind:

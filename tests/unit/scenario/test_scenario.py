@@ -43,15 +43,18 @@ def test_headwind5_is_the_papers_point(path):
 
 def test_headwind5_flies_the_default_landing_controller_and_paper_mpc_the_papers():
     """headwind5 takes every default (the landing MPC, the exp_sink flare, trim until the
-    runway is measured); headwind5-paper-mpc is the same point under the paper's MPC and
-    held elevator, as headwind5 was before the landing controller became the default."""
+    runway is measured) but its headwind and the camera's horizon; headwind5-paper-mpc is the
+    same point under the paper's MPC and held elevator, as headwind5 was before the landing
+    controller became the default, and without the horizon."""
     s = load_scenario(HEADWIND5)
     assert (s.controller.kind, s.flare.kind, s.start.wait_for_runway) == ("landing_mpc", "exp_sink", True)
     assert s.controller.settings.horizon == 100
-    assert s == Scenario(name="headwind5", wind=dataclasses.replace(Scenario().wind, headwind_mps=5.0))
+    assert s == Scenario(name="headwind5", wind=dataclasses.replace(Scenario().wind, headwind_mps=5.0),
+                         camera=dataclasses.replace(Scenario().camera, horizon=True))
     p = load_scenario(PAPER_MPC)
     assert (p.controller.kind, p.flare.kind, p.start.wait_for_runway) == ("paper_mpc", "none", False)
     assert p.controller.settings.horizon == 150 and p.controller.settings.horizon_shrink
+    assert not p.camera.horizon
 
 
 @pytest.mark.parametrize("name", ["base", "headwind5", "headwind5-paper-mpc", "calm", "smoke", "smoke-paper-mpc",

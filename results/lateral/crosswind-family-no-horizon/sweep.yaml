@@ -9,4 +9,4 @@ grid:
   wind.crosswind_mps: [-7.7, -6.0, -4.0, -2.0, 0.0, 2.0, 4.0, 6.0, 7.7]
 # added on the command line (harness sweep --set / --where)
 set:
-  camera.horizon: true
+  camera.horizon: false
