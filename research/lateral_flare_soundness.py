@@ -26,17 +26,12 @@ from harness.config import Pose, RunwayConfig
 from harness.vision.camera import Camera, CameraConfig
 from harness.vision.detector import MIN_ROWS
 from harness.vision.lateral_flare import SideLineLateralBound
-from research.studyio import finish
+from research.studyio import finish, vfov_deg
 
 RESOLUTIONS = ((160, 120), (320, 240), (640, 480), (1024, 768), (1280, 960), (1920, 1440))
 #: camera height bins [m] and |roll| bins [deg]
 HEIGHT_BINS = ((0.0, 2.0), (2.0, 5.0), (5.0, 15.0))
 ROLL_BINS = ((0.0, 1.0), (1.0, 3.0), (3.0, 5.0))
-
-
-def vfov_deg(hfov_deg, w, h):
-    """Vertical field of view [deg] of square pixels for a horizontal one over ``w`` x ``h``."""
-    return math.degrees(2 * math.atan(math.tan(math.radians(hfov_deg) / 2) * h / w))
 
 
 def sample_flare_poses(n, seed, max_roll_deg=5.0, resolutions=RESOLUTIONS, max_yaw_deg=10.0, hfovs_deg=(32.0,)):

@@ -82,6 +82,24 @@ def side_extra(k):
     return np.maximum(0.0, np.ceil(n / 2.0) - 1.0), np.floor(n / 2.0)
 
 
+def far_end_span(mask, L, R, row_any, v_top: int) -> np.ndarray:
+    """For each row from ``v_top`` down, the most columns [px] the far end can span above it.
+
+    The far end runs from its higher corner, which lies in the top row's lit run, along lit
+    pixels, so down to row ``v`` it spans at most the farthest lit column of rows ``v_top..v``
+    from that run (``L``, ``R`` the rows' first and last lit columns, ``row_any`` whether a row
+    is lit). Where the lit region widens downward this is at most the row's width; where it
+    leans sideways (beside the runway, banked) it is more, and a far-end skip sized by the
+    width alone would stop inside the far end.
+    """
+    run = np.flatnonzero(mask[v_top])
+    lit = row_any[v_top:]
+    big = mask.shape[0] + mask.shape[1]
+    right = np.maximum.accumulate(np.where(lit, R[v_top:], -big))
+    left = np.minimum.accumulate(np.where(lit, L[v_top:], big))
+    return np.maximum(right - run[0], run[-1] - left) + 1
+
+
 def side_margins(k):
     """Margins ``(lo_l, hi_l, lo_r, hi_r)``: ``x_left in [L - lo_l, L + hi_l]``,
     ``x_right in [R - lo_r, R + hi_r]`` for a row's first / last lit column."""
@@ -577,19 +595,13 @@ class Detector:
         full_bot = v_bot - near_rows
         if mask[full_bot:, 0].any() or mask[full_bot:, W - 1].any():
             return NotSeen(Why.BEGINNING_BEYOND_WIDTH, "runway beginning not fully within image width")
-        # the far end (also world-horizontal) occupies the top rows. It runs from its higher
-        # corner, in the top row's lit run, along lit pixels, so its span down to a row is at
-        # most that row's width or, where the lit region leans sideways (beside the runway,
-        # banked), the farthest lit column above it from that run
+        # the far end (also world-horizontal) occupies the top rows: skip its rows by its span
+        # (the row's width, or more where the lit region leans: far_end_span)
         far = 3
-        top_run = np.flatnonzero(mask[v_top])
-        big = W + H
-        lit_r = np.maximum.accumulate(np.where(row_any[v_top:], R[v_top:], -big))
-        lit_l = np.minimum.accumulate(np.where(row_any[v_top:], L[v_top:], big))
+        span = far_end_span(mask, L, R, row_any, v_top)
         for _ in range(3):
             probe = min(v_top + far, v_bot)
-            reach = max(lit_r[probe - v_top] - top_run[0], top_run[-1] - lit_l[probe - v_top]) + 1
-            far = int(math.ceil(MAX_NEAR_SLOPE * (max(width_obs[probe], reach) + 2) + e)) + 3
+            far = int(math.ceil(MAX_NEAR_SLOPE * (max(width_obs[probe], span[probe - v_top]) + 2) + e)) + 3
         full_top = max(v_top + far, 2)
         if full_bot - full_top + 1 < MIN_ROWS:
             return NotSeen(Why.GEOMETRY_UNBOUNDED, "too few rows")

@@ -63,9 +63,10 @@ end's span from the top row's lit run to the farthest lit column above each row 
 if the far end reached a row, its span to that row would be at least the rows it crossed over
 the tilt bound, and it runs along lit pixels), and the near end's skip the lit region's whole
 column extent. With the horizon's pitch too (``bound(..., pitch=...)``) the side lines'
-vanishing point must lie on the horizon (:func:`~harness.vision.horizon.vanishing_point_meets_horizon`; the lines
-of a far end and a side edge meet at a ground point below it), and the pitch bound is
-intersected with the horizon's.
+vanishing point must lie on the horizon
+(:func:`~harness.vision.horizon.vanishing_point_meets_horizon`; the lines of a far end and a
+side edge meet at a ground point below it), and the pitch bound is intersected with the
+horizon's.
 """
 
 from __future__ import annotations
@@ -75,7 +76,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.vision.detector import (MIN_ROWS, Detector, _line_values, line_value, side_line_bounds, side_margins,
+from harness.vision.detector import (MIN_ROWS, Detector, _line_values, far_end_span, side_line_bounds,
                                      side_slopes_and_border, vanishing_row_bounds)
 from harness.vision.horizon import vanishing_point_meets_horizon
 from harness.vision.measurement import _mul
@@ -150,9 +151,6 @@ class SideLines:
     u0: tuple
     xv: tuple
     yv: tuple
-    #: with ``far_profile``: the far end's lower corner's row bound [px], or None where the
-    #: image does not show where the far end stops (:func:`far_corner_row_bound`)
-    far_corner_row: float | None = None
 
 
 class HeightBound:
@@ -207,8 +205,8 @@ class HeightBound:
         pitch : (float, float) or None
             with ``roll``, both from the horizon (:class:`harness.vision.horizon.HorizonBound`):
             a pitch bound ``(lo, hi)`` [rad]; side lines whose vanishing point is off that
-            horizon give no bound (:func:`~harness.vision.horizon.vanishing_point_meets_horizon`), and the pitch
-            bound is the intersection of both. Ignored without ``roll``.
+            horizon give no bound (:func:`~harness.vision.horizon.vanishing_point_meets_horizon`),
+            and the pitch bound is the intersection of both. Ignored without ``roll``.
         """
         if roll is not None:
             return self._bound_with_roll(image, roll, far_profile, pitch)
@@ -287,14 +285,8 @@ class HeightBound:
         counts = mask.sum(axis=1)
         width_obs = np.where(row_any, R - L + 1, 0)
         if far_span:
-            # the far end runs from its higher corner (in the top row's lit run) along lit
-            # pixels: its span to row v is at most the farthest lit column from that run
-            run = np.flatnonzero(mask[v_top])
-            big = np.iinfo(np.int64).max // 4
-            reach = np.maximum(np.maximum.accumulate(np.where(row_any, R, -big)[v_top:]) - run[0],
-                               run[-1] - np.minimum.accumulate(np.where(row_any, L, big)[v_top:]))
             width_obs = width_obs.copy()
-            width_obs[v_top:] = np.maximum(width_obs[v_top:], reach + 1)
+            width_obs[v_top:] = np.maximum(width_obs[v_top:], far_end_span(mask, L, R, row_any, v_top))
         # the far end (world-horizontal, tilted by roll) occupies the top rows: the
         # smallest f with f >= s (w(v_top + f) + 2) + 3, s = tan(max_roll)
         s_far = self.far_slope if far_slope is None else float(far_slope)
@@ -302,7 +294,6 @@ class HeightBound:
         while v_top + far <= v_bot and far < s_far * (width_obs[v_top + far] + 2) + e + 3:
             far += 1
         top = max(v_top + far, 2)
-        corner = None
         if far_profile:
             corner = far_corner_row_bound(mask, v_top, s_far, e)
             if corner is not None:
@@ -358,7 +349,7 @@ class HeightBound:
         xv = ((u_lo - self.cx) / self.fx, (u_hi - self.cx) / self.fx)
         yv = ((v0[0] - self.cy) / self.fy, (v0[1] - self.cy) / self.fy)
         return SideLines(len(rows), t, xl_lo, xl_hi, xr_lo, xr_hi, w_lo, w_hi, tuple(ql), tuple(qr), tuple(qw),
-                         tuple(v0), (u_lo, u_hi), xv, yv, corner)
+                         tuple(v0), (u_lo, u_hi), xv, yv)
 
     def _bound_with_roll(self, image, roll, far_profile: bool = False, pitch=None) -> HeightInterval | None:
         """:meth:`bound` with the roll in the measured interval ``roll`` [rad] (module
@@ -386,53 +377,6 @@ class HeightBound:
             th_lo, th_hi = max(th_lo, float(pitch[0])), min(th_hi, float(pitch[1]))
         # |tan psi| = |x'_v| cos(theta) <= |cos(roll) x_v - sin(roll) y_v| <= |x_v| + |sin(roll)| |y_v|
         return self._interval(s, th_lo, th_hi, xv_abs + sr_abs * yv_abs, (math.tan(r_lo), math.tan(r_hi)))
-
-    def side_edges_unproven(self, image, s) -> str | None:
-        """Why the rows of the side lines ``s`` read from ``image`` are not shown to be bounded
-        by the side edges, or None when the checks pass.
-
-        The checks (:mod:`harness.vision.lateral_flare`, *Which lines are the side edges*):
-        the lit region reaches the bottom row; no lit pixel on the left or right border from
-        the top lit row to the last row read (the far end in view from corner to corner, the
-        premise of :func:`far_corner_row_bound`); the bottom row lit in one run whose ends the
-        side lines reach. Banked, yawed or beside the runway, a far edge cut by the border or
-        a near edge can otherwise be read as a side edge.
-        """
-        hb = self
-        d = hb._detector
-        if d.tolerance is not None:
-            image = d._clean(image)
-            if image is None:
-                return "image not cleaned"
-        mask = image != hb.background
-        H, W = mask.shape
-        lit = np.flatnonzero(mask.any(axis=1))
-        if lit[-1] != H - 1:
-            return "runway bottom in view"
-        last = int(s.t[-1])
-        if mask[lit[0]:last + 1, 0].any() or mask[lit[0]:last + 1, W - 1].any():
-            return "far end not wholly in view"
-        bottom = np.flatnonzero(mask[H - 1])
-        if bottom[-1] - bottom[0] + 1 != len(bottom):
-            return "bottom row not one run"
-        if bottom[0] == 0 and bottom[-1] == W - 1:
-            return None  # the whole bottom row lit: the beginning is out of view (proven)
-        v = float(H - 1)
-        for end, lo, hi, q, left in ((bottom[0], s.xl_lo, s.xl_hi, s.ql, True),
-                                     (bottom[-1], s.xr_lo, s.xr_hi, s.qr, False)):
-            a, c = line_value(s.t, lo, hi, q[0], q[1], v, v)
-            k = max(abs(q[0]), abs(q[1]))
-            m_lo_l, m_hi_l, m_lo_r, m_hi_r = side_margins(k)
-            m_lo, m_hi = (float(m_lo_l), float(m_hi_l)) if left else (float(m_lo_r), float(m_hi_r))
-            m_lo, m_hi = m_lo + hb.e, m_hi + hb.e
-            at_border = end == 0 if left else end == W - 1
-            if at_border:
-                # the line must be able to pass at or beyond the border
-                if (left and a > m_hi) or (not left and c < W - 1 - m_lo):
-                    return "bottom row off the side lines"
-            elif c < end - m_lo or a > end + m_hi:
-                return "bottom row off the side lines"
-        return None
 
     def _rows_and_slope(self, t, w_lo, w_hi, qw, v0, th_lo, th_hi, tpsi):
         """Bound on ``W cos(theta) / (dp cos(psi))`` from every row and the width line's slope.

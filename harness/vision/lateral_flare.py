@@ -144,8 +144,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from harness.config import RunwayConfig
 from harness.vision.camera import CameraConfig
+from harness.vision.detector import line_value, side_margins
 from harness.vision.height import END_TILT_EXTRA_RAD, MAX_MEASURED_ROLL_RAD, HeightBound
 from harness.vision.horizon import vanishing_point_meets_horizon
 from harness.vision.lateral import derolled, heading_range
@@ -321,9 +324,42 @@ class SideLineLateralBound:
 
     def side_edges_unproven(self, image, s) -> str | None:
         """Why the rows read are not shown to be bounded by the side edges (module docstring,
-        Which lines are the side edges), or None when the checks pass
-        (:meth:`HeightBound.side_edges_unproven <harness.vision.height.HeightBound.side_edges_unproven>`)."""
-        return self.side.side_edges_unproven(image, s)
+        Which lines are the side edges), or None when the checks pass."""
+        hb = self.side
+        d = hb._detector
+        if d.tolerance is not None:
+            image = d._clean(image)
+            if image is None:
+                return "image not cleaned"
+        mask = image != hb.background
+        H, W = mask.shape
+        lit = np.flatnonzero(mask.any(axis=1))
+        if lit[-1] != H - 1:
+            return "runway bottom in view"
+        last = int(s.t[-1])
+        if mask[lit[0]:last + 1, 0].any() or mask[lit[0]:last + 1, W - 1].any():
+            return "far end not wholly in view"
+        bottom = np.flatnonzero(mask[H - 1])
+        if bottom[-1] - bottom[0] + 1 != len(bottom):
+            return "bottom row not one run"
+        if bottom[0] == 0 and bottom[-1] == W - 1:
+            return None  # the whole bottom row lit: the beginning is out of view (proven)
+        v = float(H - 1)
+        for end, lo, hi, q, left in ((bottom[0], s.xl_lo, s.xl_hi, s.ql, True),
+                                     (bottom[-1], s.xr_lo, s.xr_hi, s.qr, False)):
+            a, c = line_value(s.t, lo, hi, q[0], q[1], v, v)
+            k = max(abs(q[0]), abs(q[1]))
+            m_lo_l, m_hi_l, m_lo_r, m_hi_r = side_margins(k)
+            m_lo, m_hi = (float(m_lo_l), float(m_hi_l)) if left else (float(m_lo_r), float(m_hi_r))
+            m_lo, m_hi = m_lo + hb.e, m_hi + hb.e
+            at_border = end == 0 if left else end == W - 1
+            if at_border:
+                # the line must be able to pass at or beyond the border
+                if (left and a > m_hi) or (not left and c < W - 1 - m_lo):
+                    return "bottom row off the side lines"
+            elif c < end - m_lo or a > end + m_hi:
+                return "bottom row off the side lines"
+        return None
 
     def bound_lines(self, s, roll=None) -> FlareLateralInterval | None:
         """The bounds from side-line boxes (:class:`~harness.vision.height.SideLines`), for

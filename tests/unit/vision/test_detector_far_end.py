@@ -10,13 +10,12 @@ point computed from the pose (the runway direction through the intrinsics).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from harness.config import Pose, RunwayConfig
 from harness.vision.camera import Camera, CameraConfig, cam_from_runway
 from harness.vision.detector import Detector, NotSeen
+from research.studyio import vfov_deg
 
 W_PX, H_PX, RUNWAY_W_M = 1920, 1440, 34.4
 LEANING = Pose(x_m=-337.9195718192755, y_m=48.47781683424704, z_m=43.8111142066456,
@@ -29,8 +28,7 @@ def _vanishing_point(cfg, pose):
 
 
 def test_the_far_end_is_skipped_by_its_span_where_the_runway_leans():
-    vfov = math.degrees(2 * math.atan(math.tan(math.radians(16.0)) * H_PX / W_PX))
-    cfg = CameraConfig(width_px=W_PX, height_px=H_PX, hfov_deg=32.0, vfov_deg=vfov)
+    cfg = CameraConfig(width_px=W_PX, height_px=H_PX, hfov_deg=32.0, vfov_deg=vfov_deg(32.0, W_PX, H_PX))
     rc = RunwayConfig(width_m=RUNWAY_W_M)
     d = Detector(cfg, rc).detect(Camera(cfg, rc).render(LEANING))
     assert not isinstance(d, NotSeen)

@@ -29,6 +29,7 @@ from harness.vision.horizon import (OFF_HORIZON, BOUND_COLUMNS, HorizonBound, ho
 from harness.vision.lateral_flare import SideLineLateralBound
 from harness.vision.pipeline import VisionPipeline
 from research.lateral_soundness import sample_poses as lateral_poses
+from research.studyio import vfov_deg
 
 N_POSES, SEED = 4000, 20251225
 #: low poses for the flare's bounds read with the horizon
@@ -200,8 +201,7 @@ FAR_END_AS_SIDE = ((1920, 1440, 58.8, 32.0),
 
 
 def _flare_setup(w, h, rw_m, hfov):
-    cfg = CameraConfig(width_px=w, height_px=h, hfov_deg=hfov,
-                       vfov_deg=math.degrees(2 * math.atan(math.tan(math.radians(hfov) / 2) * h / w)), horizon=True)
+    cfg = CameraConfig(width_px=w, height_px=h, hfov_deg=hfov, vfov_deg=vfov_deg(hfov, w, h), horizon=True)
     rw = RunwayConfig(width_m=rw_m)
     return Camera(cfg, rw), HorizonBound(cfg, rw), HeightBound(cfg, rw), SideLineLateralBound(cfg, rw)
 
@@ -272,7 +272,7 @@ BEGINNING_AS_SIDE = ((1920, 1440, 22.2),
 
 def test_a_detection_whose_side_lines_miss_the_horizon_is_refused():
     (w, h, rw_m), pose = BEGINNING_AS_SIDE
-    vfov = math.degrees(2 * math.atan(math.tan(math.radians(16.0)) * h / w))
+    vfov = vfov_deg(32.0, w, h)
     # without the sky the detection stands, and its bank interval misses the truth
     plain = VisionPipeline(CameraConfig(width_px=w, height_px=h, hfov_deg=32.0, vfov_deg=vfov),
                            RunwayConfig(width_m=rw_m))
@@ -294,7 +294,7 @@ def test_true_side_lines_always_meet_the_horizon():
     horizon's check, with the same vanishing point box: the check refuses misreadings only."""
     dets = 0
     for (w, h, rw_m), pose in lateral_poses(1000, 20251227):
-        vfov = math.degrees(2 * math.atan(math.tan(math.radians(16.0)) * h / w))
+        vfov = vfov_deg(32.0, w, h)
         cfg = CameraConfig(width_px=w, height_px=h, hfov_deg=32.0, vfov_deg=vfov, horizon=True)
         cam, hz = Camera(cfg, RunwayConfig(width_m=rw_m)), HorizonBound(cfg, RunwayConfig(width_m=rw_m))
         img = cam.render(pose)
