@@ -44,6 +44,11 @@ Optional members the loop uses when a component has them:
     the flare's first frame (a powered approach closes its throttle).
 ``stats() -> Mapping[str, object]``
     (controller) solver statistics for ``summary.json``'s ``controller_stats``.
+``close()``, ``worker_timing() -> (compute_s, wait_s)`` and ``plans() -> Mapping``
+    (controller) a controller that solves off the frame: stop its worker at the run's end; the
+    compute of the plan this frame flew and the frame's wait for it (``timing.csv``'s
+    ``control_worker`` and ``control_wait``); its plans' statistics (``summary.json``'s
+    ``controller_plans``).
 ``active = False``
     (flare) the flare is configured off: the loop flies without one.
 ``fitted_frames(keep) -> (frames, Y)``
@@ -575,7 +580,8 @@ OPTIONAL_MEMBERS: Mapping[str, Mapping[str, Any]] = {
     "camera": {"reset": None, "counters": None},
     "detector": {"reset": None, "counters": None},
     "estimator": {"reset": None, "counters": None, "needs_truth": False, "fitted_frames": None},
-    "controller": {"reset": None, "counters": None, "log": None, "log_columns": {}, "stats": None},
+    "controller": {"reset": None, "counters": None, "log": None, "log_columns": {}, "stats": None,
+                   "close": None, "worker_timing": None, "plans": None},
     "flare": {"reset": None, "counters": None, "log": None, "log_columns": {}, "active": True},
     "lateral": {"reset": None, "counters": None, "log": None, "log_columns": {}, "reads_vision": False},
 }

@@ -67,7 +67,7 @@ ROOT = PACKAGE_PARENT
 #: timed stages per frame (``estimate`` includes ``a_step`` and ``y_step``, ``y_step`` its
 #: time inside Clarabel, ``y_qp``)
 STAGES = ("physics", "render", "detect", "measure", "a_step", "y_step", "y_qp", "estimate", "control",
-          "estimate_worker")
+          "estimate_worker", "control_worker", "control_wait")
 #: a start farther out than this engages the controller this far out [m]
 ENGAGE_OUT_M = 500.0
 #: the default configurations: the paper's full batch (shipped) and the windowed ones
@@ -131,19 +131,26 @@ def timing_columns(t: np.ndarray) -> dict:
     return {k: t[:, i] for i, k in enumerate(STAGES)}
 
 
-def bench_one(path, overrides, repeats=2, once_after_s=REPEAT_BUDGET_S) -> dict:
+def bench_one(path, overrides, repeats=2, once_after_s=REPEAT_BUDGET_S, realtime=False) -> dict:
     """Fly the scenario ``repeats`` times and time every stage of every frame.
 
     A case whose first run takes longer than ``once_after_s`` is flown once (the
-    full batch from 1500 m). Returns the case's entry of ``bench.json`` (module
-    docstring).
+    full batch from 1500 m). ``realtime``: each flight paced at the camera's frame rate, as
+    ``harness run --realtime`` (the workers then have the rest of each frame, as on the
+    aircraft; unpaced, the loop outruns them and waits). Returns the case's entry of
+    ``bench.json`` (module docstring).
     """
     s = load_scenario(path, overrides)
-    per_repeat, first = [], None
+    per_repeat, first, paced = [], None, []
     for _ in range(repeats):
         if first is not None and first[1]["wall_s"] > once_after_s:
             break
-        run = fly_scenario(s)
+        run = fly_scenario(s, realtime=realtime)
+        if realtime:
+            rt = dict(run.summary["realtime"])
+            rt.pop("missed_frames", None)
+            paced.append({**rt, "estimator_updates_late": run.summary["estimator_updates"]["late"],
+                          "plans_late": (run.summary.get("controller_plans") or {}).get("late", 0)})
         rows, summary = run.rows, run.summary
         # every logged value of every frame (state, intervals, estimates, commands;
         # timings are kept apart in run.timings): repeats must agree exactly
@@ -176,7 +183,11 @@ def bench_one(path, overrides, repeats=2, once_after_s=REPEAT_BUDGET_S) -> dict:
         "estimator_period_frames": s.estimator.period_frames,
         "estimator_latency_frames": s.estimator.latency_frames,
         "estimator_updates": summary.get("estimator_updates"),
+        "controller_plans": summary.get("controller_plans"),
+        "realtime_per_repeat": paced if realtime else None,
         "ratio_per_repeat": ratios,
+        "control_path_ratio_per_repeat": [metrics.control_path_ratio_p99(timing_columns(t), phase)
+                                          for t in per_repeat],
         "ratio_spread": (max(ratios) - min(ratios)) / min(ratios) if len(ratios) > 1 else 0.0,
         "total_p99_per_repeat_ms": [
             float(np.percentile(metrics.stage_sum(timing_columns(t), metrics.COMPUTE_STAGES, n)[active], 99))
@@ -598,6 +609,14 @@ def print_case(res) -> None:
         print(f"  estimator on its own clock (every {res['estimator_period_frames']} frames, in effect "
               f"{res['estimator_latency_frames']} later): control_path_ratio_p99 {cp:.2f}; "
               f"{updates['late']} of {updates['count']} updates late")
+    plans = res.get("controller_plans") or {}
+    if plans.get("count"):
+        print(f"  plans solved a frame ahead: control_path_ratio_p99 {cp:.2f}; {plans['late']} of "
+              f"{plans['count']} plans late")
+    for i, rt in enumerate(res.get("realtime_per_repeat") or ()):
+        print(f"  paced flight {i + 1}: {rt['deadline_misses']} of {rt['frames']} deadlines missed "
+              f"(worst {rt['worst_late_ms']:.1f} ms late), {rt['estimator_updates_late']} updates and "
+              f"{rt['plans_late']} plans late")
     print(f"  {'stage':<15}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}")
     for key, v in res["stages_ms"].items():
         print(f"  {key:<15}{v['p50']:>9.3f}{v['p99']:>9.3f}{v['max']:>9.3f}")
@@ -672,6 +691,9 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true",
                     help="one repeat, 250 and 500 m only, the full batch and 100:3 (a smoke test of the bench)")
     ap.add_argument("--no-mpc-qp", action="store_true", help="skip the MPC QP comparison with OSQP")
+    ap.add_argument("--realtime", action="store_true",
+                    help="pace every flight at the camera's frame rate (harness run --realtime) and record "
+                         "its deadline misses and late updates and plans")
     ap.add_argument("--floor-configs", nargs="*", default=[], metavar="CONFIG",
                     help="WINDOW[:ITERATIONS] configurations whose solver floor (the ratio with every line "
                          "of Python outside the image pipeline free) is measured at each --distances; "
@@ -693,7 +715,7 @@ def main(argv=None):
         extra = args.set + config_overrides(config)
         cases = {}
         for d in args.distances:
-            res = bench_one(args.scenario, extra + case_overrides(base, d), args.repeats)
+            res = bench_one(args.scenario, extra + case_overrides(base, d), args.repeats, realtime=args.realtime)
             print_case(res)
             cases[f"{d:g}"] = res
         ratios = [c["frame_cost_ratio_p99"] for c in cases.values()]

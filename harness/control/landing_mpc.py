@@ -90,6 +90,20 @@ form has about 120 variables (15 inputs and the slacks) instead of the sparse fo
 
 Failure handling is the paper MPC's: no command from non-finite inputs or a failed solve;
 ``u_prev`` is held and counted.
+
+The plan one frame ahead (``plan_latency_frames`` 1; 0, the default: inside the frame): the
+QP is the control path's costliest part, and it need not wait for the frame's image. After
+frame ``k``'s command is decided, its problem for frame ``k + 1`` is built from frame ``k``'s
+filtered state, predicted one frame on by the plan's own model (the previous command fixes
+``x~(k+1)`` in it already), and frame ``k``'s command; a worker thread solves it while the
+loop steps the plant and reads frame ``k + 1``'s image. Frame ``k + 1`` flies that plan's first
+input, then the slope and view guards on its own measurement, so the frame's measurement
+still acts within the frame. The worker takes the solves in frame order and is the only code
+that touches the QP's caches, so the run's bytes do not depend on the machine's speed; a plan
+not done when its frame asks for it is waited for and counted late. A frame with no plan made
+for it (the first the controller is asked, or after a frame that gave no problem) holds the
+last command (``mpc_no_plan``), and a plan made for a command other than the one applied (a
+caller's command through the stepping API) is not flown (``mpc_plan_stale``).
 """
 
 from __future__ import annotations
@@ -97,6 +111,8 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from types import MappingProxyType
 
@@ -195,6 +211,11 @@ class LandingMPCSettings(Settings):
         "0: none; b > 0: the Kalman filter also estimates a constant error of the plan model's "
         "flight-path angle theta_v (prior standard deviation b), so a wrong path model does not bias theta_p"))
 
+    plan_latency_frames: int = setting(0, unit="frames", lo=0, hi=1, doc=(
+        "0: the plan's QP is solved inside the frame; 1: solved on a worker thread one frame ahead, "
+        "from the previous frame's filtered state predicted one frame on (the frame then flies "
+        "that plan's first input and the guards on its own measurement)"))
+
     def problems(self) -> list[str]:
         out = []
         if self.pitch_min_deg >= self.pitch_max_deg:
@@ -225,6 +246,25 @@ def move_blocks(n: int, block_frames: int, free_frames: int) -> tuple[np.ndarray
     else:
         block = np.where(j < free_frames, j, free_frames + (j - free_frames) // block_frames)
     return block, np.bincount(block).astype(float)
+
+
+@dataclass(frozen=True)
+class PlanProblem:
+    """One frame's plan problem, ready for the QP (:meth:`LandingMPC.prepare`).
+
+    ``k``: the frame the plan starts at; ``params``: the guarded model; ``A, B, e0``: its LTI
+    transform; ``x0``: the transformed state ``x~(k)``; ``z0 = x~(k+1)``, which the previous
+    command ``u_prev_rad`` fixes.
+    """
+
+    k: int
+    params: ModelParams
+    A: np.ndarray
+    B: np.ndarray
+    e0: float
+    x0: np.ndarray
+    z0: np.ndarray
+    u_prev_rad: float
 
 
 def _counters():
@@ -275,9 +315,10 @@ class LandingMPC:
         self._terms = None
         self._hessian = None
 
-    def _hold(self, u_prev, status, reason, counter, t0, n=0, solve_ms=0.0):
-        self.counters["fallbacks"] += 1
-        self.counters[counter] += 1
+    def _hold(self, u_prev, status, reason, counter, t0, n=0, solve_ms=0.0, counters=None):
+        counters = self.counters if counters is None else counters
+        counters["fallbacks"] = counters.get("fallbacks", 0) + 1
+        counters[counter] = counters.get(counter, 0) + 1
         u = float(u_prev) if math.isfinite(u_prev) else 0.0
         u = min(max(u, -self.limit_rad), self.limit_rad)
         return ControlResult(u, u / DEG, False, status, solve_ms, float("nan"), np.zeros(0),
@@ -323,8 +364,20 @@ class LandingMPC:
              measured=None) -> ControlResult:
         """:meth:`harness.control.mpc.MPC.step`; ``measured``: for the Kalman filter, frame
         ``k``'s measured ``((theta_p, theta), (sd_theta_p, sd_theta))`` [rad] (None: not
-        measured this frame, the filter predicts)."""
+        measured this frame, the filter predicts). :meth:`prepare` then :meth:`solve`."""
         t0 = time.perf_counter()
+        problem = self.prepare(k, params, theta_p, theta, u_prev_rad, measured, t0)
+        if isinstance(problem, ControlResult):
+            return problem
+        return self.solve(problem, self.counters, t0)
+
+    def prepare(self, k: int, params: ModelParams, theta_p, theta, u_prev_rad: float,
+                measured=None, t0: float | None = None):
+        """Frame ``k``'s plan problem (a :class:`PlanProblem`), or the held command's
+        :class:`ControlResult` where the inputs give none: the guards on the parameters and
+        the Kalman filter's update on frame ``k``'s measurement (everything of :meth:`step`
+        but the QP; cheap, and the only part that changes the controller's state)."""
+        t0 = time.perf_counter() if t0 is None else t0
         c = self.cfg
         self.counters["steps"] += 1
         u_prev = float(u_prev_rad)
@@ -354,29 +407,60 @@ class LandingMPC:
             z0 = A @ x0 + B * (u_prev - e0)          # x~(k+1): fixed by the previous command
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(z0)) and math.isfinite(e0)):
             return self._hold(u_prev, "NonFiniteInput", "prediction not finite", "invalid_inputs", t0, N)
+        return PlanProblem(k, params, A, B, e0, x0, z0, u_prev)
+
+    def ahead(self, problem: "PlanProblem", u_rad: float) -> "PlanProblem | None":
+        """The next frame's problem from ``problem`` (frame ``k``'s) and frame ``k``'s command
+        ``u_rad``: the state one frame on by the plan's own model (``x~(k+1)``, which the
+        previous command fixes), the same guarded parameters. None where the next frame's
+        time to go is not positive or the prediction not finite (counted ``invalid_inputs``)."""
+        p = problem
+        k = p.k + 1
+        u = float(u_rad)
+        if not p.params.t_f - k * self.tau > 0.0:
+            self.counters["invalid_inputs"] += 1
+            return None
+        with np.errstate(all="ignore"):
+            z0 = p.A @ p.z0 + p.B * (u - p.e0)
+        if not (np.all(np.isfinite(z0)) and math.isfinite(u)):
+            self.counters["invalid_inputs"] += 1
+            return None
+        return PlanProblem(k, p.params, p.A, p.B, p.e0, p.z0, z0, u)
+
+    def solve(self, problem: "PlanProblem", counters: dict, t0: float | None = None) -> ControlResult:
+        """The plan of ``problem``: its QP solved, the first input (a failure holds
+        ``problem.u_prev_rad``). Counts into ``counters`` (:attr:`counters`, or a caller's dict
+        where the solve runs on another thread)."""
+        t0 = time.perf_counter() if t0 is None else t0
+        c, N = self.cfg, self.N
+        params, k, A, B, e0, x0, z0, u_prev = (problem.params, problem.k, problem.A, problem.B, problem.e0,
+                                               problem.x0, problem.z0, problem.u_prev_rad)
         with np.errstate(all="ignore"):
             if c.formulation == "sparse":
                 res, y1_of = self._solve_sparse(params, k, A, B, e0, z0, u_prev)
             else:
                 res, y1_of = self._solve_condensed(params, k, x0, u_prev)
         if res is None:
-            return self._hold(u_prev, "NonFiniteInput", "prediction not finite", "invalid_inputs", t0, N)
+            return self._hold(u_prev, "NonFiniteInput", "prediction not finite", "invalid_inputs", t0, N,
+                              counters=counters)
         solve_ms = res.solve_time_s * 1e3
         if not res.ok:
-            return self._hold(u_prev, res.status, f"solver status {res.status}", "solver_failures", t0, N, solve_ms)
+            return self._hold(u_prev, res.status, f"solver status {res.status}", "solver_failures", t0, N, solve_ms,
+                              counters=counters)
         plan = np.clip(res.x[:self.nu][self.block_of], -self.limit_rad, self.limit_rad)
         if not np.all(np.isfinite(plan)):
-            return self._hold(u_prev, "NonFiniteSolution", "non-finite plan", "solver_failures", t0, N, solve_ms)
+            return self._hold(u_prev, "NonFiniteSolution", "non-finite plan", "solver_failures", t0, N, solve_ms,
+                              counters=counters)
         viol = 0.0
         if y1_of is not None:
             y1 = y1_of(res.x)
             over = np.maximum(0.0, np.maximum(y1 - self.y1_max, self.y1_min - y1))
             viol = float(over.max()) / DEG
             if np.any(np.abs(y1 - self.y1_max) < 1e-4) or np.any(np.abs(y1 - self.y1_min) < 1e-4) or viol > 0:
-                self.counters["fov_active"] += 1
+                counters["fov_active"] = counters.get("fov_active", 0) + 1
             if viol > 1e-3:
-                self.counters["fov_violations"] += 1
-        self.counters["solved"] += 1
+                counters["fov_violations"] = counters.get("fov_violations", 0) + 1
+        counters["solved"] = counters.get("solved", 0) + 1
         u = float(plan[0])
         return ControlResult(u, u / DEG, True, res.status, solve_ms, viol, plan, None, N,
                              (time.perf_counter() - t0) * 1e3)
@@ -737,6 +821,42 @@ class LandingMPC:
         return res, (lambda x: Ly @ x[:nu] + ly)
 
 
+class _PlanAhead:
+    """The plan being solved ahead, and what the plans cost (:class:`LandingMPCController`)."""
+
+    def __init__(self):
+        #: (frame it is for, the command it assumes [deg], the worker's future)
+        self.pending = None
+        #: this frame's problem, for the next frame's plan
+        self.problem: PlanProblem | None = None
+        self.worker_ms: list[float] = []
+        self.late = 0
+        self.frame_worker_s = 0.0
+        self.frame_wait_s = 0.0
+
+    def take(self, obs, counters: dict):
+        """The plan made for frame ``obs.k`` with the command the frame holds, its counters
+        merged into ``counters``; else why there is none to fly (``"no_plan"``: none was made
+        for this frame, ``"plan_stale"``: it was made for another frame or command)."""
+        self.frame_worker_s = self.frame_wait_s = 0.0
+        if self.pending is None:
+            return "no_plan"
+        k, u_deg, future = self.pending
+        self.pending = None
+        if not future.done():
+            self.late += 1
+        t0 = time.perf_counter()
+        res, counts, worker_s = future.result()   # waits when late; re-raises the worker's error
+        self.frame_wait_s = time.perf_counter() - t0
+        self.frame_worker_s = worker_s
+        self.worker_ms.append(1e3 * worker_s)
+        for key, n in counts.items():
+            counters[key] = counters.get(key, 0) + n
+        if k != obs.k or u_deg != obs.elevator_deg:
+            return "plan_stale"
+        return res
+
+
 class LandingMPCController(EstimateController):
     """The ``landing_mpc`` controller: :class:`LandingMPC` on the estimator's identified model."""
 
@@ -744,6 +864,9 @@ class LandingMPCController(EstimateController):
     Settings = LandingMPCSettings
     log_columns = MappingProxyType({"mpc_ok": "", "mpc_fov_slack_deg": float("nan")})
     violation_column = "mpc_fov_slack_deg"
+    #: the class of the plan worker's solver (``plan_latency_frames`` 1): the loop's own is
+    #: always :class:`LandingMPC`, whose :meth:`LandingMPC.solve` the worker's must equal
+    solver_class = LandingMPC
 
     def __init__(self, **settings):
         super().__init__(**settings)
@@ -753,29 +876,112 @@ class LandingMPCController(EstimateController):
         #: a rounding short)
         self._first_k: int | None = None
         self._slope_delay_frames = 0
+        self._pool: ProcessPoolExecutor | None = None
+        self._ahead = _PlanAhead()
 
     def _solver(self, context) -> LandingMPC:
         self._history.clear()
         self._first_k = None
         self._slope_delay_frames = round(self.settings.slope_guard_after_s / context.frame_period_s)
-        return LandingMPC(self.settings, context.frame_period_s, context.elevator_limit_deg,
-                          context.camera.vfov_deg, context.glide_slope.gamma_r_rad,
-                          prior=context.aircraft.linear_model)
+        self.close()
+        self._limit_deg = float(context.elevator_limit_deg)
+        self._ahead = _PlanAhead()
+        args = (self.solver_class, self.settings, context.frame_period_s, context.elevator_limit_deg,
+                context.camera.vfov_deg, context.glide_slope.gamma_r_rad, context.aircraft.linear_model)
+        if self.settings.plan_latency_frames >= 1:
+            # a process, not a thread: the QP's build is Python and would share the loop's
+            # interpreter lock; the worker builds its own solver from the same arguments and
+            # solves the plans in frame order (spawned: the loop's threads are not forked)
+            self._pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"),
+                                             initializer=_start_plan_worker, initargs=args)
+            # started before the run's first frame, so that its start-up is not the first plan's
+            self._pool.submit(_plan_worker_ready).result()
+        return LandingMPC(*args[1:6], prior=args[6])
 
     def step(self, obs) -> float | None:
-        """The plan's first input (:meth:`EstimateController.step`), then the slope guard
-        and the view guard."""
-        command = super().step(obs)
+        """The plan's first input (:meth:`EstimateController.step`; with
+        ``plan_latency_frames`` 1 the plan solved for this frame during the last), then the
+        slope guard and the view guard."""
+        command = super().step(obs) if self._pool is None else self._planned(obs)
         if self._first_k is None:
             self._first_k = obs.k
-        if obs.measurement is None:
-            return command
-        if self.settings.slope_guard_gain > 0 and obs.k - self._first_k >= self._slope_delay_frames:
-            command = self._slope_guarded(obs, command)
-        if self.settings.view_guard_gain > 0:
-            # last: keeping the runway in view comes before the slope
-            command = self._view_guarded(obs, command)
+        if obs.measurement is not None:
+            if self.settings.slope_guard_gain > 0 and obs.k - self._first_k >= self._slope_delay_frames:
+                command = self._slope_guarded(obs, command)
+            if self.settings.view_guard_gain > 0:
+                # last: keeping the runway in view comes before the slope
+                command = self._view_guarded(obs, command)
+        if self._pool is not None:
+            self._plan_next(obs, command)
         return command
+
+    def close(self) -> None:
+        """Stop the plan's worker (a plan still being solved is waited for)."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
+
+    def worker_timing(self) -> tuple[float, float]:
+        """This frame's ``(plan compute, wait for it)`` [s]: the compute of the plan this frame
+        flies, done on the worker, and how long the frame waited for it (0, 0 inside the frame)."""
+        return self._ahead.frame_worker_s, self._ahead.frame_wait_s
+
+    def plans(self) -> dict:
+        """The plans solved ahead: ``latency_frames``, ``count``, ``late`` (waited for) and
+        the worker's compute per plan, ``ms_p50`` and ``ms_p99`` (machine-dependent)."""
+        ms = np.array(self._ahead.worker_ms)
+        return {"latency_frames": int(self.settings.plan_latency_frames), "count": int(ms.size),
+                "late": int(self._ahead.late),
+                "ms_p50": float(np.percentile(ms, 50)) if ms.size else None,
+                "ms_p99": float(np.percentile(ms, 99)) if ms.size else None}
+
+    def _planned(self, obs) -> float | None:
+        """``plan_latency_frames`` 1: the command of the plan made for frame ``obs.k`` (None:
+        hold), and this frame's problem prepared for the next (:meth:`_plan_next` submits it)."""
+        self._result = None
+        ahead = self._ahead
+        plan = ahead.take(obs, self._mpc.counters)
+        ahead.problem = None
+        if obs.estimate is None:
+            self._count("mpc_no_estimate")
+        else:
+            outputs = obs.estimate.state_outputs(self.settings.state_lag_frames)
+            if outputs is None:
+                self._count("mpc_state_held")
+            else:
+                theta_p, theta, how = outputs
+                if how == "propagated":
+                    self._count("mpc_state_propagated")
+                theta_p, theta = self._state(obs.k, theta_p, theta, how)
+                problem = self._mpc.prepare(obs.k, obs.estimate.params, theta_p, theta,
+                                            math.radians(obs.elevator_deg), **self._step_options(obs))
+                if isinstance(problem, ControlResult):
+                    self._count(f"mpc_{problem.fallback or problem.status}")
+                else:
+                    ahead.problem = problem
+        if isinstance(plan, str):
+            self._count(f"mpc_{plan}")
+            return None
+        self._result = plan
+        if not plan.ok:
+            self._count(f"mpc_{plan.fallback or plan.status}")
+            return None
+        return float(plan.elevator_deg)
+
+    def _plan_next(self, obs, command) -> None:
+        """Submit the next frame's plan: this frame's problem one frame on, with the command
+        the loop will apply (``command`` clipped to the limit as the loop clips it; None holds)."""
+        ahead = self._ahead
+        if ahead.problem is None:
+            return
+        u_deg = obs.elevator_deg if command is None else float(command)
+        u_deg = min(max(u_deg, -self._limit_deg), self._limit_deg)
+        nxt = self._mpc.ahead(ahead.problem, math.radians(u_deg))
+        ahead.problem = None
+        if nxt is None:
+            self._count("mpc_invalid_inputs")
+            return
+        ahead.pending = (obs.k + 1, u_deg, self._pool.submit(_solve_in_plan_worker, nxt))
 
     def _slope_guarded(self, obs, command):
         """``slope_guard_gain``: the command kept from flying away from the slope.
@@ -856,6 +1062,27 @@ class LandingMPCController(EstimateController):
             self._count("mpc_state_unsmoothed")
             return theta_p, theta
         return smoothed
+
+
+#: the plan worker's solver (one per worker process, :func:`_start_plan_worker`)
+_WORKER_MPC: LandingMPC | None = None
+
+
+def _start_plan_worker(solver_class, cfg, frame_period_s, elevator_limit_deg, vfov_deg, gamma_r_rad, prior) -> None:
+    global _WORKER_MPC
+    _WORKER_MPC = solver_class(cfg, frame_period_s, elevator_limit_deg, vfov_deg, gamma_r_rad, prior=prior)
+
+
+def _plan_worker_ready() -> bool:
+    return _WORKER_MPC is not None
+
+
+def _solve_in_plan_worker(problem: PlanProblem):
+    """The worker's solve of ``problem``: ``(result, its counters, compute [s])``."""
+    t0 = time.perf_counter()
+    counts: dict = {}
+    res = _WORKER_MPC.solve(problem, counts, t0)
+    return res, counts, time.perf_counter() - t0
 
 
 class OutputHistory:

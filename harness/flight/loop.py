@@ -230,6 +230,8 @@ class Loop:
         self._u_deg = c.excitation.elevator_deg_at(0.0)
         self._u_prev_rad = 0.0
         self._log: dict | None = None
+        #: the compute of the plan this frame flew, done off the frame, and the wait for it [s]
+        self._plan_timing = (0.0, 0.0)
         self._flaring = False
         #: the oracle comparison: the estimator (and the controller's measurement) get the true outputs
         self.oracle = bool(member("estimator", c.estimator, "needs_truth"))
@@ -319,6 +321,7 @@ class Loop:
             if flare_command is not None and phase is Phase.MPC:
                 phase = sup.start_flare(t, k, state)
         self._log = None
+        self._plan_timing = (0.0, 0.0)
         return View(k, t, phase, state, image, taken_k, detection, meas, outputs, truth, truth_cg, height, est,
                     obs, flare_command, (c0, c1, c2, c3, c4), lateral, flare_roll, horizon, bank)
 
@@ -329,6 +332,8 @@ class Loop:
             raise RuntimeError(f"frame {view.k} is in phase {view.phase.value}: the controller is not asked")
         command = self.c.controller.step(view.observation)
         self._log = _log_of("controller", self.c.controller)
+        timing = member("controller", self.c.controller, "worker_timing")
+        self._plan_timing = timing() if timing is not None else (0.0, 0.0)
         return command
 
     def act(self, view: View, command: float | None = None) -> None:
@@ -366,7 +371,8 @@ class Loop:
                       {"render": c1 - c0, "detect": c2 - c1, "measure": c3 - c2, "estimate": c4 - c3,
                        "a_step": est.a_step_ms / 1e3, "y_step": est.y_step_ms / 1e3,
                        "y_qp": est.y_qp_ms / 1e3, "control": c5 - c4,
-                       "estimate_worker": est.worker_ms / 1e3},
+                       "estimate_worker": est.worker_ms / 1e3, "control_worker": self._plan_timing[0],
+                       "control_wait": self._plan_timing[1]},
                       height=view.height, height_truth=(view.state.camera.z_m, view.state.camera.pitch_rad),
                       clock_s=0.0 if k0 is None else k0 * self.tau, lateral=view.lateral,
                       lateral_log=lateral_log, horizon=view.horizon)

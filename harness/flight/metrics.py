@@ -30,11 +30,14 @@ GS_SETTLE_S = 2.0
 IMAGE_STAGES = ("render", "detect", "measure")
 #: what runs inside the frame: the image pipeline, the estimator's part in the frame (all of
 #: it, unless it runs on its own clock: then taking the measurement and any wait for a late
-#: update) and the controller (physics and the estimator's a_step / y_step split are timed apart)
+#: update) and the controller (all of it, unless its plan is solved a frame ahead: then the
+#: state filter, the guards and any wait for a late plan; physics and the estimator's
+#: a_step / y_step split are timed apart)
 CONTROL_PATH_STAGES = IMAGE_STAGES + ("estimate", "control")
-#: the per-frame compute, wherever it ran: the control path and the estimator's updates run
-#: off it (``estimate_worker``, counted at the frame each takes effect)
-COMPUTE_STAGES = CONTROL_PATH_STAGES + ("estimate_worker",)
+#: the per-frame compute, wherever it ran: the control path, and the estimator's updates and
+#: the controller's plans run off it (``estimate_worker``, ``control_worker``, counted at the
+#: frame each takes effect)
+COMPUTE_STAGES = CONTROL_PATH_STAGES + ("estimate_worker", "control_worker")
 #: phases in which every stage of the per-frame compute runs (estimator and controller)
 FULL_PIPELINE_PHASES = ("estimating", "mpc")
 

@@ -42,11 +42,11 @@ from harness.vision.reference_point import ReferencePoint
 
 #: summary keys whose values depend on the machine's speed, not the run
 TIMING_KEYS = ("wall_s", "frame_ms_p50", "frame_ms_p99", "frame_ms_max", "frame_cost_ratio_p99",
-               "control_path_ratio_p99", "estimator_updates", "realtime", "stage_ms")
+               "control_path_ratio_p99", "estimator_updates", "controller_plans", "realtime", "stage_ms")
 #: the timed stages (the compute is metrics.COMPUTE_STAGES; physics and the estimator's
 #: sub-steps are reported apart; y_qp is the part of y_step inside Clarabel)
 _STAGES = ("physics", "render", "detect", "measure", "estimate", "a_step", "y_step", "y_qp", "control",
-           "estimate_worker")
+           "estimate_worker", "control_worker", "control_wait")
 
 
 def context_for(s: Scenario, trim_elevator_deg: float | None = None) -> RunContext:
@@ -354,6 +354,9 @@ class Flight:
         if s.estimator.on_own_clock:
             estimator = ScheduledEstimator(estimator, s.estimator.period_frames, s.estimator.latency_frames)
             self._closers.append(estimator.close)
+        close = member("controller", controller, "close")
+        if close is not None:
+            self._closers.append(close)
         flare = make_component(s.flare, where)
         flare = flare if member("flare", flare, "active") else None
         lateral = make_component(s.lateral, where)
@@ -460,18 +463,23 @@ def summarize(s: Scenario, rows, timings, events, parts: Components, loop_counts
     summary["frame_cost_ratio_p99"] = metrics.frame_cost_ratio_p99(timing_ms, columns.get("phase", []))
     summary["control_path_ratio_p99"] = metrics.control_path_ratio_p99(timing_ms, columns.get("phase", []))
     summary["estimator_updates"] = _update_summary(parts.estimator)
+    plans = member("controller", parts.controller, "plans")
+    summary["controller_plans"] = plans() if plans is not None else None
     summary["cores"] = s.cores
     summary["provenance"] = provenance()
     return summary
 
 
 def _update_summary(estimator) -> dict:
-    """The estimator's clock: its period and latency [frames], its updates' worker compute
-    [ms] and how many were late (the loop waited). Machine-dependent, like the timing."""
+    """The estimator's clock: its period and latency [frames], its worker (``process``,
+    ``thread`` or None: inside the frame), its updates' worker compute [ms] and how many were
+    late (the loop waited). Machine-dependent, like the timing."""
     if not isinstance(estimator, ScheduledEstimator):
-        return {"period_frames": 1, "latency_frames": 0, "count": None, "late": 0, "ms_p50": None, "ms_p99": None}
+        return {"period_frames": 1, "latency_frames": 0, "worker": None, "count": None, "late": 0,
+                "ms_p50": None, "ms_p99": None}
     ms = np.array(estimator.update_ms)
     return {"period_frames": estimator.period_frames, "latency_frames": estimator.latency_frames,
+            "worker": estimator.worker_kind,
             "count": int(ms.size), "late": int(estimator.late_updates),
             "ms_p50": float(np.percentile(ms, 50)) if ms.size else None,
             "ms_p99": float(np.percentile(ms, 99)) if ms.size else None}

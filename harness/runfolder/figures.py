@@ -949,15 +949,15 @@ def _title(s: Scenario, summary: dict) -> str:
 
 def figure_timing(timings: list[dict], summary: dict, scenario: Scenario, path: Path, title: str) -> Path:
     """timing.png: each frame's compute [ms] by stage against the frame period, what runs inside
-    the frame (the control path) apart from the estimator's updates off it, and the frames whose
-    command missed its deadline (``--realtime``)."""
+    the frame (the control path) apart from the estimator's updates and the plans off it, and
+    the frames whose command missed its deadline (``--realtime``)."""
     fig = Figure(figsize=FIG_TIMING, dpi=DPI, layout="constrained")
     fig.suptitle(title, fontsize=14)
     ax = fig.add_subplot(1, 1, 1)
     tau = scenario.frame_period_s
     t = np.arange(len(timings)) * tau
     stage = {k: np.array([1e3 * tm.get(k, 0.0) for tm in timings]) for k in
-             ("render", "detect", "measure", "estimate", "control", "estimate_worker")}
+             ("render", "detect", "measure", "estimate", "control", "estimate_worker", "control_worker")}
     image = stage["render"] + stage["detect"] + stage["measure"]
     layers = [image, stage["estimate"], stage["control"]]
     ax.stackplot(t, layers, labels=["image pipeline", "estimator (in the frame)", "controller"],
@@ -966,6 +966,10 @@ def figure_timing(timings: list[dict], summary: dict, scenario: Scenario, path: 
         worker = stage["estimate_worker"] > 0
         ax.plot(t[worker], stage["estimate_worker"][worker], "v", color="#c0504d", ms=5,
                 label="estimator update (off the control path, at the frame it takes effect)")
+    if stage["control_worker"].any():
+        worker = stage["control_worker"] > 0
+        ax.plot(t[worker], stage["control_worker"][worker], ".", color="#4f6228", ms=3,
+                label="plan solved a frame ahead (off the control path, at the frame it flies)")
     ax.axhline(1e3 * tau, color="k", ls="--", lw=1.4, label=f"frame period {1e3 * tau:.0f} ms")
     rt = summary.get("realtime") or {}
     for i, k in enumerate(rt.get("missed_frames", ())):
@@ -973,8 +977,10 @@ def figure_timing(timings: list[dict], summary: dict, scenario: Scenario, path: 
     ax.set_xlabel("time t [s]", fontsize=11)
     ax.set_ylabel("compute per frame [ms]", fontsize=11)
     ratio, updates = summary.get("control_path_ratio_p99"), summary.get("estimator_updates") or {}
+    plans = summary.get("controller_plans") or {}
     facts = [f"control path p99 / image p50 {ratio:.2f}" if ratio is not None else None,
              f"{updates['late']} of {updates['count']} updates late" if updates.get("count") else None,
+             f"{plans['late']} of {plans['count']} plans late" if plans.get("count") else None,
              f"{rt['deadline_misses']} of {rt['frames']} deadlines missed" if rt else None]
     ax.set_title("; ".join(f for f in facts if f), fontsize=11)
     ax.legend(loc="upper left", fontsize=9)

@@ -126,10 +126,11 @@ class EstimatorSection(Settings):
         return (self.period_frames, self.latency_frames) != (1, 0)
 
 
-def run_cores(latency_frames: int) -> int:
-    """The CPU cores a run keeps busy: the loop, and the estimator's worker thread when its
-    fits take effect later than their own frame (``estimator.latency_frames >= 1``)."""
-    return 2 if latency_frames >= 1 else 1
+def run_cores(latency_frames: int, plan_latency_frames: int = 0) -> int:
+    """The CPU cores a run keeps busy: the loop, the estimator's worker when its fits take
+    effect later than their own frame (``estimator.latency_frames >= 1``), and the landing
+    MPC's plan worker when it solves a frame ahead (``controller.plan_latency_frames >= 1``)."""
+    return 1 + (int(latency_frames) >= 1) + (int(plan_latency_frames or 0) >= 1)
 
 
 @dataclass(frozen=True)
@@ -219,7 +220,8 @@ class Scenario(Settings):
     @property
     def cores(self) -> int:
         """The CPU cores a run of this scenario keeps busy (:func:`run_cores`)."""
-        return run_cores(self.estimator.latency_frames)
+        return run_cores(self.estimator.latency_frames,
+                         getattr(self.controller.settings, "plan_latency_frames", 0))
 
     @property
     def steps_per_frame(self) -> int:

@@ -1027,7 +1027,8 @@ def cap_workers(workers, cores_per_run: int = 1) -> int:
     cpus = usable_cpus()
     fits = max(1, cpus // max(1, int(cores_per_run)))
     if workers > fits:
-        each = f" at {cores_per_run} cores per run (the estimator's worker thread)" if cores_per_run > 1 else ""
+        each = (f" at {cores_per_run} cores per run (the estimator's and the plan's workers)"
+                if cores_per_run > 1 else "")
         print(f"warning: --workers {workers} is more than the {cpus} CPU(s) this machine offers{each}; "
               f"using {fits}", file=sys.stderr)
         return fits
@@ -1038,7 +1039,8 @@ def cores_per_run(plan: SweepPlan) -> int:
     """The most cores any run of ``plan`` keeps busy (see ``Scenario.cores``)."""
     from harness.scenario.sections import run_cores
 
-    return max((run_cores(_lookup(p.resolved, "estimator.latency_frames", 0)) for p in plan.points), default=1)
+    return max((run_cores(_lookup(p.resolved, "estimator.latency_frames", 0),
+                          _lookup(p.resolved, "controller.plan_latency_frames", 0)) for p in plan.points), default=1)
 
 
 def default_sweep_dir(plan: SweepPlan) -> Path:

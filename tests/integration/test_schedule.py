@@ -8,6 +8,7 @@ import threading
 import time
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from harness.errors import ScenarioError
@@ -51,6 +52,7 @@ def _labelled(k: int) -> ModelParams:
 
 
 def _fly(est, frames=40):
+    """``est`` over ``frames`` frames (a fake's calls are recorded: give it a thread worker)."""
     est.reset(CONTEXT)
     try:
         return [est.step(k, None, 0.001 * k) for k in range(frames)]
@@ -62,7 +64,7 @@ def _fly(est, frames=40):
 @pytest.mark.parametrize("fit_sleep_s", [0.0, 0.004])
 def test_an_update_takes_effect_exactly_latency_frames_after_its_frame(period, latency, fit_sleep_s):
     inner = LabelledFits(fit_sleep_s)
-    out = _fly(ScheduledEstimator(inner, period, latency))
+    out = _fly(ScheduledEstimator(inner, period, latency, worker="thread"))
     for j, est in enumerate(out):
         started = [k for k in range(j + 1) if k % period == 0 and k + latency <= j]
         if not started:
@@ -79,7 +81,7 @@ def test_an_update_takes_effect_exactly_latency_frames_after_its_frame(period, l
 def test_a_late_update_is_waited_for_and_counted():
     # each 50-ms fit is due one frame later, and the loop steps its frames in microseconds: the
     # updates are late (at least one, whatever the load), and each is still taken in its frame
-    slow = ScheduledEstimator(LabelledFits(fit_sleep_s=0.05), 1, 1)
+    slow = ScheduledEstimator(LabelledFits(fit_sleep_s=0.05), 1, 1, worker="thread")
     out = _fly(slow, 20)
     assert slow.late_updates >= 1
     assert [e.params.theta_0 for e in out[1:]] == list(range(19))
@@ -89,7 +91,7 @@ def test_a_late_update_is_waited_for_and_counted():
 
 
 def test_the_worker_s_compute_is_counted_at_the_frame_the_update_takes_effect():
-    out = _fly(ScheduledEstimator(LabelledFits(), 3, 2), 12)
+    out = _fly(ScheduledEstimator(LabelledFits(), 3, 2, worker="thread"), 12)
     worker = [e.worker_ms for e in out]
     assert worker == [3.0 if j >= 2 and (j - 2) % 3 == 0 else 0.0 for j in range(12)]
     inline = _fly(ScheduledEstimator(LabelledFits(), 3, 0), 12)
@@ -98,7 +100,7 @@ def test_the_worker_s_compute_is_counted_at_the_frame_the_update_takes_effect():
 
 
 def test_an_error_in_a_measurement_only_call_on_the_worker_reaches_the_loop():
-    est = ScheduledEstimator(LabelledFits(fail_at=7), 5, 3)
+    est = ScheduledEstimator(LabelledFits(fail_at=7), 5, 3, worker="thread")
     est.reset(CONTEXT)
     with pytest.raises(RuntimeError, match="fit failed at frame 7"):
         for k in range(40):
@@ -113,34 +115,84 @@ def _short(tmp_path, name, overrides):
     return out
 
 
-def test_a_run_on_the_estimator_s_clock_has_the_same_bytes_on_a_slow_worker(tmp_path, monkeypatch):
+def test_a_run_on_the_estimator_s_clock_has_the_same_bytes_on_a_slow_worker(tmp_path):
     """4.5 s of smoke: the estimator starts at 2 s, the MPC at 3 s; updates every 10 frames, in
-    effect 5 frames later. Slowing every fit by 250 ms (a slow or loaded machine: the updates
-    are late) must change no byte of the timeseries, only the count of late updates."""
+    effect 5 frames later, on a worker process. Slowing every fit by 250 ms (a slow or loaded
+    machine: the updates are late; the quantized estimator subclassed in
+    tests/helpers/slow_components.py, which the worker process imports) must change no byte of
+    the timeseries, only the count of late updates."""
     clock = ["estimator.period_frames=10", "estimator.latency_frames=5"]
     fast = _short(tmp_path, "fast", clock)
-    real = E.QuantizedEstimator.step
-
-    def slow(self, *args, fit=True, **kw):
-        if fit and threading.current_thread().name.startswith("estimator"):
-            time.sleep(0.25)
-        return real(self, *args, fit=fit, **kw)
-
-    monkeypatch.setattr(E.QuantizedEstimator, "step", slow)
-    slowed = _short(tmp_path, "slow", clock)
+    slowed = _short(tmp_path, "slow", [*clock, "estimator.kind=slow_components:SlowQuantizedEstimator"])
     assert (fast / "timeseries.csv").read_bytes() == (slowed / "timeseries.csv").read_bytes()
     s_fast, s_slow = (json.loads((d / "summary.json").read_text()) for d in (fast, slowed))
+    assert s_fast["estimator_updates"]["worker"] == s_slow["estimator_updates"]["worker"] == "process"
     assert s_slow["estimator_updates"]["late"] >= 1
     assert s_slow["estimator_updates"]["count"] == s_fast["estimator_updates"]["count"] > 5
     # the MPC flew on the updates
     assert sum(v == 1.0 for v in read_csv(fast / "timeseries.csv")["mpc_ok"]) >= 50
 
 
+def test_the_estimator_s_updates_are_the_same_on_a_process_a_thread_and_inside_the_frame():
+    """The quantized estimator on the estimator tests' synthetic flight (quantized intervals of
+    the linear model, fits from 0.6 s): every estimate in effect, frame by frame, the same on a
+    worker process as on a worker thread, and each update the one fitted inside its frame."""
+    from estimator_data import make_data
+    from harness.vision.measurement import OutputIntervals
+
+    d = make_data(T_s=2.0, seed=3)
+    lo, hi = d["lo"], d["hi"]
+    stream = [(OutputIntervals(*(v for i in range(3) for v in (lo[k, i], hi[k, i]))), d["u"][k - 1] if k else 0.0)
+              for k in range(len(lo))]
+    context = SimpleNamespace(frame_period_s=d["tau"], estimator_start_s=0.6)
+    outs = {}
+    for latency, worker in ((0, "thread"), (2, "thread"), (2, "process")):
+        est = ScheduledEstimator(E.QuantizedEstimator(), 4, latency, worker=worker)
+        est.reset(context)
+        try:
+            outs[latency, worker] = [est.step(k, m, u) for k, (m, u) in enumerate(stream)]
+        finally:
+            est.close()
+        assert est.worker_kind == (None if latency == 0 else worker)
+    inside, thread, process = outs[0, "thread"], outs[2, "thread"], outs[2, "process"]
+    updates = 0
+    for j in range(len(stream)):
+        assert (thread[j].params is None) == (process[j].params is None), j
+        if process[j].params is not None:
+            assert thread[j].params == process[j].params, j
+            np.testing.assert_array_equal(thread[j].y_hat, process[j].y_hat)
+            assert process[j].state_outputs() == thread[j].state_outputs(), j
+        if j >= 2 and (j - 2) % 4 == 0 and inside[j - 2].ok:
+            assert process[j].params == inside[j - 2].params, j     # fitted at j - 2, in effect at j
+            updates += 1
+    assert updates >= 10
+
+
+def test_a_run_whose_plan_is_solved_ahead_has_the_same_bytes_on_a_slow_worker(tmp_path):
+    """4.5 s of smoke (the MPC from 3 s) with the landing MPC's plan solved a frame ahead on a
+    worker process: the same run with every solve 60 ms slower (the plans are late: the loop
+    waits for each) has the same bytes; the frames the controller was asked fly the plans'
+    commands from the second on."""
+    ahead = ["controller.plan_latency_frames=1"]
+    fast = _short(tmp_path, "fast", ahead)
+    slowed = _short(tmp_path, "slow", [*ahead, "controller.kind=slow_components:SlowPlanController"])
+    assert (fast / "timeseries.csv").read_bytes() == (slowed / "timeseries.csv").read_bytes()
+    s_fast, s_slow = (json.loads((d / "summary.json").read_text()) for d in (fast, slowed))
+    assert s_slow["controller_plans"]["late"] >= 1
+    assert s_slow["controller_plans"]["count"] == s_fast["controller_plans"]["count"] >= 50
+    assert s_fast["fallbacks"]["mpc_no_plan"] == 1 and s_fast["cores"] == 2
+    ts = read_csv(fast / "timeseries.csv")
+    asked = [v for v, ph in zip(ts["mpc_ok"], ts["phase"]) if ph == "mpc"]
+    assert asked[0] is None and all(v == 1.0 for v in asked[1:])
+    timing = read_csv(fast / "timing.csv")
+    assert max(timing["control_worker"]) > 0
+
+
 def test_the_default_clock_is_the_estimator_inside_the_frame(tmp_path):
     out = _short(tmp_path, "default", [])
     s = json.loads((out / "summary.json").read_text())
-    assert s["estimator_updates"] == {"period_frames": 1, "latency_frames": 0, "count": None, "late": 0,
-                                      "ms_p50": None, "ms_p99": None}
+    assert s["estimator_updates"] == {"period_frames": 1, "latency_frames": 0, "worker": None, "count": None,
+                                      "late": 0, "ms_p50": None, "ms_p99": None}
     assert s["control_path_ratio_p99"] == s["frame_cost_ratio_p99"]
 
 
