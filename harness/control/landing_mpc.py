@@ -95,7 +95,7 @@ The plan one frame ahead (``plan_latency_frames`` 1; 0, the default: inside the 
 QP is the control path's costliest part, and it need not wait for the frame's image. After
 frame ``k``'s command is decided, its problem for frame ``k + 1`` is built from frame ``k``'s
 filtered state, predicted one frame on by the plan's own model (the previous command fixes
-``x~(k+1)`` in it already), and frame ``k``'s command; a worker thread solves it while the
+``x~(k+1)`` in it already), and frame ``k``'s command; a worker process solves it while the
 loop steps the plant and reads frame ``k + 1``'s image. Frame ``k + 1`` flies that plan's first
 input, then the slope and view guards on its own measurement, so the frame's measurement
 still acts within the frame. The worker takes the solves in frame order and is the only code
@@ -212,7 +212,7 @@ class LandingMPCSettings(Settings):
         "flight-path angle theta_v (prior standard deviation b), so a wrong path model does not bias theta_p"))
 
     plan_latency_frames: int = setting(0, unit="frames", lo=0, hi=1, doc=(
-        "0: the plan's QP is solved inside the frame; 1: solved on a worker thread one frame ahead, "
+        "0: the plan's QP is solved inside the frame; 1: solved on a worker process one frame ahead, "
         "from the previous frame's filtered state predicted one frame on (the frame then flies "
         "that plan's first input and the guards on its own measurement)"))
 
@@ -942,23 +942,14 @@ class LandingMPCController(EstimateController):
         ahead = self._ahead
         plan = ahead.take(obs, self._mpc.counters)
         ahead.problem = None
-        if obs.estimate is None:
-            self._count("mpc_no_estimate")
-        else:
-            outputs = obs.estimate.state_outputs(self.settings.state_lag_frames)
-            if outputs is None:
-                self._count("mpc_state_held")
+        state = self._solver_state(obs)
+        if state is not None:
+            problem = self._mpc.prepare(obs.k, obs.estimate.params, *state, math.radians(obs.elevator_deg),
+                                        **self._step_options(obs))
+            if isinstance(problem, ControlResult):
+                self._count(f"mpc_{problem.fallback or problem.status}")
             else:
-                theta_p, theta, how = outputs
-                if how == "propagated":
-                    self._count("mpc_state_propagated")
-                theta_p, theta = self._state(obs.k, theta_p, theta, how)
-                problem = self._mpc.prepare(obs.k, obs.estimate.params, theta_p, theta,
-                                            math.radians(obs.elevator_deg), **self._step_options(obs))
-                if isinstance(problem, ControlResult):
-                    self._count(f"mpc_{problem.fallback or problem.status}")
-                else:
-                    ahead.problem = problem
+                ahead.problem = problem
         if isinstance(plan, str):
             self._count(f"mpc_{plan}")
             return None

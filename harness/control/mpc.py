@@ -564,6 +564,20 @@ class EstimateController:
     def step(self, obs) -> float | None:
         """The elevator [deg from trim] for the next frame, or None to hold the last one."""
         self._result = None
+        state = self._solver_state(obs)
+        if state is None:
+            return None
+        res = self._mpc.step(obs.k, obs.estimate.params, *state, math.radians(obs.elevator_deg),
+                             **self._step_options(obs))
+        self._result = res
+        if not res.ok:
+            self._count(f"mpc_{res.fallback or res.status}")
+            return None
+        return float(res.elevator_deg)
+
+    def _solver_state(self, obs):
+        """``(theta_p, theta)`` at frames ``k - 1`` and ``k`` for the solver, from the estimate
+        (None, counted, where there is none to start from)."""
         if obs.estimate is None:
             self._count("mpc_no_estimate")
             return None
@@ -574,14 +588,7 @@ class EstimateController:
         theta_p, theta, how = outputs
         if how == "propagated":
             self._count("mpc_state_propagated")
-        theta_p, theta = self._state(obs.k, theta_p, theta, how)
-        res = self._mpc.step(obs.k, obs.estimate.params, theta_p, theta, math.radians(obs.elevator_deg),
-                             **self._step_options(obs))
-        self._result = res
-        if not res.ok:
-            self._count(f"mpc_{res.fallback or res.status}")
-            return None
-        return float(res.elevator_deg)
+        return self._state(obs.k, theta_p, theta, how)
 
     def _state(self, k: int, theta_p, theta, how: str):
         """The outputs the solver's state is built from (a hook: these as they are)."""

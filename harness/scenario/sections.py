@@ -117,7 +117,7 @@ class EstimatorSection(Settings):
         "the estimator's own clock: a fit starts after every period_frames-th frame (1: every frame)"))
     latency_frames: int = setting(0, unit="frames", lo=0, hi=500, doc=(
         "a fit started after frame k takes effect at frame k + latency_frames (0: inside frame k; "
-        ">= 1: on a worker thread, off the control path; the same bytes on any machine)"))
+        ">= 1: on a worker process, off the control path; the same bytes on any machine)"))
     settings: Any = None
 
     @property

@@ -276,16 +276,18 @@ def test_a_sweep_plans_its_cores_from_its_points(tmp_path):
 
 
 def test_runs_on_the_estimator_s_clock_have_the_same_bytes_on_one_and_two_sweep_workers(tmp_path):
-    """Two short runs (3.6 s: updates from 2 s, the MPC from 3 s; the estimator on its own clock, on a worker thread) flown by a
-    sweep of one worker and of two (two runs at once, each with its estimator's thread: the
-    machine oversubscribed on purpose) give the same bytes."""
+    """Two short runs (3.6 s: updates from 2 s, the MPC from 3 s; the estimator on its own clock
+    and the plan a frame ahead, each on a worker process) flown by a sweep of one worker and of
+    two (two runs at once, each with its two workers: the machine oversubscribed on purpose)
+    give the same bytes."""
     from harness.sweep import execute as sw
 
     f = tmp_path / "clock.yaml"
     f.write_text("base: smoke\nname: clock\ngrid:\n  wind.headwind_mps: [3.0, 5.0]\n"
-                 "points:\n  - {estimator.period_frames: 5, estimator.latency_frames: 5, stop.max_time_s: 3.6}\n")
+                 "points:\n  - {estimator.period_frames: 5, estimator.latency_frames: 5, stop.max_time_s: 3.6,\n"
+                 "     controller.plan_latency_frames: 1}\n")
     plan = sw.plan_sweep(f)
-    assert sw.cores_per_run(plan) == 2
+    assert sw.cores_per_run(plan) == 3
     one = sw.sweep(plan, tmp_path / "one", workers=1, progress=False)
     two = sw.sweep(plan, tmp_path / "two", workers=2, progress=False)
     assert one.n_ok == two.n_ok == 2
@@ -297,8 +299,10 @@ def test_runs_on_the_estimator_s_clock_have_the_same_bytes_on_one_and_two_sweep_
 def test_the_timing_figure_shows_the_clock_and_the_missed_deadlines(tmp_path):
     from harness.flight.runner import execute
 
-    s = load_scenario("smoke", ["stop.max_time_s=3.4", "estimator.period_frames=5", "estimator.latency_frames=5"])
+    s = load_scenario("smoke", ["stop.max_time_s=3.4", "estimator.period_frames=5", "estimator.latency_frames=5",
+                                "controller.plan_latency_frames=1"])
     result = execute(s, tmp_path / "run", figures=True, realtime=True)
+    assert result.summary["controller_plans"]["count"] >= 15
     assert (tmp_path / "run" / "timing.png").stat().st_size > 10_000
     rt = result.summary["realtime"]
     assert len(rt["missed_frames"]) == rt["deadline_misses"]
