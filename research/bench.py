@@ -145,7 +145,7 @@ def bench_one(path, overrides, repeats=2, once_after_s=REPEAT_BUDGET_S, realtime
     for _ in range(repeats):
         if first is not None and first[1]["wall_s"] > once_after_s:
             break
-        run = fly_scenario(s, realtime=realtime)
+        run = fly_scenario(s, realtime=True) if realtime else fly_scenario(s)
         if realtime:
             rt = dict(run.summary["realtime"])
             rt.pop("missed_frames", None)

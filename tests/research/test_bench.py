@@ -89,6 +89,26 @@ def test_a_case_is_repeated_unless_its_first_run_is_too_long(monkeypatch):
     assert bench.bench_one("smoke-paper-mpc", [], repeats=3, once_after_s=120.0)["repeats"] == 1
 
 
+def test_a_paced_bench_paces_every_flight_and_records_its_deadlines(monkeypatch):
+    calls = []
+
+    def paced(s, realtime=False):
+        calls.append(realtime)
+        run = _fake_run(1.0, 1.0)
+        run.summary.update(realtime={"frames": 4, "deadline_misses": len(calls), "worst_late_ms": 0.5,
+                                     "frame_period_ms": 20.0, "missed_frames": [3]},
+                           estimator_updates={"late": 0}, controller_plans={"late": 2 * len(calls)})
+        return run
+
+    monkeypatch.setattr(bench, "fly_scenario", paced)
+    res = bench.bench_one("smoke-paper-mpc", [], repeats=2, realtime=True)
+    assert calls == [True, True]
+    assert [r["deadline_misses"] for r in res["realtime_per_repeat"]] == [1, 2]
+    assert [r["plans_late"] for r in res["realtime_per_repeat"]] == [2, 4]
+    assert all("missed_frames" not in r for r in res["realtime_per_repeat"])
+    assert len(res["control_path_ratio_per_repeat"]) == 2
+
+
 def test_repeats_that_differ_are_refused(monkeypatch):
     a, b = _fake_run(1.0, 1.0), _fake_run(1.0, 1.0)
     b.rows[1]["x"] = 99
