@@ -886,17 +886,18 @@ class LandingMPCController(EstimateController):
         self.close()
         self._limit_deg = float(context.elevator_limit_deg)
         self._ahead = _PlanAhead()
-        args = (self.solver_class, self.settings, context.frame_period_s, context.elevator_limit_deg,
-                context.camera.vfov_deg, context.glide_slope.gamma_r_rad, context.aircraft.linear_model)
+        args = (self.settings, context.frame_period_s, context.elevator_limit_deg,
+                context.camera.vfov_deg, context.glide_slope.gamma_r_rad)
+        prior = context.aircraft.linear_model
         if self.settings.plan_latency_frames >= 1:
             # a process, not a thread: the QP's build is Python and would share the loop's
             # interpreter lock; the worker builds its own solver from the same arguments and
             # solves the plans in frame order (spawned: the loop's threads are not forked)
             self._pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"),
-                                             initializer=_start_plan_worker, initargs=args)
+                                             initializer=_start_plan_worker, initargs=(self.solver_class, prior, *args))
             # started before the run's first frame, so that its start-up is not the first plan's
             self._pool.submit(_plan_worker_ready).result()
-        return LandingMPC(*args[1:6], prior=args[6])
+        return LandingMPC(*args, prior=prior)
 
     def step(self, obs) -> float | None:
         """The plan's first input (:meth:`EstimateController.step`; with
@@ -969,8 +970,7 @@ class LandingMPCController(EstimateController):
         u_deg = min(max(u_deg, -self._limit_deg), self._limit_deg)
         nxt = self._mpc.ahead(ahead.problem, math.radians(u_deg))
         ahead.problem = None
-        if nxt is None:
-            self._count("mpc_invalid_inputs")
+        if nxt is None:             # counted invalid_inputs by the solver (mpc_invalid_inputs)
             return
         ahead.pending = (obs.k + 1, u_deg, self._pool.submit(_solve_in_plan_worker, nxt))
 
@@ -1059,9 +1059,9 @@ class LandingMPCController(EstimateController):
 _WORKER_MPC: LandingMPC | None = None
 
 
-def _start_plan_worker(solver_class, cfg, frame_period_s, elevator_limit_deg, vfov_deg, gamma_r_rad, prior) -> None:
+def _start_plan_worker(solver_class, prior, *args) -> None:
     global _WORKER_MPC
-    _WORKER_MPC = solver_class(cfg, frame_period_s, elevator_limit_deg, vfov_deg, gamma_r_rad, prior=prior)
+    _WORKER_MPC = solver_class(*args, prior=prior)
 
 
 def _plan_worker_ready() -> bool:

@@ -172,7 +172,7 @@ class ScheduledEstimator:
     # -- internals
     def _call(self, args, fit: bool):
         """One call of the inner estimator (inside the frame, or on a worker thread): the
-        estimate, and after a fit the estimator's last fitted frames (:func:`_fitted`)."""
+        estimate, and after a fit the estimator's last fitted frames (:func:`_step`)."""
         if self._error is not None:
             raise self._error      # the estimator's state is not to be trusted after an error
         try:

@@ -1021,7 +1021,8 @@ def usable_cpus() -> int:
 def cap_workers(workers, cores_per_run: int = 1) -> int:
     """``--workers`` whose runs would need more than the usable CPUs is capped to what they
     offer, with a warning on stderr (each run is a CPU-bound process of a few hundred MB
-    keeping ``cores_per_run`` cores busy: 2 when the estimator runs on its own clock)."""
+    keeping ``cores_per_run`` cores busy: one more for each worker, the estimator's on its own clock
+    and the landing MPC's plan a frame ahead)."""
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ScenarioError(f"--workers: expected an integer >= 1, got {workers!r}")
     cpus = usable_cpus()
