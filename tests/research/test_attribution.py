@@ -3,7 +3,6 @@ quantized points with their seeds, and the table counts each arm against the shi
 
 from __future__ import annotations
 
-import csv
 import textwrap
 
 import pytest
