@@ -13,7 +13,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: install run test smoke sweep bench report lateral attribution docs mutate clean
+.PHONY: install run test smoke sweep bench report lateral attribution attribution-cameras docs mutate clean
 
 $(STAMP): pyproject.toml setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -45,6 +45,7 @@ report: $(STAMP)
 	$(PY) scripts/make_report.py $(ARGS)
 	$(PY) scripts/readme_results.py
 	$(MAKE) lateral
+	$(MAKE) attribution-cameras
 
 # the lateral axis's studies (docs/lateral.md): the vision bounds' containment over banked,
 # yawed and offset poses (with and without the horizon), headwind5 in strong turbulence with and
@@ -69,8 +70,27 @@ lateral: $(STAMP)
 
 # which part of the landing lands the aircraft: every estimator x controller variant on the
 # same points and seeds (16 arms of 60 runs: hours on 2 cores; ARGS="--arms ..." for some)
-attribution: $(STAMP)
+attribution: $(STAMP) attribution-cameras
 	$(PY) scripts/attribution.py --workers 2 $(ARGS)
+
+# two cameras: the four estimators with the shipped controller on the same points and seeds at
+# 160x120 (60 points to 1,000 m, then 100 fresh ones to 500 m, and those 100 again at 640x480)
+# and at 640x480 (100 more fresh points to 500 m); about 2 hours on 2 cores; then the docs' table
+ATTRIBUTION_ESTIMATORS = quantized/shipped basic/shipped prior/shipped oracle/shipped
+ATTRIBUTION_OUT = results/attribution
+attribution-cameras: $(STAMP)
+	rm -rf $(ATTRIBUTION_OUT)/160x120-to-1000m $(ATTRIBUTION_OUT)/160x120-to-500m \
+	    $(ATTRIBUTION_OUT)/160x120-to-500m-flown-at-640x480 $(ATTRIBUTION_OUT)/640x480-to-500m
+	$(PY) scripts/attribution.py --workers 2 --sweep scenarios/sweeps/attribution-coarse.yaml \
+	    --out $(ATTRIBUTION_OUT)/160x120-to-1000m --arms $(ATTRIBUTION_ESTIMATORS)
+	$(PY) scripts/attribution.py --workers 2 --sweep scenarios/sweeps/attribution-coarse-near.yaml \
+	    --out $(ATTRIBUTION_OUT)/160x120-to-500m --arms $(ATTRIBUTION_ESTIMATORS)
+	$(PY) scripts/attribution.py --workers 2 --sweep scenarios/sweeps/attribution-coarse-near.yaml \
+	    --out $(ATTRIBUTION_OUT)/160x120-to-500m-flown-at-640x480 --arms $(ATTRIBUTION_ESTIMATORS) \
+	    --set camera.width_px=640 --set camera.height_px=480 --where camera.width_px=160 --where camera.height_px=120
+	$(PY) scripts/attribution.py --workers 2 --sweep scenarios/sweeps/attribution-near.yaml \
+	    --out $(ATTRIBUTION_OUT)/640x480-to-500m --arms $(ATTRIBUTION_ESTIMATORS)
+	$(PY) scripts/readme_results.py
 
 # the documentation site, warnings as errors (mkdocs.yml: strict), into build/site/
 docs: $(STAMP)

@@ -1,7 +1,8 @@
 """The README's results table, written from the committed files of ``results/report/``
-(``make report`` regenerates them and then this table; a test holds the README to it).
+(``make report`` regenerates them and then this table; a test holds the README to it), and the
+attribution table of ``docs/landing.md``, from the committed ``results/attribution/`` studies.
 
-Usage: python scripts/readme_results.py [--check]   (writes README.md's block, or checks it)
+Usage: python scripts/readme_results.py [--check]   (writes the blocks, or checks them)
 """
 
 from __future__ import annotations
@@ -18,6 +19,15 @@ from harness.sweep.figures import wilson_interval
 REPO = PACKAGE_PARENT
 REPORT = REPO / "results" / "report"
 START, END = "<!-- results:start -->\n", "<!-- results:end -->"
+ATTRIBUTION = REPO / "results" / "attribution"
+#: docs/landing.md's attribution table: (label, study folder), each flown by ``make attribution``
+ATTRIBUTION_STUDIES = (
+    ("160x120, 60 points, 150-1,000 m", ATTRIBUTION / "160x120-to-1000m"),
+    ("160x120, 100 points, 150-500 m", ATTRIBUTION / "160x120-to-500m"),
+    ("those 100 points at 640x480", ATTRIBUTION / "160x120-to-500m-flown-at-640x480"),
+    ("640x480, 100 fresh points, 150-500 m", ATTRIBUTION / "640x480-to-500m"),
+)
+DOC_START, DOC_END = "<!-- attribution:start -->\n", "<!-- attribution:end -->"
 
 
 def _summary(name: str) -> dict:
@@ -98,30 +108,60 @@ def table() -> str:
         f"| `results/report/runs/linear-*/summary.json` |",
         *_envelope_lines("envelope-landing"),
         *_reference_lines("envelope-approach-power"),
+        _attribution_line(ATTRIBUTION / "160x120-to-500m", "160x120 camera"),
+        _attribution_line(ATTRIBUTION / "640x480-to-500m", "640x480 camera"),
     ]
     return "\n".join(lines) + "\n"
 
 
-def block_of(readme: str) -> str:
-    a, b = readme.index(START), readme.index(END)
-    return readme[a + len(START):b]
+def _attribution_line(folder, what: str) -> str:
+    """One study's quantized and basic arms: landings, and the paired sink and slope error."""
+    with open(folder / "attribution.csv", newline="", encoding="utf-8-sig") as fh:
+        rows = {r["arm"]: r for r in csv.DictReader(fh)}
+    q, b = rows["quantized/shipped"], rows["basic/shipped"]
+    paired = "; ".join(f"{label} lower with basic at {b[c + '.lower']} of {b[c + '.n']} points both landed "
+                       f"(signed-rank p = {b[c + '.p']})"
+                       for c, label in (("touchdown_sink_mps", "sink"), ("gs_error_rms_deg", "glide-slope rms")))
+    src = f"`{folder.relative_to(REPO).as_posix()}/attribution.csv`"
+    return (f"| quantized against basic estimator, shipped controller, {what}, {q['points']} points, the same "
+            f"seeds: landed | quantized {q['rate']}, basic {b['rate']} (sign test p = {b['sign_p']}); "
+            f"{paired} | {src} |")
+
+
+def attribution_table() -> str:
+    """docs/landing.md's attribution block (Markdown), from the committed studies."""
+    from research.attribution import comparison_lines
+
+    return "\n".join(comparison_lines(ATTRIBUTION_STUDIES)) + "\n"
+
+
+def block_of(readme: str, start: str = START, end: str = END) -> str:
+    a, b = readme.index(start), readme.index(end)
+    return readme[a + len(start):b]
+
+
+def _blocks():
+    """(file, start marker, end marker, the block it should hold)."""
+    return ((REPO / "README.md", START, END, table()),
+            (REPO / "docs" / "landing.md", DOC_START, DOC_END, attribution_table()))
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--check", action="store_true", help="exit 1 when README.md's block differs")
+    ap.add_argument("--check", action="store_true", help="exit 1 when a block differs from its files")
     args = ap.parse_args(argv)
-    path = REPO / "README.md"
-    readme = path.read_text()
-    want = table()
-    if args.check:
-        same = block_of(readme) == want
-        print("README results block: " + ("up to date" if same else "differs from results/report/"))
-        return 0 if same else 1
-    a, b = readme.index(START), readme.index(END)
-    write_text_atomic(path, readme[:a + len(START)] + want + readme[b:])
-    print(f"wrote {path}'s results block")
-    return 0
+    stale = 0
+    for path, start, end, want in _blocks():
+        text = path.read_text()
+        if args.check:
+            same = block_of(text, start, end) == want
+            stale += not same
+            print(f"{path.name} {start.strip()} block: " + ("up to date" if same else "differs from results/"))
+            continue
+        a, b = text.index(start), text.index(end)
+        write_text_atomic(path, text[:a + len(start)] + want + text[b:])
+        print(f"wrote {path}'s {start.strip()} block")
+    return 1 if stale else 0
 
 
 if __name__ == "__main__":

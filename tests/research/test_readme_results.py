@@ -25,3 +25,10 @@ def test_the_table_reads_every_number_from_a_file(monkeypatch):
 
     monkeypatch.setattr(rr, "_summary", shifted)
     assert table() != block_of((ROOT / "README.md").read_text())
+
+
+def test_the_landing_page_s_attribution_table_is_the_committed_studies():
+    from research.readme_results import DOC_END, DOC_START, attribution_table
+
+    page = (ROOT / "docs" / "landing.md").read_text()
+    assert block_of(page, DOC_START, DOC_END) == attribution_table(), "run: python scripts/readme_results.py"
