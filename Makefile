@@ -84,7 +84,10 @@ attribution-cameras: $(STAMP)
 	$(PY) scripts/attribution.py --workers 2 --sweep scenarios/sweeps/attribution-coarse.yaml \
 	    --out $(ATTRIBUTION_OUT)/160x120-to-1000m --arms $(ATTRIBUTION_ESTIMATORS)
 	$(PY) scripts/attribution.py --workers 2 --sweep scenarios/sweeps/attribution-coarse-near.yaml \
-	    --out $(ATTRIBUTION_OUT)/160x120-to-500m --arms $(ATTRIBUTION_ESTIMATORS)
+	    --out $(ATTRIBUTION_OUT)/160x120-to-500m --arms $(ATTRIBUTION_ESTIMATORS) quantized/no-kalman basic/no-kalman
+	$(PY) scripts/paired.py $(ATTRIBUTION_OUT)/160x120-to-500m/arms/quantized/no-kalman \
+	    $(ATTRIBUTION_OUT)/160x120-to-500m/arms/basic/no-kalman --labels quantized basic \
+	    --out $(ATTRIBUTION_OUT)/160x120-to-500m/no-kalman-quantized-vs-basic.md
 	$(PY) scripts/attribution.py --workers 2 --sweep scenarios/sweeps/attribution-coarse-near.yaml \
 	    --out $(ATTRIBUTION_OUT)/160x120-to-500m-flown-at-640x480 --arms $(ATTRIBUTION_ESTIMATORS) \
 	    --set camera.width_px=640 --set camera.height_px=480 --where camera.width_px=160 --where camera.height_px=120
