@@ -104,13 +104,18 @@ def signed_rank_p(differences) -> float:
     return float(wilcoxon(d, method="exact").pvalue)
 
 
+def paired_differences(base: dict, runs: dict, column: str) -> list[float]:
+    """``column``'s arm value minus base value at every point both arms landed (by run id),
+    where both have one."""
+    pairs = [(_num(base[i].get(column)), _num(runs[i].get(column))) for i in sorted(runs)
+             if i in base and base[i].get("outcome") == LANDED and runs[i].get("outcome") == LANDED]
+    return [a - b for b, a in pairs if b is not None and a is not None]
+
+
 def paired_metric(base: dict, runs: dict, column: str) -> dict:
     """``column`` compared over the points both arms landed: ``n``, ``lower`` (points where the
     arm's value is below the base's), the median of arm minus base, and the signed-rank p."""
-    pairs = [(_num(base[i].get(column)), _num(runs[i].get(column))) for i in sorted(runs)
-             if i in base and base[i].get("outcome") == LANDED and runs[i].get("outcome") == LANDED]
-    pairs = [(b, a) for b, a in pairs if b is not None and a is not None]
-    diff = [a - b for b, a in pairs]
+    diff = paired_differences(base, runs, column)
     return {"n": len(diff), "lower": sum(x < 0 for x in diff),
             "median_diff": statistics.median(diff) if diff else None, "p": signed_rank_p(diff)}
 
@@ -170,7 +175,7 @@ def table(out: Path, chosen, reference: dict[str, str]) -> tuple[list[dict], str
            "| arm | " + " | ".join(f"{label}: n, lower, median difference, p" for label in PAIRED.values()) + " |",
            "|---|" + "---|" * len(PAIRED)]
     for r in rows:
-        if r["only_reference"] != "":
+        if base is not None and r["arm"] != REFERENCE_ARM:
             md.append(f"| `{r['arm']}` | " + " | ".join(
                 f"{r[c + '.n']}, {r[c + '.lower']}, {r[c + '.median_diff'] or '–'}, {r[c + '.p']}" for c in PAIRED) + " |")
     md += ["", "Fallbacks (runs in which each fired, and its frames):", "",
@@ -181,15 +186,20 @@ def table(out: Path, chosen, reference: dict[str, str]) -> tuple[list[dict], str
     return rows, "\n".join(md) + "\n"
 
 
-def figure(out: Path, chosen) -> Path:
-    """``out/attribution.png``: each arm's landing rate over all points and over the flyable
-    ones with Wilson 95 % intervals, and per paired metric the arm's value minus the reference
-    arm's at every point both landed (a dot each, the median a bar)."""
+def read_table(folder: Path) -> dict[str, dict]:
+    """A study's written ``attribution.csv``, by arm."""
+    with open(Path(folder) / "attribution.csv", newline="", encoding="utf-8-sig") as fh:
+        return {r["arm"]: r for r in csv.DictReader(fh)}
+
+
+def figure(out: Path, rows: list[dict]) -> Path:
+    """``out/attribution.png`` from :func:`table`'s ``rows``: each arm's landing rate over all
+    points and over the flyable ones with Wilson 95 % intervals, and per paired metric the arm's
+    value minus the reference arm's at every point both landed (a tick each, the median a bar)."""
     from harness.sweep.figures import _new_figure, _save, wilson_interval
 
-    with open(out / "attribution.csv", newline="", encoding="utf-8-sig") as fh:
-        rows = {r["arm"]: r for r in csv.DictReader(fh)}
-    names = [n for n in chosen if n in rows]
+    rows = {r["arm"]: r for r in rows}
+    names = list(rows)
     folders = {n: read_rows(out / "arms" / n) for n in names}
     base = folders.get(REFERENCE_ARM)
     fig = _new_figure(4.0 * (1 + len(PAIRED)), 0.45 * len(names) + 1.6)
@@ -211,15 +221,12 @@ def figure(out: Path, chosen) -> Path:
         for y, n in zip(ys, names):
             if base is None or n == REFERENCE_ARM:
                 continue
-            runs = folders[n]
-            diff = [a - b for i in sorted(runs) if i in base and base[i].get("outcome") == LANDED
-                    and runs[i].get("outcome") == LANDED
-                    for b, a in [(_num(base[i].get(col)), _num(runs[i].get(col)))] if a is not None and b is not None]
+            diff = paired_differences(base, folders[n], col)
             if diff:
                 ax.plot(diff, [y] * len(diff), "|", color="C2", alpha=0.6)
                 ax.plot([statistics.median(diff)] * 2, [y - 0.3, y + 0.3], color="k")
         ax.axvline(0.0, color="0.6", lw=0.8)
-        ax.set_xlabel(f"{label}: the arm's minus {REFERENCE_ARM}'s")
+        ax.set_xlabel(f"{label}\nthe arm's minus {REFERENCE_ARM}'s")
     axes[0].set_yticks(list(ys), [f"{n}" for n in names])
     axes[0].invert_yaxis()
     fig.suptitle(f"{out.name}: every arm on the same points and seeds", fontsize="medium")
@@ -233,12 +240,11 @@ def comparison_lines(studies) -> list[str]:
              + "".join(f"| {label} where both landed: n, this arm lower, median difference, p " for label in PAIRED.values())
              + "|", "|---|---|---|---|---|" + "---|" * len(PAIRED)]
     for label, folder in studies:
-        with open(Path(folder) / "attribution.csv", newline="", encoding="utf-8-sig") as fh:
-            rows = list(csv.DictReader(fh))
-        for r in rows:
-            one_only = ("(reference arm)" if r["only_reference"] == ""
-                        else f"{r['only_reference']}, {r['only_arm']}, p = {r['sign_p']}")
-            paired = "".join("| – " if r["only_reference"] == "" else
+        for r in read_table(folder).values():
+            compared = r["only_reference"] != ""      # the study had the reference arm, and this is not it
+            one_only = (f"{r['only_reference']}, {r['only_arm']}, p = {r['sign_p']}" if compared
+                        else "(reference arm)" if r["arm"] == REFERENCE_ARM else "–")
+            paired = "".join("| – " if not compared else
                              f"| {r[c + '.n']}, {r[c + '.lower']}, {r[c + '.median_diff'] or '–'}, p = {r[c + '.p']} "
                              for c in PAIRED)
             lines.append(f"| {label} | `{r['arm']}` | {r['rate']} | {r['rate_flyable']} | {one_only} {paired}|")
@@ -292,6 +298,6 @@ def main(argv=None) -> int:
     rows, md = table(args.out, chosen, reference)
     _write_csv(args.out / "attribution.csv", rows)
     write_text_atomic(args.out / "attribution.md", md)
-    figure(args.out, chosen)
+    figure(args.out, rows)
     print(md, end="")
     return 0

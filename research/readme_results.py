@@ -116,8 +116,9 @@ def table() -> str:
 
 def _attribution_line(folder, what: str) -> str:
     """One study's quantized and basic arms: landings, and the paired sink and slope error."""
-    with open(folder / "attribution.csv", newline="", encoding="utf-8-sig") as fh:
-        rows = {r["arm"]: r for r in csv.DictReader(fh)}
+    from research.attribution import read_table
+
+    rows = read_table(folder)
     q, b = rows["quantized/shipped"], rows["basic/shipped"]
     paired = "; ".join(f"{label} lower with basic at {b[c + '.lower']} of {b[c + '.n']} points both landed "
                        f"(signed-rank p = {b[c + '.p']})"

@@ -75,7 +75,7 @@ def test_every_arm_flies_the_same_points_and_the_table_counts_them(tmp_path):
     basic_line = next(line for line in lines if "`basic/shipped`" in line)
     assert by_arm["basic/shipped"]["rate"] in basic_line
     assert f"{len(windy)}, 0, p = {by_arm['basic/shipped']['sign_p']}" in basic_line
-    png = at.figure(out, chosen)
+    png = at.figure(out, rows)
     assert png == out / "attribution.png" and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert 0 < len(windy) < 6
 
